@@ -1,0 +1,55 @@
+cmake_minimum_required(VERSION 3.25)
+project(vlp VERSION 0.1.0 LANGUAGES CXX)
+
+# Module layout and dependency direction: docs/architecture.md.
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+
+option(VLP_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(VLP_WERROR "Treat warnings as errors (CI turns this on)" OFF)
+option(VLP_BUILD_TESTS "Build unit, system and fuzz-regression tests" ON)
+option(VLP_BUILD_BENCHMARKS "Build Google Benchmark programs" ON)
+option(VLP_BUILD_FUZZERS "Build libFuzzer targets (needs clang)" OFF)
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(VlpCompileOptions)
+include(GNUInstallDirs)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
+find_package(nlohmann_json 3.11 REQUIRED)
+find_package(Protobuf REQUIRED)
+find_package(SQLite3 REQUIRED)
+find_package(Boost 1.81 EXACT REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(Threads REQUIRED)
+
+# Every module includes headers by their path from the repository root:
+# #include "core/camera_model.h". The SDK's public headers are the exception
+# (sdk/include/vlp/...), because firmware sees only those.
+
+# Bottom: pure positioning core, then the file formats around it.
+add_subdirectory(core)
+add_subdirectory(codec)
+add_subdirectory(recording)
+add_subdirectory(sim)
+add_subdirectory(proto)
+add_subdirectory(storage)
+# Middle: the service and the library robots link.
+add_subdirectory(server)
+add_subdirectory(sdk)
+# Top: tools for people.
+add_subdirectory(admin)
+add_subdirectory(tools)
+
+if(VLP_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()
