@@ -41,6 +41,7 @@ add_subdirectory(recording)
 add_subdirectory(sim)
 add_subdirectory(proto)
 add_subdirectory(storage)
+add_subdirectory(evaluation)
 # Middle: the service and the library robots link.
 add_subdirectory(server)
 add_subdirectory(sdk)
