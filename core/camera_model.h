@@ -19,6 +19,11 @@ inline constexpr int kMaxSensorWidthPx = 16384;
 inline constexpr int kMaxSensorHeightPx = 16384;
 inline constexpr double kMinLineTimeS = 1e-7;
 inline constexpr double kMaxLineTimeS = 1e-3;
+inline constexpr double kMaxExposureS = 1.0;
+inline constexpr double kMaxMountOffsetM = 10.0;
+// A mount rotation may deviate from orthonormal by this much (rounding in
+// files that store it with a few decimals).
+inline constexpr double kMountRotationTolerance = 1e-6;
 
 struct CameraModel {
   int width_px = 0;
@@ -50,10 +55,15 @@ Status validate(const Mount& mount);
 
 // Normalized image coordinates (x/z, y/z) -> distorted pixel coordinates.
 Eigen::Vector2d distort_to_pixel(const CameraModel& camera, const Eigen::Vector2d& normalized);
+// d(distorted normalized coordinates) / d(normalized coordinates): the local
+// stretch of the lens, used to carry image areas through the distortion.
+Eigen::Matrix2d distortion_jacobian(const CameraModel& camera, const Eigen::Vector2d& normalized);
 // Distorted pixel -> undistorted normalized coordinates (iterative inverse of
 // distort_to_pixel; accurate to well under 1e-3 px inside the sensor).
 Eigen::Vector2d undistort_pixel(const CameraModel& camera, const Eigen::Vector2d& pixel);
-// A point in the camera frame -> its distorted pixel; nullopt behind the camera.
+// A point in the camera frame -> its distorted pixel; nullopt behind the
+// camera, or so far off-axis that the distortion polynomial folds back
+// (its Jacobian is no longer orientation-preserving) and the pixel would lie.
 std::optional<Eigen::Vector2d> project(const CameraModel& camera, const Eigen::Vector3d& p_cam);
 
 }  // namespace vlp
