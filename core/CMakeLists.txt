@@ -28,3 +28,7 @@ endforeach()
 add_library(vlp_core ${present})
 vlp_target_defaults(vlp_core)
 target_link_libraries(vlp_core PUBLIC Eigen3::Eigen)
+# Blob labelling shared by the ROI extractor and the stripe decoder (vision).
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/light_blobs.cpp)
+  target_sources(vlp_core PRIVATE light_blobs.cpp)
+endif()
