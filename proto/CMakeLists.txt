@@ -1,1 +1,27 @@
-# proto: see docs/architecture.md
+# Wire protocol v1: protobuf messages, framing, and the conversions between
+# them and core types (kept here, in one place).
+set(vlp_proto_files
+  vlp/v1/common.proto
+  vlp/v1/robot.proto
+  vlp/v1/admin.proto
+)
+add_library(vlp_proto_messages STATIC ${vlp_proto_files})
+protobuf_generate(TARGET vlp_proto_messages
+  LANGUAGE cpp
+  IMPORT_DIRS ${CMAKE_CURRENT_SOURCE_DIR}
+  PROTOC_OUT_DIR ${CMAKE_CURRENT_BINARY_DIR})
+target_include_directories(vlp_proto_messages SYSTEM PUBLIC ${CMAKE_CURRENT_BINARY_DIR})
+target_link_libraries(vlp_proto_messages PUBLIC protobuf::libprotobuf)
+set_target_properties(vlp_proto_messages PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+set(vlp_proto_sources framing.cpp conversions.cpp result_codes.cpp)
+set(present "")
+foreach(f IN LISTS vlp_proto_sources)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${f})
+    list(APPEND present ${f})
+  endif()
+endforeach()
+add_library(vlp_proto ${present})
+vlp_target_defaults(vlp_proto)
+target_link_libraries(vlp_proto PUBLIC vlp_core vlp_proto_messages)
+set_target_properties(vlp_proto PROPERTIES POSITION_INDEPENDENT_CODE ON)
