@@ -12,7 +12,6 @@ protobuf_generate(TARGET vlp_proto_messages
   PROTOC_OUT_DIR ${CMAKE_CURRENT_BINARY_DIR})
 target_include_directories(vlp_proto_messages SYSTEM PUBLIC ${CMAKE_CURRENT_BINARY_DIR})
 target_link_libraries(vlp_proto_messages PUBLIC protobuf::libprotobuf)
-set_target_properties(vlp_proto_messages PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 set(vlp_proto_sources framing.cpp conversions.cpp result_codes.cpp)
 set(present "")
@@ -24,4 +23,3 @@ endforeach()
 add_library(vlp_proto ${present})
 vlp_target_defaults(vlp_proto)
 target_link_libraries(vlp_proto PUBLIC vlp_core vlp_proto_messages)
-set_target_properties(vlp_proto PROPERTIES POSITION_INDEPENDENT_CODE ON)
