@@ -1,0 +1,305 @@
+#include "core/yaw_synchronizer.h"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+namespace vlp {
+namespace {
+
+std::string ns_text(TimeNs t_ns) { return std::to_string(t_ns) + " ns"; }
+
+TimeNs abs_ns(TimeNs v) { return v < 0 ? -v : v; }
+
+// Yaw at t between two samples, unwrapped: the shorter way round from a to b.
+double interpolate_yaw(const YawSample& a, const YawSample& b, TimeNs t_ns) {
+  if (b.t_ns == a.t_ns) return wrap_angle_rad(b.yaw_rad);
+  const double delta = wrap_angle_rad(b.yaw_rad - a.yaw_rad);
+  const double alpha =
+      static_cast<double>(t_ns - a.t_ns) / static_cast<double>(b.t_ns - a.t_ns);
+  return wrap_angle_rad(a.yaw_rad + alpha * delta);
+}
+
+double slope_rad_per_s(const YawSample& a, const YawSample& b) {
+  if (b.t_ns == a.t_ns) return 0.0;
+  return wrap_angle_rad(b.yaw_rad - a.yaw_rad) / ns_to_s(b.t_ns - a.t_ns);
+}
+
+}  // namespace
+
+const char* to_string(SyncPolicy policy) {
+  switch (policy) {
+    case SyncPolicy::kFilter: return "filter";
+    case SyncPolicy::kLatest: return "latest";
+    case SyncPolicy::kInterpolate: return "interpolate";
+  }
+  return "unknown";
+}
+
+Expected<SyncPolicy> parse_sync_policy(std::string_view text) {
+  if (text == "filter") return SyncPolicy::kFilter;
+  if (text == "latest") return SyncPolicy::kLatest;
+  if (text == "interpolate") return SyncPolicy::kInterpolate;
+  return make_error(ErrorCode::kInvalidArgument,
+                    "sync policy '" + std::string(text) +
+                        "' is not one of filter, latest, interpolate");
+}
+
+const char* to_string(SyncMethod method) {
+  switch (method) {
+    case SyncMethod::kNearest: return "nearest";
+    case SyncMethod::kLatest: return "latest";
+    case SyncMethod::kInterpolated: return "interpolated";
+    case SyncMethod::kLatestFallback: return "latest_fallback";
+  }
+  return "unknown";
+}
+
+const char* to_string(SyncFailure failure) {
+  switch (failure) {
+    case SyncFailure::kNoYaw: return "no_yaw";
+    case SyncFailure::kOutsideInterval: return "outside_interval";
+    case SyncFailure::kQueueFull: return "queue_full";
+  }
+  return "unknown";
+}
+
+Status validate(const SyncConfig& c) {
+  auto bad = [](const std::string& what) { return make_error(ErrorCode::kInvalidArgument, what); };
+  if (c.filter_min_interval_ns <= 0)
+    return bad("sync filter_min_interval_ns " + ns_text(c.filter_min_interval_ns) + " must be > 0");
+  if (c.filter_max_interval_ns < c.filter_min_interval_ns)
+    return bad("sync filter_max_interval_ns " + ns_text(c.filter_max_interval_ns) +
+               " is below filter_min_interval_ns " + ns_text(c.filter_min_interval_ns));
+  if (c.filter_initial_interval_ns < c.filter_min_interval_ns ||
+      c.filter_initial_interval_ns > c.filter_max_interval_ns)
+    return bad("sync filter_initial_interval_ns " + ns_text(c.filter_initial_interval_ns) +
+               " is outside [filter_min_interval_ns, filter_max_interval_ns]");
+  if (!(c.filter_widen_factor > 1.0) || !std::isfinite(c.filter_widen_factor))
+    return bad("sync filter_widen_factor " + std::to_string(c.filter_widen_factor) + " must be > 1");
+  if (!(c.filter_narrow_margin >= 1.0) || !std::isfinite(c.filter_narrow_margin))
+    return bad("sync filter_narrow_margin " + std::to_string(c.filter_narrow_margin) + " must be >= 1");
+  if (c.filter_stall_ns <= 0) return bad("sync filter_stall_ns " + ns_text(c.filter_stall_ns) + " must be > 0");
+  if (c.interpolate_max_wait_ns < 0)
+    return bad("sync interpolate_max_wait_ns " + ns_text(c.interpolate_max_wait_ns) + " must be >= 0");
+  if (c.history_span_ns <= 0) return bad("sync history_span_ns " + ns_text(c.history_span_ns) + " must be > 0");
+  if (c.max_history < 2 || c.max_history > kMaxYawHistory)
+    return bad("sync max_history " + std::to_string(c.max_history) + " is outside [2, " +
+               std::to_string(kMaxYawHistory) + "]");
+  if (c.max_pending < 1 || c.max_pending > kMaxPendingSyncFrames)
+    return bad("sync max_pending " + std::to_string(c.max_pending) + " is outside [1, " +
+               std::to_string(kMaxPendingSyncFrames) + "]");
+  for (const auto& [name, v] : {std::pair{"yaw_sensor_sigma_rad", c.yaw_sensor_sigma_rad},
+                                std::pair{"yaw_rate_uncertainty_rad_per_s", c.yaw_rate_uncertainty_rad_per_s},
+                                std::pair{"max_yaw_accel_rad_per_s2", c.max_yaw_accel_rad_per_s2}}) {
+    if (!std::isfinite(v) || v < 0.0) return bad(std::string("sync ") + name + " " + std::to_string(v) + " must be finite and >= 0");
+  }
+  return Status::Ok();
+}
+
+Expected<YawSynchronizer> YawSynchronizer::create(const SyncConfig& config) {
+  if (Status s = validate(config); !s) return s.error();
+  return YawSynchronizer(config);
+}
+
+YawSynchronizer::YawSynchronizer(const SyncConfig& config)
+    : config_(config), filter_interval_ns_(config.filter_initial_interval_ns) {}
+
+std::optional<YawSample> YawSynchronizer::newest() const {
+  if (history_.empty()) return std::nullopt;
+  return history_.back();
+}
+
+Status YawSynchronizer::push_yaw(const YawSample& sample) {
+  if (!std::isfinite(sample.yaw_rad))
+    return make_error(ErrorCode::kInvalidArgument,
+                      "yaw sample at t_ns " + std::to_string(sample.t_ns) + " has non-finite yaw_rad " +
+                          std::to_string(sample.yaw_rad));
+  if (!history_.empty() && sample.t_ns < history_.back().t_ns)
+    return make_error(ErrorCode::kOutOfOrder,
+                      "yaw sample t_ns " + std::to_string(sample.t_ns) + " is before the previous sample's " +
+                          std::to_string(history_.back().t_ns));
+  const YawSample wrapped{sample.t_ns, wrap_angle_rad(sample.yaw_rad)};
+  if (!history_.empty() && sample.t_ns == history_.back().t_ns) {
+    history_.back() = wrapped;
+  } else {
+    history_.push_back(wrapped);
+  }
+  prune();
+  return Status::Ok();
+}
+
+void YawSynchronizer::prune() {
+  while (history_.size() > config_.max_history) history_.pop_front();
+  // Keep two samples whatever their age, so rate and interpolation still work.
+  const TimeNs horizon = history_.back().t_ns - config_.history_span_ns;
+  while (history_.size() > 2 && history_[1].t_ns < horizon) history_.pop_front();
+}
+
+std::vector<SyncResult> YawSynchronizer::request(FrameKey key, TimeNs exposure_t_ns) {
+  if (pending_.size() >= config_.max_pending) {
+    // Release the oldest undecided frame rather than grow: a robot that sends
+    // frames but no yaw must not make us buffer without bound.
+    for (Pending& p : pending_) {
+      if (p.result) continue;
+      SyncResult r{p.key, p.exposure_t_ns, std::nullopt, SyncFailure::kQueueFull,
+                   "released unmatched: " + std::to_string(config_.max_pending) +
+                       " frames were waiting for yaw (max_pending)"};
+      p.result = std::move(r);
+      break;
+    }
+  }
+  Pending frame{key, exposure_t_ns, std::nullopt};
+  // `latest` is decided by what has arrived when the frame is processed.
+  if (config_.policy == SyncPolicy::kLatest) frame.result = decide(frame, std::nullopt);
+  pending_.push_back(std::move(frame));
+  return release(std::nullopt);
+}
+
+std::vector<SyncResult> YawSynchronizer::take_ready() { return release(std::nullopt); }
+
+std::vector<SyncResult> YawSynchronizer::expire(TimeNs now_ns) { return release(now_ns); }
+
+std::vector<SyncResult> YawSynchronizer::release(std::optional<TimeNs> now_ns) {
+  for (Pending& p : pending_) {
+    if (!p.result) p.result = decide(p, now_ns);
+  }
+  std::vector<SyncResult> out;
+  // Request order: a later frame waits for an earlier one still undecided.
+  while (!pending_.empty() && pending_.front().result) {
+    out.push_back(std::move(*pending_.front().result));
+    pending_.pop_front();
+  }
+  return out;
+}
+
+std::optional<SyncResult> YawSynchronizer::decide(const Pending& frame, std::optional<TimeNs> now_ns) {
+  switch (config_.policy) {
+    case SyncPolicy::kLatest:
+      if (history_.empty()) return no_yaw(frame);
+      return match_single(frame, history_.back(), SyncMethod::kLatest);
+    case SyncPolicy::kFilter: return decide_filter(frame, now_ns);
+    case SyncPolicy::kInterpolate: return decide_interpolate(frame, now_ns);
+  }
+  return no_yaw(frame);
+}
+
+SyncResult YawSynchronizer::no_yaw(const Pending& frame) const {
+  return SyncResult{frame.key, frame.exposure_t_ns, std::nullopt, SyncFailure::kNoYaw,
+                    "no yaw sample had arrived for the frame exposed at t_ns " +
+                        std::to_string(frame.exposure_t_ns)};
+}
+
+SyncResult YawSynchronizer::match_single(const Pending& frame, const YawSample& sample,
+                                         SyncMethod method) const {
+  YawMatch m;
+  m.yaw_rad = sample.yaw_rad;
+  m.gap_ns = abs_ns(sample.t_ns - frame.exposure_t_ns);
+  m.yaw_rate_rad_per_s = rate_near(frame.exposure_t_ns);
+  m.method = method;
+  const double turned = (std::abs(m.yaw_rate_rad_per_s) + config_.yaw_rate_uncertainty_rad_per_s) *
+                        ns_to_s(m.gap_ns);
+  m.yaw_sigma_rad = std::hypot(config_.yaw_sensor_sigma_rad, turned);
+  return SyncResult{frame.key, frame.exposure_t_ns, m, SyncFailure::kNoYaw, {}};
+}
+
+std::optional<SyncResult> YawSynchronizer::decide_filter(const Pending& frame,
+                                                         std::optional<TimeNs> now_ns) {
+  const TimeNs t = frame.exposure_t_ns;
+  if (last_filter_match_t_ns_ && t - *last_filter_match_t_ns_ > config_.filter_stall_ns &&
+      filter_interval_ns_ < config_.filter_max_interval_ns) {
+    // Fixes stalled: let more distant samples in, trading sync quality for
+    // continuity (the paper's adaptive relaxation).
+    adapt_filter(false, 0, t);
+  }
+  const auto after = std::lower_bound(history_.begin(), history_.end(), t,
+                                      [](const YawSample& s, TimeNs v) { return s.t_ns < v; });
+  const YawSample* nearest = nullptr;
+  if (after != history_.end()) {
+    nearest = &*after;
+    if (after != history_.begin()) {
+      const YawSample& before = *(after - 1);
+      if (t - before.t_ns <= after->t_ns - t) nearest = &before;
+    }
+  } else {
+    // Every sample is older than the exposure: a closer one may still come,
+    // until the interval has passed.
+    if (!now_ns || *now_ns - t < filter_interval_ns_) return std::nullopt;
+    if (history_.empty()) return no_yaw(frame);
+    nearest = &history_.back();
+  }
+  const TimeNs gap = abs_ns(nearest->t_ns - t);
+  if (gap > filter_interval_ns_) {
+    SyncResult miss{frame.key, t, std::nullopt, SyncFailure::kOutsideInterval,
+                    "nearest yaw sample is " + ns_text(gap) + " from the exposure at t_ns " +
+                        std::to_string(t) + ", beyond the filter interval " + ns_text(filter_interval_ns_)};
+    adapt_filter(false, gap, t);
+    return miss;
+  }
+  SyncResult hit = match_single(frame, *nearest, SyncMethod::kNearest);
+  adapt_filter(true, gap, t);
+  return hit;
+}
+
+void YawSynchronizer::adapt_filter(bool matched, TimeNs gap_ns, TimeNs exposure_t_ns) {
+  const auto clamp = [this](double v) {
+    return static_cast<TimeNs>(std::clamp(v, static_cast<double>(config_.filter_min_interval_ns),
+                                          static_cast<double>(config_.filter_max_interval_ns)));
+  };
+  if (!matched) {
+    filter_interval_ns_ = clamp(static_cast<double>(filter_interval_ns_) * config_.filter_widen_factor);
+    return;
+  }
+  last_filter_match_t_ns_ = exposure_t_ns;
+  // Flowing: tighten halfway towards a margin over the gap just seen, so the
+  // interval follows the sensor's real spacing instead of collapsing.
+  const double target = config_.filter_narrow_margin * static_cast<double>(gap_ns);
+  if (target < static_cast<double>(filter_interval_ns_)) {
+    filter_interval_ns_ = clamp(0.5 * (static_cast<double>(filter_interval_ns_) + target));
+  }
+}
+
+std::optional<SyncResult> YawSynchronizer::decide_interpolate(const Pending& frame,
+                                                              std::optional<TimeNs> now_ns) {
+  const TimeNs t = frame.exposure_t_ns;
+  const auto after = std::lower_bound(history_.begin(), history_.end(), t,
+                                      [](const YawSample& s, TimeNs v) { return s.t_ns < v; });
+  if (after == history_.end()) {
+    if (!now_ns || *now_ns - t < config_.interpolate_max_wait_ns) return std::nullopt;
+    if (history_.empty()) return no_yaw(frame);
+    return match_single(frame, history_.back(), SyncMethod::kLatestFallback);
+  }
+  if (after->t_ns == t || after == history_.begin()) {
+    // An exact sample, or an exposure older than the whole history.
+    return match_single(frame, *after, after->t_ns == t ? SyncMethod::kInterpolated : SyncMethod::kNearest);
+  }
+  const YawSample& a = *(after - 1);
+  const YawSample& b = *after;
+  YawMatch m;
+  m.yaw_rad = interpolate_yaw(a, b, t);
+  m.gap_ns = b.t_ns - a.t_ns;
+  m.yaw_rate_rad_per_s = slope_rad_per_s(a, b);
+  m.method = SyncMethod::kInterpolated;
+  const double h1 = ns_to_s(t - a.t_ns), h2 = ns_to_s(b.t_ns - t);
+  m.yaw_sigma_rad = std::hypot(config_.yaw_sensor_sigma_rad, 0.5 * config_.max_yaw_accel_rad_per_s2 * h1 * h2);
+  return SyncResult{frame.key, t, m, SyncFailure::kNoYaw, {}};
+}
+
+double YawSynchronizer::rate_near(TimeNs t_ns) const {
+  if (history_.size() < 2) return 0.0;
+  auto after = std::lower_bound(history_.begin(), history_.end(), t_ns,
+                                [](const YawSample& s, TimeNs v) { return s.t_ns < v; });
+  if (after == history_.end()) after = history_.end() - 1;
+  if (after == history_.begin()) after = history_.begin() + 1;
+  return slope_rad_per_s(*(after - 1), *after);
+}
+
+std::optional<double> YawSynchronizer::yaw_at(TimeNs t_ns) const {
+  if (history_.empty() || t_ns < history_.front().t_ns || t_ns > history_.back().t_ns) return std::nullopt;
+  const auto after = std::lower_bound(history_.begin(), history_.end(), t_ns,
+                                      [](const YawSample& s, TimeNs v) { return s.t_ns < v; });
+  if (after->t_ns == t_ns || after == history_.begin()) return after->yaw_rad;
+  return interpolate_yaw(*(after - 1), *after, t_ns);
+}
+
+}  // namespace vlp
