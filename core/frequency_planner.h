@@ -23,7 +23,8 @@ struct FrequencyPlan {
   std::vector<int> period_rows;
   std::vector<double> frequencies_hz;  // 1 / (period_rows * line_time_s)
   // Smallest gap between neighbouring periods, and between neighbouring
-  // frequencies (always between the two highest); 0 for a single frequency.
+  // frequencies (for equal row gaps, between the two lowest: the Hz gap of a
+  // row shrinks as the period grows); 0 for a single frequency.
   int min_separation_rows = 0;
   double min_separation_hz = 0.0;
 };
