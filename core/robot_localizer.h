@@ -1,0 +1,181 @@
+#pragma once
+// One robot's positioning pipeline: decoded frames + yaw + wheel odometry in,
+// positions out (issue 2 items 6-8).
+//
+//   frame (FrameObservation, from decode_frame)
+//     -> usable lights: modulated, identified, in the current map
+//     -> yaw matched at the reference light's exposure instant (YawSynchronizer)
+//     -> one LED: solve_single_led with that yaw; two or more: solve_multi_led
+//        with the yaw as a prior (and the fix's yaw refines the yaw sensor's
+//        bias estimate)
+//     -> pose at the frame's t_ns; anchors dead reckoning
+//   no usable light, no yaw, or no solution
+//     -> the last fix carried forward with odometry (source odom), so the robot
+//        always has a position once it has had one fix.
+//
+// Rolling shutter (item 6d): a light on sensor row v was exposed at
+// t_ns + camera.row_mid_exposure_s(v); yaw and odometry motion are taken at
+// that instant and the pose is reported at the frame's t_ns.
+//
+// Outputs come out in the order frames were added, as values, from
+// take_outputs() and expire(now); the caller chooses "now" (a server timer or
+// replay's merged clock), so the class holds no clock.
+//
+// Thread safety: none. One instance per robot, fed in time order from one
+// strand or thread. set_map may swap the map between calls (hot reload).
+
+#include <cstddef>
+#include <cstdint>
+#include <deque>
+#include <memory>
+#include <optional>
+#include <string>
+#include <variant>
+#include <vector>
+
+#include "core/camera_model.h"
+#include "core/dead_reckoning.h"
+#include "core/expected.h"
+#include "core/frame_decoder.h"
+#include "core/led_map.h"
+#include "core/pose.h"
+#include "core/solver_common.h"
+#include "core/yaw_synchronizer.h"
+
+namespace vlp {
+
+// Frames accepted but not yet answered (waiting for yaw, or behind one that is).
+inline constexpr std::size_t kMaxPendingLocalizerFrames = kMaxPendingSyncFrames;
+
+enum class NoFixReason {
+  kNoLed,         // no light of the system in view
+  kUnknownLed,    // a modulated light whose frequency (or id) is not in the map
+  kAmbiguous,     // a frequency that matches two LEDs, or one LED claimed twice
+  kCutOff,        // the only lights are cut off by the crop or sensor edge
+  kSyncTimeout,   // no yaw could be matched with the frame
+  kSolverFailed,  // the solver found no pose
+  kNoMap,         // no map has been set
+};
+const char* to_string(NoFixReason reason);
+
+enum class FixSource { kVlp, kOdom };
+const char* to_string(FixSource source);
+
+struct NoFix {
+  NoFixReason reason = NoFixReason::kNoLed;
+  std::string message;
+};
+
+struct Fix {
+  Pose2 pose;  // base_link in map at the output's t_ns
+  Covariance6 covariance = Covariance6::Identity() * kUnobservedVariance;
+  FixSource source = FixSource::kVlp;
+  std::vector<std::uint32_t> led_ids;  // empty for odom
+  // Time span the yaw was matched across (YawMatch::gap_ns); 0 for odom.
+  TimeNs sync_gap_ns = 0;
+  bool yaw_estimated = false;  // yaw solved from two or more LEDs
+  // For odom: why this frame gave no VLP fix.
+  std::optional<NoFix> vlp_miss;
+};
+
+struct LocalizerOutput {
+  TimeNs t_ns = 0;    // the frame's t_ns
+  FrameKey key = 0;   // returned by add_frame_observation
+  std::variant<Fix, NoFix> result;
+
+  const Fix* fix() const { return std::get_if<Fix>(&result); }
+  const NoFix* no_fix() const { return std::get_if<NoFix>(&result); }
+};
+
+struct YawBiasConfig {
+  // Estimate sensor yaw - LED yaw from multi-LED fixes and subtract it from
+  // the yaw given to the single-LED solver (issue item 6b: check and correct
+  // the yaw sensor).
+  bool enabled = true;
+  // Exponential smoothing weight of each new multi-LED fix.
+  double gain = 0.1;
+  // Multi-LED fixes whose yaw sigma exceeds this do not count.
+  double max_fix_yaw_sigma_rad = 0.01;
+  // Fixes needed before the estimate is applied.
+  int min_fixes = 3;
+  // A disagreement larger than this is an outlier (a wrong fix), not bias.
+  double max_bias_rad = 0.2;
+};
+
+struct LocalizerConfig {
+  CameraModel camera;
+  Mount mount;
+  SyncConfig sync;
+  DeadReckoningConfig odometry;
+  // base_link's height on a flat floor; nullopt: depth from disc size only.
+  std::optional<FlatFloor> floor = FlatFloor{0.0, 0.01};
+  bool use_diameter = true;
+  YawBiasConfig yaw_bias;
+  // Lights below this decoder confidence are not used for positioning.
+  double min_confidence = 0.0;
+  std::size_t max_pending = kMaxPendingLocalizerFrames;  // <= kMaxPendingLocalizerFrames
+};
+
+// Checks camera, mount, sync and odometry configs and the limits.
+Status validate(const LocalizerConfig& config);
+
+class RobotLocalizer {
+ public:
+  static Expected<RobotLocalizer> create(const LocalizerConfig& config,
+                                         std::shared_ptr<const LedMap> map = nullptr);
+
+  // Swaps the map; frames already queued are solved with the new one.
+  void set_map(std::shared_ptr<const LedMap> map);
+  const std::shared_ptr<const LedMap>& map() const { return map_; }
+
+  // Both reject non-finite values and time going backwards (kOutOfOrder).
+  Status add_yaw(const YawSample& sample);
+  Status add_odometry(const OdomSample& sample);
+
+  // Queues a frame; its output comes from take_outputs()/expire(). Frames
+  // must come in non-decreasing t_ns; too many lights is kLimitExceeded.
+  Expected<FrameKey> add_frame_observation(FrameObservation frame);
+
+  // Outputs decided by the inputs so far, in frame order.
+  std::vector<LocalizerOutput> take_outputs();
+  // Also answers frames whose wait for yaw has run out by now_ns.
+  std::vector<LocalizerOutput> expire(TimeNs now_ns);
+
+  // sensor yaw - LED yaw, once min_fixes multi-LED fixes have been seen.
+  std::optional<double> yaw_bias_rad() const;
+  std::optional<PoseEstimate> last_vlp_fix() const { return last_vlp_fix_; }
+  std::size_t pending() const { return pending_.size(); }
+  const LocalizerConfig& config() const { return config_; }
+
+ private:
+  RobotLocalizer(const LocalizerConfig& config, YawSynchronizer sync, DeadReckoning odometry,
+                 std::shared_ptr<const LedMap> map);
+
+  struct Pending {
+    FrameKey key = 0;
+    FrameObservation frame;
+    bool needs_yaw = false;
+    std::optional<SyncResult> sync;
+  };
+
+  void absorb(std::vector<SyncResult> results);
+  std::vector<LocalizerOutput> drain();
+  LocalizerOutput solve(const Pending& frame);
+  std::variant<Fix, NoFix> solve_vlp(const Pending& frame);
+  LocalizerOutput carry_forward(const Pending& frame, NoFix why);
+  Pose2 frame_to(TimeNs frame_t_ns, TimeNs t_ns, double yaw_rate_rad_per_s) const;
+  void update_yaw_bias(double sensor_yaw_rad, const PoseFix& fix);
+
+  LocalizerConfig config_;
+  YawSynchronizer sync_;
+  DeadReckoning odometry_;
+  std::shared_ptr<const LedMap> map_;
+  std::deque<Pending> pending_;
+  FrameKey next_key_ = 0;
+  std::optional<TimeNs> last_frame_t_ns_;
+  std::optional<PoseEstimate> last_vlp_fix_;
+  double yaw_bias_rad_ = 0.0;
+  int yaw_bias_fixes_ = 0;
+};
+
+}  // namespace vlp
