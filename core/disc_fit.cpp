@@ -1,0 +1,181 @@
+#include "core/disc_fit.h"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include <Eigen/Cholesky>
+
+namespace vlp {
+namespace {
+
+struct RowEdges {
+  double left_px = 0.0;
+  double right_px = 0.0;
+  double y_px = 0.0;
+  bool has_left = false;
+  bool has_right = false;
+  bool clipped = false;
+};
+
+// Sub-pixel position where the samples cross `level` between i-1 and i.
+double crossing(const std::uint8_t* row, int below, int above, double level) {
+  const double a = row[below], b = row[above];
+  const double t = (b == a) ? 0.5 : std::clamp((level - a) / (b - a), 0.0, 1.0);
+  return below + t * (above - below);
+}
+
+}  // namespace
+
+DiscEdges find_disc_edges(const GrayImageView& image, const Blob& blob, double background,
+                          double peak, const DiscEdgeOptions& options) {
+  DiscEdges out;
+  if (image.empty() || peak <= background) return out;
+  const int y0 = std::max(blob.y_min, 0), y1 = std::min(blob.y_max, image.height_px - 1);
+  // A little beyond the box so the edge's foot is seen; the box holds every
+  // pixel above the segmentation level, not the whole soft edge.
+  constexpr int kEdgePadPx = 3;
+  const int x_lo = std::max(blob.x_min - kEdgePadPx, 0);
+  const int x_hi = std::min(blob.x_max + kEdgePadPx, image.width_px - 1);
+  const double contrast = peak - background;
+  const double run_level = background + 0.25 * contrast;
+
+  std::vector<RowEdges> rows;
+  rows.reserve(static_cast<std::size_t>(std::max(y1 - y0 + 1, 0)));
+  int unclipped = 0;
+  for (int y = y0; y <= y1; ++y) {
+    const std::uint8_t* row = image.row(y);
+    int first = x_lo;
+    while (first <= x_hi && row[first] < run_level) ++first;
+    if (first > x_hi) continue;
+    int last = x_hi;
+    while (last > first && row[last] < run_level) --last;
+    const int chord = last - first + 1;
+    if (chord < options.min_chord_px) continue;
+    // The plateau from the inner half of the chord, clear of both edges.
+    int sum = 0;
+    const int p0 = first + chord / 4, p1 = last - chord / 4;
+    for (int x = p0; x <= p1; ++x) sum += row[x];
+    const double plateau = static_cast<double>(sum) / (p1 - p0 + 1);
+    if (plateau - background < options.min_plateau_fraction * contrast) continue;
+    const double half = background + 0.5 * (plateau - background);
+
+    RowEdges e;
+    e.y_px = y;
+    e.clipped = plateau >= options.saturation_level;
+    int i = first;
+    while (i <= last && row[i] < half) ++i;
+    if (i > x_lo && i <= last) {
+      e.left_px = crossing(row, i - 1, i, half);
+      e.has_left = true;
+    } else if (i == x_lo && x_lo == 0) {
+      out.touches_border = true;
+    }
+    int j = last;
+    while (j >= first && row[j] < half) --j;
+    if (j < x_hi && j >= first) {
+      e.right_px = crossing(row, j + 1, j, half);
+      e.has_right = true;
+    } else if (j == x_hi && x_hi == image.width_px - 1) {
+      out.touches_border = true;
+    }
+    if (!e.has_left && !e.has_right) continue;
+    if (!e.clipped) ++unclipped;
+    rows.push_back(e);
+  }
+
+  const bool drop_clipped = unclipped >= options.min_unclipped_rows;
+  for (const RowEdges& e : rows) {
+    if (e.clipped && drop_clipped) continue;
+    out.saturated = out.saturated || e.clipped;
+    if (e.has_left) out.points.emplace_back(e.left_px, e.y_px);
+    if (e.has_right) out.points.emplace_back(e.right_px, e.y_px);
+    ++out.rows_used;
+  }
+  return out;
+}
+
+Expected<CircleFit> fit_circle(std::span<const Eigen::Vector2d> points) {
+  const int n = static_cast<int>(points.size());
+  if (n < kMinCircleFitPoints || n > kMaxCircleFitPoints) {
+    return make_error(ErrorCode::kInvalidArgument,
+                      "circle fit needs " + std::to_string(kMinCircleFitPoints) + ".." +
+                          std::to_string(kMaxCircleFitPoints) + " points, got " +
+                          std::to_string(n));
+  }
+  Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+  for (const Eigen::Vector2d& p : points) {
+    if (!p.allFinite()) return make_error(ErrorCode::kInvalidArgument, "circle fit: non-finite point");
+    mean += p;
+  }
+  mean /= n;
+
+  // Kasa: minimise sum (x^2 + y^2 + D x + E y + F)^2 about the mean, which
+  // keeps the normal equations well conditioned.
+  Eigen::Matrix3d ata = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d atb = Eigen::Vector3d::Zero();
+  for (const Eigen::Vector2d& p : points) {
+    const Eigen::Vector2d q = p - mean;
+    const Eigen::Vector3d a(q.x(), q.y(), 1.0);
+    ata += a * a.transpose();
+    atb -= a * q.squaredNorm();
+  }
+  const Eigen::LDLT<Eigen::Matrix3d> kasa(ata);
+  if (kasa.info() != Eigen::Success || !kasa.isPositive()) {
+    return make_error(ErrorCode::kNoSolution, "circle fit: degenerate points");
+  }
+  const Eigen::Vector3d def = kasa.solve(atb);
+  Eigen::Vector2d c(-0.5 * def.x(), -0.5 * def.y());
+  double r2 = c.squaredNorm() - def.z();
+  if (!std::isfinite(r2) || r2 <= 0.0) {
+    return make_error(ErrorCode::kNoSolution, "circle fit: points are collinear");
+  }
+  double r = std::sqrt(r2);
+
+  // Geometric refinement: Gauss-Newton on the radial residuals, which the
+  // algebraic fit biases when the arc is partial.
+  constexpr int kMaxIterations = 20;
+  constexpr double kStepTolerancePx = 1e-9;
+  Eigen::Matrix3d jtj = Eigen::Matrix3d::Zero();
+  double sum_sq = 0.0;
+  for (int iter = 0; iter < kMaxIterations; ++iter) {
+    jtj.setZero();
+    Eigen::Vector3d jtr = Eigen::Vector3d::Zero();
+    sum_sq = 0.0;
+    for (const Eigen::Vector2d& p : points) {
+      const Eigen::Vector2d d = p - mean - c;
+      const double dist = d.norm();
+      if (dist < 1e-12) continue;
+      const Eigen::Vector3d j(-d.x() / dist, -d.y() / dist, -1.0);
+      const double res = dist - r;
+      jtj += j * j.transpose();
+      jtr += j * res;
+      sum_sq += res * res;
+    }
+    const Eigen::LDLT<Eigen::Matrix3d> ldlt(jtj);
+    if (ldlt.info() != Eigen::Success) break;
+    const Eigen::Vector3d step = -ldlt.solve(jtr);
+    if (!step.allFinite()) {
+      return make_error(ErrorCode::kNoSolution, "circle fit: geometric refinement diverged");
+    }
+    c += step.head<2>();
+    r += step.z();
+    if (step.norm() < kStepTolerancePx) break;
+  }
+  if (!(r > 0.0) || !c.allFinite()) {
+    return make_error(ErrorCode::kNoSolution, "circle fit: no positive radius");
+  }
+
+  CircleFit fit;
+  fit.cx_px = c.x() + mean.x();
+  fit.cy_px = c.y() + mean.y();
+  fit.radius_px = r;
+  fit.point_count = n;
+  fit.rms_residual_px = std::sqrt(sum_sq / n);
+  const double variance = n > 3 ? sum_sq / (n - 3) : sum_sq;
+  const Eigen::LDLT<Eigen::Matrix3d> cov(jtj);
+  fit.covariance = variance * cov.solve(Eigen::Matrix3d::Identity());
+  return fit;
+}
+
+}  // namespace vlp

@@ -1,0 +1,380 @@
+#include "core/stripe_period.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <string>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+
+namespace vlp {
+namespace {
+
+constexpr double kTwoPi = 2.0 * std::numbers::pi;
+constexpr int kBaselineTerms = 3;  // 1, tau, tau^2
+constexpr int kMaxParams = kBaselineTerms + 2 * kMaxStripeHarmonics + 1;
+using ParamMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxParams, kMaxParams>;
+using ParamVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxParams, 1>;
+
+// The valid rows, centred so that phase and frequency decorrelate.
+struct Samples {
+  std::vector<double> t;    // row - centre
+  std::vector<double> tau;  // t / half span, for the baseline
+  std::vector<double> y;
+  std::vector<double> w;
+  std::vector<int> index;   // position in the full profile (for lags)
+  int span = 0;             // full profile length covered
+};
+
+Samples valid_samples(const RowProfile& profile) {
+  Samples s;
+  int first = -1, last = -1;
+  for (int i = 0; i < static_cast<int>(profile.value.size()); ++i) {
+    if (profile.weight[static_cast<std::size_t>(i)] > 0.0) {
+      if (first < 0) first = i;
+      last = i;
+    }
+  }
+  if (first < 0) return s;
+  s.span = last - first + 1;
+  const double centre = 0.5 * (first + last);
+  const double half = std::max(0.5 * (last - first), 1.0);
+  for (int i = first; i <= last; ++i) {
+    const double w = profile.weight[static_cast<std::size_t>(i)];
+    if (w <= 0.0) continue;
+    s.t.push_back(i - centre);
+    s.tau.push_back((i - centre) / half);
+    s.y.push_back(profile.value[static_cast<std::size_t>(i)]);
+    s.w.push_back(w);
+    s.index.push_back(i - first);
+  }
+  return s;
+}
+
+// cos and sin of 2 pi f t for increasing t: a rotation per one-row step
+// (profiles are mostly contiguous), a direct evaluation across gaps.
+class Phasor {
+ public:
+  explicit Phasor(double f)
+      : f_(f), step_c_(std::cos(kTwoPi * f)), step_s_(std::sin(kTwoPi * f)) {}
+  void at(double t, double* c, double* s) {
+    if (started_ && t == last_t_ + 1.0) {
+      const double next_c = c_ * step_c_ - s_ * step_s_;
+      s_ = s_ * step_c_ + c_ * step_s_;
+      c_ = next_c;
+    } else {
+      c_ = std::cos(kTwoPi * f_ * t);
+      s_ = std::sin(kTwoPi * f_ * t);
+      started_ = true;
+    }
+    last_t_ = t;
+    *c = c_;
+    *s = s_;
+  }
+
+ private:
+  double f_, step_c_, step_s_;
+  double c_ = 1.0, s_ = 0.0, last_t_ = 0.0;
+  bool started_ = false;
+};
+
+// Weighted residual of the quadratic baseline, and its weighted sum of squares.
+std::vector<double> detrend(const Samples& s, double* baseline_ss) {
+  Eigen::Matrix3d ata = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d atb = Eigen::Vector3d::Zero();
+  for (std::size_t i = 0; i < s.y.size(); ++i) {
+    const Eigen::Vector3d a(1.0, s.tau[i], s.tau[i] * s.tau[i]);
+    ata += s.w[i] * a * a.transpose();
+    atb += s.w[i] * a * s.y[i];
+  }
+  const Eigen::Vector3d coef = ata.ldlt().solve(atb);
+  std::vector<double> e(s.y.size());
+  *baseline_ss = 0.0;
+  for (std::size_t i = 0; i < s.y.size(); ++i) {
+    e[i] = s.y[i] - (coef(0) + coef(1) * s.tau[i] + coef(2) * s.tau[i] * s.tau[i]);
+    *baseline_ss += s.w[i] * e[i] * e[i];
+  }
+  return e;
+}
+
+// Coarse period in rows from the normalised autocorrelation of the
+// detrended profile: the first local maximum past the first negative lobe
+// that reaches most of the highest one (a square wave's autocorrelation
+// peaks about equally at P, 2P, ...). 0 when there is none.
+double coarse_period(const Samples& s, const std::vector<double>& e, double min_period,
+                     int max_lag) {
+  std::vector<double> dense(static_cast<std::size_t>(s.span), 0.0);
+  std::vector<std::uint8_t> valid(static_cast<std::size_t>(s.span), 0);
+  for (std::size_t i = 0; i < e.size(); ++i) {
+    dense[static_cast<std::size_t>(s.index[i])] = e[i];
+    valid[static_cast<std::size_t>(s.index[i])] = 1;
+  }
+  std::vector<double> ac(static_cast<std::size_t>(max_lag + 2), 0.0);
+  for (int lag = 1; lag <= max_lag + 1 && lag < s.span; ++lag) {
+    double xy = 0.0, xx = 0.0, yy = 0.0;
+    for (int i = 0; i + lag < s.span; ++i) {
+      const double a = dense[static_cast<std::size_t>(i)], b = dense[static_cast<std::size_t>(i + lag)];
+      xy += a * b;
+      xx += a * a;
+      yy += b * b;
+    }
+    ac[static_cast<std::size_t>(lag)] = (xx > 0.0 && yy > 0.0) ? xy / std::sqrt(xx * yy) : 0.0;
+  }
+  int start = 1;
+  while (start <= max_lag && ac[static_cast<std::size_t>(start)] > 0.0) ++start;
+  if (start > max_lag) return 0.0;
+  const int min_lag = std::max(start, static_cast<int>(std::floor(min_period)));
+  double best = 0.0;
+  for (int lag = min_lag; lag <= max_lag; ++lag) {
+    const double v = ac[static_cast<std::size_t>(lag)];
+    if (v > ac[static_cast<std::size_t>(lag - 1)] && v >= ac[static_cast<std::size_t>(lag + 1)]) {
+      best = std::max(best, v);
+    }
+  }
+  if (best <= 0.0) return 0.0;
+  constexpr double kHarmonicPeakRatio = 0.8;
+  for (int lag = min_lag; lag <= max_lag; ++lag) {
+    const double v = ac[static_cast<std::size_t>(lag)];
+    const double before = ac[static_cast<std::size_t>(lag - 1)];
+    const double after = ac[static_cast<std::size_t>(lag + 1)];
+    if (v > before && v >= after && v >= kHarmonicPeakRatio * best) {
+      const double curvature = before - 2.0 * v + after;
+      const double shift = curvature < 0.0 ? 0.5 * (before - after) / curvature : 0.0;
+      return lag + std::clamp(shift, -0.5, 0.5);
+    }
+  }
+  return 0.0;
+}
+
+// Energy of the best weighted sinusoid at `f` cycles/row in the detrended
+// profile (a weighted periodogram), via a rotation recurrence.
+double sinusoid_energy(const Samples& s, const std::vector<double>& e, double f) {
+  double scc = 0.0, sss = 0.0, scs = 0.0, sec = 0.0, ses = 0.0;
+  Phasor phasor(f);
+  for (std::size_t i = 0; i < e.size(); ++i) {
+    double c = 0.0, sn = 0.0;
+    phasor.at(s.t[i], &c, &sn);
+    const double w = s.w[i];
+    scc += w * c * c;
+    sss += w * sn * sn;
+    scs += w * c * sn;
+    sec += w * e[i] * c;
+    ses += w * e[i] * sn;
+  }
+  const double det = scc * sss - scs * scs;
+  if (det <= 0.0) return 0.0;
+  const double b = (sss * sec - scs * ses) / det;
+  const double c = (scc * ses - scs * sec) / det;
+  return b * sec + c * ses;
+}
+
+// Fills one row of the model's design: baseline, harmonics, d/df.
+void design_row(double t, double tau, double c1, double s1, int harmonics, const ParamVector& p,
+                ParamVector* row) {
+  (*row)(0) = 1.0;
+  (*row)(1) = tau;
+  (*row)(2) = tau * tau;
+  double ck = c1, sk = s1, dfreq = 0.0;
+  for (int k = 1; k <= harmonics; ++k) {
+    const int at = kBaselineTerms + 2 * (k - 1);
+    (*row)(at) = ck;
+    (*row)(at + 1) = sk;
+    dfreq += kTwoPi * k * t * (-p(at) * sk + p(at + 1) * ck);
+    const double next_c = ck * c1 - sk * s1;
+    sk = sk * c1 + ck * s1;
+    ck = next_c;
+  }
+  (*row)(kBaselineTerms + 2 * harmonics) = dfreq;
+}
+
+}  // namespace
+
+RowProfile chord_row_profile(const GrayImageView& image, double cx_px, double cy_px,
+                             double radius_px, double inner_margin_px) {
+  RowProfile profile;
+  if (image.empty() || !(radius_px > inner_margin_px) || !std::isfinite(cx_px) ||
+      !std::isfinite(cy_px)) {
+    return profile;
+  }
+  const double inner = radius_px - inner_margin_px;
+  const int y0 = std::max(0, static_cast<int>(std::ceil(cy_px - inner)));
+  const int y1 = std::min(image.height_px - 1, static_cast<int>(std::floor(cy_px + inner)));
+  if (y1 < y0) return profile;
+  profile.row_offset = y0;
+  profile.value.assign(static_cast<std::size_t>(y1 - y0 + 1), 0.0);
+  profile.weight.assign(static_cast<std::size_t>(y1 - y0 + 1), 0.0);
+  for (int y = y0; y <= y1; ++y) {
+    const double dy = y - cy_px;
+    const double half = std::sqrt(std::max(inner * inner - dy * dy, 0.0));
+    const int x0 = std::max(0, static_cast<int>(std::ceil(cx_px - half)));
+    const int x1 = std::min(image.width_px - 1, static_cast<int>(std::floor(cx_px + half)));
+    if (x1 < x0) continue;
+    const std::uint8_t* row = image.row(y);
+    unsigned sum = 0;
+    for (int x = x0; x <= x1; ++x) sum += row[x];
+    const int n = x1 - x0 + 1;
+    profile.value[static_cast<std::size_t>(y - y0)] = static_cast<double>(sum) / n;
+    profile.weight[static_cast<std::size_t>(y - y0)] = n;
+  }
+  return profile;
+}
+
+Expected<PeriodEstimate> estimate_period(const RowProfile& profile, const PeriodConfig& config) {
+  if (profile.value.size() != profile.weight.size()) {
+    return make_error(ErrorCode::kInvalidArgument,
+                      "row profile has " + std::to_string(profile.value.size()) + " values but " +
+                          std::to_string(profile.weight.size()) + " weights");
+  }
+  if (profile.value.size() > static_cast<std::size_t>(kMaxProfileRows)) {
+    return make_error(ErrorCode::kLimitExceeded, "row profile of " +
+                                                     std::to_string(profile.value.size()) +
+                                                     " rows exceeds " + std::to_string(kMaxProfileRows));
+  }
+  for (std::size_t i = 0; i < profile.value.size(); ++i) {
+    if (!std::isfinite(profile.value[i]) || !std::isfinite(profile.weight[i]) ||
+        profile.weight[i] < 0.0) {
+      return make_error(ErrorCode::kInvalidArgument,
+                        "row profile sample " + std::to_string(i) + " is not finite or has a negative weight");
+    }
+  }
+  if (!(config.min_period_rows >= kMinStripePeriodRows) || !(config.min_periods >= 1.0) ||
+      config.max_harmonics < 1 || config.max_harmonics > kMaxStripeHarmonics ||
+      config.max_iterations < 1) {
+    return make_error(ErrorCode::kInvalidArgument, "period config out of range (min_period_rows " +
+                                                       std::to_string(config.min_period_rows) +
+                                                       ", max_harmonics " +
+                                                       std::to_string(config.max_harmonics) + ")");
+  }
+
+  const Samples s = valid_samples(profile);
+  const int n = static_cast<int>(s.y.size());
+  const int max_lag = static_cast<int>(std::floor(s.span / config.min_periods));
+  constexpr int kMinRows = 8;
+  if (n < kMinRows || max_lag < static_cast<int>(std::ceil(config.min_period_rows)) + 1) {
+    return make_error(ErrorCode::kNoSolution,
+                      "row profile has " + std::to_string(n) + " usable rows over a span of " +
+                          std::to_string(s.span) + ": too few for a period");
+  }
+
+  PeriodEstimate est;
+  est.rows_used = n;
+  double baseline_ss = 0.0;
+  const std::vector<double> e = detrend(s, &baseline_ss);
+  double mean_level = 0.0, weight_sum = 0.0;
+  for (int i = 0; i < n; ++i) {
+    mean_level += s.w[static_cast<std::size_t>(i)] * s.y[static_cast<std::size_t>(i)];
+    weight_sum += s.w[static_cast<std::size_t>(i)];
+  }
+  mean_level /= weight_sum;
+  if (baseline_ss <= 0.0) return est;  // perfectly flat: no stripes
+
+  const double p0 = coarse_period(s, e, config.min_period_rows, max_lag);
+  if (p0 <= 0.0) return est;
+
+  // Refine on the periodogram within +-0.75 row of the coarse period, on a
+  // grid finer than the peak's width (1 / span), then a parabola.
+  const double f_lo = 1.0 / (p0 + 0.75), f_hi = 1.0 / std::max(p0 - 0.75, config.min_period_rows);
+  const double step = 1.0 / (4.0 * s.span);
+  const int grid = std::clamp(static_cast<int>(std::ceil((f_hi - f_lo) / step)), 2, 256);
+  const double df = (f_hi - f_lo) / grid;
+  int best_k = 0;
+  double best_e = -1.0;
+  std::vector<double> energy(static_cast<std::size_t>(grid + 1));
+  for (int k = 0; k <= grid; ++k) {
+    energy[static_cast<std::size_t>(k)] = sinusoid_energy(s, e, f_lo + k * df);
+    if (energy[static_cast<std::size_t>(k)] > best_e) {
+      best_e = energy[static_cast<std::size_t>(k)];
+      best_k = k;
+    }
+  }
+  double f = f_lo + best_k * df;
+  if (best_k > 0 && best_k < grid) {
+    const double a = energy[static_cast<std::size_t>(best_k - 1)];
+    const double b = energy[static_cast<std::size_t>(best_k)];
+    const double c = energy[static_cast<std::size_t>(best_k + 1)];
+    const double curvature = a - 2.0 * b + c;
+    if (curvature < 0.0) f += std::clamp(0.5 * (a - c) / curvature, -0.5, 0.5) * df;
+  }
+
+  // Harmonics below Nyquist only (with a margin: at Nyquist the sine
+  // column vanishes).
+  constexpr double kMaxHarmonicCyclesPerRow = 0.45;
+  const int harmonics =
+      std::clamp(static_cast<int>(std::floor(kMaxHarmonicCyclesPerRow / f)), 1, config.max_harmonics);
+  const int linear = kBaselineTerms + 2 * harmonics;
+  const int params = linear + 1;
+  if (n <= params) return est;
+
+  // Linear parameters at the refined frequency, then Gauss-Newton on all.
+  ParamVector p = ParamVector::Zero(params);
+  ParamVector row(params);
+  ParamMatrix jtj(params, params);
+  ParamVector jtr(params);
+  auto accumulate = [&](bool with_frequency, double* ss) {
+    jtj.setZero();
+    jtr.setZero();
+    *ss = 0.0;
+    Phasor phasor(f);
+    for (int i = 0; i < n; ++i) {
+      const std::size_t u = static_cast<std::size_t>(i);
+      double c1 = 0.0, s1 = 0.0;
+      phasor.at(s.t[u], &c1, &s1);
+      design_row(s.t[u], s.tau[u], c1, s1, harmonics, p, &row);
+      if (!with_frequency) row(params - 1) = 0.0;
+      const double model = row.head(linear).dot(p.head(linear));
+      const double r = s.y[u] - model;
+      jtj.selfadjointView<Eigen::Lower>().rankUpdate(row, s.w[u]);
+      jtr += s.w[u] * r * row;
+      *ss += s.w[u] * r * r;
+    }
+    jtj.triangularView<Eigen::StrictlyUpper>() = jtj.transpose();
+  };
+  double ss = 0.0;
+  accumulate(false, &ss);
+  {
+    const Eigen::LDLT<ParamMatrix> ldlt(jtj.topLeftCorner(linear, linear));
+    p.head(linear) = ldlt.solve(jtr.head(linear));
+  }
+  for (int iter = 0; iter < config.max_iterations; ++iter) {
+    accumulate(true, &ss);
+    const Eigen::LDLT<ParamMatrix> ldlt(jtj);
+    if (ldlt.info() != Eigen::Success) break;
+    const ParamVector delta = ldlt.solve(jtr);
+    if (!delta.allFinite()) break;
+    p.head(linear) += delta.head(linear);
+    // Never let one step leave the periodogram peak it started on.
+    f += std::clamp(delta(params - 1), -df, df);
+    if (std::abs(delta(params - 1)) < 1e-9 * f) break;
+  }
+  accumulate(true, &ss);
+  if (!(f > 0.0) || !std::isfinite(f)) return est;
+
+  const double variance = ss / (n - params);
+  const Eigen::LDLT<ParamMatrix> ldlt(jtj);
+  const ParamVector unit = ParamVector::Unit(params, params - 1);
+  const double var_f = variance * ldlt.solve(unit)(params - 1);
+
+  // Peak-to-peak of the periodic part over one period.
+  constexpr int kDepthSamples = 64;
+  double lo = 0.0, hi = 0.0;
+  for (int k = 0; k < kDepthSamples; ++k) {
+    const double phase = kTwoPi * k / kDepthSamples;
+    double v = 0.0;
+    for (int h = 1; h <= harmonics; ++h) {
+      const int at = kBaselineTerms + 2 * (h - 1);
+      v += p(at) * std::cos(h * phase) + p(at + 1) * std::sin(h * phase);
+    }
+    lo = (k == 0) ? v : std::min(lo, v);
+    hi = (k == 0) ? v : std::max(hi, v);
+  }
+
+  est.period_rows = 1.0 / f;
+  est.period_sigma_rows = std::sqrt(std::max(var_f, 0.0)) / (f * f);
+  est.periodicity = std::clamp(1.0 - ss / baseline_ss, 0.0, 1.0);
+  est.modulation_depth = mean_level > 0.0 ? (hi - lo) / mean_level : 0.0;
+  est.harmonics = harmonics;
+  return est;
+}
+
+}  // namespace vlp

@@ -1,0 +1,223 @@
+// The decoder against analytic truth: discs rendered by synthetic_disc.h
+// with exact partial-row exposure, blur and noise.
+
+#include "core/stripe_decoder.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+#include <random>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "core/disc_fit.h"
+#include "core/stripe_period.h"
+#include "tests/core/synthetic_disc.h"
+
+namespace vlp {
+namespace {
+
+using testing::SyntheticDisc;
+using testing::SyntheticScene;
+using testing::SyntheticStrip;
+
+CameraModel camera_for(const SyntheticScene& scene) {
+  CameraModel c;
+  c.width_px = scene.sensor_width_px;
+  c.height_px = scene.sensor_height_px;
+  c.fx_px = c.fy_px = 2196.0;
+  c.cx_px = 1023.5;
+  c.cy_px = 767.5;
+  c.line_time_s = scene.line_time_s;
+  c.exposure_s = scene.exposure_s;
+  return c;
+}
+
+struct Decoded {
+  std::vector<Detection> detections;
+  Roi roi;
+};
+
+// Renders the scene in a square crop of side `size` whose centre is at
+// (cx, cy) rounded, and decodes it.
+Decoded render_and_decode(const SyntheticScene& scene, int x0, int y0, int w, int h,
+                          const StripeDecoderConfig& config = {}) {
+  const GrayImage img = testing::render(scene, x0, y0, w, h);
+  const Roi roi{x0, y0, w, h};
+  Expected<std::vector<Detection>> r = decode_crop(img.view(), roi, camera_for(scene), config);
+  EXPECT_TRUE(r.ok()) << (r.ok() ? "" : r.error().message);
+  return Decoded{r.ok() ? *r : std::vector<Detection>{}, roi};
+}
+
+double percentile(std::vector<double> v, double q) {
+  std::sort(v.begin(), v.end());
+  const std::size_t i = std::min(v.size() - 1, static_cast<std::size_t>(std::floor(q * (v.size() - 1) + 0.5)));
+  return v[i];
+}
+
+// The frequencies of the calibration paper's Table 1 (29 us line time).
+constexpr double kTable1Hz[] = {1565.4, 2025.8, 2869.9, 4919.8};
+
+TEST(StripePeriod, PureSinusoidProfileGivesItsPeriod) {
+  for (double period : {3.1, 6.9, 12.0, 22.4}) {
+    RowProfile p;
+    p.row_offset = 100;
+    for (int i = 0; i < 140; ++i) {
+      p.value.push_back(50.0 + 30.0 * std::cos(2.0 * std::numbers::pi * i / period + 0.3) + 0.01 * i);
+      p.weight.push_back(1.0);
+    }
+    const Expected<PeriodEstimate> e = estimate_period(p);
+    ASSERT_TRUE(e.ok()) << e.error().message;
+    EXPECT_NEAR(e->period_rows, period, 1e-6 * period);
+    EXPECT_GT(e->periodicity, 0.999);
+    EXPECT_NEAR(e->modulation_depth, 60.0 / 50.0, 0.05);
+  }
+}
+
+TEST(StripePeriod, FlatProfileIsNotPeriodic) {
+  RowProfile p;
+  std::mt19937 rng(3);
+  std::normal_distribution<double> noise(0.0, 0.3);
+  for (int i = 0; i < 120; ++i) {
+    p.value.push_back(100.0 + 0.05 * i + noise(rng));
+    p.weight.push_back(1.0);
+  }
+  const Expected<PeriodEstimate> e = estimate_period(p);
+  ASSERT_TRUE(e.ok()) << e.error().message;
+  EXPECT_LT(e->periodicity, 0.5);
+  EXPECT_LT(e->modulation_depth, 0.05);
+}
+
+TEST(StripePeriod, RejectsMalformedProfiles) {
+  RowProfile p;
+  p.value = {1.0, 2.0};
+  p.weight = {1.0};
+  EXPECT_EQ(estimate_period(p).error().code, ErrorCode::kInvalidArgument);
+  p.weight = {1.0, std::nan("")};
+  EXPECT_EQ(estimate_period(p).error().code, ErrorCode::kInvalidArgument);
+  p.weight = {1.0, 1.0};
+  EXPECT_EQ(estimate_period(p).error().code, ErrorCode::kNoSolution);
+}
+
+TEST(CircleFit, ExactPointsGiveExactCircle) {
+  std::vector<Eigen::Vector2d> pts;
+  for (int i = 0; i < 40; ++i) {
+    const double a = 0.3 + 2.0 * i / 40.0;  // a partial arc
+    pts.emplace_back(12.25 + 50.5 * std::cos(a), -7.5 + 50.5 * std::sin(a));
+  }
+  const Expected<CircleFit> f = fit_circle(pts);
+  ASSERT_TRUE(f.ok()) << f.error().message;
+  EXPECT_NEAR(f->cx_px, 12.25, 1e-9);
+  EXPECT_NEAR(f->cy_px, -7.5, 1e-9);
+  EXPECT_NEAR(f->radius_px, 50.5, 1e-9);
+}
+
+TEST(CircleFit, RejectsTooFewAndCollinearPoints) {
+  std::vector<Eigen::Vector2d> pts = {{0, 0}, {1, 1}, {2, 2}};
+  EXPECT_EQ(fit_circle(pts).error().code, ErrorCode::kInvalidArgument);
+  for (int i = 3; i < 10; ++i) pts.emplace_back(i, i);
+  EXPECT_FALSE(fit_circle(pts).ok());
+}
+
+// A 100-160 px disc with blur and noise: centre and diameter against truth,
+// over random sub-pixel positions, frequencies and phases.
+TEST(StripeDecoder, CentreAndDiameterAreUnbiasedUnderBlurAndNoise) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> uni(0.0, 1.0);
+  std::vector<double> du, dv, dd;
+  for (int trial = 0; trial < 60; ++trial) {
+    SyntheticScene s;
+    s.blur_sigma_px = 0.6 + 0.8 * uni(rng);
+    s.noise_sigma = 2.0;
+    s.seed = static_cast<std::uint32_t>(trial + 1);
+    SyntheticDisc d;
+    d.diameter_px = 100.0 + 60.0 * uni(rng);
+    d.cx_px = 700.0 + 10.0 * uni(rng);
+    d.cy_px = 500.0 + 10.0 * uni(rng);
+    d.frequency_hz = 1500.0 + 3500.0 * uni(rng);
+    d.phase_s = uni(rng) / d.frequency_hz;
+    d.amplitude = 140.0 + 60.0 * uni(rng);
+    s.discs.push_back(d);
+    const int size = static_cast<int>(d.diameter_px) + 30;
+    const int x0 = static_cast<int>(d.cx_px) - size / 2, y0 = static_cast<int>(d.cy_px) - size / 2;
+    const Decoded r = render_and_decode(s, x0, y0, size, size);
+    ASSERT_EQ(r.detections.size(), 1u) << "trial " << trial;
+    const Detection& det = r.detections[0];
+    ASSERT_EQ(det.kind, LightKind::kModulated) << "trial " << trial;
+    du.push_back(det.u_px - d.cx_px);
+    dv.push_back(det.v_px - d.cy_px);
+    dd.push_back(det.diameter_px - d.diameter_px);
+  }
+  auto mean = [](const std::vector<double>& v) {
+    double s = 0.0;
+    for (double x : v) s += x;
+    return s / v.size();
+  };
+  auto max_abs = [](const std::vector<double>& v) {
+    double m = 0.0;
+    for (double x : v) m = std::max(m, std::abs(x));
+    return m;
+  };
+  std::printf("centre u: mean %+.4f max %.4f px; v: mean %+.4f max %.4f px; diameter: mean %+.4f max %.4f px\n",
+              mean(du), max_abs(du), mean(dv), max_abs(dv), mean(dd), max_abs(dd));
+  EXPECT_LT(std::abs(mean(du)), 0.02);
+  EXPECT_LT(std::abs(mean(dv)), 0.02);
+  EXPECT_LT(std::abs(mean(dd)), 0.05);
+  EXPECT_LT(max_abs(du), 0.1);
+  EXPECT_LT(max_abs(dv), 0.1);
+  EXPECT_LT(max_abs(dd), 0.2);
+}
+
+
+// The ID targets: frequency error median <= 5 Hz, p90 <= 10 Hz from
+// 1.5 to 5 kHz at a 29 us line time, the Table 1 frequencies included, on
+// a robot moving at 0.5 m/s (~450 px/s of image motion at 2.5 m).
+TEST(StripeDecoder, FrequencyErrorMeetsTargetsWhileMoving) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> uni(0.0, 1.0);
+  std::vector<double> errors, table1_errors;
+  std::vector<double> frequencies(std::begin(kTable1Hz), std::end(kTable1Hz));
+  for (int i = 0; i < 16; ++i) frequencies.push_back(1500.0 + 3500.0 * uni(rng));
+  int trial = 0;
+  for (double f : frequencies) {
+    for (int rep = 0; rep < 6; ++rep, ++trial) {
+      SyntheticScene s;
+      s.blur_sigma_px = 0.8 + 0.6 * uni(rng);
+      s.noise_sigma = 3.0;
+      s.seed = static_cast<std::uint32_t>(100 + trial);
+      SyntheticDisc d;
+      d.diameter_px = 90.0 + 70.0 * uni(rng);
+      d.cx_px = 1000.0 + 20.0 * uni(rng);
+      d.cy_px = 700.0 + 20.0 * uni(rng);
+      d.frequency_hz = f;
+      d.phase_s = uni(rng) / f;
+      d.amplitude = 120.0 + 100.0 * uni(rng);
+      const double heading = 2.0 * std::numbers::pi * uni(rng);
+      d.vx_px_per_s = 450.0 * std::cos(heading);
+      d.vy_px_per_s = 450.0 * std::sin(heading);
+      s.discs.push_back(d);
+      const int size = static_cast<int>(d.diameter_px) + 40;
+      const Decoded r = render_and_decode(s, static_cast<int>(d.cx_px) - size / 2,
+                                          static_cast<int>(d.cy_px) - size / 2, size, size);
+      ASSERT_EQ(r.detections.size(), 1u);
+      ASSERT_EQ(r.detections[0].kind, LightKind::kModulated) << f << " Hz";
+      const double err = std::abs(r.detections[0].frequency_hz - f);
+      errors.push_back(err);
+      if (trial < 24) table1_errors.push_back(err);
+      // The reported sigma must cover the error (4 sigma, with its floor).
+      EXPECT_LT(err, 4.0 * r.detections[0].frequency_sigma_hz + 1.0) << f << " Hz";
+    }
+  }
+  const double median = percentile(errors, 0.5), p90 = percentile(errors, 0.9);
+  const double worst = percentile(errors, 1.0), table1_worst = percentile(table1_errors, 1.0);
+  std::printf("frequency |error| over %zu discs: median %.2f Hz, p90 %.2f Hz, max %.2f Hz; "
+              "Table 1 max %.2f Hz\n", errors.size(), median, p90, worst, table1_worst);
+  EXPECT_LE(median, 5.0);
+  EXPECT_LE(p90, 10.0);
+  EXPECT_LE(table1_worst, 10.0);
+}
+
+}  // namespace
+}  // namespace vlp
