@@ -72,15 +72,17 @@ struct PoseFix {
   // kUnobservedVariance, their cross terms zero.
   Covariance6 covariance = Covariance6::Identity() * kUnobservedVariance;
   std::vector<std::uint32_t> led_ids;
-  // RMS of the centre reprojection errors, px (0 for a single LED, whose
-  // centre is fitted exactly).
+  // RMS over the LEDs of the distance between measured and reprojected
+  // centres, px (0 for a single LED, whose centre is fitted exactly).
   double residual_rms_px = 0.0;
   // True when the yaw came from the LEDs (two or more), false when it is the
   // yaw measurement carried through.
   bool yaw_estimated = false;
+  // Levenberg-Marquardt iterations; 0 for the closed-form single-LED solve.
   int iterations = 0;
   // Sum of squared whitened residuals and its degrees of freedom (residuals
-  // minus unknowns); 0 and 0 when the solution fits exactly by construction.
+  // minus unknowns), for gating with chi_square_tail_probability. A single
+  // LED has one only when the floor and the disc size both give its depth.
   double chi_square = 0.0;
   int degrees_of_freedom = 0;
 
