@@ -1,1 +1,8 @@
-# storage: see docs/architecture.md
+# storage: the SQLite map store with schema migrations (docs/architecture.md).
+add_library(vlp_storage
+  sqlite_statement.cpp
+  schema_migrations.cpp
+  map_store.cpp
+)
+vlp_target_defaults(vlp_storage)
+target_link_libraries(vlp_storage PUBLIC vlp_core PRIVATE SQLite::SQLite3)

@@ -1,0 +1,121 @@
+#include "storage/schema_migrations.h"
+
+#include <array>
+#include <string>
+
+#include "storage/sqlite_statement.h"
+
+namespace vlp::storage {
+namespace {
+
+// Versions of a building count up from 1 and never repeat: latest_version
+// remembers the highest one issued, also after the map was deleted
+// (current_version NULL). LEDs belong to a map version through a foreign
+// key, so an LED row can never point at a version that was not recorded.
+constexpr std::string_view kInitialSchema = R"sql(
+CREATE TABLE buildings (
+  id INTEGER PRIMARY KEY,
+  name TEXT NOT NULL UNIQUE,
+  current_version INTEGER,
+  latest_version INTEGER NOT NULL DEFAULT 0 CHECK (latest_version >= 0),
+  CHECK (current_version IS NULL OR current_version BETWEEN 1 AND latest_version)
+);
+CREATE TABLE map_versions (
+  building_id INTEGER NOT NULL REFERENCES buildings(id) ON DELETE CASCADE,
+  version INTEGER NOT NULL CHECK (version >= 1),
+  led_count INTEGER NOT NULL CHECK (led_count >= 0),
+  created_unix_ns INTEGER NOT NULL,
+  retired_unix_ns INTEGER,
+  PRIMARY KEY (building_id, version)
+);
+CREATE TABLE leds (
+  building_id INTEGER NOT NULL,
+  version INTEGER NOT NULL,
+  ordinal INTEGER NOT NULL,
+  led_id INTEGER NOT NULL CHECK (led_id BETWEEN 0 AND 4294967295),
+  frequency_hz REAL NOT NULL,
+  x_m REAL NOT NULL,
+  y_m REAL NOT NULL,
+  z_m REAL NOT NULL,
+  diameter_m REAL NOT NULL,
+  PRIMARY KEY (building_id, version, led_id),
+  UNIQUE (building_id, version, ordinal),
+  FOREIGN KEY (building_id, version) REFERENCES map_versions(building_id, version) ON DELETE CASCADE
+) WITHOUT ROWID;
+)sql";
+
+// A single counter every map write bumps in its transaction: the server's
+// hot reload polls it (one row) instead of comparing every building.
+// PRAGMA data_version would not do: it ignores the polling connection's own
+// commits, and the server writes uploads through the same store it polls.
+constexpr std::string_view kChangeCounter = R"sql(
+CREATE TABLE store_state (
+  id INTEGER PRIMARY KEY CHECK (id = 1),
+  change_counter INTEGER NOT NULL CHECK (change_counter >= 0)
+);
+INSERT INTO store_state (id, change_counter) VALUES (1, 0);
+)sql";
+
+constexpr std::array<Migration, 2> kMigrations{{
+    {1, "buildings, map versions and LEDs", kInitialSchema},
+    {2, "change counter for hot reload", kChangeCounter},
+}};
+
+Expected<int> read_version(sqlite3* db) {
+  Expected<Statement> select = Statement::prepare(db, "SELECT version FROM schema_version WHERE id = 1");
+  if (!select.ok()) return select.error();
+  Expected<Statement::StepResult> row = select->step();
+  if (!row.ok()) return row.error();
+  if (*row != Statement::StepResult::kRow) return 0;
+  return static_cast<int>(select->column_int64(0));
+}
+
+}  // namespace
+
+std::span<const Migration> migrations() { return kMigrations; }
+
+int latest_schema_version() { return kMigrations.back().version; }
+
+Expected<int> migrate(sqlite3* db) {
+  // The version table itself is created outside the steps: it is how a step
+  // is known to have run. IF NOT EXISTS makes a concurrent open harmless.
+  if (Status s = exec(db,
+                      "CREATE TABLE IF NOT EXISTS schema_version ("
+                      " id INTEGER PRIMARY KEY CHECK (id = 1), version INTEGER NOT NULL)",
+                      "creating schema_version");
+      !s.ok()) {
+    return s.error();
+  }
+  for (const Migration& step : kMigrations) {
+    // IMMEDIATE: two processes opening a fresh file at once serialise here,
+    // and the second sees the first one's version and skips the step.
+    Expected<Transaction> tx = Transaction::begin(db, Transaction::Mode::kImmediate);
+    if (!tx.ok()) return tx.error();
+    Expected<int> current = read_version(db);
+    if (!current.ok()) return current.error();
+    if (*current > latest_schema_version()) {
+      return make_error(ErrorCode::kInvalidArgument,
+                        "database schema version " + std::to_string(*current) +
+                            " is newer than this build knows (up to " + std::to_string(latest_schema_version()) +
+                            "); use a newer vlp");
+    }
+    if (*current >= step.version) continue;  // the transaction rolls back: nothing was written
+    if (*current != step.version - 1) {
+      return make_error(ErrorCode::kInternal, "schema at version " + std::to_string(*current) +
+                                                  " cannot take step " + std::to_string(step.version));
+    }
+    const std::string what = "schema migration " + std::to_string(step.version) + " (" +
+                             std::string(step.description) + ")";
+    if (Status s = exec(db, step.sql, what); !s.ok()) return s.error();
+    Expected<Statement> record = Statement::prepare(
+        db, "INSERT INTO schema_version (id, version) VALUES (1, ?1) ON CONFLICT(id) DO UPDATE SET version = ?1");
+    if (!record.ok()) return record.error();
+    if (Status s = record->bind(1, static_cast<std::int64_t>(step.version)); !s.ok()) return s.error();
+    if (Status s = record->run(); !s.ok()) return s.error();
+    if (Status s = tx->commit(); !s.ok()) return s.error();
+  }
+  // A file already at the newest version took no step; report what it has.
+  return read_version(db);
+}
+
+}  // namespace vlp::storage
