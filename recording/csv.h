@@ -56,6 +56,8 @@ class CsvReader {
 
   // "<file> line <n>, field <name>: <what>" for checks done by the caller.
   Error field_error(std::size_t k, ErrorCode code, std::string_view what) const;
+  // The same for a column named by the caller (it need not be requested).
+  Error column_error(std::string_view column, ErrorCode code, std::string_view what) const;
   // "<file> line <n>: <what>"
   Error line_error(ErrorCode code, std::string_view what) const;
 

@@ -52,6 +52,7 @@ class CsvRowWriter {
   Status flush() { return file_.flush(); }
   Status close() { return file_.close(); }
   std::size_t rows() const { return rows_; }
+  TimeNs last_t_ns() const { return last_t_ns_; }  // of the last row appended, if rows() > 0
   const std::filesystem::path& path() const { return file_.path(); }
 
  private:

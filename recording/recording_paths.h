@@ -2,6 +2,7 @@
 // File names of the recording format, and the check that keeps image paths
 // from frames.csv inside the recording's folder.
 
+#include <optional>
 #include <string>
 #include <string_view>
 

@@ -24,7 +24,8 @@ struct RecordingWriterOptions {
   bool overwrite = false;
 };
 
-// Move-only. Not thread-safe: one thread writes, or callers lock.
+// Move-only (a moved-from writer may only be destroyed or assigned to). Not
+// thread-safe: one thread writes, or callers lock.
 class RecordingWriter {
  public:
   // Creates `dir` (and parents) and images/, writes recording.json and, if
