@@ -100,6 +100,7 @@ class RoiExtractor {
   RoiExtractorConfig config_;
   std::vector<Track> tracks_;
   std::vector<std::uint8_t> decimated_;  // reused between frames
+  std::vector<std::uint8_t> scratch_;    // one row of column maxima
   int frame_width_px_ = 0;
   int frame_height_px_ = 0;
   std::uint8_t threshold_ = 0;  // from the last full search

@@ -1,0 +1,315 @@
+#include "core/roi_extractor.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <optional>
+#include <string>
+
+#include "core/light_blobs.h"
+
+namespace vlp {
+namespace {
+
+Status field_error(const char* field, double value) {
+  return make_error(ErrorCode::kInvalidArgument,
+                    std::string("RoiExtractorConfig.") + field + " = " + std::to_string(value) +
+                        " is out of range");
+}
+
+// Inclusive box in full-frame pixels.
+struct Box {
+  int x_min = 0, y_min = 0, x_max = 0, y_max = 0;
+  int width() const { return x_max - x_min + 1; }
+  int height() const { return y_max - y_min + 1; }
+  double cx() const { return 0.5 * (x_min + x_max); }
+  double cy() const { return 0.5 * (y_min + y_max); }
+};
+
+// Block maximum of `region` by `factor` into `out` (row-major, returns its
+// width and height). The maximum keeps every bright stripe row.
+GrayImageView decimate_max(const GrayImageView& region, int factor, std::vector<std::uint8_t>& out,
+                           std::vector<std::uint8_t>& row_max) {
+  const int dw = (region.width_px + factor - 1) / factor;
+  const int dh = (region.height_px + factor - 1) / factor;
+  out.resize(static_cast<std::size_t>(dw) * static_cast<std::size_t>(dh));
+  row_max.resize(static_cast<std::size_t>(dw) * static_cast<std::size_t>(factor));
+  const int w = region.width_px;
+  for (int dy = 0; dy < dh; ++dy) {
+    std::uint8_t* acc = row_max.data();
+    std::fill(acc, acc + w, std::uint8_t{0});
+    const int y_end = std::min((dy + 1) * factor, region.height_px);
+    for (int y = dy * factor; y < y_end; ++y) {
+      const std::uint8_t* src = region.row(y);
+      // Fixed-length inner blocks so the compiler vectorises at -O2.
+      constexpr int kChunk = 32;
+      int x = 0;
+      for (; x + kChunk <= w; x += kChunk) {
+        for (int k = 0; k < kChunk; ++k) acc[x + k] = std::max(acc[x + k], src[x + k]);
+      }
+      for (; x < w; ++x) acc[x] = std::max(acc[x], src[x]);
+    }
+    std::uint8_t* dst = out.data() + static_cast<std::size_t>(dy) * static_cast<std::size_t>(dw);
+    for (int bx = 0; bx < dw; ++bx) {
+      const int x0 = bx * factor, x1 = std::min(x0 + factor, w);
+      std::uint8_t m = 0;
+      for (int x = x0; x < x1; ++x) m = std::max(m, acc[x]);
+      dst[bx] = m;
+    }
+  }
+  return GrayImageView{out.data(), dw, dh, dw};
+}
+
+}  // namespace
+
+Status validate(const RoiExtractorConfig& c) {
+  if (c.decimation < 1 || c.decimation > kMaxDecimation) return field_error("decimation", c.decimation);
+  if (!(c.relative_threshold >= 0.0 && c.relative_threshold < 1.0)) {
+    return field_error("relative_threshold", c.relative_threshold);
+  }
+  if (c.min_contrast < 1 || c.min_contrast > 255) return field_error("min_contrast", c.min_contrast);
+  if (c.min_blob_size_px < 1) return field_error("min_blob_size_px", c.min_blob_size_px);
+  if (c.max_blob_size_px < c.min_blob_size_px || c.max_blob_size_px > kMaxFrameWidthPx) {
+    return field_error("max_blob_size_px", c.max_blob_size_px);
+  }
+  if (!(c.max_aspect_ratio >= 1.0)) return field_error("max_aspect_ratio", c.max_aspect_ratio);
+  if (c.max_stripe_gap_rows < 0 || c.max_stripe_gap_rows > 1024) {
+    return field_error("max_stripe_gap_rows", c.max_stripe_gap_rows);
+  }
+  if (c.margin_px < 0 || c.margin_px > 1024) return field_error("margin_px", c.margin_px);
+  if (!(c.margin_fraction >= 0.0 && c.margin_fraction <= 2.0)) {
+    return field_error("margin_fraction", c.margin_fraction);
+  }
+  if (c.max_rois < 1 || c.max_rois > kMaxRois) return field_error("max_rois", c.max_rois);
+  if (c.tracking_window_px < 0 || c.tracking_window_px > kMaxFrameWidthPx) {
+    return field_error("tracking_window_px", c.tracking_window_px);
+  }
+  if (c.frames_before_lost < 1 || c.frames_before_lost > kMaxFramesBeforeLost) {
+    return field_error("frames_before_lost", c.frames_before_lost);
+  }
+  if (c.full_search_interval_frames < 1) {
+    return field_error("full_search_interval_frames", c.full_search_interval_frames);
+  }
+  return Status::Ok();
+}
+
+Status check_frame(const GrayImageView& frame) {
+  if (frame.empty()) return make_error(ErrorCode::kInvalidArgument, "frame is empty");
+  if (frame.width_px > kMaxFrameWidthPx || frame.height_px > kMaxFrameHeightPx) {
+    return make_error(ErrorCode::kLimitExceeded,
+                      "frame " + std::to_string(frame.width_px) + "x" + std::to_string(frame.height_px) +
+                          " exceeds " + std::to_string(kMaxFrameWidthPx) + "x" +
+                          std::to_string(kMaxFrameHeightPx));
+  }
+  if (frame.stride_bytes < frame.width_px) {
+    return make_error(ErrorCode::kInvalidArgument, "frame stride " + std::to_string(frame.stride_bytes) +
+                                                       " < width " + std::to_string(frame.width_px));
+  }
+  return Status::Ok();
+}
+
+RoiExtractor::RoiExtractor(RoiExtractorConfig config) : config_(config) {
+  if (validate(config_).ok()) return;
+  // Replace each bad field by its default, keeping the good ones.
+  const RoiExtractorConfig d;
+  RoiExtractorConfig& c = config_;
+  auto fix = [&](auto RoiExtractorConfig::*field) {
+    RoiExtractorConfig probe = d;
+    probe.*field = c.*field;
+    if (!validate(probe).ok()) c.*field = d.*field;
+  };
+  fix(&RoiExtractorConfig::decimation);
+  fix(&RoiExtractorConfig::min_threshold);
+  fix(&RoiExtractorConfig::relative_threshold);
+  fix(&RoiExtractorConfig::min_contrast);
+  fix(&RoiExtractorConfig::min_blob_size_px);
+  fix(&RoiExtractorConfig::max_blob_size_px);
+  fix(&RoiExtractorConfig::max_aspect_ratio);
+  fix(&RoiExtractorConfig::max_stripe_gap_rows);
+  fix(&RoiExtractorConfig::margin_px);
+  fix(&RoiExtractorConfig::margin_fraction);
+  fix(&RoiExtractorConfig::max_rois);
+  fix(&RoiExtractorConfig::tracking_window_px);
+  fix(&RoiExtractorConfig::frames_before_lost);
+  fix(&RoiExtractorConfig::full_search_interval_frames);
+  if (!validate(c).ok()) {  // each blob size fine alone, not together
+    c.min_blob_size_px = d.min_blob_size_px;
+    c.max_blob_size_px = d.max_blob_size_px;
+  }
+  if (!validate(c).ok()) c = d;
+}
+
+bool RoiExtractor::tracking() const { return !tracks_.empty(); }
+
+void RoiExtractor::reset() {
+  tracks_.clear();
+  frames_since_search_ = 0;
+}
+
+Roi RoiExtractor::roi_for(int x_min, int y_min, int x_max, int y_max, int width, int height) const {
+  const int size = std::max(x_max - x_min + 1, y_max - y_min + 1);
+  const int m = config_.margin_px + static_cast<int>(std::lround(config_.margin_fraction * size));
+  const int x0 = std::max(0, x_min - m), y0 = std::max(0, y_min - m);
+  const int x1 = std::min(width - 1, x_max + m), y1 = std::min(height - 1, y_max + m);
+  return Roi{x0, y0, x1 - x0 + 1, y1 - y0 + 1};
+}
+
+namespace {
+
+// Lights of `region` (at (ox, oy) in the frame) as full-frame boxes that
+// pass the size and shape filters, largest first.
+std::vector<Box> find_lights(const GrayImageView& frame, int ox, int oy, int w, int h,
+                             std::uint8_t threshold, const RoiExtractorConfig& c,
+                             std::vector<std::uint8_t>& decimated, std::vector<std::uint8_t>& scratch) {
+  const GrayImageView region = frame.crop(ox, oy, w, h);
+  const GrayImageView small = decimate_max(region, c.decimation, decimated, scratch);
+  const int gap = (c.max_stripe_gap_rows + c.decimation - 1) / c.decimation;
+  const std::vector<Blob> blobs = find_blobs(small, threshold, BlobMergeRule{0.3, gap});
+  std::vector<Box> lights;
+  for (const Blob& b : blobs) {
+    Box box{ox + b.x_min * c.decimation, oy + b.y_min * c.decimation,
+            std::min(ox + (b.x_max + 1) * c.decimation - 1, frame.width_px - 1),
+            std::min(oy + (b.y_max + 1) * c.decimation - 1, frame.height_px - 1)};
+    const int large = std::max(box.width(), box.height());
+    const int narrow = std::min(box.width(), box.height());
+    if (large < c.min_blob_size_px || large > c.max_blob_size_px) continue;
+    const bool at_frame_edge = box.x_min == 0 || box.y_min == 0 ||
+                               box.x_max == frame.width_px - 1 || box.y_max == frame.height_px - 1;
+    if (!at_frame_edge && large > c.max_aspect_ratio * narrow) continue;
+    lights.push_back(box);
+  }
+  return lights;
+}
+
+}  // namespace
+
+std::vector<Roi> RoiExtractor::extract(const GrayImageView& frame) {
+  if (!check_frame(frame).ok()) {
+    reset();
+    return {};
+  }
+  if (frame.width_px != frame_width_px_ || frame.height_px != frame_height_px_) {
+    reset();
+    frame_width_px_ = frame.width_px;
+    frame_height_px_ = frame.height_px;
+  }
+  ++frames_since_search_;
+  if (tracks_.empty() || frames_since_search_ >= config_.full_search_interval_frames) {
+    return search(frame);
+  }
+  bool lost_one = false;
+  std::vector<Roi> rois = track(frame, &lost_one);
+  if (lost_one) return search(frame);
+  return rois;
+}
+
+std::vector<Roi> RoiExtractor::search(const GrayImageView& frame) {
+  frames_since_search_ = 0;
+  const GrayImageView small = decimate_max(frame, config_.decimation, decimated_, scratch_);
+  // Frame statistics on the decimated image: median (background) and peak.
+  std::array<int, 256> histogram{};
+  std::uint8_t peak = 0;
+  for (int y = 0; y < small.height_px; ++y) {
+    const std::uint8_t* row = small.row(y);
+    for (int x = 0; x < small.width_px; ++x) {
+      ++histogram[row[x]];
+      peak = std::max(peak, row[x]);
+    }
+  }
+  const int total = small.width_px * small.height_px;
+  int median = 0;
+  for (int seen = 0; median < 256; ++median) {
+    seen += histogram[static_cast<std::size_t>(median)];
+    if (2 * seen >= total) break;
+  }
+  std::vector<Track> previous;
+  previous.swap(tracks_);
+  if (peak - median < config_.min_contrast) return {};
+  const double level = median + config_.relative_threshold * (peak - median);
+  threshold_ = static_cast<std::uint8_t>(
+      std::clamp(std::max<double>(config_.min_threshold, std::ceil(level)), 1.0, 255.0));
+
+  std::vector<Box> lights = find_lights(frame, 0, 0, frame.width_px, frame.height_px, threshold_,
+                                        config_, decimated_, scratch_);
+  if (static_cast<int>(lights.size()) > config_.max_rois) lights.resize(static_cast<std::size_t>(config_.max_rois));
+  std::vector<Roi> rois;
+  for (const Box& b : lights) {
+    Track t{b.x_min, b.y_min, b.x_max, b.y_max, 0, 0, 0};
+    // Keep the motion of the old track this light continues, if any.
+    for (const Track& old : previous) {
+      const double dx = b.cx() - 0.5 * (old.x_min + old.x_max) - old.dx_px;
+      const double dy = b.cy() - 0.5 * (old.y_min + old.y_max) - old.dy_px;
+      if (std::abs(dx) <= config_.tracking_window_px && std::abs(dy) <= config_.tracking_window_px) {
+        t.dx_px = static_cast<int>(std::lround(b.cx() - 0.5 * (old.x_min + old.x_max)));
+        t.dy_px = static_cast<int>(std::lround(b.cy() - 0.5 * (old.y_min + old.y_max)));
+        break;
+      }
+    }
+    tracks_.push_back(t);
+    rois.push_back(roi_for(b.x_min, b.y_min, b.x_max, b.y_max, frame.width_px, frame.height_px));
+  }
+  return rois;
+}
+
+std::vector<Roi> RoiExtractor::track(const GrayImageView& frame, bool* lost_one) {
+  std::vector<Roi> rois;
+  std::vector<Track> kept;
+  const int reach = config_.tracking_window_px;
+  for (const Track& t : tracks_) {
+    // Search the predicted box grown by the window; if the light runs into
+    // the window's side, search once more around what was found.
+    Box predicted{t.x_min + t.dx_px, t.y_min + t.dy_px, t.x_max + t.dx_px, t.y_max + t.dy_px};
+    std::optional<Box> found;
+    for (int attempt = 0; attempt < 2; ++attempt) {
+      const int x0 = std::clamp(predicted.x_min - reach, 0, frame.width_px - 1);
+      const int y0 = std::clamp(predicted.y_min - reach, 0, frame.height_px - 1);
+      const int x1 = std::clamp(predicted.x_max + reach, x0, frame.width_px - 1);
+      const int y1 = std::clamp(predicted.y_max + reach, y0, frame.height_px - 1);
+      const std::vector<Box> lights = find_lights(frame, x0, y0, x1 - x0 + 1, y1 - y0 + 1, threshold_,
+                                                  config_, decimated_, scratch_);
+      found.reset();
+      double best = 0.0;
+      for (const Box& b : lights) {
+        const double d = std::hypot(b.cx() - predicted.cx(), b.cy() - predicted.cy());
+        if (!found || d < best) {
+          found = b;
+          best = d;
+        }
+      }
+      if (!found) break;
+      const bool at_window_side = (found->x_min <= x0 && x0 > 0) || (found->y_min <= y0 && y0 > 0) ||
+                                  (found->x_max >= x1 && x1 < frame.width_px - 1) ||
+                                  (found->y_max >= y1 && y1 < frame.height_px - 1);
+      if (!at_window_side) break;
+      predicted = *found;
+    }
+    if (!found) {
+      Track missed = t;
+      if (++missed.missed_frames >= config_.frames_before_lost) {
+        *lost_one = true;
+        continue;
+      }
+      kept.push_back(missed);
+      continue;
+    }
+    const Box& b = *found;
+    // Two tracks that converged on one light: keep the first.
+    bool duplicate = false;
+    for (const Track& k : kept) {
+      if (k.missed_frames == 0 && std::abs(0.5 * (k.x_min + k.x_max) - b.cx()) < 0.5 * b.width() &&
+          std::abs(0.5 * (k.y_min + k.y_max) - b.cy()) < 0.5 * b.height()) {
+        duplicate = true;
+      }
+    }
+    if (duplicate) continue;
+    Track next{b.x_min, b.y_min, b.x_max, b.y_max,
+               static_cast<int>(std::lround(b.cx() - 0.5 * (t.x_min + t.x_max))),
+               static_cast<int>(std::lround(b.cy() - 0.5 * (t.y_min + t.y_max))), 0};
+    kept.push_back(next);
+    rois.push_back(roi_for(b.x_min, b.y_min, b.x_max, b.y_max, frame.width_px, frame.height_px));
+  }
+  tracks_.swap(kept);
+  return rois;
+}
+
+}  // namespace vlp

@@ -1,0 +1,210 @@
+// The extractor on full 2048x1536 synthetic frames: finding striped discs
+// among interference, tracking them as they move, losing and re-finding
+// them, and handing crops the decoder can read.
+
+#include "core/roi_extractor.h"
+
+#include <cmath>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "core/stripe_decoder.h"
+#include "tests/core/synthetic_disc.h"
+
+namespace vlp {
+namespace {
+
+using testing::SyntheticDisc;
+using testing::SyntheticScene;
+using testing::SyntheticStrip;
+
+SyntheticScene ceiling_scene() {
+  SyntheticScene s;
+  s.noise_sigma = 2.0;
+  s.background = 18.0;
+  s.discs = {
+      {400.0, 300.0, 120.0, 1565.4, 1.1e-4, 200.0},
+      {1200.0, 800.0, 140.0, 2025.8, 0.7e-4, 180.0},
+      {1700.0, 400.0, 100.0, 2869.9, 0.2e-4, 220.0},
+      {900.0, 1300.0, 110.0, 4919.8, 0.5e-4, 160.0},
+  };
+  s.strips = {{200.0, 1000.0, 700.0, 1030.0, 150.0}};  // a strip light
+  return s;
+}
+
+GrayImage render_frame(const SyntheticScene& s) {
+  return testing::render(s, 0, 0, s.sensor_width_px, s.sensor_height_px);
+}
+
+bool contains(const Roi& roi, const SyntheticDisc& d) {
+  const double r = 0.5 * d.diameter_px;
+  return roi.x_px <= d.cx_px - r && roi.y_px <= d.cy_px - r &&
+         roi.x_px + roi.width_px - 1 >= d.cx_px + r && roi.y_px + roi.height_px - 1 >= d.cy_px + r;
+}
+
+// Every disc lies inside exactly one ROI, and no ROI holds no disc.
+void expect_rois_cover(const std::vector<Roi>& rois, const std::vector<SyntheticDisc>& discs) {
+  for (const SyntheticDisc& d : discs) {
+    int n = 0;
+    for (const Roi& roi : rois) n += contains(roi, d) ? 1 : 0;
+    EXPECT_EQ(n, 1) << "disc at " << d.cx_px << ", " << d.cy_px;
+  }
+  EXPECT_EQ(rois.size(), discs.size());
+}
+
+TEST(RoiExtractor, SearchFindsEveryDiscAndSkipsTheStripLight) {
+  const SyntheticScene s = ceiling_scene();
+  const GrayImage frame = render_frame(s);
+  RoiExtractor extractor;
+  EXPECT_FALSE(extractor.tracking());
+  const std::vector<Roi> rois = extractor.extract(frame.view());
+  expect_rois_cover(rois, s.discs);
+  EXPECT_TRUE(extractor.tracking());
+  for (const Roi& roi : rois) {
+    // Crops stay small: the disc plus its margin, not half the frame.
+    EXPECT_LT(roi.width_px, 200);
+    EXPECT_LT(roi.height_px, 200);
+  }
+}
+
+TEST(RoiExtractor, CropsDecodeToTheDiscsFrequencies) {
+  const SyntheticScene s = ceiling_scene();
+  const GrayImage frame = render_frame(s);
+  RoiExtractor extractor;
+  CameraModel camera;
+  camera.width_px = s.sensor_width_px;
+  camera.height_px = s.sensor_height_px;
+  camera.line_time_s = s.line_time_s;
+  camera.exposure_s = s.exposure_s;
+  for (const Roi& roi : extractor.extract(frame.view())) {
+    const GrayImageView crop = frame.view().crop(roi.x_px, roi.y_px, roi.width_px, roi.height_px);
+    const Expected<std::vector<Detection>> dets = decode_crop(crop, roi, camera);
+    ASSERT_TRUE(dets.ok()) << dets.error().message;
+    ASSERT_EQ(dets->size(), 1u);
+    const Detection& det = dets->front();
+    ASSERT_EQ(det.kind, LightKind::kModulated);
+    bool matched = false;
+    for (const SyntheticDisc& d : s.discs) {
+      if (std::hypot(det.u_px - d.cx_px, det.v_px - d.cy_px) < 0.2) {
+        matched = true;
+        EXPECT_NEAR(det.frequency_hz, d.frequency_hz, 5.0);
+        EXPECT_NEAR(det.diameter_px, d.diameter_px, 0.2);
+      }
+    }
+    EXPECT_TRUE(matched) << det.u_px << ", " << det.v_px;
+  }
+}
+
+TEST(RoiExtractor, TracksMovingDiscs) {
+  SyntheticScene s = ceiling_scene();
+  RoiExtractorConfig config;
+  config.full_search_interval_frames = 1000;  // tracking only
+  RoiExtractor extractor(config);
+  ASSERT_EQ(extractor.extract(render_frame(s).view()).size(), 4u);
+  for (int frame = 1; frame <= 6; ++frame) {
+    for (SyntheticDisc& d : s.discs) {
+      d.cx_px += 45.0;  // ~1 rad/s of yaw at 30 fps moves the image this far
+      d.cy_px -= 20.0;
+    }
+    s.seed = static_cast<std::uint32_t>(frame + 1);
+    const std::vector<Roi> rois = extractor.extract(render_frame(s).view());
+    EXPECT_TRUE(extractor.tracking());
+    // The right disc leaves the frame at x = 2048 + r: keep to the others.
+    std::vector<SyntheticDisc> inside;
+    for (const SyntheticDisc& d : s.discs) {
+      if (d.cx_px + 0.5 * d.diameter_px < s.sensor_width_px - 1) inside.push_back(d);
+    }
+    for (const SyntheticDisc& d : inside) {
+      int n = 0;
+      for (const Roi& roi : rois) n += contains(roi, d) ? 1 : 0;
+      EXPECT_EQ(n, 1) << "frame " << frame << " disc at " << d.cx_px << ", " << d.cy_px;
+    }
+  }
+}
+
+TEST(RoiExtractor, LosesAnLedThatGoesDarkAndFindsANewOne) {
+  SyntheticScene s = ceiling_scene();
+  RoiExtractorConfig config;
+  config.frames_before_lost = 2;
+  config.full_search_interval_frames = 5;
+  RoiExtractor extractor(config);
+  ASSERT_EQ(extractor.extract(render_frame(s).view()).size(), 4u);
+  // Outage of one LED: it is not reported, and after frames_before_lost a
+  // full search runs and the others are still tracked.
+  const SyntheticDisc dark = s.discs.back();
+  s.discs.pop_back();
+  for (int frame = 0; frame < 3; ++frame) {
+    expect_rois_cover(extractor.extract(render_frame(s).view()), s.discs);
+  }
+  // A light entering the view is picked up by the periodic full search.
+  s.discs.push_back(dark);
+  s.discs.back().cx_px = 1500.0;
+  s.discs.back().cy_px = 1250.0;
+  bool seen = false;
+  for (int frame = 0; frame < config.full_search_interval_frames && !seen; ++frame) {
+    const std::vector<Roi> rois = extractor.extract(render_frame(s).view());
+    for (const Roi& roi : rois) seen = seen || contains(roi, s.discs.back());
+  }
+  EXPECT_TRUE(seen);
+}
+
+TEST(RoiExtractor, DiscCutByTheFrameEdgeGivesAClampedRoi) {
+  SyntheticScene s;
+  s.discs = {{30.0, 700.0, 120.0, 2025.8, 0.0, 200.0}};  // 30 px of 60 px radius cut off
+  RoiExtractor extractor;
+  const std::vector<Roi> rois = extractor.extract(render_frame(s).view());
+  ASSERT_EQ(rois.size(), 1u);
+  EXPECT_EQ(rois[0].x_px, 0);
+  EXPECT_GE(rois[0].x_px + rois[0].width_px - 1, 30 + 60);
+  EXPECT_LE(rois[0].y_px, 700 - 60);
+  EXPECT_GE(rois[0].y_px + rois[0].height_px - 1, 700 + 60);
+}
+
+TEST(RoiExtractor, DarkOrFlatFrameHasNoRois) {
+  RoiExtractor extractor;
+  EXPECT_TRUE(extractor.extract(GrayImage(2048, 1536, 0).view()).empty());
+  EXPECT_TRUE(extractor.extract(GrayImage(2048, 1536, 255).view()).empty());
+  EXPECT_FALSE(extractor.tracking());
+}
+
+TEST(RoiExtractor, BadFramesGiveNoRoisAndResetTracking) {
+  const SyntheticScene s = ceiling_scene();
+  const GrayImage frame = render_frame(s);
+  RoiExtractor extractor;
+  ASSERT_FALSE(extractor.extract(frame.view()).empty());
+  GrayImageView bad = frame.view();
+  bad.stride_bytes = bad.width_px - 1;
+  EXPECT_FALSE(check_frame(bad).ok());
+  EXPECT_TRUE(extractor.extract(bad).empty());
+  EXPECT_FALSE(extractor.tracking());
+  EXPECT_TRUE(extractor.extract(GrayImageView{}).empty());
+  GrayImageView huge{frame.pixels.data(), kMaxFrameWidthPx + 1, 1, kMaxFrameWidthPx + 1};
+  EXPECT_EQ(check_frame(huge).error().code, ErrorCode::kLimitExceeded);
+}
+
+TEST(RoiExtractor, InvalidConfigIsNamedAndReplacedByDefaults) {
+  RoiExtractorConfig c;
+  c.decimation = 0;
+  const Status s = validate(c);
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.error().message.find("decimation"), std::string::npos);
+  c.max_rois = 3;
+  const RoiExtractor extractor(c);
+  EXPECT_EQ(extractor.config().decimation, RoiExtractorConfig{}.decimation);
+  EXPECT_EQ(extractor.config().max_rois, 3);
+}
+
+TEST(RoiExtractor, NoiseFrameDoesNotCrashAndStaysBounded) {
+  GrayImage noise(1024, 768);
+  std::uint32_t x = 12345;
+  for (std::uint8_t& p : noise.pixels) {
+    x = x * 1664525u + 1013904223u;
+    p = static_cast<std::uint8_t>(x >> 24);
+  }
+  RoiExtractor extractor;
+  EXPECT_LE(extractor.extract(noise.view()).size(), static_cast<std::size_t>(kMaxRois));
+}
+
+}  // namespace
+}  // namespace vlp
