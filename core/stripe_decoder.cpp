@@ -106,6 +106,25 @@ double robust_peak(const GrayImageView& crop, int x0, int x1, int y0, int y1) {
   return y1 - y0 >= 2 ? top[2] : top[0];
 }
 
+// Whether the profile swings by much more than an unmodulated disc's
+// (whose rows differ only by noise): peak-to-peak over the mean above
+// background at several times the periodic threshold.
+bool strongly_striped(const RowProfile& profile, double min_modulation_depth) {
+  constexpr double kMinRowPixels = 3.0;
+  constexpr double kStrongFactor = 5.0;
+  double lo = 0.0, hi = 0.0, sum = 0.0;
+  int n = 0;
+  for (std::size_t i = 0; i < profile.value.size(); ++i) {
+    if (profile.weight[i] < kMinRowPixels) continue;
+    const double v = profile.value[i];
+    lo = n == 0 ? v : std::min(lo, v);
+    hi = n == 0 ? v : std::max(hi, v);
+    sum += v;
+    ++n;
+  }
+  return n > 0 && sum > 0.0 && (hi - lo) / (sum / n) >= kStrongFactor * min_modulation_depth;
+}
+
 Detection decode_light(const GrayImageView& crop, const Blob& blob, double background,
                        const Roi& roi, const CameraModel& camera, const StripeDecoderConfig& config) {
   Detection d;
@@ -143,6 +162,19 @@ Detection decode_light(const GrayImageView& crop, const Blob& blob, double backg
     // biased outwards by an amount the fit cannot see.
     constexpr double kSaturatedDiameterSigmaPx = 0.5;
     d.diameter_sigma_px = std::max(d.diameter_sigma_px, kSaturatedDiameterSigmaPx);
+  }
+
+  // A light far from square that the crop does not cut is no disc of ours
+  // (a strip light). Dark stripes shorten a disc's box by at most one period,
+  // and a measurable disc spans two, so its box aspect stays under two.
+  constexpr double kMaxDiscBoxAspect = 2.2;
+  const bool box_cut = blob.x_min == 0 || blob.y_min == 0 || blob.x_max == crop.width_px - 1 ||
+                       blob.y_max == crop.height_px - 1;
+  const double box_aspect = static_cast<double>(std::max(blob.width(), blob.height())) /
+                            std::min(blob.width(), blob.height());
+  if (!box_cut && box_aspect > kMaxDiscBoxAspect) {
+    d.kind = LightKind::kUnmodulated;
+    return d;
   }
 
   // Cut off: the fitted edge must keep clear of the crop's outermost pixels.
@@ -193,6 +225,11 @@ Detection decode_light(const GrayImageView& crop, const Blob& blob, double backg
   const bool periodic = p.period_rows >= config.min_period_rows &&
                         p.periodicity >= config.min_periodicity &&
                         p.modulation_depth >= config.min_modulation_depth;
+  if (disc_shaped && !periodic && strongly_striped(profile, config.min_modulation_depth)) {
+    // Stripes plainly there, but too few rows to measure their period.
+    d.kind = LightKind::kTooSmall;
+    return d;
+  }
   if (!disc_shaped || !periodic) {
     d.kind = LightKind::kUnmodulated;
     d.confidence = disc_shaped ? p.periodicity * shape_quality : 0.0;

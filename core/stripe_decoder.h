@@ -8,8 +8,9 @@
 // profile and its period (stripe_period.h); classification.
 //
 // Kinds (decided here, documented for the consumers):
-//  - kTooSmall: diameter below min_diameter_px or fewer than min_periods
-//    stripe periods across the disc. Centre and diameter are rough.
+//  - kTooSmall: diameter below min_diameter_px, fewer than min_periods
+//    stripe periods across the disc, or stripes plainly visible but too few
+//    rows to measure their period. Centre and diameter may be rough.
 //  - kCutOff: the fitted disc reaches past the crop by more than
 //    cut_off_tolerance_px (whether the crop side is the sensor's edge or
 //    not: either way part of the edge is missing). The centre and diameter
@@ -18,7 +19,8 @@
 //    light never gets an ID.
 //  - kUnmodulated: not periodic (periodicity < min_periodicity or
 //    modulation depth < min_modulation_depth), or not disc-shaped (a strip
-//    light: box aspect or circle residual too large).
+//    light: box aspect over 2.2, box and circle disagree, or circle
+//    residual too large).
 //  - kModulated: everything else, with period, frequency and sigmas.
 // The decoder is a pure function; it is safe to call concurrently.
 
@@ -47,6 +49,8 @@ struct StripeDecoderConfig {
   double segment_fraction = 0.3;
   // Below this peak - background the crop holds no light.
   double min_contrast = 20.0;
+  // The fitted disc edge must keep this clear of the crop's outermost
+  // pixel centres, or the disc is kCutOff.
   double cut_off_tolerance_px = 1.0;
   double max_aspect_ratio = 1.6;              // blob box, not cut off
   double max_circle_residual_fraction = 0.05; // rms residual / radius

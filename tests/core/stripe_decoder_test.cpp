@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <numbers>
 #include <random>
+#include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -217,6 +218,178 @@ TEST(StripeDecoder, FrequencyErrorMeetsTargetsWhileMoving) {
   EXPECT_LE(median, 5.0);
   EXPECT_LE(p90, 10.0);
   EXPECT_LE(table1_worst, 10.0);
+}
+
+
+SyntheticScene one_disc(double cx, double cy, double diameter, double frequency_hz) {
+  SyntheticScene s;
+  s.blur_sigma_px = 1.0;
+  s.noise_sigma = 2.0;
+  s.discs.push_back(SyntheticDisc{cx, cy, diameter, frequency_hz, 0.37e-4, 180.0});
+  return s;
+}
+
+TEST(StripeDecoder, UnmodulatedDiscIsRejected) {
+  const SyntheticScene s = one_disc(600.4, 400.7, 120.0, 0.0);
+  const Decoded r = render_and_decode(s, 530, 330, 140, 140);
+  ASSERT_EQ(r.detections.size(), 1u);
+  const Detection& d = r.detections[0];
+  EXPECT_EQ(d.kind, LightKind::kUnmodulated);
+  EXPECT_EQ(d.frequency_hz, 0.0);
+  EXPECT_EQ(d.period_rows, 0.0);
+  EXPECT_LT(d.confidence, 0.5);
+  // Its centre is still measured (it is a disc), for whoever wants it.
+  EXPECT_NEAR(d.u_px, 600.4, 0.1);
+  EXPECT_NEAR(d.v_px, 400.7, 0.1);
+}
+
+TEST(StripeDecoder, StripLightIsUnmodulated) {
+  SyntheticScene s;
+  s.noise_sigma = 2.0;
+  s.blur_sigma_px = 1.0;
+  s.strips.push_back(SyntheticStrip{420.0, 520.0, 700.0, 545.0, 170.0});
+  const Decoded r = render_and_decode(s, 400, 480, 320, 100);
+  ASSERT_EQ(r.detections.size(), 1u);
+  EXPECT_EQ(r.detections[0].kind, LightKind::kUnmodulated);
+  EXPECT_EQ(r.detections[0].frequency_hz, 0.0);
+}
+
+TEST(StripeDecoder, DiscCutByTheCropIsCutOffWithoutFrequency) {
+  // Left quarter of the disc outside the crop.
+  const SyntheticScene s = one_disc(530.0, 400.0, 120.0, 2025.8);
+  const Decoded r = render_and_decode(s, 500, 320, 120, 160);
+  ASSERT_EQ(r.detections.size(), 1u);
+  EXPECT_EQ(r.detections[0].kind, LightKind::kCutOff);
+  EXPECT_EQ(r.detections[0].frequency_hz, 0.0);
+  EXPECT_GE(r.detections[0].diameter_sigma_px, 10.0);
+}
+
+TEST(StripeDecoder, DiscAtTheSensorEdgeIsCutOff) {
+  const SyntheticScene s = one_disc(40.0, 1480.0, 120.0, 2869.9);  // also past the bottom
+  const Decoded r = render_and_decode(s, 0, 1400, 120, 136);
+  ASSERT_EQ(r.detections.size(), 1u);
+  EXPECT_EQ(r.detections[0].kind, LightKind::kCutOff);
+}
+
+TEST(StripeDecoder, TinyDiscIsTooSmall) {
+  const SyntheticScene s = one_disc(300.0, 300.0, 9.0, 2025.8);
+  const Decoded r = render_and_decode(s, 280, 280, 40, 40);
+  ASSERT_EQ(r.detections.size(), 1u);
+  EXPECT_EQ(r.detections[0].kind, LightKind::kTooSmall);
+  EXPECT_EQ(r.detections[0].frequency_hz, 0.0);
+}
+
+TEST(StripeDecoder, DiscWithTooFewStripesIsTooSmall) {
+  // 1565.4 Hz at 29 us is a 22-row period: a 30 px disc spans 1.4 periods.
+  const SyntheticScene s = one_disc(300.0, 300.0, 30.0, 1565.4);
+  const Decoded r = render_and_decode(s, 270, 270, 60, 60);
+  ASSERT_EQ(r.detections.size(), 1u);
+  EXPECT_EQ(r.detections[0].kind, LightKind::kTooSmall);
+}
+
+TEST(StripeDecoder, TwoLightsInOneCropAreBothDecoded) {
+  SyntheticScene s = one_disc(500.0, 500.0, 100.0, 1565.4);
+  s.discs.push_back(SyntheticDisc{640.0, 505.0, 110.0, 4919.8, 0.1e-4, 200.0});
+  const Decoded r = render_and_decode(s, 430, 430, 290, 150);
+  ASSERT_EQ(r.detections.size(), 2u);
+  for (const Detection& d : r.detections) {
+    ASSERT_EQ(d.kind, LightKind::kModulated);
+    const SyntheticDisc& truth = d.u_px < 570.0 ? s.discs[0] : s.discs[1];
+    EXPECT_NEAR(d.frequency_hz, truth.frequency_hz, 5.0);
+    EXPECT_NEAR(d.u_px, truth.cx_px, 0.1);
+    EXPECT_NEAR(d.v_px, truth.cy_px, 0.1);
+    EXPECT_NEAR(d.diameter_px, truth.diameter_px, 0.2);
+  }
+}
+
+TEST(StripeDecoder, PeriodsAlignedWithTheLineTimeHaveExactPartialRows) {
+  // Table 1's periods are integer multiples of the line time; with the
+  // edges half a row off, two rows per period are half exposed (Fig. 5,
+  // bottom). The period must still come out to the row.
+  for (int period_rows : {7, 12, 17, 22}) {
+    SyntheticScene s = one_disc(800.0, 600.0, 130.0, 1.0 / (period_rows * 29e-6));
+    s.discs[0].phase_s = 0.5 * 29e-6;
+    s.exposure_s = 29e-6;
+    const Decoded r = render_and_decode(s, 720, 520, 160, 160);
+    ASSERT_EQ(r.detections.size(), 1u);
+    ASSERT_EQ(r.detections[0].kind, LightKind::kModulated);
+    EXPECT_NEAR(r.detections[0].period_rows, period_rows, 2e-3 * period_rows);
+  }
+}
+
+TEST(StripeDecoder, SaturatedDiscKeepsItsDiameterWithinItsSigma) {
+  SyntheticScene s = one_disc(800.2, 600.6, 130.0, 2025.8);
+  s.discs[0].amplitude = 320.0;  // clipped at 255
+  const Decoded r = render_and_decode(s, 720, 520, 160, 160);
+  ASSERT_EQ(r.detections.size(), 1u);
+  const Detection& d = r.detections[0];
+  ASSERT_EQ(d.kind, LightKind::kModulated);
+  EXPECT_NEAR(d.frequency_hz, 2025.8, 5.0);
+  EXPECT_NEAR(d.u_px, 800.2, 0.1);
+  EXPECT_NEAR(d.v_px, 600.6, 0.2);
+  EXPECT_LT(std::abs(d.diameter_px - 130.0), 2.0 * d.diameter_sigma_px + 0.05);
+}
+
+TEST(StripeDecoder, EmptyOrFlatCropsHaveNoLight) {
+  SyntheticScene s;
+  s.noise_sigma = 2.0;
+  EXPECT_TRUE(render_and_decode(s, 100, 100, 160, 160).detections.empty());
+  const GrayImage white(160, 160, 255);
+  const SyntheticScene cam;
+  const Expected<std::vector<Detection>> r =
+      decode_crop(white.view(), Roi{0, 0, 160, 160}, camera_for(cam));
+  ASSERT_TRUE(r.ok());
+  EXPECT_TRUE(r->empty());
+}
+
+TEST(StripeDecoder, RejectsBadInputsNamingTheValue) {
+  const SyntheticScene s;
+  const CameraModel camera = camera_for(s);
+  const GrayImage img(64, 64, 10);
+  auto code = [&](const GrayImageView& v, const Roi& roi, const CameraModel& c) {
+    const Expected<std::vector<Detection>> r = decode_crop(v, roi, c);
+    return r.ok() ? std::string("ok") : r.error().message;
+  };
+  EXPECT_NE(code(GrayImageView{}, Roi{0, 0, 0, 0}, camera).find("empty"), std::string::npos);
+  GrayImageView bad_stride = img.view();
+  bad_stride.stride_bytes = 10;
+  EXPECT_NE(code(bad_stride, Roi{0, 0, 64, 64}, camera).find("stride 10"), std::string::npos);
+  EXPECT_NE(code(img.view(), Roi{0, 0, 64, 63}, camera).find("differs"), std::string::npos);
+  EXPECT_NE(code(img.view(), Roi{2000, 0, 64, 64}, camera).find("outside"), std::string::npos);
+  CameraModel no_line_time = camera;
+  no_line_time.line_time_s = std::nan("");
+  EXPECT_NE(code(img.view(), Roi{0, 0, 64, 64}, no_line_time).find("line_time_s"), std::string::npos);
+  GrayImageView huge{img.pixels.data(), kMaxCropWidthPx + 1, 1, kMaxCropWidthPx + 1};
+  const Expected<std::vector<Detection>> r = decode_crop(huge, Roi{0, 0, kMaxCropWidthPx + 1, 1}, camera);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().code, ErrorCode::kLimitExceeded);
+}
+
+TEST(StripeDecoder, AnyPixelsDecodeWithoutCrashing) {
+  const SyntheticScene s;
+  const CameraModel camera = camera_for(s);
+  std::uint32_t x = 99;
+  for (int trial = 0; trial < 200; ++trial) {
+    const int w = 1 + trial % 97, h = 1 + (trial * 7) % 131;
+    GrayImage img(w, h);
+    const int mode = trial % 4;
+    for (int i = 0; i < w * h; ++i) {
+      x = x * 1664525u + 1013904223u;
+      const std::uint8_t v = static_cast<std::uint8_t>(x >> 24);
+      img.pixels[static_cast<std::size_t>(i)] =
+          mode == 0 ? v : mode == 1 ? static_cast<std::uint8_t>((i / w) % 2 ? 255 : 0)
+                    : mode == 2 ? static_cast<std::uint8_t>(((i % w) + (i / w)) % 2 ? 255 : 0)
+                                : static_cast<std::uint8_t>(v > 200 ? 255 : 0);
+    }
+    const Expected<std::vector<Detection>> r = decode_crop(img.view(), Roi{0, 0, w, h}, camera);
+    ASSERT_TRUE(r.ok()) << r.error().message;
+    EXPECT_LE(r->size(), static_cast<std::size_t>(kMaxLightsPerCrop));
+    for (const Detection& d : *r) {
+      EXPECT_TRUE(std::isfinite(d.u_px) && std::isfinite(d.v_px) && std::isfinite(d.diameter_px));
+      EXPECT_GE(d.confidence, 0.0);
+      EXPECT_LE(d.confidence, 1.0);
+    }
+  }
 }
 
 }  // namespace
