@@ -1,0 +1,4 @@
+# storage: the SQLite map store.
+vlp_add_test(map_store_test SOURCES map_store_test.cpp LIBS vlp_storage)
+vlp_add_test(map_store_migration_test SOURCES migration_test.cpp LIBS vlp_storage SQLite::SQLite3)
+vlp_add_test(map_store_crash_test SOURCES crash_test.cpp LIBS vlp_storage)
