@@ -1,0 +1,5 @@
+vlp_add_test(csv_reader_test SOURCES csv_reader_test.cpp LIBS vlp_recording)
+vlp_add_test(recording_csv_test SOURCES recording_csv_test.cpp LIBS vlp_recording)
+vlp_add_test(map_file_test SOURCES map_file_test.cpp LIBS vlp_recording)
+vlp_add_test(recording_json_test SOURCES recording_json_test.cpp LIBS vlp_recording)
+vlp_add_test(recording_io_test SOURCES recording_io_test.cpp LIBS vlp_recording vlp_codec)
