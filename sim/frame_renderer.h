@@ -29,9 +29,11 @@ struct OpticsParams {
   double blur_sigma_px = 0.8;         // Gaussian point-spread function
   double edge_width_px = 1.0;         // width of a light's soft edge (anti-aliasing)
   double vignetting_strength = 1.0;   // exponent on cos^4 of the field angle; 0: none
-  double background_dn = 6.0;         // the dark ceiling's level at the image centre
-  double gain_dn_per_electron = 0.25; // shot noise: variance_dn = gain * mean_dn
-  double read_noise_dn = 0.8;         // 1 sigma
+  // A dark ceiling at a 50 us exposure: a few DN with under 1 DN of noise,
+  // which also keeps mostly-dark full frames small as PNG.
+  double background_dn = 3.0;         // the dark ceiling's level at the image centre
+  double gain_dn_per_electron = 0.1;  // shot noise: variance_dn = gain * mean_dn (2550 e- full well)
+  double read_noise_dn = 0.5;         // 1 sigma
 };
 
 Status validate(const OpticsParams& optics);

@@ -1,0 +1,53 @@
+#pragma once
+// Pieces the standard scenarios share: the camera of the paper's robot, the
+// mount, frame clocks and frequency plans.
+
+#include <cstdint>
+#include <vector>
+
+#include "core/camera_model.h"
+#include "core/expected.h"
+#include "core/led_map.h"
+#include "sim/scenario.h"
+
+namespace vlp::sim {
+
+// 2048x1536 with fx = fy = 2196 px (about 50 degrees horizontally), or the
+// size the options ask for with the focal length scaled to keep the field of
+// view. Exposure 50 us.
+Expected<CameraModel> scenario_camera(const ScenarioOptions& options, double line_time_s);
+// Upward camera, image x along base_link x, 5 cm ahead of and 20 cm above base_link.
+Mount scenario_mount();
+
+// `count` planned frequencies in [min_hz, max_hz] for the line time.
+Expected<std::vector<double>> planned_frequencies(std::size_t count, double min_hz, double max_hz,
+                                                  double line_time_s);
+
+// Frame times at rate_hz from start_s while they stay before end_s, at most max_frames.
+std::vector<double> frame_clock(double start_s, double end_s, double rate_hz, std::size_t max_frames);
+
+// size from the options within [1, max], or the default.
+Expected<int> scenario_size(const ScenarioOptions& options, int default_size, int max_size, const char* what);
+
+inline constexpr double kDegToRad = 0.017453292519943295;
+
+}  // namespace vlp::sim
+
+namespace vlp::sim {
+
+inline constexpr double kPaperCeilingHeightM = 2.73;
+inline constexpr double kPaperLedDiameterM = 0.15;
+inline constexpr double kFrameRateHz = 30.0;
+
+Led make_led(std::uint32_t id, double frequency_hz, double x_m, double y_m,
+             double z_m = kPaperCeilingHeightM, double diameter_m = kPaperLedDiameterM);
+
+// A non-modulated ceiling light: a strip light (rectangle) or a plain disc.
+LightSource make_strip_light(double x_m, double y_m, double z_m, double length_m, double width_m,
+                             double yaw_rad, double peak_dn);
+LightSource make_disc_light(double x_m, double y_m, double z_m, double diameter_m, double peak_dn);
+
+// Time the last frame needs: frames at kFrameRateHz from start_s, plus the readout.
+double frames_end_s(const CameraModel& camera, double start_s, int frames);
+
+}  // namespace vlp::sim

@@ -1,0 +1,244 @@
+#include "sim/frame_renderer.h"
+
+#include <cmath>
+#include <numbers>
+
+#include <gtest/gtest.h>
+
+#include "sim/camera_pose.h"
+
+namespace vlp::sim {
+namespace {
+
+CameraModel small_camera() {
+  CameraModel c;
+  c.width_px = 320;
+  c.height_px = 240;
+  c.fx_px = c.fy_px = 300.0;
+  c.cx_px = 159.5;
+  c.cy_px = 119.5;
+  c.line_time_s = 20e-6;
+  c.exposure_s = 50e-6;
+  return c;
+}
+
+Mount robot_mount() {
+  Mount m;
+  m.translation_m = Eigen::Vector3d(0.05, 0.0, 0.2);
+  return m;
+}
+
+// No noise, no background, no vignetting: pixel values are the light alone.
+OpticsParams clean_optics(double blur_sigma_px) {
+  OpticsParams o;
+  o.blur_sigma_px = blur_sigma_px;
+  o.vignetting_strength = 0.0;
+  o.background_dn = 0.0;
+  o.gain_dn_per_electron = 0.0;
+  o.read_noise_dn = 0.0;
+  return o;
+}
+
+LightSource disc(double x, double y, double diameter_m, double peak_dn = 200.0) {
+  LightSource l;
+  l.centre_m = Eigen::Vector3d(x, y, 2.73);
+  l.diameter_m = diameter_m;
+  l.peak_dn = peak_dn;
+  return l;
+}
+
+Trajectory standing(const Pose2& pose) {
+  auto t = TrajectoryBuilder(pose).hold(1.0).build();
+  EXPECT_TRUE(t.ok());
+  return *t;
+}
+
+std::shared_ptr<const SceneRenderer> make_renderer(RenderScene scene, std::uint64_t seed = 7) {
+  auto r = SceneRenderer::create(std::move(scene), seed);
+  EXPECT_TRUE(r.ok()) << r.error().message;
+  return *r;
+}
+
+Eigen::Vector2d analytic_pixel(const CameraModel& cam, const Mount& mount, const Pose2& pose,
+                               const Eigen::Vector3d& point) {
+  const CameraPose cp = camera_pose_in_map(pose, mount);
+  return *project(cam, cp.rotation.transpose() * (point - cp.translation_m));
+}
+
+TEST(FrameRenderer, DiscCentroidAndSizeMatchTheProjection) {
+  const Pose2 pose{0.3, -0.2, 0.0, 0.4};
+  RenderScene scene{small_camera(), robot_mount(), clean_optics(0.8), {disc(0.6, 0.1, 0.3)}, standing(pose)};
+  auto renderer = make_renderer(scene);
+  RenderScratch scratch;
+  RenderedFrame frame;
+  renderer->render(0.2, 1, scratch, frame);
+
+  double sum = 0.0, su = 0.0, sv = 0.0;
+  for (int v = 0; v < frame.image.height_px; ++v)
+    for (int u = 0; u < frame.image.width_px; ++u) {
+      const double value = frame.image.at(u, v);
+      sum += value;
+      su += value * u;
+      sv += value * v;
+    }
+  const Eigen::Vector2d expected = analytic_pixel(scene.camera, scene.mount, pose, scene.lights[0].centre_m);
+  EXPECT_NEAR(su / sum, expected.x(), 0.02);
+  EXPECT_NEAR(sv / sum, expected.y(), 0.02);
+  // Area of the disc in pixels: the light is spread by the blur, not lost.
+  const double depth_m = 2.73 - 0.2;
+  const double diameter_px = 0.3 * 300.0 / depth_m;
+  const double measured_diameter_px = 2.0 * std::sqrt(sum / 200.0 / std::numbers::pi);
+  EXPECT_NEAR(measured_diameter_px, diameter_px, 0.1);
+  ASSERT_EQ(frame.lights.size(), 1u);
+  EXPECT_TRUE(frame.lights[0].fully_in_view);
+}
+
+TEST(FrameRenderer, RowsCarryTheExactOnFraction) {
+  const Pose2 pose{0.0, 0.0, 0.0, 0.0};
+  LightSource led = disc(0.05, 0.0, 0.4);
+  led.modulation = SquareWave{2500.0, 1.234e-4};
+  RenderScene scene{small_camera(), robot_mount(), clean_optics(0.0), {led}, standing(pose)};
+  auto renderer = make_renderer(scene);
+  RenderScratch scratch;
+  RenderedFrame frame;
+  const double t0 = 0.3;
+  renderer->render(t0, 1, scratch, frame);
+  const Eigen::Vector2d c = analytic_pixel(scene.camera, scene.mount, pose, led.centre_m);
+  const int u = static_cast<int>(std::lround(c.x()));
+  const double radius_px = 0.2 * 300.0 / 2.53;
+  int partial_rows = 0;
+  for (int v = static_cast<int>(c.y() - radius_px + 3); v < c.y() + radius_px - 3; ++v) {
+    const double fraction = on_fraction(*led.modulation, t0 + v * 20e-6, 50e-6);
+    EXPECT_EQ(frame.image.at(u, v), std::lround(200.0 * fraction)) << "row " << v;
+    if (fraction > 0.01 && fraction < 0.99) ++partial_rows;
+  }
+  EXPECT_GT(partial_rows, 4);  // the window straddles edges on some rows
+}
+
+TEST(FrameRenderer, RollingShutterSkewFollowsThePoseAtEachRow) {
+  CameraModel cam = small_camera();
+  cam.line_time_s = 1e-3;  // a slow readout makes the skew tens of pixels
+  TrajectoryBuilder b(Pose2{-0.5, 0.0, 0.0, 0.0});
+  b.change_speed(0.8, 0.5).straight(2.0);
+  auto traj = b.build();
+  ASSERT_TRUE(traj.ok());
+  RenderScene scene{cam, robot_mount(), clean_optics(0.0), {disc(0.1, 0.0, 0.5)}, *traj};
+  auto renderer = make_renderer(scene);
+  RenderScratch scratch;
+  RenderedFrame frame;
+  const double t0 = 0.6;  // at constant speed
+  renderer->render(t0, 1, scratch, frame);
+
+  int rows_checked = 0;
+  double first_u = 0.0, last_u = 0.0;
+  for (int v = 0; v < cam.height_px; ++v) {
+    double sum = 0.0, su = 0.0;
+    for (int u = 0; u < cam.width_px; ++u) {
+      sum += frame.image.at(u, v);
+      su += frame.image.at(u, v) * static_cast<double>(u);
+    }
+    if (sum < 200.0 * 8) continue;  // chords shorter than 8 px are dominated by rounding
+    const Pose2 at_row = traj->pose_at(t0 + cam.row_mid_exposure_s(v));
+    const Eigen::Vector2d expected = analytic_pixel(cam, scene.mount, at_row, scene.lights[0].centre_m);
+    EXPECT_NEAR(su / sum, expected.x(), 0.05) << "row " << v;
+    if (rows_checked == 0) first_u = su / sum;
+    last_u = su / sum;
+    ++rows_checked;
+  }
+  EXPECT_GT(rows_checked, 30);
+  // Driving forward (+x = image +u) moves the LED towards -u as rows go down.
+  EXPECT_LT(last_u - first_u, -10.0);
+}
+
+TEST(FrameRenderer, CutOffAtTheSensorEdge) {
+  const Pose2 pose{0.0, 0.0, 0.0, 0.0};
+  // 1.1 m ahead at 2.53 m is about u = 290 px: the disc (36 px) crosses u = 319.
+  RenderScene scene{small_camera(), robot_mount(), clean_optics(0.8), {disc(1.2, 0.0, 0.3)}, standing(pose)};
+  auto renderer = make_renderer(scene);
+  RenderScratch scratch;
+  RenderedFrame frame;
+  renderer->render(0.1, 1, scratch, frame);
+  ASSERT_EQ(frame.lights.size(), 1u);
+  EXPECT_FALSE(frame.lights[0].fully_in_view);
+  const Roi& box = frame.lights[0].box;
+  EXPECT_EQ(box.x_px + box.width_px, 320);
+  const int v = static_cast<int>(std::lround(analytic_pixel(scene.camera, scene.mount, pose, scene.lights[0].centre_m).y()));
+  EXPECT_GT(frame.image.at(319, v), 150);
+}
+
+TEST(FrameRenderer, VignettingIsCosFourth) {
+  OpticsParams optics = clean_optics(0.0);
+  optics.vignetting_strength = 1.0;
+  LightSource ceiling;  // one lamp covering the whole view
+  ceiling.shape = LightShape::kRectangle;
+  ceiling.centre_m = Eigen::Vector3d(0.0, 0.0, 2.73);
+  ceiling.length_m = ceiling.width_m = 10.0;
+  ceiling.peak_dn = 200.0;
+  RenderScene scene{small_camera(), Mount{}, optics, {ceiling}, standing(Pose2{})};
+  auto renderer = make_renderer(scene);
+  RenderScratch scratch;
+  RenderedFrame frame;
+  renderer->render(0.1, 1, scratch, frame);
+  const double xn = -159.5 / 300.0, yn = -119.5 / 300.0;
+  EXPECT_NEAR(frame.image.at(0, 0), 200.0 / std::pow(1.0 + xn * xn + yn * yn, 2.0), 0.51);
+  EXPECT_NEAR(frame.image.at(160, 120), 200.0, 0.51);
+}
+
+TEST(FrameRenderer, NoiseHasShotAndReadVariance) {
+  OpticsParams optics = clean_optics(0.0);
+  optics.background_dn = 10.0;
+  optics.gain_dn_per_electron = 0.5;
+  optics.read_noise_dn = 1.5;
+  LightSource ceiling;
+  ceiling.shape = LightShape::kRectangle;
+  ceiling.centre_m = Eigen::Vector3d(0.0, 0.0, 2.73);
+  ceiling.length_m = ceiling.width_m = 10.0;
+  ceiling.peak_dn = 90.0;
+  RenderScene scene{small_camera(), Mount{}, optics, {ceiling}, standing(Pose2{})};
+  auto renderer = make_renderer(scene);
+  RenderScratch scratch;
+  RenderedFrame frame;
+  renderer->render(0.1, 3, scratch, frame);
+  double sum = 0.0, sum2 = 0.0;
+  int n = 0;
+  for (int v = 100; v < 140; ++v)
+    for (int u = 140; u < 180; ++u) {
+      const double x = frame.image.at(u, v);
+      sum += x;
+      sum2 += x * x;
+      ++n;
+    }
+  const double mean = sum / n, var = sum2 / n - mean * mean;
+  EXPECT_NEAR(mean, 100.0, 0.3);
+  const double expected_var = 0.5 * 100.0 + 1.5 * 1.5 + 1.0 / 12.0;  // + quantisation
+  EXPECT_NEAR(var, expected_var, 0.1 * expected_var);
+}
+
+TEST(FrameRenderer, SameSeedSameBytesOtherSeedOtherNoise) {
+  RenderScene scene{small_camera(), robot_mount(), OpticsParams{}, {disc(0.3, 0.1, 0.2)}, standing(Pose2{})};
+  auto renderer = make_renderer(scene, 11);
+  RenderScratch scratch_a, scratch_b;
+  RenderedFrame a, b, c;
+  renderer->render(0.2, 42, scratch_a, a);
+  renderer->render(0.2, 42, scratch_b, b);
+  renderer->render(0.2, 43, scratch_a, c);
+  EXPECT_EQ(a.image.pixels, b.image.pixels);
+  EXPECT_NE(a.image.pixels, c.image.pixels);
+  // Rendering again with the same scratch gives the same bytes (the scratch
+  // is left clean).
+  renderer->render(0.2, 42, scratch_a, c);
+  EXPECT_EQ(a.image.pixels, c.image.pixels);
+}
+
+TEST(FrameRenderer, RejectsInvalidScenes) {
+  RenderScene scene{small_camera(), robot_mount(), OpticsParams{}, {disc(0.3, 0.1, -1.0)}, standing(Pose2{})};
+  auto r = SceneRenderer::create(scene, 1);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().message.find("light 0"), std::string::npos);
+  scene.lights.clear();
+  scene.camera.fx_px = -1.0;
+  EXPECT_FALSE(SceneRenderer::create(scene, 1).ok());
+}
+
+}  // namespace
+}  // namespace vlp::sim
