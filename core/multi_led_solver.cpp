@@ -12,21 +12,23 @@ namespace {
 // x, y, z, yaw of base_link in the map at the frame's t_ns.
 using State = Eigen::Vector4d;
 
-// Central-difference steps: the residuals are smooth at the scale of
-// millimetres and milliradians, and rounding in ~1e3 px predictions stays
-// below 1e-6 of the derivative at these steps.
-constexpr double kJacobianStepM = 1e-6;
-constexpr double kJacobianStepRad = 1e-6;
+// Step in normalized image coordinates for the slope of the lens's
+// area scale (a polynomial: smooth far beyond this step).
+constexpr double kLensStep = 1e-6;
 // Levenberg-Marquardt damping: start almost Gauss-Newton, give up when the
 // damping has grown so large that steps no longer move the state.
 constexpr double kInitialDamping = 1e-6;
 constexpr double kMinDamping = 1e-12;
 constexpr double kMaxDamping = 1e12;
+// Converged when a step changes the cost by less than this fraction: with
+// noisy measurements the minimum's cost is far from zero, and steps below
+// this only chase rounding.
+constexpr double kConvergedCostFraction = 1e-10;
 // LEDs closer together than this horizontally cannot fix the yaw.
 constexpr double kMinHorizontalSpreadM = 1e-3;
-// The information matrix must be better conditioned than this for the pose
-// (and its covariance) to count as determined.
-constexpr double kMinInformationRatio = 1e-12;
+// The information matrix's reciprocal condition number must exceed this for
+// the pose (and its covariance) to count as determined.
+constexpr double kMinInformationRcond = 1e-12;
 
 std::string str(double v) { return std::to_string(v); }
 std::string led_name(const LedObservation& o) { return "LED " + std::to_string(o.led.id); }
@@ -39,6 +41,7 @@ struct Problem {
   const CameraModel& camera;
   const Mount& mount;
   const MultiLedOptions& options;
+  Eigen::Vector3d normal_cam;  // the discs' normal in the camera frame
 
   int residuals_per_led() const { return options.use_diameters ? 3 : 2; }
   int residual_count() const {
@@ -47,27 +50,83 @@ struct Problem {
   }
 };
 
-// Unwhitened prediction errors (u, v, diameter) of one LED; nullopt when the
-// LED would be behind the camera or outside the lens model from this state.
-std::optional<Eigen::Vector3d> prediction_error(const Problem& p, const State& s, const LedObservation& o) {
-  const auto predicted = predict_observation(p.camera, p.mount, compose(to_pose(s), o.frame_to_observation), o.led);
-  if (!predicted) return std::nullopt;
-  return Eigen::Vector3d(predicted->centre_px.x() - o.u_px, predicted->centre_px.y() - o.v_px,
-                         predicted->diameter_px - o.diameter_px);
-}
+// Whitened residuals (u, v, diameter) of one LED at state s and, when
+// jacobian is given, their derivatives by x, y, z, yaw. false when the LED
+// would be behind the camera or outside the lens model from this state.
+//
+// The chain: base_link at the LED's exposure is T_i = T + Rz(yaw) t_o,
+// yaw_i = yaw + yaw_o (t_o, yaw_o from frame_to_observation); the LED in
+// that base_link is p_base = Rz(yaw_i)^T (L - T_i), in the camera
+// p_cam = R_m^T (p_base - t_m); then the lens and the disc-size model of
+// predicted_diameter_px. Analytic, because this runs for every LED in every
+// iteration and finite differences would cost nine predictions instead of one.
+bool led_residual(const Problem& p, const State& s, const LedObservation& o, Eigen::Vector3d* residual,
+                  Eigen::Matrix<double, 3, 4>* jacobian) {
+  const Pose2& m = o.frame_to_observation;
+  const double c = std::cos(s[3]), sn = std::sin(s[3]);
+  const Eigen::Vector3d t_i(s[0] + c * m.x_m - sn * m.y_m, s[1] + sn * m.x_m + c * m.y_m, s[2] + m.z_m);
+  const double ci = std::cos(s[3] + m.yaw_rad), si = std::sin(s[3] + m.yaw_rad);
+  Eigen::Matrix3d to_base;  // Rz(yaw_i)^T
+  to_base << ci, si, 0.0, -si, ci, 0.0, 0.0, 0.0, 1.0;
+  const Eigen::Vector3d p_base = to_base * (o.led.position_m - t_i);
+  const Eigen::Matrix3d to_cam = p.mount.rotation.transpose();
+  const Eigen::Vector3d p_cam = to_cam * (p_base - p.mount.translation_m);
+  if (!(p_cam.z() > 0.0)) return false;
 
-Eigen::Vector3d whiten(const Eigen::Vector3d& error, const LedObservation& o) {
-  return {error.x() / o.centre_sigma_px, error.y() / o.centre_sigma_px, error.z() / o.diameter_sigma_px};
+  const double inv_z = 1.0 / p_cam.z();
+  const Eigen::Vector2d xn = p_cam.head<2>() * inv_z;
+  const Eigen::Matrix2d lens = distortion_jacobian(p.camera, xn);
+  const double det = lens.determinant();
+  if (!(det > 0.0)) return false;
+  const double view = p.normal_cam.dot(Eigen::Vector3d(xn.x(), xn.y(), 1.0));
+  const double focal2 = p.camera.fx_px * p.camera.fy_px;
+  const double diameter_px = o.led.diameter_m * std::sqrt(focal2 * det * std::abs(view)) * inv_z;
+  const Eigen::Vector2d centre_px = distort_to_pixel(p.camera, xn);
+  const Eigen::Vector3d inv_sigma(1.0 / o.centre_sigma_px, 1.0 / o.centre_sigma_px, 1.0 / o.diameter_sigma_px);
+  *residual = Eigen::Vector3d(centre_px.x() - o.u_px, centre_px.y() - o.v_px, diameter_px - o.diameter_px)
+                  .cwiseProduct(inv_sigma);
+  if (jacobian == nullptr) return true;
+
+  // d(xn)/d(p_cam) of the perspective division.
+  Eigen::Matrix<double, 2, 3> dxn;
+  dxn << inv_z, 0.0, -xn.x() * inv_z, 0.0, inv_z, -xn.y() * inv_z;
+  Eigen::Matrix<double, 3, 3> d_measure;  // d(u, v, diameter)/d(p_cam)
+  d_measure.topRows<2>() = Eigen::Vector2d(p.camera.fx_px, p.camera.fy_px).asDiagonal() * lens * dxn;
+  // The lens determinant's slope needs second derivatives of the
+  // distortion; a central difference of the closed-form Jacobian is exact
+  // enough (its error is far below the measurement noise it weighs).
+  Eigen::RowVector2d d_det;
+  for (int k = 0; k < 2; ++k) {
+    Eigen::Vector2d h = Eigen::Vector2d::Zero();
+    h[k] = kLensStep;
+    d_det[k] = (distortion_jacobian(p.camera, xn + h).determinant() -
+                distortion_jacobian(p.camera, xn - h).determinant()) /
+               (2.0 * kLensStep);
+  }
+  const Eigen::RowVector3d d_log_diameter = (0.5 / det) * d_det * dxn +
+                                            (0.5 / view) * p.normal_cam.head<2>().transpose() * dxn -
+                                            Eigen::RowVector3d(0.0, 0.0, inv_z);
+  d_measure.row(2) = diameter_px * d_log_diameter;
+
+  // d(p_cam)/d(x, y, z) and d(p_cam)/d(yaw), with S the generator of yaw
+  // (S v = (-v.y, v.x, 0)): d(p_base)/d(yaw) = -S (p_base + Rz(-yaw_o) t_o).
+  Eigen::Matrix<double, 3, 4> d_cam;
+  d_cam.leftCols<3>() = -to_cam * to_base;
+  const double co = std::cos(m.yaw_rad), so = std::sin(m.yaw_rad);
+  const Eigen::Vector2d lever(p_base.x() + co * m.x_m + so * m.y_m, p_base.y() - so * m.x_m + co * m.y_m);
+  d_cam.col(3) = to_cam * Eigen::Vector3d(lever.y(), -lever.x(), 0.0);
+  *jacobian = inv_sigma.asDiagonal() * d_measure * d_cam;
+  return true;
 }
 
 // Sum of squared whitened residuals; nullopt if any LED is unpredictable.
 std::optional<double> cost_at(const Problem& p, const State& s) {
   const int n = p.residuals_per_led();
   double cost = 0.0;
+  Eigen::Vector3d r;
   for (const LedObservation& o : p.observations) {
-    const auto e = prediction_error(p, s, o);
-    if (!e) return std::nullopt;
-    cost += whiten(*e, o).head(n).squaredNorm();
+    if (!led_residual(p, s, o, &r, nullptr)) return std::nullopt;
+    cost += r.head(n).squaredNorm();
   }
   if (p.yaw_prior) cost += std::pow(wrap_angle_rad(s[3] - p.yaw_prior->yaw_rad) / p.yaw_prior->sigma_rad, 2);
   if (p.options.floor) cost += std::pow((s[2] - p.options.floor->z_m) / p.options.floor->sigma_m, 2);
@@ -83,39 +142,28 @@ struct Linearization {
 
 std::optional<Linearization> linearize(const Problem& p, const State& s) {
   const int n = p.residuals_per_led();
-  const double steps[4] = {kJacobianStepM, kJacobianStepM, kJacobianStepM, kJacobianStepRad};
   Linearization lin;
+  Eigen::Vector3d r;
+  Eigen::Matrix<double, 3, 4> j;
   for (const LedObservation& o : p.observations) {
-    const auto e = prediction_error(p, s, o);
-    if (!e) return std::nullopt;
-    const Eigen::Vector3d r = whiten(*e, o);
-    Eigen::Matrix<double, 3, 4> j;
-    for (int k = 0; k < 4; ++k) {
-      State plus = s, minus = s;
-      plus[k] += steps[k];
-      minus[k] -= steps[k];
-      const auto ep = prediction_error(p, plus, o);
-      const auto em = prediction_error(p, minus, o);
-      if (!ep || !em) return std::nullopt;
-      j.col(k) = whiten(*ep - *em, o) / (2.0 * steps[k]);
-    }
+    if (!led_residual(p, s, o, &r, &j)) return std::nullopt;
     lin.information += j.topRows(n).transpose() * j.topRows(n);
     lin.gradient += j.topRows(n).transpose() * r.head(n);
     lin.cost += r.head(n).squaredNorm();
   }
   if (p.yaw_prior) {
     const double w = 1.0 / p.yaw_prior->sigma_rad;
-    const double r = wrap_angle_rad(s[3] - p.yaw_prior->yaw_rad) * w;
+    const double r_yaw = wrap_angle_rad(s[3] - p.yaw_prior->yaw_rad) * w;
     lin.information(3, 3) += w * w;
-    lin.gradient[3] += w * r;
-    lin.cost += r * r;
+    lin.gradient[3] += w * r_yaw;
+    lin.cost += r_yaw * r_yaw;
   }
   if (p.options.floor) {
     const double w = 1.0 / p.options.floor->sigma_m;
-    const double r = (s[2] - p.options.floor->z_m) * w;
+    const double r_z = (s[2] - p.options.floor->z_m) * w;
     lin.information(2, 2) += w * w;
-    lin.gradient[2] += w * r;
-    lin.cost += r * r;
+    lin.gradient[2] += w * r_z;
+    lin.cost += r_z * r_z;
   }
   return lin;
 }
@@ -125,7 +173,7 @@ std::optional<Linearization> linearize(const Problem& p, const State& s) {
 // frame time, are a rotation and translation of their map positions. The
 // yaw is the 2-D Procrustes angle between the two point sets.
 Expected<State> initial_state(const Problem& p) {
-  const Eigen::Vector3d normal = disc_normal_in_camera(p.mount);
+  const Eigen::Vector3d& normal = p.normal_cam;
   const std::size_t n = p.observations.size();
   Eigen::Vector3d map_mean = Eigen::Vector3d::Zero(), base_mean = Eigen::Vector3d::Zero();
   std::array<Eigen::Vector3d, kMaxObservationsPerFrame> in_base;
@@ -216,7 +264,7 @@ Status validate_inputs(const Problem& p) {
 Expected<PoseFix> solve_multi_led(std::span<const LedObservation> observations,
                                   const std::optional<YawMeasurement>& yaw_prior, const CameraModel& camera,
                                   const Mount& mount, const MultiLedOptions& options) {
-  const Problem problem{observations, yaw_prior, camera, mount, options};
+  const Problem problem{observations, yaw_prior, camera, mount, options, disc_normal_in_camera(mount)};
   if (Status s = validate_inputs(problem); !s.ok()) return s.error();
 
   auto initial = initial_state(problem);
@@ -242,9 +290,13 @@ Expected<PoseFix> solve_multi_led(std::span<const LedObservation> observations,
     if (cost && *cost <= lin->cost) {
       auto next = linearize(problem, candidate);
       if (!next) break;
+      const double decrease = lin->cost - *cost;
       state = candidate;
       lin = std::move(next);
       damping = std::max(kMinDamping, damping * 0.1);
+      if (decrease <= kConvergedCostFraction * *cost) break;
+    } else if (cost && *cost - lin->cost <= kConvergedCostFraction * lin->cost) {
+      break;  // at the minimum: what is left is rounding in the cost
     } else {
       damping *= 10.0;
       if (damping > kMaxDamping) break;
@@ -252,22 +304,23 @@ Expected<PoseFix> solve_multi_led(std::span<const LedObservation> observations,
   }
   state[3] = wrap_angle_rad(state[3]);
 
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> eigen(lin->information);
-  const double max_eigen = eigen.eigenvalues().maxCoeff();
-  const double min_eigen = eigen.eigenvalues().minCoeff();
-  if (!(max_eigen > 0.0) || min_eigen <= kMinInformationRatio * max_eigen) {
+  const Eigen::LLT<Eigen::Matrix4d> information(lin->information);
+  const double rcond = information.info() == Eigen::Success ? information.rcond() : 0.0;
+  if (!(rcond > kMinInformationRcond)) {
     return make_error(ErrorCode::kNoSolution, "the " + std::to_string(observations.size()) +
-                                                  " LEDs leave the pose undetermined (information eigenvalues " +
-                                                  str(min_eigen) + " .. " + str(max_eigen) + ")");
+                                                  " LEDs leave the pose undetermined (information matrix "
+                                                  "reciprocal condition " +
+                                                  str(rcond) + ")");
   }
-  const Eigen::Matrix4d covariance = eigen.eigenvectors() * eigen.eigenvalues().cwiseInverse().asDiagonal() *
-                                     eigen.eigenvectors().transpose();
+  const Eigen::Matrix4d covariance = information.solve(Eigen::Matrix4d::Identity());
 
   double centre_sq_px = 0.0;
   for (const LedObservation& o : observations) {
-    const auto e = prediction_error(problem, state, o);
-    if (!e) return make_error(ErrorCode::kInternal, "solution lost " + led_name(o) + " after converging");
-    centre_sq_px += e->head<2>().squaredNorm();
+    Eigen::Vector3d r;
+    if (!led_residual(problem, state, o, &r, nullptr)) {
+      return make_error(ErrorCode::kInternal, "solution lost " + led_name(o) + " after converging");
+    }
+    centre_sq_px += r.head<2>().squaredNorm() * o.centre_sigma_px * o.centre_sigma_px;
   }
 
   PoseFix fix;

@@ -8,13 +8,15 @@
 namespace vlp {
 namespace {
 
-// The measurements the pose is a function of, in the order of the
-// covariance propagation.
-enum Input { kU = 0, kV, kDiameter, kYaw, kFloorZ, kInputCount };
+// What the pose is a function of: the undistorted centre (normalized image
+// coordinates, so that differentiating needs no further undistortion), the
+// diameter, the yaw and the floor height.
+enum Input { kX = 0, kY, kDiameter, kYaw, kFloorZ, kInputCount };
 using InputVector = Eigen::Matrix<double, kInputCount, 1>;
 
 // Central-difference steps per input: small against the sigmas that matter,
-// large against rounding in values of order 1e3 px.
+// large against rounding.
+constexpr double kStepNormalized = 1e-7;
 constexpr double kStepPx = 1e-4;
 constexpr double kStepRad = 1e-7;
 constexpr double kStepM = 1e-7;
@@ -33,7 +35,7 @@ struct DepthParts {
 Expected<DepthParts> depths(const InputVector& in, const LedObservation& o, const CameraModel& camera,
                             const Mount& mount, bool floor_used) {
   DepthParts p;
-  p.ray << undistort_pixel(camera, Eigen::Vector2d(in[kU], in[kV])), 1.0;
+  p.ray << in[kX], in[kY], 1.0;
   const Eigen::Vector3d normal = disc_normal_in_camera(mount);
   const double view_cosine = std::abs(normal.dot(p.ray)) / p.ray.norm();
   if (view_cosine < kMinDiscViewCosine) {
@@ -43,8 +45,8 @@ Expected<DepthParts> depths(const InputVector& in, const LedObservation& o, cons
   // Inverting predicted_diameter_px: d = D sqrt(fx fy |det J| |n.r|) / Z.
   const double det = distortion_jacobian(camera, p.ray.head<2>()).determinant();
   if (!(det > 0.0)) {
-    return make_error(ErrorCode::kNoSolution, "LED " + std::to_string(o.led.id) + " centre (" + str(in[kU]) +
-                                                  ", " + str(in[kV]) + ") px lies outside the lens model");
+    return make_error(ErrorCode::kNoSolution, "LED " + std::to_string(o.led.id) + " centre (" + str(o.u_px) +
+                                                  ", " + str(o.v_px) + ") px lies outside the lens model");
   }
   p.from_diameter_m =
       o.led.diameter_m * std::sqrt(camera.fx_px * camera.fy_px * det * std::abs(normal.dot(p.ray))) / in[kDiameter];
@@ -103,13 +105,10 @@ Expected<PoseFix> solve_single_led(const LedObservation& observation, const YawM
   }
   const bool floor_used = options.floor.has_value();
 
+  const Eigen::Vector2d centre_normalized =
+      undistort_pixel(camera, Eigen::Vector2d(observation.u_px, observation.v_px));
   InputVector in;
-  in << observation.u_px, observation.v_px, observation.diameter_px, yaw.yaw_rad,
-      floor_used ? options.floor->z_m : 0.0;
-  InputVector sigma;
-  sigma << observation.centre_sigma_px, observation.centre_sigma_px,
-      options.use_diameter ? observation.diameter_sigma_px : 0.0, yaw.sigma_rad,
-      floor_used ? options.floor->sigma_m : 0.0;
+  in << centre_normalized, observation.diameter_px, yaw.yaw_rad, floor_used ? options.floor->z_m : 0.0;
 
   auto parts = depths(in, observation, camera, mount, floor_used);
   if (!parts) return parts.error();
@@ -135,11 +134,14 @@ Expected<PoseFix> solve_single_led(const LedObservation& observation, const YawM
   auto pose = pose_from(in, observation, camera, mount, floor_used, diameter_weight);
   if (!pose) return pose.error();
 
-  // Propagate the input sigmas through a central-difference Jacobian.
-  const double steps[kInputCount] = {kStepPx, kStepPx, kStepPx, kStepRad, kStepM};
-  Eigen::Matrix<double, 4, kInputCount> jacobian = Eigen::Matrix<double, 4, kInputCount>::Zero();
+  // Propagate the measurement sigmas through a central-difference Jacobian.
+  // The centre enters through its undistortion, whose Jacobian is the
+  // inverse of the lens's (implicit function theorem): no iterative inverse
+  // has to be differentiated.
+  const double steps[kInputCount] = {kStepNormalized, kStepNormalized, kStepPx, kStepRad, kStepM};
+  Eigen::Matrix<double, 4, kInputCount> d_pose = Eigen::Matrix<double, 4, kInputCount>::Zero();
   for (int k = 0; k < kInputCount; ++k) {
-    if (sigma[k] == 0.0) continue;
+    if (k == kFloorZ && !floor_used) continue;
     InputVector plus = in, minus = in;
     plus[k] += steps[k];
     minus[k] -= steps[k];
@@ -148,10 +150,17 @@ Expected<PoseFix> solve_single_led(const LedObservation& observation, const YawM
     if (!p || !m) return p ? m.error() : p.error();
     Eigen::Vector4d diff = as_vector(*p) - as_vector(*m);
     diff[3] = wrap_angle_rad(diff[3]);
-    jacobian.col(k) = diff / (2.0 * steps[k]);
+    d_pose.col(k) = diff / (2.0 * steps[k]);
   }
-  const Eigen::Matrix4d covariance =
-      jacobian * sigma.cwiseAbs2().asDiagonal() * jacobian.transpose();
+  const Eigen::Matrix2d pixel_per_normalized =
+      Eigen::Vector2d(camera.fx_px, camera.fy_px).asDiagonal() * distortion_jacobian(camera, centre_normalized);
+  Eigen::Matrix<double, 4, kInputCount> jacobian = d_pose;
+  jacobian.leftCols<2>() = d_pose.leftCols<2>() * pixel_per_normalized.inverse();
+  InputVector sigma;
+  sigma << observation.centre_sigma_px, observation.centre_sigma_px,
+      options.use_diameter ? observation.diameter_sigma_px : 0.0, yaw.sigma_rad,
+      floor_used ? options.floor->sigma_m : 0.0;
+  const Eigen::Matrix4d covariance = jacobian * sigma.cwiseAbs2().asDiagonal() * jacobian.transpose();
 
   PoseFix fix;
   fix.pose = *pose;
