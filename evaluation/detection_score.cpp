@@ -1,0 +1,123 @@
+#include "evaluation/detection_score.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <optional>
+#include <set>
+
+#include "core/solver_common.h"
+
+namespace vlp::evaluation {
+namespace {
+
+// Only LEDs this close horizontally can be in view of an upward camera
+// under a ceiling of ordinary height; keeps large maps cheap to score.
+constexpr double kMaxViewDistanceM = 15.0;
+
+struct Projected {
+  const Led* led = nullptr;
+  Eigen::Vector2d centre_px = Eigen::Vector2d::Zero();
+  double diameter_px = 0.0;
+  bool fully_in_view = false;
+};
+
+// Where `led` appears in the frame starting at t_ns: the pose at the LED's
+// own row's exposure instant (a fixed point found in a few iterations).
+std::optional<Projected> project_led(const Led& led, const CameraModel& camera, const Mount& mount,
+                                     const TruthTrack& truth, TimeNs t_ns, TimeNs max_outside_ns, double margin_px) {
+  TimeNs t = t_ns;
+  std::optional<PredictedObservation> p;
+  for (int i = 0; i < 3; ++i) {
+    const auto pose = truth.at(t, max_outside_ns);
+    if (!pose) return std::nullopt;
+    p = predict_observation(camera, mount, *pose, led);
+    if (!p) return std::nullopt;
+    t = t_ns + s_to_ns(camera.row_mid_exposure_s(std::clamp(p->centre_px.y(), 0.0, double(camera.height_px))));
+  }
+  Projected out{&led, p->centre_px, p->diameter_px, false};
+  const double r = 0.5 * p->diameter_px + margin_px;
+  out.fully_in_view = p->centre_px.x() - r >= 0.0 && p->centre_px.y() - r >= 0.0 &&
+                      p->centre_px.x() + r <= camera.width_px - 1.0 && p->centre_px.y() + r <= camera.height_px - 1.0;
+  return out;
+}
+
+}  // namespace
+
+DetectionScore score_detections(std::span<const DetectionRow> detections, const LedMap& map,
+                                const CameraModel& camera, const Mount& mount, const TruthTrack& truth,
+                                std::span<const TimeNs> frame_times, const DetectionScoreOptions& options) {
+  DetectionScore score;
+  score.truth_available = !truth.empty();
+  score.detections = detections.size();
+
+  std::map<TimeNs, std::vector<const DetectionRow*>> by_frame;
+  for (TimeNs t : frame_times) by_frame[t];
+  for (const DetectionRow& d : detections) by_frame[d.t_ns].push_back(&d);
+
+  std::map<std::uint32_t, std::vector<double>> errors_by_led;
+  std::vector<double> all_errors;
+  auto add_error = [&](const Led& led, double f_hz) {
+    const double e = std::abs(f_hz - led.frequency_hz);
+    errors_by_led[led.id].push_back(e);
+    all_errors.push_back(e);
+  };
+
+  for (const auto& [t_ns, rows] : by_frame) {
+    for (const DetectionRow* d : rows) {
+      if (d->frequency_hz > 0.0) ++score.modulated;
+      if (d->led_id) ++score.with_id;
+    }
+    std::optional<Pose2> pose = truth.at(t_ns, options.max_truth_outside_ns);
+    if (!pose) {
+      // No truth here: trust the ids for the frequency error.
+      for (const DetectionRow* d : rows) {
+        if (!d->led_id || d->frequency_hz <= 0.0) continue;
+        if (const Led* led = map.find(*d->led_id)) add_error(*led, d->frequency_hz);
+      }
+      continue;
+    }
+    std::vector<Projected> in_view;
+    for (const Led& led : map.leds) {
+      if (std::hypot(led.position_m.x() - pose->x_m, led.position_m.y() - pose->y_m) > kMaxViewDistanceM) continue;
+      auto p = project_led(led, camera, mount, truth, t_ns, options.max_truth_outside_ns, options.full_view_margin_px);
+      if (p) in_view.push_back(*p);
+    }
+    std::set<std::uint32_t> identified;
+    for (const DetectionRow* d : rows) {
+      const Projected* best = nullptr;
+      double best_dist = 0.0;
+      for (const Projected& p : in_view) {
+        const double dist = std::hypot(p.centre_px.x() - d->u_px, p.centre_px.y() - d->v_px);
+        if (dist <= options.match_radius_fraction * p.diameter_px && (!best || dist < best_dist)) {
+          best = &p;
+          best_dist = dist;
+        }
+      }
+      if (best && d->frequency_hz > 0.0) add_error(*best->led, d->frequency_hz);
+      if (!d->led_id) continue;
+      if (!best) {
+        ++score.ids_on_non_leds;
+      } else if (*d->led_id == best->led->id) {
+        ++score.correct_ids;
+        identified.insert(best->led->id);
+      } else {
+        ++score.wrong_ids;
+      }
+    }
+    for (const Projected& p : in_view) {
+      if (!p.fully_in_view) continue;
+      ++score.fully_in_view;
+      if (identified.count(p.led->id) != 0) ++score.fully_in_view_identified;
+    }
+  }
+
+  score.abs_frequency_error_hz = summarize(all_errors);
+  for (const auto& [id, errors] : errors_by_led) {
+    const Led* led = map.find(id);
+    score.per_led.push_back(LedFrequencyScore{id, led ? led->frequency_hz : 0.0, summarize(errors)});
+  }
+  return score;
+}
+
+}  // namespace vlp::evaluation

@@ -1,0 +1,57 @@
+#pragma once
+// Scores detections (detections.csv) against the map and, when truth.csv is
+// there, against which LED really was where: frequency errors per LED, wrong
+// ids, ids given to lights that are no LED of the system (interference), and
+// how many LEDs fully in view were identified.
+//
+// The true LED of a detection is the map LED whose disc, projected with the
+// truth pose at the detection's row exposure time, has its centre within
+// match_radius_fraction of its diameter of the detection. Without truth, the
+// LED is the one its id names (frequency errors only).
+
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "core/camera_model.h"
+#include "core/led_map.h"
+#include "evaluation/error_stats.h"
+#include "evaluation/truth_track.h"
+#include "recording/recording_types.h"
+
+namespace vlp::evaluation {
+
+struct LedFrequencyScore {
+  std::uint32_t led_id = 0;
+  double frequency_hz = 0.0;  // the map's
+  ErrorStats abs_error_hz;    // |decoded - map| over this LED's detections
+};
+
+struct DetectionScore {
+  bool truth_available = false;
+  std::size_t detections = 0;         // rows
+  std::size_t modulated = 0;          // rows with a frequency
+  std::size_t with_id = 0;            // rows with an id
+  std::size_t correct_ids = 0;        // id == true LED
+  std::size_t wrong_ids = 0;          // id names another LED
+  std::size_t ids_on_non_leds = 0;    // id given to a light that is no map LED
+  std::size_t fully_in_view = 0;      // (frame, LED) pairs with the disc fully on the sensor
+  std::size_t fully_in_view_identified = 0;  // ... with a detection carrying its id
+  ErrorStats abs_frequency_error_hz;  // all LEDs
+  std::vector<LedFrequencyScore> per_led;
+};
+
+struct DetectionScoreOptions {
+  double match_radius_fraction = 0.5;
+  // A disc counts as fully in view when this many pixels of margin remain
+  // between its edge and every sensor edge.
+  double full_view_margin_px = 2.0;
+  TimeNs max_truth_outside_ns = 50'000'000;
+};
+
+DetectionScore score_detections(std::span<const DetectionRow> detections, const LedMap& map,
+                                const CameraModel& camera, const Mount& mount, const TruthTrack& truth,
+                                std::span<const TimeNs> frame_times, const DetectionScoreOptions& options = {});
+
+}  // namespace vlp::evaluation

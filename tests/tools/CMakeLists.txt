@@ -1,0 +1,2 @@
+# End-to-end: simulate tiny recordings, replay them, check error bounds.
+vlp_add_test(replay_end_to_end_test SOURCES replay_end_to_end_test.cpp LIBS vlp_eval_runner)

@@ -1,0 +1,11 @@
+# vlp-eval: simulate, replay and score the standard scenarios.
+add_library(vlp_eval_runner eval_case.cpp)
+vlp_target_defaults(vlp_eval_runner)
+target_link_libraries(vlp_eval_runner PUBLIC vlp_replay vlp_evaluation vlp_sim)
+
+add_executable(vlp-eval main.cpp)
+vlp_target_defaults(vlp-eval)
+target_link_libraries(vlp-eval PRIVATE vlp_eval_runner CLI11::CLI11)
+# GCC 12 reports -Wnull-dereference false positives from std::string code
+# it inlines out of CLI11's parser (as server/CMakeLists.txt notes for Asio).
+set_property(SOURCE main.cpp APPEND PROPERTY COMPILE_OPTIONS -Wno-null-dereference)

@@ -1,0 +1,133 @@
+#include "tools/eval/eval_case.h"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+
+#include "recording/recording_reader.h"
+#include "sim/recording_output.h"
+#include "sim/scenario.h"
+#include "sim/simulation.h"
+
+namespace vlp::eval {
+
+Expected<EvalCaseResult> run_case(const EvalCase& spec, const EvalRunOptions& options) {
+  sim::ScenarioOptions scenario_options;
+  scenario_options.seed = options.seed;
+  scenario_options.size = spec.size;
+  scenario_options.width_px = spec.width_px;
+  scenario_options.height_px = spec.height_px;
+  auto scenario = sim::make_scenario(spec.scenario, scenario_options);
+  if (!scenario) return make_error(scenario.error().code, spec.name + ": " + scenario.error().message);
+  sim::SimulationOptions sim_options;
+  sim_options.seed = options.seed;
+  sim_options.calibration_error = spec.calibration_error;
+  auto simulation = sim::Simulation::create(*scenario, sim_options);
+  if (!simulation) return make_error(simulation.error().code, spec.name + ": " + simulation.error().message);
+
+  EvalCaseResult result;
+  result.spec = spec;
+  result.recording_dir = options.workdir / spec.name;
+  sim::OutputOptions out;
+  out.crops = spec.crops;
+  out.threads = options.threads;
+  out.overwrite = true;
+  const auto started = std::chrono::steady_clock::now();
+  auto written = sim::write_recording(*simulation, result.recording_dir, out);
+  if (!written) return make_error(written.error().code, spec.name + ": " + written.error().message);
+  result.simulate_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  result.frames = written->frames;
+
+  auto recording = read_recording(result.recording_dir);
+  if (!recording) return make_error(recording.error().code, spec.name + ": " + recording.error().message);
+  replay::ReplayOptions replay_options = options.replay;
+  replay_options.threads = options.threads;
+  auto replayed = replay::replay_recording(*recording, replay_options);
+  if (!replayed) return make_error(replayed.error().code, spec.name + ": " + replayed.error().message);
+  result.replay_stats = replayed->stats;
+  result.score = evaluation::score_recording(*recording, replayed->positions, replayed->detections);
+  return result;
+}
+
+std::vector<EvalCase> standard_cases(bool quick) {
+  auto sized = [quick](int quick_size) { return quick ? std::optional<int>(quick_size) : std::nullopt; };
+  return {
+      EvalCase{"grid", "grid", false, false, sized(13), {}, {}},
+      EvalCase{"grid-calib", "grid", true, false, sized(13), {}, {}},
+      EvalCase{"moving", "moving", false, false, sized(150), {}, {}},
+      EvalCase{"interference", "interference", false, false, sized(60), {}, {}},
+      EvalCase{"fast-id", "fast-id", false, false, sized(60), {}, {}},
+  };
+}
+
+namespace {
+
+TargetCheck at_most(const std::string& name, const std::string& what, double value, double limit,
+                    const std::string& unit) {
+  return TargetCheck{name, what, value, "<=", limit, unit, value <= limit};
+}
+TargetCheck at_least(const std::string& name, const std::string& what, double value, double limit,
+                     const std::string& unit) {
+  return TargetCheck{name, what, value, ">=", limit, unit, value >= limit};
+}
+
+}  // namespace
+
+std::vector<TargetCheck> check_targets(const std::vector<EvalCaseResult>& results) {
+  std::vector<TargetCheck> checks;
+  for (const EvalCaseResult& r : results) {
+    const std::string& n = r.spec.name;
+    if (r.score.positions) {
+      const evaluation::PositionScore& p = *r.score.positions;
+      const evaluation::SourceScore* vlp = p.find("vlp");
+      const evaluation::SourceScore* all = p.find("all");
+      const evaluation::ErrorStats none;
+      const evaluation::ErrorStats& v = vlp ? vlp->horizontal_error_cm : none;
+      if (n == "grid") {
+        checks.push_back(at_most(n, "vlp mean horizontal error", v.mean, 0.5, "cm"));
+        checks.push_back(at_most(n, "vlp p90 horizontal error", v.p90, 1.0, "cm"));
+        checks.push_back(at_most(n, "vlp max horizontal error", v.max, 2.0, "cm"));
+        checks.push_back(at_least(n, "vlp coverage", vlp ? 100.0 * vlp->coverage : 0.0, 100.0, "%"));
+      } else if (n == "grid-calib") {
+        checks.push_back(at_most(n, "vlp mean horizontal error", v.mean, 2.5, "cm"));
+      } else if (n == "moving") {
+        checks.push_back(at_least(n, "coverage (vlp + odom)", all ? 100.0 * all->coverage : 0.0, 100.0, "%"));
+        checks.push_back(at_most(n, "vlp mean horizontal error", v.mean, 1.0, "cm"));
+        checks.push_back(at_most(n, "all rows mean horizontal error", all ? all->horizontal_error_cm.mean : 0.0,
+                                 2.0, "cm"));
+      }
+    }
+    if (r.score.detections) {
+      const evaluation::DetectionScore& d = *r.score.detections;
+      checks.push_back(at_most(n, "wrong ids", static_cast<double>(d.wrong_ids), 0.0, ""));
+      checks.push_back(at_most(n, "ids on lights that are no LED", static_cast<double>(d.ids_on_non_leds), 0.0, ""));
+      if (d.fully_in_view > 0) {
+        checks.push_back(at_least(n, "LEDs fully in view identified",
+                                  100.0 * static_cast<double>(d.fully_in_view_identified) /
+                                      static_cast<double>(d.fully_in_view),
+                                  100.0, "%"));
+      }
+      checks.push_back(at_most(n, "frequency error median", d.abs_frequency_error_hz.median, 5.0, "Hz"));
+      checks.push_back(at_most(n, "frequency error p90", d.abs_frequency_error_hz.p90, 10.0, "Hz"));
+      for (const evaluation::LedFrequencyScore& l : d.per_led) {
+        if (n != "fast-id" || std::abs(l.frequency_hz - 4919.8) > 1.0) continue;
+        checks.push_back(at_most(n, "4919.8 Hz LED frequency error median", l.abs_error_hz.median, 5.0, "Hz"));
+        checks.push_back(at_most(n, "4919.8 Hz LED frequency error p90", l.abs_error_hz.p90, 10.0, "Hz"));
+      }
+    }
+  }
+  return checks;
+}
+
+std::string format_targets(const std::vector<TargetCheck>& checks) {
+  std::string out = "case          target                                      value        limit  result\n";
+  char line[256];
+  for (const TargetCheck& c : checks) {
+    std::snprintf(line, sizeof(line), "%-13s %-40s %10.3f %s %7.3f %-3s %s\n", c.case_name.c_str(), c.what.c_str(),
+                  c.value, c.comparison.c_str(), c.limit, c.unit.c_str(), c.pass ? "PASS" : "FAIL");
+    out += line;
+  }
+  return out;
+}
+
+}  // namespace vlp::eval
