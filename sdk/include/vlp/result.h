@@ -1,0 +1,52 @@
+#pragma once
+// The outcome of every SDK call and of every server reply. One value per
+// vlp.v1.ResultCode of the wire protocol, with the same name
+// (RESULT_CODE_UNKNOWN_BUILDING <-> Result::kUnknownBuilding), so firmware
+// switches on the same list the server answers with.
+
+#include <vlp/export.h>
+
+namespace vlp::sdk {
+
+enum class Result {
+  kUnspecified,
+  kOk,
+  // Framing and encoding of a message.
+  kBadMagic,
+  kUnsupportedVersion,
+  kMessageTooLarge,
+  kUnknownMessageType,
+  kMalformedMessage,
+  kTruncatedMessage,
+  // Session.
+  kHandshakeRequired,
+  kAlreadyHandshaken,
+  kAuthenticationFailed,
+  kUnknownBuilding,
+  kInvalidCamera,
+  kTooManyConnections,
+  kIdleTimeout,
+  kShuttingDown,
+  // Sensor data.
+  kBadImage,
+  kImageTooLarge,
+  kInvalidValue,
+  kTimestampOutOfOrder,
+  kFrameDropped,
+  // Maps and administration.
+  kInvalidMap,
+  kMapNotFound,
+  kPermissionDenied,
+  // Client side: never sent by the server.
+  kConnectionFailed,
+  kNotConnected,
+  kTimeout,
+  kQueueFull,
+  kInvalidArgument,
+  kInternal,
+};
+
+// A short English description, e.g. "unknown building". Never null.
+VLP_SDK_EXPORT const char* to_string(Result result);
+
+}  // namespace vlp::sdk

@@ -1,0 +1,465 @@
+#include "sdk/src/network_link.h"
+
+#include <array>
+#include <chrono>
+#include <deque>
+#include <random>
+#include <thread>
+#include <vector>
+
+#include <boost/asio/as_tuple.hpp>
+#include <boost/asio/co_spawn.hpp>
+#include <boost/asio/connect.hpp>
+#include <boost/asio/detached.hpp>
+#include <boost/asio/experimental/awaitable_operators.hpp>
+#include <boost/asio/io_context.hpp>
+#include <boost/asio/ip/tcp.hpp>
+#include <boost/asio/post.hpp>
+#include <boost/asio/steady_timer.hpp>
+#include <boost/asio/use_awaitable.hpp>
+#include <boost/asio/write.hpp>
+
+#include "proto/framing.h"
+#include "sdk/src/connection_state_machine.h"
+#include "sdk/src/result_mapping.h"
+#include "sdk/src/wire_messages.h"
+
+namespace vlp::sdk::internal {
+
+namespace asio = boost::asio;
+using asio::ip::tcp;
+using namespace asio::experimental::awaitable_operators;
+
+namespace {
+
+constexpr auto kUseTuple = asio::as_tuple(asio::use_awaitable);
+constexpr std::size_t kReadChunkBytes = 64 * 1024;
+// Control messages (Pong answers to server Pings) waiting for the writer.
+constexpr std::size_t kMaxQueuedControlMessages = 16;
+constexpr const char* kClientVersion = "vlp-sdk/0.1.0";
+
+std::int64_t steady_now_ns() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
+
+}  // namespace
+
+std::optional<HostPort> parse_endpoint(const std::string& endpoint) {
+  HostPort out;
+  std::size_t colon = 0;
+  if (!endpoint.empty() && endpoint.front() == '[') {
+    const std::size_t close = endpoint.find(']');
+    if (close == std::string::npos || close + 1 >= endpoint.size() || endpoint[close + 1] != ':') return std::nullopt;
+    out.host = endpoint.substr(1, close - 1);
+    colon = close + 1;
+  } else {
+    colon = endpoint.rfind(':');
+    if (colon == std::string::npos) return std::nullopt;
+    out.host = endpoint.substr(0, colon);
+    if (out.host.find(':') != std::string::npos) return std::nullopt;  // bare IPv6 needs brackets
+  }
+  out.port = endpoint.substr(colon + 1);
+  if (out.host.empty() || out.port.empty() || out.port.size() > 5) return std::nullopt;
+  for (char c : out.port) {
+    if (c < '0' || c > '9') return std::nullopt;
+  }
+  const int port = std::stoi(out.port);
+  if (port < 1 || port > 65535) return std::nullopt;
+  return out;
+}
+
+struct NetworkLink::Impl {
+  Impl(const ClientConfig& config, Outbox& outbox_ref, ServerLimits& limits_ref, LinkCounters& counters_ref,
+       LinkCallbacks callbacks_in)
+      : endpoints(config.endpoints),
+        hello(make_hello(config, kClientVersion)),
+        connect_timeout(config.connect_timeout),
+        ping_interval(config.ping_interval),
+        receive_timeout(config.receive_timeout),
+        clock(config.clock_ns ? config.clock_ns : std::function<std::int64_t()>(steady_now_ns)),
+        outbox(outbox_ref),
+        limits(limits_ref),
+        counters(counters_ref),
+        callbacks(std::move(callbacks_in)),
+        machine(Backoff(config.reconnect_backoff_min, config.reconnect_backoff_max, std::random_device{}())),
+        socket(io),
+        resolver(io),
+        deadline(io),
+        backoff_timer(io),
+        writer_signal(io) {}
+
+  // --- configuration (read-only after construction) ---
+  const std::vector<std::string> endpoints;
+  const vlp::v1::Hello hello;
+  const std::chrono::milliseconds connect_timeout;
+  const std::chrono::milliseconds ping_interval;
+  const std::chrono::milliseconds receive_timeout;
+  const std::function<std::int64_t()> clock;
+  Outbox& outbox;
+  ServerLimits& limits;
+  LinkCounters& counters;
+  const LinkCallbacks callbacks;
+
+  // --- network thread only ---
+  asio::io_context io;
+  ConnectionStateMachine machine;
+  tcp::socket socket;
+  tcp::resolver resolver;
+  asio::steady_timer deadline;
+  asio::steady_timer backoff_timer;
+  asio::steady_timer writer_signal;
+  proto::FrameSplitter splitter;
+  std::vector<proto::FrameSplitter::Message> early_messages;  // arrived with the HelloReply
+  std::deque<WireBytes> control;
+  bool ping_due = false;
+  std::uint64_t ping_nonce = 0;
+  std::chrono::steady_clock::time_point last_receive;
+  bool stopping = false;
+  std::uint64_t attempt_serial = 0;
+  bool attempt_timed_out = false;
+  // Why the running session ended; the first reason wins.
+  std::optional<std::pair<Result, std::string>> session_end;
+
+  mutable std::mutex clock_mutex;
+  ClockOffsetEstimator clock_offset;
+
+  std::thread thread;
+
+  void announce(const std::optional<ConnectionStatus>& status) {
+    if (status && callbacks.on_status) callbacks.on_status(*status);
+  }
+
+  void end_session(Result result, std::string message) {
+    if (!session_end) session_end.emplace(result, std::move(message));
+    boost::system::error_code ignored;
+    socket.close(ignored);  // wakes the reader and the writer
+    writer_signal.cancel();
+  }
+
+  asio::awaitable<void> main_loop() {
+    while (!stopping) {
+      for (std::size_t i = 0; i < endpoints.size() && !stopping; ++i) {
+        announce(machine.begin_attempt(endpoints[i]));
+        auto [result, message] = co_await connect_and_handshake(endpoints[i]);
+        if (stopping) break;
+        if (result != Result::kOk) {
+          announce(machine.attempt_failed(result, message, i + 1 == endpoints.size()));
+          continue;
+        }
+        counters.connects.fetch_add(1, std::memory_order_relaxed);
+        co_await run_session();
+        if (stopping) break;
+        const auto& [end_result, end_message] = *session_end;
+        announce(machine.session_ended(end_result, end_message));
+        announce(machine.wait());
+        break;  // a session ran: back off, then start again from the first endpoint
+      }
+      if (stopping) break;
+      backoff_timer.expires_after(machine.retry_in());
+      co_await backoff_timer.async_wait(kUseTuple);
+    }
+    boost::system::error_code ignored;
+    socket.close(ignored);
+    announce(machine.stop());
+  }
+
+  asio::awaitable<std::pair<Result, std::string>> connect_and_handshake(const std::string& endpoint) {
+    boost::system::error_code ignored;
+    socket.close(ignored);
+    splitter = proto::FrameSplitter();
+    early_messages.clear();
+    control.clear();
+    ping_due = false;
+    session_end.reset();
+
+    const auto host_port = parse_endpoint(endpoint);
+    if (!host_port) co_return std::pair{Result::kInvalidArgument, "endpoint \"" + endpoint + "\" is not host:port"};
+
+    // One deadline for resolve + connect + handshake: it cancels whatever
+    // is pending when it fires.
+    // The serial guards against a deadline that expired just as the attempt
+    // finished: its handler is already queued and must not close the next
+    // attempt's socket.
+    const std::uint64_t serial = ++attempt_serial;
+    attempt_timed_out = false;
+    deadline.expires_after(connect_timeout);
+    deadline.async_wait([this, serial](boost::system::error_code ec) {
+      if (ec || serial != attempt_serial || stopping) return;
+      attempt_timed_out = true;
+      resolver.cancel();
+      boost::system::error_code e;
+      socket.close(e);
+    });
+    auto result = co_await connect_and_handshake_steps(endpoint, *host_port);
+    deadline.cancel();
+    ++attempt_serial;
+    if (attempt_timed_out && result.first != Result::kOk) {
+      result = {Result::kTimeout, endpoint + ": no handshake within " + std::to_string(connect_timeout.count()) + " ms"};
+    }
+    co_return result;
+  }
+
+  asio::awaitable<std::pair<Result, std::string>> connect_and_handshake_steps(const std::string& endpoint,
+                                                                              const HostPort& host_port) {
+    auto [resolve_error, results] = co_await resolver.async_resolve(host_port.host, host_port.port, kUseTuple);
+    if (resolve_error) co_return std::pair{Result::kConnectionFailed, "resolve " + endpoint + ": " + resolve_error.message()};
+    auto [connect_error, peer] = co_await asio::async_connect(socket, results, kUseTuple);
+    if (connect_error) co_return std::pair{Result::kConnectionFailed, "connect " + endpoint + ": " + connect_error.message()};
+    boost::system::error_code ignored;
+    socket.set_option(tcp::no_delay(true), ignored);
+
+    auto hello_bytes = encode_message(proto::MessageType::kHello, hello, proto::kDefaultMaxBodyBytes);
+    if (!hello_bytes.ok()) co_return std::pair{Result::kInvalidArgument, hello_bytes.error().message};
+    auto [write_error, written] = co_await asio::async_write(socket, asio::buffer(*hello_bytes), kUseTuple);
+    if (write_error) co_return std::pair{Result::kConnectionFailed, "send Hello to " + endpoint + ": " + write_error.message()};
+    counters.bytes_sent.fetch_add(written, std::memory_order_relaxed);
+
+    std::array<std::uint8_t, kReadChunkBytes> buffer;
+    for (;;) {
+      auto [read_error, n] = co_await socket.async_read_some(asio::buffer(buffer), kUseTuple);
+      if (read_error) {
+        co_return std::pair{Result::kConnectionFailed, "await HelloReply from " + endpoint + ": " + read_error.message()};
+      }
+      counters.bytes_received.fetch_add(n, std::memory_order_relaxed);
+      if (!splitter.feed(std::span<const std::uint8_t>(buffer.data(), n)).ok()) {
+        co_return std::pair{Result::kMalformedMessage, endpoint + ": the server's reply breaks the framing"};
+      }
+      auto messages = splitter.take_messages();
+      for (std::size_t i = 0; i < messages.size(); ++i) {
+        const auto& message = messages[i];
+        if (message.type == proto::MessageType::kError) {
+          vlp::v1::Error error;
+          if (!error.ParseFromArray(message.body.data(), static_cast<int>(message.body.size()))) {
+            co_return std::pair{Result::kMalformedMessage, endpoint + ": malformed Error instead of HelloReply"};
+          }
+          co_return std::pair{from_proto(error.code()), endpoint + ": " + error.message()};
+        }
+        if (message.type != proto::MessageType::kHelloReply) {
+          co_return std::pair{Result::kMalformedMessage, endpoint + ": expected HelloReply, got " +
+                                                             std::string(proto::to_string(message.type))};
+        }
+        vlp::v1::HelloReply reply;
+        if (!reply.ParseFromArray(message.body.data(), static_cast<int>(message.body.size()))) {
+          co_return std::pair{Result::kMalformedMessage, endpoint + ": malformed HelloReply"};
+        }
+        if (reply.result() != vlp::v1::RESULT_CODE_OK) {
+          co_return std::pair{from_proto(reply.result()), endpoint + " refused the session: " + reply.message()};
+        }
+        apply_limits(reply.limits());
+        early_messages.assign(std::make_move_iterator(messages.begin() + static_cast<std::ptrdiff_t>(i) + 1),
+                              std::make_move_iterator(messages.end()));
+        announce(machine.connected(reply.session_id(), reply.map_version()));
+        co_return std::pair{Result::kOk, std::string()};
+      }
+    }
+  }
+
+  void apply_limits(const vlp::v1::Limits& l) {
+    // 0 means "not announced": keep the protocol's default.
+    limits.max_message_bytes.store(
+        l.max_message_bytes() != 0 ? std::min(l.max_message_bytes(), proto::kAbsoluteMaxBodyBytes)
+                                   : proto::kDefaultMaxBodyBytes,
+        std::memory_order_relaxed);
+    limits.max_crop_pixels.store(l.max_crop_pixels(), std::memory_order_relaxed);
+    limits.max_crops_per_frame.store(l.max_crops_per_frame(), std::memory_order_relaxed);
+  }
+
+  asio::awaitable<void> run_session() {
+    last_receive = std::chrono::steady_clock::now();
+    for (auto& message : early_messages) dispatch(message);
+    early_messages.clear();
+    co_await (reader() || writer() || pinger());
+    if (!session_end) session_end.emplace(Result::kConnectionFailed, "session ended");
+    boost::system::error_code ignored;
+    socket.close(ignored);
+  }
+
+  asio::awaitable<void> reader() {
+    std::array<std::uint8_t, kReadChunkBytes> buffer;
+    while (!session_end) {
+      auto [error, n] = co_await socket.async_read_some(asio::buffer(buffer), kUseTuple);
+      if (error) {
+        end_session(Result::kConnectionFailed, error == asio::error::eof ? "the server closed the connection"
+                                                                         : "read: " + error.message());
+        co_return;
+      }
+      counters.bytes_received.fetch_add(n, std::memory_order_relaxed);
+      last_receive = std::chrono::steady_clock::now();
+      if (!splitter.feed(std::span<const std::uint8_t>(buffer.data(), n)).ok()) {
+        end_session(Result::kMalformedMessage,
+                    std::string("the server's stream broke framing: ") + proto::to_string(splitter.error()));
+        co_return;
+      }
+      for (auto& message : splitter.take_messages()) dispatch(message);
+    }
+  }
+
+  template <typename Message>
+  bool parse(const proto::FrameSplitter::Message& raw, Message& out) {
+    if (out.ParseFromArray(raw.body.data(), static_cast<int>(raw.body.size()))) return true;
+    counters.errors_received.fetch_add(1, std::memory_order_relaxed);
+    return false;
+  }
+
+  void dispatch(const proto::FrameSplitter::Message& raw) {
+    switch (raw.type) {
+      case proto::MessageType::kPosition: {
+        vlp::v1::Position message;
+        if (parse(raw, message) && callbacks.on_position) callbacks.on_position(from_proto(message));
+        return;
+      }
+      case proto::MessageType::kNoFix: {
+        vlp::v1::NoFix message;
+        if (parse(raw, message) && callbacks.on_no_fix) callbacks.on_no_fix(from_proto(message));
+        return;
+      }
+      case proto::MessageType::kError: {
+        vlp::v1::Error message;
+        if (!parse(raw, message)) return;
+        counters.errors_received.fetch_add(1, std::memory_order_relaxed);
+        if (message.code() == vlp::v1::RESULT_CODE_FRAME_DROPPED) {
+          counters.frames_dropped_server.fetch_add(1, std::memory_order_relaxed);
+        }
+        if (message.fatal()) end_session(from_proto(message.code()), "the server closed the session: " + message.message());
+        return;
+      }
+      case proto::MessageType::kPong: {
+        vlp::v1::Pong message;
+        if (!parse(raw, message)) return;
+        const std::int64_t t3 = clock();
+        std::lock_guard lock(clock_mutex);
+        clock_offset.add(message.client_send_ns(), message.server_receive_ns(), message.server_send_ns(), t3);
+        return;
+      }
+      case proto::MessageType::kPing: {
+        vlp::v1::Ping ping;
+        if (!parse(raw, ping) || control.size() >= kMaxQueuedControlMessages) return;
+        vlp::v1::Pong pong;
+        pong.set_nonce(ping.nonce());
+        pong.set_client_send_ns(ping.client_send_ns());
+        pong.set_server_receive_ns(clock());
+        pong.set_server_send_ns(clock());
+        if (auto bytes = encode_message(proto::MessageType::kPong, pong, proto::kDefaultMaxBodyBytes); bytes.ok()) {
+          control.push_back(std::move(*bytes));
+          writer_signal.cancel();
+        }
+        return;
+      }
+      default:
+        // Nothing else is meant for a robot; a newer server's extras are ignored.
+        return;
+    }
+  }
+
+  asio::awaitable<void> writer() {
+    while (!session_end) {
+      WireBytes bytes;
+      std::optional<OutgoingMessage> message;
+      if (ping_due) {
+        ping_due = false;
+        vlp::v1::Ping ping;
+        ping.set_nonce(++ping_nonce);
+        ping.set_client_send_ns(clock());  // stamped as late as possible: just before the write
+        auto encoded = encode_message(proto::MessageType::kPing, ping, proto::kDefaultMaxBodyBytes);
+        if (encoded.ok()) bytes = std::move(*encoded);
+      } else if (!control.empty()) {
+        bytes = std::move(control.front());
+        control.pop_front();
+      } else if ((message = outbox.pop())) {
+        bytes = std::move(message->bytes);
+      } else {
+        writer_signal.expires_at(asio::steady_timer::time_point::max());
+        co_await writer_signal.async_wait(kUseTuple);
+        continue;
+      }
+      if (bytes.empty()) continue;
+      auto [error, written] = co_await asio::async_write(socket, asio::buffer(bytes), kUseTuple);
+      if (error) {
+        end_session(Result::kConnectionFailed, "write: " + error.message());
+        co_return;
+      }
+      counters.bytes_sent.fetch_add(written, std::memory_order_relaxed);
+      if (message) count_sent(*message);
+    }
+  }
+
+  void count_sent(const OutgoingMessage& message) {
+    switch (message.type) {
+      case proto::MessageType::kFrame:
+        counters.frames_sent.fetch_add(1, std::memory_order_relaxed);
+        counters.crops_sent.fetch_add(message.crops, std::memory_order_relaxed);
+        return;
+      case proto::MessageType::kYaw: counters.yaw_sent.fetch_add(1, std::memory_order_relaxed); return;
+      case proto::MessageType::kOdometry: counters.odometry_sent.fetch_add(1, std::memory_order_relaxed); return;
+      case proto::MessageType::kSlamPose: counters.slam_poses_sent.fetch_add(1, std::memory_order_relaxed); return;
+      default: return;
+    }
+  }
+
+  asio::awaitable<void> pinger() {
+    asio::steady_timer timer(io);
+    while (!session_end) {
+      if (std::chrono::steady_clock::now() - last_receive > receive_timeout) {
+        end_session(Result::kTimeout,
+                    "nothing received from the server for " + std::to_string(receive_timeout.count()) + " ms");
+        co_return;
+      }
+      ping_due = true;
+      writer_signal.cancel();
+      timer.expires_after(std::min(ping_interval, receive_timeout));
+      auto [error] = co_await timer.async_wait(kUseTuple);
+      if (error) co_return;  // cancelled: the session is ending
+    }
+  }
+
+  void shutdown() {
+    stopping = true;
+    resolver.cancel();
+    deadline.cancel();
+    backoff_timer.cancel();
+    end_session(Result::kOk, "stopped");
+  }
+};
+
+NetworkLink::NetworkLink(const ClientConfig& config, Outbox& outbox, ServerLimits& limits, LinkCounters& counters,
+                         LinkCallbacks callbacks)
+    : impl_(std::make_unique<Impl>(config, outbox, limits, counters, std::move(callbacks))) {}
+
+NetworkLink::~NetworkLink() { stop(); }
+
+void NetworkLink::start() {
+  if (impl_->thread.joinable()) return;
+  Impl* impl = impl_.get();
+  asio::co_spawn(impl->io, impl->main_loop(), [impl](std::exception_ptr error) {
+    // Only a bug (e.g. bad_alloc) gets here: say so rather than vanish.
+    if (error && impl->callbacks.on_status) {
+      ConnectionStatus status = impl->machine.status();
+      status.state = ConnectionState::kStopped;
+      status.last_error = Result::kInternal;
+      status.message = "the network thread failed";
+      impl->callbacks.on_status(status);
+    }
+  });
+  impl->thread = std::thread([impl] { impl->io.run(); });
+}
+
+void NetworkLink::stop() {
+  if (!impl_->thread.joinable()) return;
+  Impl* impl = impl_.get();
+  asio::post(impl->io, [impl] { impl->shutdown(); });
+  if (impl->thread.get_id() == std::this_thread::get_id()) return;  // stop() from a callback: the thread ends on its own
+  impl->thread.join();
+}
+
+void NetworkLink::wake_writer() {
+  Impl* impl = impl_.get();
+  asio::post(impl->io, [impl] { impl->writer_signal.cancel(); });
+}
+
+std::optional<ClockOffsetSample> NetworkLink::clock_offset() const {
+  std::lock_guard lock(impl_->clock_mutex);
+  return impl_->clock_offset.estimate();
+}
+
+}  // namespace vlp::sdk::internal

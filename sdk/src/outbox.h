@@ -1,0 +1,52 @@
+#pragma once
+// What waits to be written to the server, in two bounded lanes: sensor
+// samples (yaw, odometry, SLAM poses) and frames. Samples go first: they are
+// small, and the server needs the yaw around a frame's exposure to use the
+// frame at all. Each lane drops its oldest entry when full, so a stalled
+// server or a long outage costs memory bounded by the lane sizes and the
+// newest data is what arrives. Thread-safe: the caller's and the frame
+// thread push, the network thread pops.
+
+#include <cstdint>
+#include <mutex>
+#include <optional>
+
+#include "sdk/src/drop_oldest_queue.h"
+#include "sdk/src/wire_messages.h"
+
+namespace vlp::sdk::internal {
+
+enum class OutboxLane { kSamples, kFrames };
+
+struct OutgoingMessage {
+  OutboxLane lane = OutboxLane::kSamples;
+  proto::MessageType type = proto::MessageType::kYaw;
+  WireBytes bytes;
+  std::uint32_t crops = 0;  // frames: how many crops it carries
+};
+
+struct OutboxCounts {
+  std::uint64_t samples_dropped = 0;
+  std::uint64_t frames_dropped = 0;
+  std::uint32_t frames_queued = 0;
+  std::uint32_t samples_queued = 0;
+};
+
+class Outbox {
+ public:
+  Outbox(std::size_t max_samples, std::size_t max_frames) : samples_(max_samples), frames_(max_frames) {}
+
+  // Returns true when the lane was empty before (the writer may be idle and
+  // needs waking).
+  bool push(OutgoingMessage message);
+  std::optional<OutgoingMessage> pop();
+  void clear_frames();
+  OutboxCounts counts() const;
+
+ private:
+  mutable std::mutex mutex_;
+  DropOldestQueue<OutgoingMessage> samples_;
+  DropOldestQueue<OutgoingMessage> frames_;
+};
+
+}  // namespace vlp::sdk::internal
