@@ -6,6 +6,8 @@
 
 #include <Eigen/Cholesky>
 
+#include "core/pixel_kernels.h"
+
 namespace vlp {
 namespace {
 
@@ -38,25 +40,24 @@ DiscEdges find_disc_edges(const GrayImageView& image, const Blob& blob, double b
   const int x_lo = std::max(blob.x_min - kEdgePadPx, 0);
   const int x_hi = std::min(blob.x_max + kEdgePadPx, image.width_px - 1);
   const double contrast = peak - background;
-  const double run_level = background + 0.25 * contrast;
+  // Pixels at or above this belong to the row's run (integer levels).
+  const auto run_threshold =
+      static_cast<std::uint8_t>(std::clamp(std::ceil(background + 0.25 * contrast), 0.0, 255.0));
 
   std::vector<RowEdges> rows;
   rows.reserve(static_cast<std::size_t>(std::max(y1 - y0 + 1, 0)));
   int unclipped = 0;
   for (int y = y0; y <= y1; ++y) {
     const std::uint8_t* row = image.row(y);
-    int first = x_lo;
-    while (first <= x_hi && row[first] < run_level) ++first;
+    const int first = pixel::first_at_least(row, x_lo, x_hi + 1, run_threshold);
     if (first > x_hi) continue;
     int last = x_hi;
-    while (last > first && row[last] < run_level) --last;
+    while (last > first && row[last] < run_threshold) --last;
     const int chord = last - first + 1;
     if (chord < options.min_chord_px) continue;
     // The plateau from the inner half of the chord, clear of both edges.
-    int sum = 0;
     const int p0 = first + chord / 4, p1 = last - chord / 4;
-    for (int x = p0; x <= p1; ++x) sum += row[x];
-    const double plateau = static_cast<double>(sum) / (p1 - p0 + 1);
+    const double plateau = static_cast<double>(pixel::row_sum(row + p0, p1 - p0 + 1)) / (p1 - p0 + 1);
     if (plateau - background < options.min_plateau_fraction * contrast) continue;
     const double half = background + 0.5 * (plateau - background);
 

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <numeric>
 
+#include "core/pixel_kernels.h"
+
 namespace vlp {
 namespace {
 
@@ -50,10 +52,10 @@ std::vector<Blob> find_blobs(const GrayImageView& image, std::uint8_t threshold,
     const int row_begin = static_cast<int>(runs.size());
     int x = 0;
     while (x < image.width_px) {
-      while (x < image.width_px && row[x] < threshold) ++x;
+      x = pixel::first_at_least(row, x, image.width_px, threshold);
       if (x == image.width_px) break;
       const int x0 = x;
-      while (x < image.width_px && row[x] >= threshold) ++x;
+      x = pixel::first_below(row, x, image.width_px, threshold);
       if (static_cast<int>(runs.size()) >= kMaxBlobRuns) break;
       const int id = static_cast<int>(runs.size());
       runs.push_back(Run{y, x0, x - 1});

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "core/light_blobs.h"
+#include "core/pixel_kernels.h"
 
 namespace vlp {
 namespace {
@@ -41,13 +42,7 @@ GrayImageView decimate_max(const GrayImageView& region, int factor, std::vector<
     const int y_end = std::min((dy + 1) * factor, region.height_px);
     for (int y = dy * factor; y < y_end; ++y) {
       const std::uint8_t* src = region.row(y);
-      // Fixed-length inner blocks so the compiler vectorises at -O2.
-      constexpr int kChunk = 32;
-      int x = 0;
-      for (; x + kChunk <= w; x += kChunk) {
-        for (int k = 0; k < kChunk; ++k) acc[x + k] = std::max(acc[x + k], src[x + k]);
-      }
-      for (; x < w; ++x) acc[x] = std::max(acc[x], src[x]);
+      pixel::max_into(acc, src, w);
     }
     std::uint8_t* dst = out.data() + static_cast<std::size_t>(dy) * static_cast<std::size_t>(dw);
     for (int bx = 0; bx < dw; ++bx) {

@@ -7,6 +7,7 @@
 
 #include "core/disc_fit.h"
 #include "core/light_blobs.h"
+#include "core/pixel_kernels.h"
 #include "core/stripe_period.h"
 
 namespace vlp {
@@ -95,9 +96,7 @@ double border_median(const GrayImageView& crop) {
 double robust_peak(const GrayImageView& crop, int x0, int x1, int y0, int y1) {
   std::array<int, 3> top{0, 0, 0};
   for (int y = y0; y <= y1; ++y) {
-    const std::uint8_t* row = crop.row(y);
-    std::uint8_t m = 0;
-    for (int x = x0; x <= x1; ++x) m = std::max(m, row[x]);
+    const int m = pixel::row_max(crop.row(y) + x0, x1 - x0 + 1);
     if (m > top[2]) {
       top[2] = m;
       std::sort(top.begin(), top.end(), [](int a, int b) { return a > b; });

@@ -8,6 +8,8 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 
+#include "core/pixel_kernels.h"
+
 namespace vlp {
 namespace {
 
@@ -170,22 +172,56 @@ double sinusoid_energy(const Samples& s, const std::vector<double>& e, double f)
 }
 
 // Fills one row of the model's design: baseline, harmonics, d/df.
-void design_row(double t, double tau, double c1, double s1, int harmonics, const ParamVector& p,
-                ParamVector* row) {
-  (*row)(0) = 1.0;
-  (*row)(1) = tau;
-  (*row)(2) = tau * tau;
+void design_row(double t, double tau, double c1, double s1, int harmonics, const double* p,
+                double* row) {
+  row[0] = 1.0;
+  row[1] = tau;
+  row[2] = tau * tau;
   double ck = c1, sk = s1, dfreq = 0.0;
   for (int k = 1; k <= harmonics; ++k) {
     const int at = kBaselineTerms + 2 * (k - 1);
-    (*row)(at) = ck;
-    (*row)(at + 1) = sk;
-    dfreq += kTwoPi * k * t * (-p(at) * sk + p(at + 1) * ck);
+    row[at] = ck;
+    row[at + 1] = sk;
+    dfreq += kTwoPi * k * t * (-p[at] * sk + p[at + 1] * ck);
     const double next_c = ck * c1 - sk * s1;
     sk = sk * c1 + ck * s1;
     ck = next_c;
   }
-  (*row)(kBaselineTerms + 2 * harmonics) = dfreq;
+  row[kBaselineTerms + 2 * harmonics] = dfreq;
+}
+
+// J^T W J (lower triangle), J^T W r and the weighted residual sum of squares
+// of the model with H harmonics at frequency f; `used` columns (the linear
+// ones only, or all with d/df). Fixed sizes let the compiler unroll and
+// vectorise the outer products, the decoder's hottest loop.
+template <int H>
+void accumulate_normal_equations(const Samples& s, double f, int linear, int used, const double* p,
+                                 double (&jtj)[kMaxParams][kMaxParams], double (&jtr)[kMaxParams],
+                                 double* ss) {
+  constexpr int kParams = kBaselineTerms + 2 * H + 1;
+  Eigen::Matrix<double, kParams, kParams> m = Eigen::Matrix<double, kParams, kParams>::Zero();
+  Eigen::Matrix<double, kParams, 1> v = Eigen::Matrix<double, kParams, 1>::Zero();
+  Eigen::Matrix<double, kParams, 1> row;
+  double sum_sq = 0.0;
+  Phasor phasor(f);
+  for (std::size_t u = 0; u < s.y.size(); ++u) {
+    double c1 = 0.0, s1 = 0.0;
+    phasor.at(s.t[u], &c1, &s1);
+    design_row(s.t[u], s.tau[u], c1, s1, H, p, row.data());
+    if (used < kParams) row(kParams - 1) = 0.0;
+    double model = 0.0;
+    for (int a = 0; a < linear; ++a) model += row(a) * p[a];
+    const double w = s.w[u];
+    const double r = s.y[u] - model;
+    m.noalias() += (w * row) * row.transpose();
+    v.noalias() += (w * r) * row;
+    sum_sq += w * r * r;
+  }
+  for (int a = 0; a < used; ++a) {
+    jtr[a] = v(a);
+    for (int b = 0; b <= a; ++b) jtj[a][b] = m(a, b);
+  }
+  *ss = sum_sq;
 }
 
 }  // namespace
@@ -211,9 +247,8 @@ RowProfile chord_row_profile(const GrayImageView& image, double cx_px, double cy
     const int x1 = std::min(image.width_px - 1, static_cast<int>(std::floor(cx_px + half)));
     if (x1 < x0) continue;
     const std::uint8_t* row = image.row(y);
-    unsigned sum = 0;
-    for (int x = x0; x <= x1; ++x) sum += row[x];
     const int n = x1 - x0 + 1;
+    const std::uint32_t sum = pixel::row_sum(row + x0, n);
     profile.value[static_cast<std::size_t>(y - y0)] = static_cast<double>(sum) / n;
     profile.weight[static_cast<std::size_t>(y - y0)] = n;
   }
@@ -307,53 +342,55 @@ Expected<PeriodEstimate> estimate_period(const RowProfile& profile, const Period
   if (n <= params) return est;
 
   // Linear parameters at the refined frequency, then Gauss-Newton on all.
-  ParamVector p = ParamVector::Zero(params);
-  ParamVector row(params);
-  ParamMatrix jtj(params, params);
-  ParamVector jtr(params);
-  auto accumulate = [&](bool with_frequency, double* ss) {
-    jtj.setZero();
-    jtr.setZero();
-    *ss = 0.0;
-    Phasor phasor(f);
-    for (int i = 0; i < n; ++i) {
-      const std::size_t u = static_cast<std::size_t>(i);
-      double c1 = 0.0, s1 = 0.0;
-      phasor.at(s.t[u], &c1, &s1);
-      design_row(s.t[u], s.tau[u], c1, s1, harmonics, p, &row);
-      if (!with_frequency) row(params - 1) = 0.0;
-      const double model = row.head(linear).dot(p.head(linear));
-      const double r = s.y[u] - model;
-      jtj.selfadjointView<Eigen::Lower>().rankUpdate(row, s.w[u]);
-      jtr += s.w[u] * r * row;
-      *ss += s.w[u] * r * r;
+  // Normal equations accumulated by hand: at most kMaxParams unknowns and a
+  // few hundred rows, where a general matrix product costs more than it does.
+  double p[kMaxParams] = {};
+  double jtj[kMaxParams][kMaxParams];
+  double jtr[kMaxParams];
+  auto accumulate = [&](int used, double* ss) {
+    switch (harmonics) {
+      case 1: accumulate_normal_equations<1>(s, f, linear, used, p, jtj, jtr, ss); break;
+      case 2: accumulate_normal_equations<2>(s, f, linear, used, p, jtj, jtr, ss); break;
+      case 3: accumulate_normal_equations<3>(s, f, linear, used, p, jtj, jtr, ss); break;
+      default: accumulate_normal_equations<4>(s, f, linear, used, p, jtj, jtr, ss); break;
     }
-    jtj.triangularView<Eigen::StrictlyUpper>() = jtj.transpose();
+  };
+  auto solve = [&](int used, ParamVector* x) {
+    ParamMatrix m(used, used);
+    ParamVector rhs(used);
+    for (int a = 0; a < used; ++a) {
+      rhs(a) = jtr[a];
+      for (int b = 0; b <= a; ++b) m(a, b) = m(b, a) = jtj[a][b];
+    }
+    const Eigen::LDLT<ParamMatrix> ldlt(m);
+    if (ldlt.info() != Eigen::Success) return false;
+    *x = ldlt.solve(rhs);
+    return x->allFinite();
   };
   double ss = 0.0;
-  accumulate(false, &ss);
-  {
-    const Eigen::LDLT<ParamMatrix> ldlt(jtj.topLeftCorner(linear, linear));
-    p.head(linear) = ldlt.solve(jtr.head(linear));
-  }
-  for (int iter = 0; iter < config.max_iterations; ++iter) {
-    accumulate(true, &ss);
-    const Eigen::LDLT<ParamMatrix> ldlt(jtj);
-    if (ldlt.info() != Eigen::Success) break;
-    const ParamVector delta = ldlt.solve(jtr);
-    if (!delta.allFinite()) break;
-    p.head(linear) += delta.head(linear);
+  ParamVector delta;
+  accumulate(linear, &ss);
+  if (!solve(linear, &delta)) return est;
+  for (int a = 0; a < linear; ++a) p[a] = delta(a);
+  bool converged = false;
+  for (int iter = 0; iter < config.max_iterations && !converged; ++iter) {
+    accumulate(params, &ss);
+    if (!solve(params, &delta)) break;
+    for (int a = 0; a < linear; ++a) p[a] += delta(a);
     // Never let one step leave the periodogram peak it started on.
     f += std::clamp(delta(params - 1), -df, df);
-    if (std::abs(delta(params - 1)) < 1e-9 * f) break;
+    // 1e-7 of the period is far below any frequency tolerance; the normal
+    // equations of this last, negligible step serve for the covariance.
+    constexpr double kRelativeStepTolerance = 1e-7;
+    converged = std::abs(delta(params - 1)) < kRelativeStepTolerance * f;
   }
-  accumulate(true, &ss);
+  if (!converged) accumulate(params, &ss);
   if (!(f > 0.0) || !std::isfinite(f)) return est;
 
   const double variance = ss / (n - params);
-  const Eigen::LDLT<ParamMatrix> ldlt(jtj);
-  const ParamVector unit = ParamVector::Unit(params, params - 1);
-  const double var_f = variance * ldlt.solve(unit)(params - 1);
+  ParamVector unit_solution;
+  for (int a = 0; a < params; ++a) jtr[a] = (a == params - 1) ? 1.0 : 0.0;
+  const double var_f = solve(params, &unit_solution) ? variance * unit_solution(params - 1) : 0.0;
 
   // Peak-to-peak of the periodic part over one period.
   constexpr int kDepthSamples = 64;
@@ -363,7 +400,7 @@ Expected<PeriodEstimate> estimate_period(const RowProfile& profile, const Period
     double v = 0.0;
     for (int h = 1; h <= harmonics; ++h) {
       const int at = kBaselineTerms + 2 * (h - 1);
-      v += p(at) * std::cos(h * phase) + p(at + 1) * std::sin(h * phase);
+      v += p[at] * std::cos(h * phase) + p[at + 1] * std::sin(h * phase);
     }
     lo = (k == 0) ? v : std::min(lo, v);
     hi = (k == 0) ? v : std::max(hi, v);
