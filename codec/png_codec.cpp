@@ -123,7 +123,10 @@ Expected<std::vector<std::uint8_t>> encode_png_gray8(const GrayImageView& image,
     const cv::Mat mat(image.height_px, image.width_px, CV_8UC1,
                       const_cast<std::uint8_t*>(image.data),  // NOLINT(cppcoreguidelines-pro-type-const-cast)
                       static_cast<std::size_t>(image.stride_bytes));
-    if (!cv::imencode(".png", mat, out, {cv::IMWRITE_PNG_COMPRESSION, compression_level})) {
+    // The strategy must follow the level: OpenCV resets it when it reads a level.
+    if (!cv::imencode(".png", mat, out,
+                      {cv::IMWRITE_PNG_COMPRESSION, compression_level, cv::IMWRITE_PNG_STRATEGY,
+                       cv::IMWRITE_PNG_STRATEGY_RLE})) {
       return make_error(ErrorCode::kInternal, "PNG encode: OpenCV refused a " + std::to_string(image.width_px) + "x" +
                                                   std::to_string(image.height_px) + " image");
     }

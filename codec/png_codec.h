@@ -43,7 +43,9 @@ struct PngLimits {
 Expected<GrayImage> decode_png_gray8(std::span<const std::uint8_t> bytes, const PngLimits& limits = {});
 
 // Encodes 8-bit gray as PNG at zlib level 0..9 (1 is fast and is what robots
-// use for crops). Errors: kInvalidArgument for an empty view, a stride shorter
+// use for crops), with zlib's RLE strategy: LED images are flat background
+// and stripes, which RLE packs ~15% smaller than the default strategy at
+// the same speed (tests/bench/codec). Errors: kInvalidArgument for an empty view, a stride shorter
 // than the width, or a level outside 0..9.
 Expected<std::vector<std::uint8_t>> encode_png_gray8(const GrayImageView& image,
                                                      int compression_level = kDefaultPngCompressionLevel);
