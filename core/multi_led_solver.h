@@ -33,7 +33,10 @@ struct MultiLedOptions {
 // kMaxObservationsPerFrame observations, any invalid input
 // (kInvalidArgument, naming the LED); LEDs that leave the pose undetermined,
 // e.g. all at one horizontal position with no yaw prior, or a solution with
-// an LED behind the camera (kNoSolution).
+// an LED behind the camera (kNoSolution). Reaching max_iterations is not an
+// error: chi_square (with chi_square_tail_probability) says whether the
+// answer fits the measurements, which is how a caller rejects a wrong
+// association.
 Expected<PoseFix> solve_multi_led(std::span<const LedObservation> observations,
                                   const std::optional<YawMeasurement>& yaw_prior, const CameraModel& camera,
                                   const Mount& mount, const MultiLedOptions& options = {});

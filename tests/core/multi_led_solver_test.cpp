@@ -1,6 +1,7 @@
 #include "core/multi_led_solver.h"
 
 #include <cmath>
+#include <numbers>
 #include <random>
 #include <vector>
 
@@ -120,7 +121,7 @@ TEST(MultiLedSolver, YawPriorWrapsAndWeighsBySigma) {
 
   // A yaw sensor 3 degrees off: a loose prior leaves the LEDs' yaw in charge,
   // which is how a caller detects and corrects the sensor's bias...
-  const double biased = scene.truth.yaw_rad + 3.0 * M_PI / 180.0;
+  const double biased = scene.truth.yaw_rad + 3.0 * std::numbers::pi / 180.0;
   const auto loose = solve_multi_led(obs, YawMeasurement{biased, 0.1}, scene.camera, scene.mount);
   ASSERT_TRUE(loose.ok());
   EXPECT_NEAR(wrap_angle_rad(loose->pose.yaw_rad - scene.truth.yaw_rad), 0.0, 1e-4);

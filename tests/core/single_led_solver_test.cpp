@@ -1,6 +1,7 @@
 #include "core/single_led_solver.h"
 
 #include <cmath>
+#include <numbers>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -30,6 +31,50 @@ YawMeasurement yaw_at_observation(const Pose2& frame_pose, const LedObservation&
   return YawMeasurement{wrap_angle_rad(frame_pose.yaw_rad + o.frame_to_observation.yaw_rad), sigma_rad};
 }
 
+// Area-equivalent diameter of the disc's image, from its rim projected
+// point by point: an independent check of predicted_diameter_px.
+double imaged_rim_diameter_px(const CameraModel& camera, const Mount& mount, const Pose2& pose, const Led& led) {
+  constexpr int kRimPoints = 3600;
+  double twice_area = 0.0;
+  Eigen::Vector2d previous = Eigen::Vector2d::Zero();
+  for (int i = 0; i <= kRimPoints; ++i) {
+    const double t = 2.0 * std::numbers::pi * i / kRimPoints;
+    Led rim = led;
+    rim.position_m += 0.5 * led.diameter_m * Eigen::Vector3d(std::cos(t), std::sin(t), 0.0);
+    const auto seen = predict_observation(camera, mount, pose, rim);
+    EXPECT_TRUE(seen.has_value());
+    const Eigen::Vector2d px = seen->centre_px;
+    if (i > 0) twice_area += previous.x() * px.y() - px.x() * previous.y();
+    previous = px;
+  }
+  return 2.0 * std::sqrt(std::abs(0.5 * twice_area) / std::numbers::pi);
+}
+
+TEST(DiameterModel, IsExactForAPinholeDiscParallelToTheImage) {
+  CameraModel camera = scene_camera();
+  camera.distortion = {};
+  const Pose2 pose{0.3, -0.2, 0.0, 0.7};
+  const Led led = scene_led(1, 1.0, 0.4);  // off-axis, but parallel to the sensor
+  const auto predicted = predict_observation(camera, Mount{}, pose, led);
+  ASSERT_TRUE(predicted.has_value());
+  EXPECT_NEAR(predicted->diameter_px, std::sqrt(camera.fx_px * camera.fy_px) * 0.15 / 2.73, 1e-9);
+  EXPECT_NEAR(imaged_rim_diameter_px(camera, Mount{}, pose, led) / predicted->diameter_px, 1.0, 1e-5);
+}
+
+TEST(DiameterModel, MatchesTheImagedRimWithTiltAndDistortion) {
+  const CameraModel camera = scene_camera();
+  const Mount mount = scene_mount();
+  const Led led = scene_led(1, 0.0, 0.0);
+  for (const Pose2& pose : {Pose2{0.0, 0.0, 0.0, 0.0}, Pose2{0.9, 0.5, 0.0, 0.3}, Pose2{-0.8, 0.6, 0.0, 2.0}}) {
+    const auto predicted = predict_observation(camera, mount, pose, led);
+    ASSERT_TRUE(predicted.has_value());
+    // First order in the disc's angular size (0.15 m at ~2.6 m): the rest is
+    // a few 1e-4.
+    EXPECT_NEAR(imaged_rim_diameter_px(camera, mount, pose, led) / predicted->diameter_px, 1.0, 2e-3)
+        << pose.x_m << " " << pose.y_m;
+  }
+}
+
 TEST(SingleLedSolver, MatchesTheHandWorkedPinholeCase) {
   // Pinhole, camera at base_link, LED at (1, 2, 2.5), robot at (0.8, 1.7, 0)
   // facing +y (yaw pi/2): the LED is 0.3 m ahead (base x) and 0.2 m to the
@@ -43,9 +88,9 @@ TEST(SingleLedSolver, MatchesTheHandWorkedPinholeCase) {
   o.u_px = camera.cx_px + f * 0.3 / 2.5;
   o.v_px = camera.cy_px + f * -0.2 / 2.5;
   o.diameter_px = f * 0.15 / 2.5;  // Z = f D / d, the paper's similar triangles
-  const auto fix = solve_single_led(o, YawMeasurement{M_PI / 2, 0.01}, camera, Mount{});
+  const auto fix = solve_single_led(o, YawMeasurement{std::numbers::pi / 2, 0.01}, camera, Mount{});
   ASSERT_TRUE(fix.ok()) << fix.error().message;
-  expect_pose_near(fix->pose, Pose2{0.8, 1.7, 0.0, M_PI / 2}, kExactM, kExactRad);
+  expect_pose_near(fix->pose, Pose2{0.8, 1.7, 0.0, std::numbers::pi / 2}, kExactM, kExactRad);
   EXPECT_EQ(fix->led_ids, std::vector<std::uint32_t>{7});
   EXPECT_FALSE(fix->yaw_estimated);
 }
@@ -133,7 +178,7 @@ TEST(SingleLedSolver, CovarianceMatchesMonteCarlo) {
   const Pose2 truth{2.0, 1.0, 0.0, 0.8};
   const auto exact = observe(camera, mount, truth, scene_led(4, 2.9, 1.6), Pose2{0.01, 0.0, 0.0, 0.01});
   ASSERT_TRUE(exact.has_value());
-  const YawMeasurement yaw = yaw_at_observation(truth, *exact, 0.3 * M_PI / 180.0);
+  const YawMeasurement yaw = yaw_at_observation(truth, *exact, 0.3 * std::numbers::pi / 180.0);
   SingleLedOptions options;
   options.floor = FlatFloor{0.0, 0.01};
 

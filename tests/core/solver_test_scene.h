@@ -4,6 +4,7 @@
 // from a known pose: the analytic truth the solver tests compare against.
 
 #include <cmath>
+#include <numbers>
 #include <optional>
 
 #include <Eigen/Geometry>
@@ -32,7 +33,7 @@ inline CameraModel scene_camera() {
 // and y (a realistic mounting error), image x along base_link x.
 inline Mount scene_mount() {
   Mount m;
-  m.rotation = Eigen::AngleAxisd(3.0 * M_PI / 180.0, Eigen::Vector3d(1.0, 0.6, 0.0).normalized()).toRotationMatrix();
+  m.rotation = Eigen::AngleAxisd(3.0 * std::numbers::pi / 180.0, Eigen::Vector3d(1.0, 0.6, 0.0).normalized()).toRotationMatrix();
   m.translation_m = Eigen::Vector3d(0.05, 0.01, 0.20);
   return m;
 }
