@@ -63,6 +63,15 @@ set_target_properties(vlp_sdk PROPERTIES
   CXX_VISIBILITY_PRESET hidden
   VISIBILITY_INLINES_HIDDEN ON)
 
+# In-tree programs that link internal modules themselves (vlp_proto above
+# all) must use this static form: the shared library carries its own copy of
+# the generated protobuf code, and two copies registering vlp/v1/*.proto in
+# libprotobuf's one descriptor pool abort at start-up. Same API, same code.
+add_library(vlp_sdk_static STATIC $<TARGET_OBJECTS:vlp_sdk_objects>)
+target_include_directories(vlp_sdk_static PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(vlp_sdk_static
+  PUBLIC vlp_core vlp_codec vlp_proto vlp_recording Boost::headers Threads::Threads)
+
 # The example firmware, built in the tree against the same target name an
 # installed package provides (vlp::sdk).
 add_executable(vlp-minimal-robot examples/minimal_robot.cpp)
