@@ -1,1 +1,37 @@
-# server: see docs/architecture.md
+# server: the Boost.Asio positioning service (docs/server.md).
+set(vlp_server_sources
+  server_config.cpp
+  metrics.cpp
+  metrics_http.cpp
+  map_registry.cpp
+  store_map_source.cpp
+  client_message.cpp
+  sensor_checks.cpp
+  handshake.cpp
+  wire_replies.cpp
+  crop_decoding.cpp
+  robot_pipeline.cpp
+  session_registry.cpp
+  admin_handler.cpp
+  session.cpp
+  server.cpp
+)
+add_library(vlp_server ${vlp_server_sources})
+vlp_target_defaults(vlp_server)
+# GCC 12 reports -Wnull-dereference false positives from code it inlines out
+# of Asio (detail/impl/scheduler.ipp) and libstdc++ (<streambuf>); the
+# warning stays on for the rest of the project. Source-level options come
+# after the shared target options, so this wins. Tests and tools that use
+# Asio call vlp_asio_sources() on theirs.
+function(vlp_asio_sources)
+  set_property(SOURCE ${ARGN} DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR} APPEND PROPERTY COMPILE_OPTIONS -Wno-null-dereference)
+endfunction()
+set_property(SOURCE ${vlp_server_sources} main.cpp APPEND PROPERTY COMPILE_OPTIONS -Wno-null-dereference)
+target_link_libraries(vlp_server
+  PUBLIC vlp_core vlp_codec vlp_proto vlp_storage Boost::headers Threads::Threads spdlog::spdlog
+  PRIVATE nlohmann_json::nlohmann_json)
+
+add_executable(vlp-server main.cpp)
+vlp_target_defaults(vlp-server)
+target_link_libraries(vlp-server PRIVATE vlp_server CLI11::CLI11)
+install(TARGETS vlp-server RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,0 +1,45 @@
+#pragma once
+// Validation of a robot's Hello, apart from the building lookup (which needs
+// the map store and runs on the worker pool). The order of the checks is the
+// order a robot integrator fixes them in: protocol, identity, credentials,
+// camera.
+//
+// Thread safety: pure functions.
+
+#include <cstddef>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <variant>
+
+#include "core/camera_model.h"
+#include "core/solver_common.h"
+#include "core/yaw_synchronizer.h"
+#include "server/client_message.h"
+
+namespace vlp::server {
+
+inline constexpr std::size_t kMaxRobotIdBytes = 128;
+inline constexpr std::size_t kMaxClientVersionBytes = 128;
+inline constexpr double kMaxFloorHeightM = 1000.0;
+// The flat-floor height is a measurement; this is its assumed 1 sigma.
+inline constexpr double kFloorHeightSigmaM = 0.01;
+
+struct AcceptedHello {
+  std::string robot_id;
+  std::string building;
+  CameraModel camera;
+  Mount mount;
+  SyncPolicy sync_policy = SyncPolicy::kInterpolate;
+  std::optional<FlatFloor> floor;
+  v1::SessionMode mode = v1::SESSION_MODE_POSITIONING;
+};
+
+// robot_token empty: any credentials are accepted.
+std::variant<AcceptedHello, Refusal> check_hello(const v1::Hello& hello, std::string_view robot_token,
+                                                 SyncPolicy default_policy);
+
+// Compares secrets in time independent of where they differ.
+bool tokens_equal(std::string_view a, std::string_view b);
+
+}  // namespace vlp::server

@@ -1,0 +1,137 @@
+// vlp-server: positions robots from ceiling-LED crops and yaw (docs/server.md).
+//
+//   vlp-server --config /etc/vlp/vlp-server.json [--port 0] [--data-dir DIR] ...
+//
+// Flags override the file. Prints "listening on HOST:PORT" (and "metrics on
+// HOST:PORT") to stdout once bound, so scripts and tests can find a port 0
+// server. Exit codes: 0 after a clean shutdown, 2 bad configuration, 3 the
+// map store cannot be opened, 4 the port cannot be bound.
+
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+
+#include <CLI/CLI.hpp>
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+
+#include "server/server.h"
+#include "server/server_config.h"
+#include "server/store_map_source.h"
+#include "storage/map_store.h"
+
+namespace {
+
+constexpr int kExitConfig = 2;
+constexpr int kExitStore = 3;
+constexpr int kExitBind = 4;
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using vlp::server::ServerConfig;
+  CLI::App app{"vlp-server: visible-light positioning for indoor robots"};
+  std::string config_path;
+  ServerConfig flags;
+  std::string sync_policy;
+  app.add_option("-c,--config", config_path, "JSON configuration file (deploy/vlp-server.json)");
+  auto* listen = app.add_option("--listen", flags.listen_address, "address to listen on");
+  auto* port = app.add_option("-p,--port", flags.port, "TCP port for robots and admin tools (0: ephemeral)");
+  auto* data_dir = app.add_option("--data-dir", flags.data_dir, "folder of the map database (maps.db)");
+  auto* database = app.add_option("--database", flags.database_path, "map database file (overrides --data-dir)");
+  auto* metrics_port = app.add_option("--metrics-port", flags.metrics_port, "Prometheus /metrics port (0: ephemeral)");
+  auto* metrics_address = app.add_option("--metrics-address", flags.metrics_address, "metrics listen address");
+  auto* robot_token = app.add_option("--robot-token", flags.robot_token, "token robots present in Hello")
+                          ->envname("VLP_ROBOT_TOKEN");
+  auto* admin_token = app.add_option("--admin-token", flags.admin_token, "token admin tools present")
+                          ->envname("VLP_ADMIN_TOKEN");
+  auto* max_connections = app.add_option("--max-connections", flags.max_connections, "connection cap");
+  auto* workers = app.add_option("--worker-threads", flags.worker_threads, "decode/solve threads (0: one per core)");
+  auto* policy = app.add_option("--sync-policy", sync_policy, "default sync policy: filter, latest, interpolate");
+  auto* idle = app.add_option("--idle-timeout-ms", flags.limits.idle_timeout_ms, "close silent connections after");
+  auto* in_flight = app.add_option("--max-frames-in-flight", flags.limits.max_frames_in_flight,
+                                   "queued frames per robot before the oldest is dropped");
+  auto* message_bytes = app.add_option("--max-message-bytes", flags.limits.max_message_bytes, "message size limit");
+  auto* crop_pixels = app.add_option("--max-crop-pixels", flags.limits.max_crop_pixels, "pixels per crop limit");
+  auto* crops = app.add_option("--max-crops-per-frame", flags.limits.max_crops_per_frame, "crops per frame limit");
+  auto* poll = app.add_option("--map-poll-ms", flags.map_poll_interval_ms, "map store check interval");
+  auto* grace = app.add_option("--shutdown-grace-ms", flags.shutdown_grace_ms, "time to answer in-flight frames");
+  auto* level = app.add_option("--log-level", flags.log_level, "trace, debug, info, warn, error, critical, off");
+  CLI11_PARSE(app, argc, argv);
+
+  ServerConfig config;
+  if (!config_path.empty()) {
+    vlp::Expected<ServerConfig> loaded = vlp::server::load_server_config_file(config_path);
+    if (!loaded) {
+      std::cerr << "vlp-server: " << loaded.error().message << "\n";
+      return kExitConfig;
+    }
+    config = std::move(*loaded);
+  }
+  // Flags given on the command line win over the file.
+  const auto given = [](const CLI::Option* o) { return o->count() > 0 || !o->empty(); };
+  if (given(listen)) config.listen_address = flags.listen_address;
+  if (given(port)) config.port = flags.port;
+  if (given(data_dir)) config.data_dir = flags.data_dir;
+  if (given(database)) config.database_path = flags.database_path;
+  if (given(metrics_port)) {
+    config.metrics_port = flags.metrics_port;
+    config.metrics_enabled = true;
+  }
+  if (given(metrics_address)) config.metrics_address = flags.metrics_address;
+  if (given(robot_token)) config.robot_token = flags.robot_token;
+  if (given(admin_token)) config.admin_token = flags.admin_token;
+  if (given(max_connections)) config.max_connections = flags.max_connections;
+  if (given(workers)) config.worker_threads = flags.worker_threads;
+  if (given(idle)) config.limits.idle_timeout_ms = flags.limits.idle_timeout_ms;
+  if (given(in_flight)) config.limits.max_frames_in_flight = flags.limits.max_frames_in_flight;
+  if (given(message_bytes)) config.limits.max_message_bytes = flags.limits.max_message_bytes;
+  if (given(crop_pixels)) config.limits.max_crop_pixels = flags.limits.max_crop_pixels;
+  if (given(crops)) config.limits.max_crops_per_frame = flags.limits.max_crops_per_frame;
+  if (given(poll)) config.map_poll_interval_ms = flags.map_poll_interval_ms;
+  if (given(grace)) config.shutdown_grace_ms = flags.shutdown_grace_ms;
+  if (given(level)) config.log_level = flags.log_level;
+  if (given(policy)) {
+    vlp::Expected<vlp::SyncPolicy> parsed = vlp::parse_sync_policy(sync_policy);
+    if (!parsed) {
+      std::cerr << "vlp-server: --sync-policy: " << parsed.error().message << "\n";
+      return kExitConfig;
+    }
+    config.default_sync_policy = *parsed;
+  }
+  if (vlp::Status s = vlp::server::validate(config); !s.ok()) {
+    std::cerr << "vlp-server: " << s.error().message << "\n";
+    return kExitConfig;
+  }
+
+  // Logs go to stderr; stdout carries only the "listening on" lines.
+  auto logger = spdlog::stderr_color_mt("vlp-server");
+  spdlog::set_default_logger(logger);
+  spdlog::set_level(spdlog::level::from_str(config.log_level));
+  spdlog::set_pattern("%Y-%m-%dT%H:%M:%S.%e %^%l%$ %v");
+
+  const std::filesystem::path database_file = config.effective_database_path();
+  std::error_code ec;
+  if (database_file.has_parent_path()) std::filesystem::create_directories(database_file.parent_path(), ec);
+  vlp::Expected<std::unique_ptr<vlp::storage::MapStore>> store = vlp::storage::MapStore::open(database_file);
+  if (!store) {
+    std::cerr << "vlp-server: " << store.error().message << "\n";
+    return kExitStore;
+  }
+  spdlog::info("map store {}", database_file.string());
+
+  vlp::server::Server server(config, std::make_shared<vlp::server::StoreMapSource>(std::move(*store)));
+  server.stop_on_signals();
+  if (vlp::Status s = server.start(); !s.ok()) {
+    std::cerr << "vlp-server: " << s.error().message << "\n";
+    return kExitBind;
+  }
+  std::printf("listening on %s:%u\n", config.listen_address.c_str(), static_cast<unsigned>(server.port()));
+  if (config.metrics_enabled) {
+    std::printf("metrics on %s:%u\n", config.metrics_address.c_str(), static_cast<unsigned>(server.metrics_port()));
+  }
+  std::fflush(stdout);
+  server.wait();
+  return 0;
+}

@@ -1,0 +1,186 @@
+#include "server/metrics.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cstdio>
+
+#include "vlp/v1/common.pb.h"
+#include "vlp/v1/robot.pb.h"
+
+namespace vlp::server {
+namespace {
+
+std::uint64_t load(const std::atomic<std::uint64_t>& a) { return a.load(std::memory_order_relaxed); }
+
+void add(std::atomic<std::uint64_t>& a) { a.fetch_add(1, std::memory_order_relaxed); }
+
+std::string format_double(double v) {
+  char buffer[64];
+  std::snprintf(buffer, sizeof buffer, "%.9g", v);
+  return buffer;
+}
+
+void header(std::string& out, const std::string& name, const char* type, const std::string& help) {
+  out += "# HELP " + name + " " + help + "\n# TYPE " + name + " " + type + "\n";
+}
+
+void sample(std::string& out, const std::string& name, std::uint64_t value) {
+  out += name + " " + std::to_string(value) + "\n";
+}
+
+std::string lower(std::string s) {
+  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return s;
+}
+
+// Label values: the enum name without its prefix, lower case ("no_light").
+std::string label_of(const std::string& enum_name, const std::string& prefix) {
+  if (enum_name.rfind(prefix, 0) == 0) return lower(enum_name.substr(prefix.size()));
+  return lower(enum_name);
+}
+
+std::string escape_label(const std::string& value) {
+  std::string out;
+  for (char c : value) {
+    if (c == '\\' || c == '"') out += '\\';
+    if (c == '\n') {
+      out += "\\n";
+      continue;
+    }
+    out += c;
+  }
+  return out;
+}
+
+}  // namespace
+
+void LatencyHistogram::observe(std::chrono::nanoseconds latency) {
+  const double s = std::chrono::duration<double>(latency).count();
+  std::size_t i = 0;
+  while (i < kLatencyBucketsS.size() && s > kLatencyBucketsS[i]) ++i;
+  add(buckets_[i]);
+  add(count_);
+  sum_ns_.fetch_add(static_cast<std::uint64_t>(std::max<std::int64_t>(0, latency.count())),
+                    std::memory_order_relaxed);
+}
+
+double LatencyHistogram::quantile_s(double q) const {
+  const std::uint64_t total = count();
+  if (total == 0) return 0.0;
+  const double rank = std::clamp(q, 0.0, 1.0) * static_cast<double>(total);
+  std::uint64_t seen = 0;
+  for (std::size_t i = 0; i < buckets_.size(); ++i) {
+    const std::uint64_t in_bucket = load(buckets_[i]);
+    if (in_bucket > 0 && static_cast<double>(seen + in_bucket) >= rank) {
+      const double lo = i == 0 ? 0.0 : kLatencyBucketsS[i - 1];
+      // The +Inf bucket has no upper bound: report its lower one.
+      if (i == kLatencyBucketsS.size()) return lo;
+      const double hi = kLatencyBucketsS[i];
+      const double within = (rank - static_cast<double>(seen)) / static_cast<double>(in_bucket);
+      return lo + (hi - lo) * std::clamp(within, 0.0, 1.0);
+    }
+    seen += in_bucket;
+  }
+  return kLatencyBucketsS.back();
+}
+
+void LatencyHistogram::render(const std::string& name, const std::string& help, std::string& out) const {
+  header(out, name, "histogram", help);
+  std::uint64_t cumulative = 0;
+  for (std::size_t i = 0; i < kLatencyBucketsS.size(); ++i) {
+    cumulative += load(buckets_[i]);
+    out += name + "_bucket{le=\"" + format_double(kLatencyBucketsS[i]) + "\"} " + std::to_string(cumulative) + "\n";
+  }
+  cumulative += load(buckets_.back());
+  out += name + "_bucket{le=\"+Inf\"} " + std::to_string(cumulative) + "\n";
+  out += name + "_sum " + format_double(static_cast<double>(load(sum_ns_)) * 1e-9) + "\n";
+  out += name + "_count " + std::to_string(cumulative) + "\n";
+}
+
+void Metrics::count_error(int result_code) {
+  if (result_code >= 0 && static_cast<std::size_t>(result_code) < errors_by_code.size()) add(errors_by_code[result_code]);
+}
+void Metrics::count_position(int position_source) {
+  if (position_source >= 0 && static_cast<std::size_t>(position_source) < positions_by_source.size()) {
+    add(positions_by_source[position_source]);
+  }
+}
+void Metrics::count_no_fix(int reason) {
+  if (reason >= 0 && static_cast<std::size_t>(reason) < no_fix_by_reason.size()) add(no_fix_by_reason[reason]);
+}
+
+std::uint64_t Metrics::positions_total() const {
+  std::uint64_t n = 0;
+  for (const auto& a : positions_by_source) n += load(a);
+  return n;
+}
+std::uint64_t Metrics::no_fix_total() const {
+  std::uint64_t n = 0;
+  for (const auto& a : no_fix_by_reason) n += load(a);
+  return n;
+}
+std::uint64_t Metrics::errors_total() const {
+  std::uint64_t n = 0;
+  for (const auto& a : errors_by_code) n += load(a);
+  return n;
+}
+
+std::string Metrics::render_prometheus(
+    const std::vector<std::pair<std::string, std::uint64_t>>& map_versions) const {
+  std::string out;
+  out.reserve(8192);
+  const auto gauge = [&](const char* name, const char* help, std::uint64_t v) {
+    header(out, name, "gauge", help);
+    sample(out, name, v);
+  };
+  const auto counter = [&](const char* name, const char* help, std::uint64_t v) {
+    header(out, name, "counter", help);
+    sample(out, name, v);
+  };
+  gauge("vlp_connections_open", "Open TCP connections (robots and admin tools).", load(connections_open));
+  gauge("vlp_robot_sessions_open", "Robot sessions past the handshake.", load(robot_sessions_open));
+  counter("vlp_connections_total", "Connections accepted since start.", load(connections_total));
+  counter("vlp_connections_rejected_total", "Connections refused over max_connections.", load(connections_rejected));
+  counter("vlp_frames_received_total", "Frame messages received.", load(frames_received));
+  counter("vlp_frames_answered_total", "Frames answered with a Position or a NoFix.", load(frames_answered));
+  counter("vlp_frames_dropped_total", "Frames dropped because frames in flight were full.", load(frames_dropped));
+  counter("vlp_frames_refused_total", "Frames refused as invalid (answered with an Error).", load(frames_refused));
+  counter("vlp_yaw_samples_total", "Yaw samples accepted.", load(yaw_samples));
+  counter("vlp_odometry_samples_total", "Odometry samples accepted.", load(odometry_samples));
+  counter("vlp_sensor_samples_dropped_total", "Yaw/odometry samples dropped because a pipeline was backed up.",
+          load(sensor_samples_dropped));
+  counter("vlp_admin_requests_total", "Admin requests handled.", load(admin_requests));
+  counter("vlp_map_updates_total", "Map versions published to sessions.", load(map_updates));
+
+  header(out, "vlp_positions_total", "counter", "Positions sent, by source.");
+  for (std::size_t i = 1; i < positions_by_source.size(); ++i) {
+    out += "vlp_positions_total{source=\"" +
+           label_of(v1::PositionSource_Name(static_cast<v1::PositionSource>(i)), "POSITION_SOURCE_") + "\"} " +
+           std::to_string(load(positions_by_source[i])) + "\n";
+  }
+  header(out, "vlp_no_fix_total", "counter", "NoFix answers, by reason.");
+  for (std::size_t i = 1; i < no_fix_by_reason.size(); ++i) {
+    out += "vlp_no_fix_total{reason=\"" +
+           label_of(v1::NoFixReason_Name(static_cast<v1::NoFixReason>(i)), "NO_FIX_REASON_") + "\"} " +
+           std::to_string(load(no_fix_by_reason[i])) + "\n";
+  }
+  header(out, "vlp_errors_sent_total", "counter", "Error messages sent (protocol and input errors), by code.");
+  for (std::size_t i = 1; i < errors_by_code.size(); ++i) {
+    const std::uint64_t v = load(errors_by_code[i]);
+    if (v == 0) continue;  // 29 mostly-zero series would drown the useful ones
+    out += "vlp_errors_sent_total{code=\"" +
+           label_of(v1::ResultCode_Name(static_cast<v1::ResultCode>(i)), "RESULT_CODE_") + "\"} " +
+           std::to_string(v) + "\n";
+  }
+  frame_latency.render("vlp_frame_latency_seconds", "Frame received to its answer queued.", out);
+  header(out, "vlp_map_version", "gauge", "Current map version per building.");
+  for (const auto& [building, version] : map_versions) {
+    out += "vlp_map_version{building=\"" + escape_label(building) + "\"} " + std::to_string(version) + "\n";
+  }
+  header(out, "vlp_uptime_seconds", "gauge", "Seconds since the server started.");
+  out += "vlp_uptime_seconds " +
+         format_double(std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count()) + "\n";
+  return out;
+}
+
+}  // namespace vlp::server

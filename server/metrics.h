@@ -1,0 +1,79 @@
+#pragma once
+// Counters an operator scrapes (Prometheus text format, metrics_http.h) and
+// the admin Stats reply reads. Everything is a relaxed atomic: sessions on
+// the I/O thread and robot pipelines on the worker pool bump them without a
+// lock, and a scrape sees each counter's latest value (not one consistent
+// snapshot across counters, which Prometheus does not expect anyway).
+//
+// Thread safety: all members are safe to call concurrently.
+
+#include <array>
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace vlp::server {
+
+// Upper bounds (seconds) of the latency histogram's buckets: 0.25 ms .. 1 s.
+inline constexpr std::array<double, 14> kLatencyBucketsS = {
+    0.00025, 0.0005, 0.001, 0.002, 0.003, 0.005, 0.0075, 0.010, 0.015, 0.020, 0.050, 0.100, 0.250, 1.0};
+
+// Label spaces: indices are the wire enum values (common.proto, robot.proto).
+inline constexpr std::size_t kResultCodeCount = 30;
+inline constexpr std::size_t kNoFixReasonCount = 9;
+inline constexpr std::size_t kPositionSourceCount = 4;
+
+class LatencyHistogram {
+ public:
+  void observe(std::chrono::nanoseconds latency);
+  // Approximate quantile (0..1) in seconds, interpolated within its bucket;
+  // 0 when nothing was observed.
+  double quantile_s(double q) const;
+  std::uint64_t count() const { return count_.load(std::memory_order_relaxed); }
+  // Appends the histogram in Prometheus text format under `name`.
+  void render(const std::string& name, const std::string& help, std::string& out) const;
+
+ private:
+  std::array<std::atomic<std::uint64_t>, kLatencyBucketsS.size() + 1> buckets_{};  // last: +Inf
+  std::atomic<std::uint64_t> count_{0};
+  std::atomic<std::uint64_t> sum_ns_{0};
+};
+
+struct Metrics {
+  std::chrono::steady_clock::time_point started = std::chrono::steady_clock::now();
+
+  std::atomic<std::uint64_t> connections_open{0};
+  std::atomic<std::uint64_t> connections_total{0};
+  std::atomic<std::uint64_t> connections_rejected{0};  // over max_connections
+  std::atomic<std::uint64_t> robot_sessions_open{0};
+  std::atomic<std::uint64_t> frames_received{0};
+  std::atomic<std::uint64_t> frames_answered{0};  // Position or NoFix sent
+  std::atomic<std::uint64_t> frames_dropped{0};   // evicted from frames in flight
+  std::atomic<std::uint64_t> frames_refused{0};   // invalid frame, answered with Error
+  std::atomic<std::uint64_t> yaw_samples{0};
+  std::atomic<std::uint64_t> odometry_samples{0};
+  std::atomic<std::uint64_t> sensor_samples_dropped{0};
+  std::atomic<std::uint64_t> admin_requests{0};
+  std::atomic<std::uint64_t> map_updates{0};
+  std::array<std::atomic<std::uint64_t>, kPositionSourceCount> positions_by_source{};
+  std::array<std::atomic<std::uint64_t>, kNoFixReasonCount> no_fix_by_reason{};
+  // Errors the server sent, by ResultCode.
+  std::array<std::atomic<std::uint64_t>, kResultCodeCount> errors_by_code{};
+  // Frame received (body complete) to answer queued for writing.
+  LatencyHistogram frame_latency;
+
+  void count_error(int result_code);
+  void count_position(int position_source);
+  void count_no_fix(int reason);
+  std::uint64_t positions_total() const;
+  std::uint64_t no_fix_total() const;
+  std::uint64_t errors_total() const;
+
+  // The whole exposition; map_versions are (building, version) gauges.
+  std::string render_prometheus(const std::vector<std::pair<std::string, std::uint64_t>>& map_versions) const;
+};
+
+}  // namespace vlp::server

@@ -1,0 +1,134 @@
+#pragma once
+// One robot's positioning on the worker pool: its frames are decoded (PNG +
+// decode_frame) and solved there, and its RobotLocalizer is touched only from
+// one strand of the pool, so it sees its inputs in order while different
+// robots run in parallel. The I/O thread only submits.
+//
+// Frames in flight: frames received but not yet started wait in a
+// DropOldestQueue of max_frames_in_flight; when it is full the oldest is
+// dropped, counted and reported to the robot (Error FRAME_DROPPED with its
+// frame_id). Yaw and odometry go to the strand directly, bounded by
+// kMaxQueuedSensorSamples (beyond it a sample is dropped and counted: a
+// pipeline that far behind is overloaded and fresh samples matter more).
+//
+// Frames whose yaw has not arrived wait inside the localizer; an expiry
+// timer on the strand answers them once the sync policy's wait has run out
+// in the robot's clock (estimated from the newest robot time stamp and when
+// it arrived).
+//
+// Thread safety: submit_*, finish and the counters are safe from any thread;
+// everything else runs on the strand.
+
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <deque>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+
+#include <boost/asio/steady_timer.hpp>
+#include <boost/asio/strand.hpp>
+#include <boost/asio/thread_pool.hpp>
+
+#include "core/frame_decoder.h"
+#include "core/robot_localizer.h"
+#include "server/client_message.h"
+#include "server/drop_oldest_queue.h"
+#include "server/map_registry.h"
+#include "server/metrics.h"
+#include "server/reply_sink.h"
+#include "server/server_config.h"
+
+namespace vlp::server {
+
+inline constexpr std::uint32_t kMaxQueuedSensorSamples = 1024;
+
+class RobotPipeline : public std::enable_shared_from_this<RobotPipeline> {
+ public:
+  using Clock = std::chrono::steady_clock;
+  using Executor = boost::asio::thread_pool::executor_type;
+
+  struct Settings {
+    LocalizerConfig localizer;
+    FrameDecoderConfig decoder;
+    SessionLimits limits;
+    std::string robot_id;  // for logs
+  };
+
+  static Expected<std::shared_ptr<RobotPipeline>> create(Executor executor, Settings settings,
+                                                         std::shared_ptr<BuildingMapSlot> map_slot,
+                                                         std::weak_ptr<ReplySink> sink, Metrics& metrics);
+
+  // The Frame has passed SensorStreamChecks. May drop the oldest queued frame.
+  void submit_frame(v1::Frame frame, Clock::time_point received);
+  void submit_yaw(const v1::Yaw& yaw, Clock::time_point received);
+  void submit_odometry(const v1::Odometry& odometry, Clock::time_point received);
+
+  // Stops taking input, answers every queued frame and every frame waiting
+  // for yaw (the wait is cut short), then calls done on the pool.
+  void finish(std::function<void()> done);
+
+  // Frames submitted and not answered yet (queued, running or waiting for yaw).
+  std::uint64_t unanswered_frames() const { return unanswered_.load(std::memory_order_relaxed); }
+  std::uint64_t frames_dropped() const { return dropped_.load(std::memory_order_relaxed); }
+  std::uint64_t positions_sent() const { return positions_.load(std::memory_order_relaxed); }
+  std::uint64_t map_version() const { return map_version_.load(std::memory_order_relaxed); }
+
+ private:
+  struct QueuedFrame {
+    v1::Frame frame;
+    Clock::time_point received;
+  };
+  // A frame inside the localizer, waiting for its output.
+  struct WaitingFrame {
+    FrameKey key = 0;
+    std::uint64_t frame_id = 0;
+    Clock::time_point received;
+  };
+
+  RobotPipeline(Executor executor, Settings settings, RobotLocalizer localizer,
+                std::shared_ptr<BuildingMapSlot> map_slot, std::weak_ptr<ReplySink> sink, Metrics& metrics);
+
+  void drain();  // strand
+  void process(QueuedFrame queued);  // strand
+  void refresh_map();  // strand
+  void emit(std::vector<LocalizerOutput> outputs);  // strand
+  void expire_now();  // strand
+  void arm_expiry();  // strand
+  void note_robot_time(TimeNs t_ns, Clock::time_point received);  // strand
+  TimeNs robot_now() const;  // strand
+  void send(std::vector<std::uint8_t> encoded);
+  void refuse(const Refusal& refusal);
+
+  boost::asio::strand<Executor> strand_;
+  Settings settings_;
+  RobotLocalizer localizer_;  // strand only
+  std::shared_ptr<BuildingMapSlot> map_slot_;
+  std::weak_ptr<ReplySink> sink_;
+  Metrics& metrics_;
+
+  std::mutex queue_mutex_;  // guards queue_, drain_scheduled_, finishing_
+  DropOldestQueue<QueuedFrame> queue_;
+  bool drain_scheduled_ = false;
+  bool finishing_ = false;
+
+  // Strand only.
+  std::deque<WaitingFrame> waiting_;
+  std::uint64_t applied_map_version_ = 0;
+  bool have_map_ = false;
+  std::optional<TimeNs> newest_robot_t_ns_;
+  Clock::time_point newest_robot_t_received_;
+  boost::asio::steady_timer expiry_timer_;
+  bool expiry_armed_ = false;
+
+  std::atomic<std::uint32_t> queued_samples_{0};
+  std::atomic<std::uint64_t> unanswered_{0};
+  std::atomic<std::uint64_t> dropped_{0};
+  std::atomic<std::uint64_t> positions_{0};
+  std::atomic<std::uint64_t> map_version_{0};
+};
+
+}  // namespace vlp::server

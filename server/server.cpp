@@ -1,0 +1,194 @@
+#include "server/server.h"
+
+#include <boost/asio/as_tuple.hpp>
+#include <boost/asio/co_spawn.hpp>
+#include <boost/asio/post.hpp>
+#include <boost/asio/strand.hpp>
+#include <boost/asio/use_awaitable.hpp>
+#include <boost/asio/write.hpp>
+#include <spdlog/spdlog.h>
+
+#include "server/metrics_http.h"
+#include "server/run_on_pool.h"
+#include "server/session.h"
+#include "server/wire_replies.h"
+
+namespace vlp::server {
+namespace {
+
+namespace asio = boost::asio;
+using asio::awaitable;
+using asio::ip::tcp;
+constexpr auto kTuple = asio::as_tuple(asio::use_awaitable);
+// After the sessions' own grace, how long the server waits for them to close.
+constexpr std::chrono::milliseconds kCloseMargin{2000};
+
+std::size_t worker_count(const ServerConfig& config) {
+  if (config.worker_threads > 0) return config.worker_threads;
+  const unsigned hw = std::thread::hardware_concurrency();
+  return hw == 0 ? 2 : hw;
+}
+
+auto log_failure(const char* what) {
+  return [what](std::exception_ptr e) {
+    if (!e) return;
+    try {
+      std::rethrow_exception(e);
+    } catch (const std::exception& ex) {
+      spdlog::error("{} failed: {}", what, ex.what());
+    }
+  };
+}
+
+Status bind(tcp::acceptor& acceptor, const std::string& address, std::uint16_t port, const char* what) {
+  boost::system::error_code ec;
+  const auto ip = asio::ip::make_address(address, ec);
+  if (ec) return make_error(ErrorCode::kInvalidArgument, std::string(what) + " address '" + address + "': " + ec.message());
+  const tcp::endpoint endpoint(ip, port);
+  acceptor.open(endpoint.protocol(), ec);
+  if (!ec) acceptor.set_option(tcp::acceptor::reuse_address(true), ec);
+  if (!ec) acceptor.bind(endpoint, ec);
+  if (!ec) acceptor.listen(asio::socket_base::max_listen_connections, ec);
+  if (ec) {
+    return make_error(ErrorCode::kIoError,
+                      std::string("cannot listen for ") + what + " on " + address + ":" + std::to_string(port) + ": " +
+                          ec.message());
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
+Server::Server(ServerConfig config, std::shared_ptr<MapSource> maps) {
+  const std::size_t workers = worker_count(config);
+  context_ = std::make_unique<ServerContext>(std::move(config), std::move(maps), workers);
+}
+
+Server::~Server() {
+  request_stop();
+  wait();
+}
+
+Status Server::start() {
+  const ServerConfig& config = context_->config;
+  if (Status s = bind(acceptor_, config.listen_address, config.port, "robots"); !s.ok()) return s;
+  port_ = acceptor_.local_endpoint().port();
+  if (config.metrics_enabled) {
+    if (Status s = bind(metrics_acceptor_, config.metrics_address, config.metrics_port, "metrics"); !s.ok()) return s;
+    metrics_port_ = metrics_acceptor_.local_endpoint().port();
+    asio::co_spawn(io_,
+                   serve_metrics(metrics_acceptor_,
+                                 [context = context_.get()] {
+                                   return context->metrics.render_prometheus(context->maps.versions());
+                                 }),
+                   log_failure("metrics endpoint"));
+  }
+  asio::co_spawn(io_, accept_loop(), log_failure("accept loop"));
+  asio::co_spawn(io_, map_poll_loop(), log_failure("map poll"));
+  io_thread_ = std::thread([this] { io_.run(); });
+  return Status::Ok();
+}
+
+void Server::stop_on_signals() {
+  signals_.emplace(io_, SIGINT, SIGTERM);
+  signals_->async_wait([this](const boost::system::error_code& ec, int signal) {
+    if (ec) return;
+    spdlog::info("signal {}: shutting down", signal);
+    request_stop();
+  });
+}
+
+void Server::request_stop() {
+  if (stop_requested_.exchange(true)) return;
+  asio::co_spawn(io_, shutdown_sequence(), log_failure("shutdown"));
+}
+
+void Server::wait() {
+  if (joined_) return;
+  if (io_thread_.joinable()) io_thread_.join();
+  // Pipelines finish their strand work (and expiry timers) before the pool ends.
+  context_->workers.join();
+  joined_ = true;
+}
+
+awaitable<void> Server::accept_loop() {
+  const std::uint32_t max_connections = context_->config.max_connections;
+  for (;;) {
+    auto strand = asio::make_strand(io_);
+    auto [ec, socket] = co_await acceptor_.async_accept(strand, kTuple);
+    if (ec) {
+      if (ec == asio::error::operation_aborted || !acceptor_.is_open()) co_return;
+      // EMFILE and friends: keep serving the connections we have.
+      spdlog::warn("accept failed: {}", ec.message());
+      asio::steady_timer pause(io_, std::chrono::milliseconds(50));
+      co_await pause.async_wait(kTuple);
+      continue;
+    }
+    if (context_->metrics.connections_open.load(std::memory_order_relaxed) >= max_connections) {
+      context_->metrics.connections_rejected.fetch_add(1, std::memory_order_relaxed);
+      asio::co_spawn(strand, reject(std::move(socket)), log_failure("reject"));
+      continue;
+    }
+    std::make_shared<Session>(std::move(socket), strand, *context_)->start();
+  }
+}
+
+awaitable<void> Server::reject(tcp::socket socket) {
+  context_->metrics.count_error(v1::RESULT_CODE_TOO_MANY_CONNECTIONS);
+  spdlog::warn("connection refused: {} connections open (max_connections)", context_->config.max_connections);
+  const std::vector<std::uint8_t> error =
+      encode_error(v1::RESULT_CODE_TOO_MANY_CONNECTIONS,
+                   "the server is at its limit of " + std::to_string(context_->config.max_connections) + " connections",
+                   0, true);
+  co_await asio::async_write(socket, asio::buffer(error), kTuple);
+  boost::system::error_code ignored;
+  socket.shutdown(tcp::socket::shutdown_both, ignored);
+  socket.close(ignored);
+}
+
+awaitable<void> Server::map_poll_loop() {
+  const auto period = std::chrono::milliseconds(context_->config.map_poll_interval_ms);
+  while (!stop_requested_) {
+    poll_timer_.expires_after(period);
+    auto [ec] = co_await poll_timer_.async_wait(kTuple);
+    if (ec || stop_requested_) co_return;
+    // The store is disk I/O: checked on the pool.
+    Expected<RefreshResult> result =
+        co_await run_on(context_->workers.get_executor(), [this] { return context_->maps.refresh(); });
+    if (!result) {
+      spdlog::warn("map check failed: {}", result.error().message);
+    } else if (result->updated + result->removed > 0) {
+      context_->metrics.map_updates.fetch_add(result->updated + result->removed, std::memory_order_relaxed);
+      spdlog::info("map check: {} building(s) updated, {} removed by another process", result->updated,
+                   result->removed);
+    }
+  }
+}
+
+awaitable<void> Server::shutdown_sequence() {
+  spdlog::info("shutting down: {} sessions open", context_->sessions.size());
+  boost::system::error_code ignored;
+  acceptor_.close(ignored);
+  poll_timer_.cancel();
+  if (signals_) signals_->cancel(ignored);
+  context_->sessions.shut_down_all();
+  const auto deadline = std::chrono::steady_clock::now() +
+                        std::chrono::milliseconds(context_->config.shutdown_grace_ms) + kCloseMargin;
+  asio::steady_timer poll(io_);
+  while (context_->sessions.size() > 0 && std::chrono::steady_clock::now() < deadline) {
+    poll.expires_after(std::chrono::milliseconds(10));
+    co_await poll.async_wait(kTuple);
+  }
+  if (context_->sessions.size() > 0) {
+    spdlog::warn("{} sessions did not close in time; stopping anyway", context_->sessions.size());
+    metrics_acceptor_.close(ignored);
+    io_.stop();
+    co_return;
+  }
+  metrics_acceptor_.close(ignored);
+  spdlog::info("shutdown complete");
+  // With the acceptors closed and every session gone, run() returns.
+  io_.stop();
+}
+
+}  // namespace vlp::server

@@ -1,0 +1,77 @@
+#pragma once
+// vlp-server's runtime: the acceptor, the I/O thread, the worker pool, the
+// periodic map check, the metrics endpoint, and the shutdown sequence.
+//
+//   I/O thread (one io_context, one thread): sessions' reads, writes and
+//     cheap checks; each session on its own strand.
+//   worker pool (asio::thread_pool, config.worker_threads): PNG decoding,
+//     frame decoding and solving (one strand per robot), store access.
+//
+// Shutdown (request_stop, SIGINT/SIGTERM): stop accepting; every session
+// stops reading, gets its in-flight frames answered (at most
+// shutdown_grace_ms), sends Error SHUTTING_DOWN and closes; then the
+// threads end.
+//
+// Thread safety: start/wait from the owning thread; request_stop from any.
+
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <thread>
+
+#include <boost/asio/awaitable.hpp>
+#include <boost/asio/io_context.hpp>
+#include <boost/asio/ip/tcp.hpp>
+#include <boost/asio/signal_set.hpp>
+#include <boost/asio/steady_timer.hpp>
+
+#include "core/expected.h"
+#include "server/map_source.h"
+#include "server/server_config.h"
+#include "server/server_context.h"
+
+namespace vlp::server {
+
+class Server {
+ public:
+  // The config must pass validate().
+  Server(ServerConfig config, std::shared_ptr<MapSource> maps);
+  ~Server();
+  Server(const Server&) = delete;
+  Server& operator=(const Server&) = delete;
+
+  // Binds the listeners and starts the threads. After it, port() and
+  // metrics_port() are the bound ports (useful with port 0).
+  Status start();
+  // SIGINT and SIGTERM start the graceful shutdown (vlp-server's main).
+  void stop_on_signals();
+  void request_stop();
+  // Blocks until the shutdown has finished and the threads have ended.
+  void wait();
+
+  std::uint16_t port() const { return port_; }
+  std::uint16_t metrics_port() const { return metrics_port_; }
+  ServerContext& context() { return *context_; }
+
+ private:
+  boost::asio::awaitable<void> accept_loop();
+  boost::asio::awaitable<void> map_poll_loop();
+  boost::asio::awaitable<void> shutdown_sequence();
+  boost::asio::awaitable<void> reject(boost::asio::ip::tcp::socket socket);
+
+  // Declared first so that it is destroyed last: sessions refer to it.
+  std::unique_ptr<ServerContext> context_;
+  boost::asio::io_context io_{1};
+  boost::asio::ip::tcp::acceptor acceptor_{io_};
+  boost::asio::ip::tcp::acceptor metrics_acceptor_{io_};
+  boost::asio::steady_timer poll_timer_{io_};
+  std::optional<boost::asio::signal_set> signals_;
+  std::thread io_thread_;
+  std::atomic<bool> stop_requested_{false};
+  bool joined_ = false;
+  std::uint16_t port_ = 0;
+  std::uint16_t metrics_port_ = 0;
+};
+
+}  // namespace vlp::server

@@ -1,0 +1,169 @@
+#include "server/server_config.h"
+
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <limits>
+#include <set>
+
+#include <nlohmann/json.hpp>
+
+#include "proto/framing.h"
+
+namespace vlp::server {
+namespace {
+
+using nlohmann::json;
+
+Error invalid(const std::string& field, const std::string& why) {
+  return make_error(ErrorCode::kInvalidArgument, "config field '" + field + "' " + why);
+}
+
+Status check_range(const std::string& field, std::uint64_t value, std::uint64_t min, std::uint64_t max) {
+  if (value < min || value > max) {
+    return invalid(field, "is " + std::to_string(value) + ", must be in [" + std::to_string(min) + ", " +
+                              std::to_string(max) + "]");
+  }
+  return Status::Ok();
+}
+
+// Reads an unsigned integer field that must fit T.
+template <typename T>
+Status read_unsigned(const json& object, const char* key, const std::string& path, T& out) {
+  if (!object.contains(key)) return Status::Ok();
+  const json& value = object.at(key);
+  if (!value.is_number_unsigned() && !(value.is_number_integer() && value.get<std::int64_t>() >= 0)) {
+    return invalid(path + key, "must be a non-negative integer, got " + value.dump());
+  }
+  const auto wide = value.get<std::uint64_t>();
+  if (wide > std::numeric_limits<T>::max()) {
+    return invalid(path + key, "is " + std::to_string(wide) + ", above " +
+                                   std::to_string(std::numeric_limits<T>::max()));
+  }
+  out = static_cast<T>(wide);
+  return Status::Ok();
+}
+
+Status read_string(const json& object, const char* key, const std::string& path, std::string& out) {
+  if (!object.contains(key)) return Status::Ok();
+  const json& value = object.at(key);
+  if (!value.is_string()) return invalid(path + key, "must be a string, got " + value.dump());
+  out = value.get<std::string>();
+  return Status::Ok();
+}
+
+Status reject_unknown_keys(const json& object, const std::set<std::string>& known, const std::string& path) {
+  for (const auto& [key, value] : object.items()) {
+    if (!known.contains(key)) return invalid(path + key, "is not a known setting");
+  }
+  return Status::Ok();
+}
+
+#define VLP_RETURN_IF_ERROR(expr)          \
+  do {                                     \
+    if (Status s_ = (expr); !s_.ok()) return s_.error(); \
+  } while (false)
+
+}  // namespace
+
+std::string ServerConfig::effective_database_path() const {
+  if (!database_path.empty()) return database_path;
+  return (std::filesystem::path(data_dir) / "maps.db").string();
+}
+
+Status validate(const ServerConfig& config) {
+  if (config.listen_address.empty()) return invalid("listen_address", "is empty");
+  if (config.database_path.empty() && config.data_dir.empty()) {
+    return invalid("data_dir", "and database_path are both empty");
+  }
+  if (config.admin_token.empty()) {
+    return invalid("admin_token", "is empty; set one so that maps cannot be replaced by anyone");
+  }
+  if (config.admin_token.size() > kMaxTokenBytes || config.robot_token.size() > kMaxTokenBytes) {
+    return invalid("robot_token/admin_token", "is longer than " + std::to_string(kMaxTokenBytes) + " bytes");
+  }
+  const SessionLimits& l = config.limits;
+  if (Status s = check_range("limits.max_message_bytes", l.max_message_bytes, 1024, proto::kAbsoluteMaxBodyBytes); !s) return s;
+  if (Status s = check_range("limits.max_crop_pixels", l.max_crop_pixels, 16, kMaxConfigurableCropPixels); !s) return s;
+  if (Status s = check_range("limits.max_crops_per_frame", l.max_crops_per_frame, 1, kMaxConfigurableCropsPerFrame); !s) return s;
+  if (Status s = check_range("limits.max_frames_in_flight", l.max_frames_in_flight, 1, kMaxConfigurableFramesInFlight); !s) return s;
+  if (Status s = check_range("limits.idle_timeout_ms", l.idle_timeout_ms, 100, 3'600'000); !s) return s;
+  if (Status s = check_range("max_connections", config.max_connections, 1, kMaxConfigurableConnections); !s) return s;
+  if (Status s = check_range("worker_threads", config.worker_threads, 0, kMaxWorkerThreads); !s) return s;
+  if (Status s = check_range("map_poll_interval_ms", config.map_poll_interval_ms, 50, 3'600'000); !s) return s;
+  if (Status s = check_range("shutdown_grace_ms", config.shutdown_grace_ms, 0, 60'000); !s) return s;
+  if (Status s = check_range("body_timeout_ms", config.body_timeout_ms, 100, 600'000); !s) return s;
+  static const std::set<std::string> kLevels = {"trace", "debug", "info", "warn", "error", "critical", "off"};
+  if (!kLevels.contains(config.log_level)) return invalid("log_level", "is '" + config.log_level + "'");
+  return Status::Ok();
+}
+
+Expected<ServerConfig> parse_server_config_json(std::string_view json_text, ServerConfig base) {
+  const json root = json::parse(json_text, nullptr, /*allow_exceptions=*/false);
+  if (root.is_discarded()) return make_error(ErrorCode::kParseError, "config is not valid JSON");
+  if (!root.is_object()) return make_error(ErrorCode::kParseError, "config must be a JSON object");
+
+  VLP_RETURN_IF_ERROR(reject_unknown_keys(
+      root,
+      {"listen_address", "port", "data_dir", "database_path", "metrics_address", "metrics_port",
+       "robot_token", "admin_token", "limits", "max_connections", "worker_threads", "default_sync_policy",
+       "map_poll_interval_ms", "shutdown_grace_ms", "body_timeout_ms", "log_level"},
+      ""));
+  ServerConfig c = std::move(base);
+  VLP_RETURN_IF_ERROR(read_string(root, "listen_address", "", c.listen_address));
+  VLP_RETURN_IF_ERROR(read_unsigned(root, "port", "", c.port));
+  VLP_RETURN_IF_ERROR(read_string(root, "data_dir", "", c.data_dir));
+  VLP_RETURN_IF_ERROR(read_string(root, "database_path", "", c.database_path));
+  VLP_RETURN_IF_ERROR(read_string(root, "metrics_address", "", c.metrics_address));
+  if (root.contains("metrics_port")) {
+    VLP_RETURN_IF_ERROR(read_unsigned(root, "metrics_port", "", c.metrics_port));
+    c.metrics_enabled = true;
+  }
+  VLP_RETURN_IF_ERROR(read_string(root, "robot_token", "", c.robot_token));
+  VLP_RETURN_IF_ERROR(read_string(root, "admin_token", "", c.admin_token));
+  VLP_RETURN_IF_ERROR(read_unsigned(root, "max_connections", "", c.max_connections));
+  VLP_RETURN_IF_ERROR(read_unsigned(root, "worker_threads", "", c.worker_threads));
+  VLP_RETURN_IF_ERROR(read_unsigned(root, "map_poll_interval_ms", "", c.map_poll_interval_ms));
+  VLP_RETURN_IF_ERROR(read_unsigned(root, "shutdown_grace_ms", "", c.shutdown_grace_ms));
+  VLP_RETURN_IF_ERROR(read_unsigned(root, "body_timeout_ms", "", c.body_timeout_ms));
+  VLP_RETURN_IF_ERROR(read_string(root, "log_level", "", c.log_level));
+  if (root.contains("default_sync_policy")) {
+    std::string text;
+    VLP_RETURN_IF_ERROR(read_string(root, "default_sync_policy", "", text));
+    Expected<SyncPolicy> policy = parse_sync_policy(text);
+    if (!policy) return invalid("default_sync_policy", policy.error().message);
+    c.default_sync_policy = *policy;
+  }
+  if (root.contains("limits")) {
+    const json& limits = root.at("limits");
+    if (!limits.is_object()) return invalid("limits", "must be an object");
+    VLP_RETURN_IF_ERROR(reject_unknown_keys(limits,
+                                            {"max_message_bytes", "max_crop_pixels", "max_crops_per_frame",
+                                             "max_frames_in_flight", "idle_timeout_ms"},
+                                            "limits."));
+    VLP_RETURN_IF_ERROR(read_unsigned(limits, "max_message_bytes", "limits.", c.limits.max_message_bytes));
+    VLP_RETURN_IF_ERROR(read_unsigned(limits, "max_crop_pixels", "limits.", c.limits.max_crop_pixels));
+    VLP_RETURN_IF_ERROR(read_unsigned(limits, "max_crops_per_frame", "limits.", c.limits.max_crops_per_frame));
+    VLP_RETURN_IF_ERROR(read_unsigned(limits, "max_frames_in_flight", "limits.", c.limits.max_frames_in_flight));
+    VLP_RETURN_IF_ERROR(read_unsigned(limits, "idle_timeout_ms", "limits.", c.limits.idle_timeout_ms));
+  }
+  return c;
+}
+
+Expected<ServerConfig> load_server_config_file(const std::string& path, ServerConfig base) {
+  std::error_code ec;
+  const auto size = std::filesystem::file_size(path, ec);
+  if (ec) return make_error(ErrorCode::kIoError, "cannot read config file " + path + ": " + ec.message());
+  if (size > kMaxConfigFileBytes) {
+    return make_error(ErrorCode::kLimitExceeded, "config file " + path + " is " + std::to_string(size) +
+                                                     " bytes, above " + std::to_string(kMaxConfigFileBytes));
+  }
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return make_error(ErrorCode::kIoError, "cannot open config file " + path);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  Expected<ServerConfig> parsed = parse_server_config_json(text, std::move(base));
+  if (!parsed) return make_error(parsed.error().code, path + ": " + parsed.error().message);
+  return parsed;
+}
+
+}  // namespace vlp::server

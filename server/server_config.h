@@ -1,0 +1,77 @@
+#pragma once
+// vlp-server's configuration: a JSON file (deploy/vlp-server.json), then
+// command-line flags on top (main.cpp). Every limit has a hard ceiling here
+// so a typo in a file cannot make the server allocate without bound.
+//
+// Thread safety: a plain value, copied into the server at start.
+
+#include <chrono>
+#include <cstdint>
+#include <string>
+#include <string_view>
+
+#include "core/expected.h"
+#include "core/yaw_synchronizer.h"
+
+namespace vlp::server {
+
+// Ceilings of the configurable limits (the defaults are well below).
+inline constexpr std::uint32_t kMaxConfigurableCropPixels = 1u << 20;  // = core's kMaxCropPixels
+inline constexpr std::uint32_t kMaxConfigurableCropsPerFrame = 64;
+inline constexpr std::uint32_t kMaxConfigurableFramesInFlight = 256;
+inline constexpr std::uint32_t kMaxConfigurableConnections = 100000;
+inline constexpr std::uint32_t kMaxWorkerThreads = 256;
+inline constexpr std::size_t kMaxTokenBytes = 1024;
+inline constexpr std::size_t kMaxConfigFileBytes = 1u << 20;
+
+// What one session may send; HelloReply tells the robot these.
+struct SessionLimits {
+  std::uint32_t max_message_bytes = 4u << 20;  // proto::kDefaultMaxBodyBytes
+  std::uint32_t max_crop_pixels = 256u * 256u;
+  std::uint32_t max_crops_per_frame = 16;
+  // Frames received but not yet being processed; beyond it the oldest is dropped.
+  std::uint32_t max_frames_in_flight = 8;
+  std::uint32_t idle_timeout_ms = 30000;
+};
+
+struct ServerConfig {
+  std::string listen_address = "0.0.0.0";
+  std::uint16_t port = 7700;  // 0 = ephemeral; the chosen port is printed
+  // The SQLite map database; empty means <data_dir>/maps.db.
+  std::string data_dir = "/var/lib/vlp";
+  std::string database_path;
+  std::uint16_t metrics_port = 0;  // 0 = no metrics endpoint
+  std::string metrics_address = "127.0.0.1";
+  bool metrics_enabled = false;
+  // Robots present robot_token in Hello, admin tools admin_token. An empty
+  // robot token accepts any robot (a lab setting); the admin token may not
+  // be empty, or anyone on the network could replace maps.
+  std::string robot_token;
+  std::string admin_token;
+  SessionLimits limits;
+  std::uint32_t max_connections = 2000;
+  // 0 = one per core.
+  std::uint32_t worker_threads = 0;
+  SyncPolicy default_sync_policy = SyncPolicy::kInterpolate;
+  // How often the map store is checked for changes written by other processes.
+  std::uint32_t map_poll_interval_ms = 1000;
+  // At shutdown, how long in-flight frames get to be answered.
+  std::uint32_t shutdown_grace_ms = 2000;
+  // A message body must arrive within this once its header has.
+  std::uint32_t body_timeout_ms = 10000;
+  std::string log_level = "info";
+
+  std::string effective_database_path() const;
+};
+
+// Every field within its ceiling; names the field and the value.
+Status validate(const ServerConfig& config);
+
+// Parses JSON text into `base` (fields not in the text keep base's values).
+// Unknown keys are errors: a misspelt limit must not silently fall back.
+Expected<ServerConfig> parse_server_config_json(std::string_view json_text, ServerConfig base = {});
+
+// Reads and parses a file (at most kMaxConfigFileBytes).
+Expected<ServerConfig> load_server_config_file(const std::string& path, ServerConfig base = {});
+
+}  // namespace vlp::server

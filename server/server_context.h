@@ -1,0 +1,28 @@
+#pragma once
+// What every session shares: configuration, metrics, maps, the worker pool
+// and the list of live sessions. Owned by Server; outlives every session.
+//
+// Thread safety: the members are themselves thread-safe (or immutable after
+// start: config).
+
+#include <boost/asio/thread_pool.hpp>
+
+#include "server/map_registry.h"
+#include "server/metrics.h"
+#include "server/server_config.h"
+#include "server/session_registry.h"
+
+namespace vlp::server {
+
+struct ServerContext {
+  ServerConfig config;
+  Metrics metrics;
+  MapRegistry maps;
+  SessionRegistry sessions;
+  boost::asio::thread_pool workers;
+
+  ServerContext(ServerConfig c, std::shared_ptr<MapSource> source, std::size_t worker_threads)
+      : config(std::move(c)), maps(std::move(source)), workers(worker_threads) {}
+};
+
+}  // namespace vlp::server

@@ -1,0 +1,531 @@
+#include "server/session.h"
+
+#include <algorithm>
+#include <cstring>
+
+#include <boost/asio/as_tuple.hpp>
+#include <boost/asio/bind_cancellation_slot.hpp>
+#include <boost/asio/co_spawn.hpp>
+#include <boost/asio/post.hpp>
+#include <boost/asio/read.hpp>
+#include <boost/asio/use_awaitable.hpp>
+#include <boost/asio/write.hpp>
+#include <spdlog/spdlog.h>
+
+#include "proto/conversions.h"
+#include "server/admin_handler.h"
+#include "server/handshake.h"
+#include "server/run_on_pool.h"
+#include "server/wire_replies.h"
+
+namespace vlp::server {
+namespace {
+
+namespace asio = boost::asio;
+using asio::awaitable;
+using asio::use_awaitable;
+constexpr auto kTuple = asio::as_tuple(use_awaitable);
+
+std::int64_t unix_ns_now() { return server_time_ns(); }
+
+std::string peer_of(const asio::ip::tcp::socket& socket) {
+  boost::system::error_code ec;
+  const auto endpoint = socket.remote_endpoint(ec);
+  if (ec) return "?";
+  return endpoint.address().to_string() + ":" + std::to_string(endpoint.port());
+}
+
+// How often the watchdog looks at the deadlines: often enough that a
+// timeout fires within a quarter of itself, rarely enough to cost nothing.
+std::chrono::milliseconds watchdog_period(const ServerConfig& config) {
+  const auto shortest = std::min(config.limits.idle_timeout_ms, config.body_timeout_ms);
+  return std::chrono::milliseconds(std::clamp<std::uint32_t>(shortest / 4, 10, 1000));
+}
+
+}  // namespace
+
+Session::Session(asio::ip::tcp::socket socket, Executor strand, ServerContext& context)
+    : context_(context),
+      socket_(std::move(socket)),
+      strand_(std::move(strand)),
+      write_signal_(strand_),
+      watchdog_timer_(strand_) {}
+
+Session::~Session() = default;
+
+std::string Session::tag() const {
+  std::string t = "[session " + std::to_string(id_) + " " + peer_;
+  if (!robot_id_.empty()) t += " robot " + robot_id_;
+  return t + "]";
+}
+
+void Session::start() {
+  peer_ = peer_of(socket_);
+  connected_unix_ns_ = unix_ns_now();
+  id_ = context_.sessions.add(weak_from_this());
+  context_.metrics.connections_open.fetch_add(1, std::memory_order_relaxed);
+  context_.metrics.connections_total.fetch_add(1, std::memory_order_relaxed);
+  boost::system::error_code ec;
+  socket_.set_option(asio::ip::tcp::no_delay(true), ec);  // answers are small and latency-bound
+  spdlog::debug("{} connected", tag());
+  auto self = shared_from_this();
+  const auto log_exception = [self](const char* what) {
+    return [self, what](std::exception_ptr e) {
+      if (!e) return;
+      try {
+        std::rethrow_exception(e);
+      } catch (const std::exception& ex) {
+        spdlog::error("{} {} failed: {}", self->tag(), what, ex.what());
+      }
+      self->close_now();
+    };
+  };
+  asio::co_spawn(strand_, read_loop(), log_exception("reader"));
+  asio::co_spawn(strand_, write_loop(), log_exception("writer"));
+  asio::co_spawn(strand_, watchdog(), log_exception("watchdog"));
+}
+
+// ---- reading -----------------------------------------------------------------
+
+awaitable<void> Session::read_loop() {
+  auto self = shared_from_this();
+  std::vector<std::uint8_t> buffer(kReadBufferBytes);
+  std::size_t begin = 0;
+  std::size_t end = 0;
+  reading_ = true;
+  const auto idle = std::chrono::milliseconds(context_.config.limits.idle_timeout_ms);
+  const auto body_timeout = std::chrono::milliseconds(context_.config.body_timeout_ms);
+
+  // Reads at least `need` bytes past `begin` into the buffer; false on EOF or error.
+  const auto fill = [&](std::size_t need) -> awaitable<bool> {
+    while (end - begin < need) {
+      if (begin + need > buffer.size()) {
+        std::memmove(buffer.data(), buffer.data() + begin, end - begin);
+        end -= begin;
+        begin = 0;
+      }
+      mid_message_ = end > begin || need > proto::kHeaderBytes;
+      read_deadline_ = Clock::now() + (mid_message_ ? body_timeout : idle);
+      auto [ec, n] = co_await socket_.async_read_some(
+          asio::buffer(buffer.data() + end, buffer.size() - end),
+          asio::bind_cancellation_slot(read_cancel_.slot(), kTuple));
+      if (ec) {
+        if (ec == asio::error::operation_aborted || stop_reading_ || closed_) co_return false;
+        if (end > begin && !closing_) {
+          // The peer went away (or half-closed) in the middle of a message.
+          send_refusal(Refusal{v1::RESULT_CODE_TRUNCATED_MESSAGE,
+                               "connection ended " + std::to_string(end - begin) + " bytes into a message", 0, true});
+        } else {
+          spdlog::debug("{} closed by peer: {}", tag(), ec.message());
+          if (!closing_) close_now();
+        }
+        co_return false;
+      }
+      end += n;
+    }
+    co_return true;
+  };
+
+  while (!stop_reading_ && !closing_ && !closed_) {
+    if (!co_await fill(proto::kHeaderBytes)) break;
+    const std::span<const std::uint8_t, proto::kHeaderBytes> header_bytes(buffer.data() + begin, proto::kHeaderBytes);
+    const proto::HeaderResult header = proto::parse_header(header_bytes, context_.config.limits.max_message_bytes);
+    if (!header.ok) {
+      spdlog::warn("{} bad framing: {}", tag(), header.error.message);
+      send_refusal(refusal_for(header.error.error, header.error.message));
+      break;
+    }
+    begin += proto::kHeaderBytes;
+    const std::size_t body_bytes = header.header.body_bytes;
+    std::span<const std::uint8_t> body;
+    std::vector<std::uint8_t> large_body;
+    if (body_bytes <= buffer.size()) {
+      if (!co_await fill(body_bytes)) break;
+      body = {buffer.data() + begin, body_bytes};
+      begin += body_bytes;
+    } else {
+      // Allocated only now, after the header passed its length check.
+      large_body.resize(body_bytes);
+      const std::size_t have = end - begin;
+      std::memcpy(large_body.data(), buffer.data() + begin, have);
+      begin = end = 0;
+      mid_message_ = true;
+      read_deadline_ = Clock::now() + body_timeout;
+      auto [ec, n] = co_await asio::async_read(socket_, asio::buffer(large_body.data() + have, body_bytes - have),
+                                               asio::bind_cancellation_slot(read_cancel_.slot(), kTuple));
+      if (ec) {
+        if (ec != asio::error::operation_aborted && !stop_reading_ && !closed_ && !closing_) {
+          send_refusal(Refusal{v1::RESULT_CODE_TRUNCATED_MESSAGE,
+                               "connection ended " + std::to_string(have + n) + " bytes into a body of " +
+                                   std::to_string(body_bytes),
+                               0, true});
+        }
+        break;
+      }
+      body = large_body;
+    }
+    mid_message_ = false;
+    read_deadline_ = Clock::now() + idle;
+    co_await handle(header.header.type, body, Clock::now());
+    if (begin == end) begin = end = 0;
+  }
+  reading_ = false;
+  read_deadline_ = Clock::time_point::max();
+}
+
+awaitable<void> Session::watchdog() {
+  auto self = shared_from_this();
+  const auto period = watchdog_period(context_.config);
+  while (!closed_) {
+    watchdog_timer_.expires_after(period);
+    co_await watchdog_timer_.async_wait(kTuple);
+    if (closed_) break;
+    const auto now = Clock::now();
+    if (writing_ && now >= write_deadline_) {
+      spdlog::warn("{} write made no progress for {} s; closing", tag(), kWriteTimeout.count());
+      close_now();
+      break;
+    }
+    if (reading_ && !stop_reading_ && !closing_ && now >= read_deadline_) {
+      if (mid_message_) {
+        send_refusal(Refusal{v1::RESULT_CODE_TRUNCATED_MESSAGE,
+                             "message body did not arrive within " + std::to_string(context_.config.body_timeout_ms) +
+                                 " ms",
+                             0, true});
+      } else {
+        spdlog::info("{} idle for {} ms; closing", tag(), context_.config.limits.idle_timeout_ms);
+        send_refusal(Refusal{v1::RESULT_CODE_IDLE_TIMEOUT,
+                             "nothing received for " + std::to_string(context_.config.limits.idle_timeout_ms) + " ms",
+                             0, true});
+      }
+    }
+  }
+}
+
+// ---- dispatch ------------------------------------------------------------------
+
+awaitable<void> Session::handle(proto::MessageType type, std::span<const std::uint8_t> body,
+                                Clock::time_point received) {
+  const std::int64_t received_ns = server_time_ns();
+  ParsedClientMessage parsed = parse_client_message(type, body);
+  if (auto* refusal = std::get_if<Refusal>(&parsed)) {
+    spdlog::debug("{} refused {}: {}", tag(), proto::to_string(type), refusal->message);
+    send_refusal(*refusal);
+    co_return;
+  }
+  ClientMessage& message = std::get<ClientMessage>(parsed);
+  if (auto* ping = std::get_if<v1::Ping>(&message)) {
+    handle_ping(*ping, received_ns);
+    co_return;
+  }
+  if (std::holds_alternative<v1::Pong>(message)) co_return;
+  if (auto* error = std::get_if<v1::Error>(&message)) {
+    spdlog::info("{} peer reported error {}: {}", tag(), v1::ResultCode_Name(error->code()), error->message());
+    co_return;
+  }
+  switch (phase_) {
+    case Phase::kAwaitingHandshake:
+      if (auto* hello = std::get_if<v1::Hello>(&message)) {
+        co_await handle_hello(*hello);
+      } else if (auto* request = std::get_if<v1::AdminRequest>(&message)) {
+        phase_ = Phase::kAdmin;
+        co_await handle_admin(*request);
+      } else {
+        const bool fatal = ++messages_before_handshake_ >= kMaxMessagesBeforeHandshake;
+        send_refusal(Refusal{v1::RESULT_CODE_HANDSHAKE_REQUIRED,
+                             std::string("a ") + proto::to_string(type) +
+                                 " before Hello; the first message must be Hello (robot) or AdminRequest (admin)",
+                             0, fatal});
+      }
+      break;
+    case Phase::kAdmin:
+      if (auto* request = std::get_if<v1::AdminRequest>(&message)) {
+        co_await handle_admin(*request);
+      } else {
+        send_refusal(Refusal{v1::RESULT_CODE_HANDSHAKE_REQUIRED,
+                             std::string("a ") + proto::to_string(type) +
+                                 " on an admin connection; robot messages need a connection that starts with Hello",
+                             0, false});
+      }
+      break;
+    case Phase::kRobot: handle_robot_message(message, received); break;
+  }
+}
+
+void Session::handle_ping(const v1::Ping& ping, std::int64_t received_ns) {
+  v1::Pong pong;
+  pong.set_nonce(ping.nonce());
+  pong.set_client_send_ns(ping.client_send_ns());
+  pong.set_server_receive_ns(received_ns);
+  pong.set_server_send_ns(server_time_ns());
+  enqueue(encode_message(proto::MessageType::kPong, pong));
+}
+
+void Session::handle_robot_message(ClientMessage& message, Clock::time_point received) {
+  if (auto* frame = std::get_if<v1::Frame>(&message)) {
+    frames_received_.fetch_add(1, std::memory_order_relaxed);
+    context_.metrics.frames_received.fetch_add(1, std::memory_order_relaxed);
+    if (std::optional<Refusal> refusal = checks_->check_frame(*frame)) {
+      context_.metrics.frames_refused.fetch_add(1, std::memory_order_relaxed);
+      spdlog::debug("{} frame {} refused: {}", tag(), frame->frame_id(), refusal->message);
+      send_refusal(*refusal);
+      return;
+    }
+    pipeline_->submit_frame(std::move(*frame), received);
+  } else if (auto* yaw = std::get_if<v1::Yaw>(&message)) {
+    if (std::optional<Refusal> refusal = checks_->check_yaw(*yaw)) {
+      send_refusal(*refusal);
+      return;
+    }
+    context_.metrics.yaw_samples.fetch_add(1, std::memory_order_relaxed);
+    pipeline_->submit_yaw(*yaw, received);
+  } else if (auto* odometry = std::get_if<v1::Odometry>(&message)) {
+    if (std::optional<Refusal> refusal = checks_->check_odometry(*odometry)) {
+      send_refusal(*refusal);
+      return;
+    }
+    context_.metrics.odometry_samples.fetch_add(1, std::memory_order_relaxed);
+    pipeline_->submit_odometry(*odometry, received);
+  } else if (std::holds_alternative<v1::SlamPose>(message)) {
+    // Survey sessions are accepted; map building from them is not served by
+    // this server version, so their SLAM poses are not used.
+  } else if (std::holds_alternative<v1::Hello>(message)) {
+    send_refusal(Refusal{v1::RESULT_CODE_ALREADY_HANDSHAKEN, "a second Hello on a robot session", 0, false});
+  } else if (std::holds_alternative<v1::AdminRequest>(message)) {
+    send_refusal(Refusal{v1::RESULT_CODE_PERMISSION_DENIED,
+                         "admin requests need their own connection, not a robot session", 0, false});
+  }
+}
+
+// ---- handshake and admin ---------------------------------------------------------
+
+void Session::refuse_hello(const Refusal& refusal) {
+  context_.metrics.count_error(refusal.code);
+  spdlog::info("{} handshake refused ({}): {}", tag(), v1::ResultCode_Name(refusal.code), refusal.message);
+  v1::HelloReply reply;
+  reply.set_result(refusal.code);
+  reply.set_message(refusal.message);
+  reply.set_server_time_ns(server_time_ns());
+  close_after(encode_message(proto::MessageType::kHelloReply, reply));
+}
+
+awaitable<void> Session::handle_hello(const v1::Hello& hello) {
+  std::variant<AcceptedHello, Refusal> checked =
+      check_hello(hello, context_.config.robot_token, context_.config.default_sync_policy);
+  if (auto* refusal = std::get_if<Refusal>(&checked)) {
+    refuse_hello(*refusal);
+    co_return;
+  }
+  AcceptedHello accepted = std::move(std::get<AcceptedHello>(checked));
+  // The registry may ask the store (disk I/O): on the pool, not here.
+  const std::string building = accepted.building;
+  std::shared_ptr<BuildingMapSlot> slot =
+      co_await run_on(context_.workers.get_executor(), [this, building] { return context_.maps.find(building); });
+  if (closed_ || closing_) co_return;
+  if (!slot) {
+    refuse_hello(Refusal{v1::RESULT_CODE_UNKNOWN_BUILDING, "building '" + building + "' has no map on this server", 0,
+                         true});
+    co_return;
+  }
+  RobotPipeline::Settings settings;
+  settings.localizer.camera = accepted.camera;
+  settings.localizer.mount = accepted.mount;
+  settings.localizer.sync.policy = accepted.sync_policy;
+  settings.localizer.floor = accepted.floor;
+  settings.limits = context_.config.limits;
+  settings.robot_id = accepted.robot_id;
+  Expected<std::shared_ptr<RobotPipeline>> pipeline = RobotPipeline::create(
+      context_.workers.get_executor(), std::move(settings), slot,
+      std::static_pointer_cast<ReplySink>(shared_from_this()), context_.metrics);
+  if (!pipeline) {
+    refuse_hello(Refusal{v1::RESULT_CODE_INVALID_CAMERA, "Hello: " + pipeline.error().message, 0, true});
+    co_return;
+  }
+  {
+    std::lock_guard lock(info_mutex_);
+    robot_id_ = accepted.robot_id;
+    building_ = accepted.building;
+    sync_policy_ = proto::ToProto(accepted.sync_policy);
+    mode_ = accepted.mode;
+    pipeline_ = std::move(*pipeline);
+  }
+  checks_.emplace(accepted.camera, context_.config.limits);
+  phase_ = Phase::kRobot;
+  context_.metrics.robot_sessions_open.fetch_add(1, std::memory_order_relaxed);
+
+  const MapSnapshot map = slot->current();
+  v1::HelloReply reply;
+  reply.set_result(v1::RESULT_CODE_OK);
+  reply.set_message("welcome");
+  reply.set_session_id(std::to_string(id_));
+  reply.set_map_version(map.version);
+  v1::Limits* limits = reply.mutable_limits();
+  limits->set_max_message_bytes(context_.config.limits.max_message_bytes);
+  limits->set_max_crop_pixels(context_.config.limits.max_crop_pixels);
+  limits->set_max_crops_per_frame(context_.config.limits.max_crops_per_frame);
+  limits->set_max_frames_in_flight(context_.config.limits.max_frames_in_flight);
+  limits->set_idle_timeout_ms(context_.config.limits.idle_timeout_ms);
+  reply.set_server_time_ns(server_time_ns());
+  enqueue(encode_message(proto::MessageType::kHelloReply, reply));
+  spdlog::info("{} robot session in '{}' (map version {}, sync {}, mode {}, client '{}')", tag(), building_,
+               map.version, to_string(accepted.sync_policy), v1::SessionMode_Name(mode_), hello.client_version());
+}
+
+awaitable<void> Session::handle_admin(const v1::AdminRequest& request) {
+  v1::AdminReply reply = co_await run_on(context_.workers.get_executor(),
+                                          [this, &request] { return handle_admin_request(request, context_); });
+  if (reply.result() != v1::RESULT_CODE_OK) {
+    spdlog::info("{} admin request {} refused ({}): {}", tag(), request.request_id(),
+                 v1::ResultCode_Name(reply.result()), reply.message());
+  }
+  enqueue(encode_message(proto::MessageType::kAdminReply, reply));
+}
+
+// ---- writing -------------------------------------------------------------------
+
+void Session::send_refusal(const Refusal& refusal) {
+  context_.metrics.count_error(refusal.code);
+  if (refusal.fatal) {
+    close_after(encode_error(refusal));
+  } else {
+    enqueue(encode_error(refusal));
+  }
+}
+
+void Session::deliver(std::vector<std::uint8_t> encoded_frame) {
+  asio::post(strand_, [self = shared_from_this(), frame = std::move(encoded_frame)]() mutable {
+    self->enqueue(std::move(frame));
+  });
+}
+
+void Session::enqueue(std::vector<std::uint8_t> encoded) {
+  if (closed_) return;
+  if (outgoing_.size() >= kMaxOutgoingMessages || outgoing_bytes_ + encoded.size() > kMaxOutgoingBytes) {
+    spdlog::warn("{} is not reading its replies ({} messages, {} bytes queued); closing", tag(), outgoing_.size(),
+                 outgoing_bytes_);
+    close_now();
+    return;
+  }
+  outgoing_bytes_ += encoded.size();
+  outgoing_.push_back(std::move(encoded));
+  wake_writer();
+}
+
+void Session::wake_writer() { write_signal_.cancel(); }
+
+void Session::close_after(std::vector<std::uint8_t> last) {
+  if (closed_ || closing_) return;
+  enqueue(std::move(last));
+  closing_ = true;
+  stop_reading();
+  wake_writer();
+}
+
+void Session::stop_reading() {
+  stop_reading_ = true;
+  read_cancel_.emit(asio::cancellation_type::terminal);
+}
+
+awaitable<void> Session::write_loop() {
+  auto self = shared_from_this();
+  std::vector<std::vector<std::uint8_t>> batch;
+  std::vector<asio::const_buffer> buffers;
+  batch.reserve(kMaxWriteBatchMessages);
+  buffers.reserve(kMaxWriteBatchMessages);
+  while (!closed_) {
+    if (outgoing_.empty()) {
+      if (closing_) break;
+      write_signal_.expires_at(Clock::time_point::max());
+      co_await write_signal_.async_wait(kTuple);
+      continue;
+    }
+    batch.clear();
+    buffers.clear();
+    while (!outgoing_.empty() && batch.size() < kMaxWriteBatchMessages) {
+      outgoing_bytes_ -= outgoing_.front().size();
+      batch.push_back(std::move(outgoing_.front()));
+      outgoing_.pop_front();
+      buffers.emplace_back(asio::buffer(batch.back()));
+    }
+    writing_ = true;
+    write_deadline_ = Clock::now() + kWriteTimeout;
+    auto [ec, n] = co_await asio::async_write(socket_, buffers, kTuple);
+    writing_ = false;
+    write_deadline_ = Clock::time_point::max();
+    if (ec) {
+      if (!closed_) spdlog::debug("{} write failed: {}", tag(), ec.message());
+      break;
+    }
+  }
+  close_now();
+}
+
+void Session::close_now() {
+  if (closed_) return;
+  closed_ = true;
+  stop_reading();
+  boost::system::error_code ec;
+  socket_.shutdown(asio::ip::tcp::socket::shutdown_both, ec);
+  socket_.close(ec);
+  write_signal_.cancel();
+  watchdog_timer_.cancel();
+  outgoing_.clear();
+  outgoing_bytes_ = 0;
+  context_.sessions.remove(id_);
+  context_.metrics.connections_open.fetch_sub(1, std::memory_order_relaxed);
+  if (phase_ == Phase::kRobot) context_.metrics.robot_sessions_open.fetch_sub(1, std::memory_order_relaxed);
+  spdlog::debug("{} closed", tag());
+}
+
+// ---- shutdown ------------------------------------------------------------------
+
+void Session::shut_down() {
+  asio::post(strand_, [self = shared_from_this()] {
+    if (self->closed_ || self->closing_ || self->shutting_down_) return;
+    self->shutting_down_ = true;
+    self->stop_reading();
+    asio::co_spawn(self->strand_, self->graceful_close(), [self](std::exception_ptr e) {
+      if (e) self->close_now();
+    });
+  });
+}
+
+awaitable<void> Session::graceful_close() {
+  auto self = shared_from_this();
+  if (pipeline_) {
+    pipeline_->finish([self] { asio::post(self->strand_, [self] { self->pipeline_finished_ = true; }); });
+    const auto deadline = Clock::now() + std::chrono::milliseconds(context_.config.shutdown_grace_ms);
+    asio::steady_timer poll(strand_);
+    while (!pipeline_finished_ && !closed_ && Clock::now() < deadline) {
+      poll.expires_after(std::chrono::milliseconds(5));
+      co_await poll.async_wait(kTuple);
+    }
+    if (!pipeline_finished_) {
+      spdlog::warn("{} {} frames still unanswered after the {} ms shutdown grace", tag(),
+                   pipeline_->unanswered_frames(), context_.config.shutdown_grace_ms);
+    }
+  }
+  context_.metrics.count_error(v1::RESULT_CODE_SHUTTING_DOWN);
+  close_after(encode_error(v1::RESULT_CODE_SHUTTING_DOWN, "server is shutting down", 0, true));
+}
+
+// ---- admin listing -----------------------------------------------------------------
+
+bool Session::describe(v1::SessionInfo& out) const {
+  std::lock_guard lock(info_mutex_);
+  if (!pipeline_) return false;
+  out.set_session_id(std::to_string(id_));
+  out.set_robot_id(robot_id_);
+  out.set_building(building_);
+  out.set_peer(peer_);
+  out.set_connected_unix_ns(connected_unix_ns_);
+  out.set_frames_received(frames_received_.load(std::memory_order_relaxed));
+  out.set_positions_sent(pipeline_->positions_sent());
+  out.set_frames_dropped(pipeline_->frames_dropped());
+  out.set_map_version(pipeline_->map_version());
+  out.set_sync_policy(sync_policy_);
+  out.set_mode(mode_);
+  return true;
+}
+
+}  // namespace vlp::server

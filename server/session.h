@@ -1,0 +1,140 @@
+#pragma once
+// One TCP connection: a robot (Hello first) or an admin tool (AdminRequest
+// first). Three coroutines share the connection's strand:
+//
+//   reader    reads an 8-byte header (within the idle timeout), checks it
+//             (parse_header: magic, version, type, length <= the limit) and
+//             only then reads the body (within the body timeout), parses it
+//             and acts on it. Sensor data goes to the robot's pipeline on the
+//             worker pool; nothing heavy runs here.
+//   writer    drains the bounded outgoing queue, several messages per write.
+//   watchdog  enforces the read timeouts and a write timeout.
+//
+// Fatal errors (bad framing, failed handshake, idle timeout, shutdown) are
+// sent as an Error (or HelloReply) with fatal = true; the writer flushes it
+// and then closes. A client that does not read its answers fills the
+// outgoing queue (kMaxOutgoingMessages / kMaxOutgoingBytes) and is closed.
+//
+// Thread safety: the coroutines and all state run on the strand; deliver(),
+// describe() and shut_down() are safe from any thread.
+
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <deque>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include <boost/asio/awaitable.hpp>
+#include <boost/asio/cancellation_signal.hpp>
+#include <boost/asio/io_context.hpp>
+#include <boost/asio/ip/tcp.hpp>
+#include <boost/asio/steady_timer.hpp>
+#include <boost/asio/strand.hpp>
+
+#include "proto/framing.h"
+#include "server/client_message.h"
+#include "server/reply_sink.h"
+#include "server/robot_pipeline.h"
+#include "server/sensor_checks.h"
+#include "server/server_context.h"
+#include "server/session_registry.h"
+
+namespace vlp::server {
+
+// Bytes read from the socket at a time; bodies that fit are parsed in place.
+inline constexpr std::size_t kReadBufferBytes = 8192;
+// Outgoing messages (and bytes) a session may have queued before its client
+// counts as not reading.
+inline constexpr std::size_t kMaxOutgoingMessages = 4096;
+inline constexpr std::size_t kMaxOutgoingBytes = 16u << 20;
+// Messages gathered into one socket write.
+inline constexpr std::size_t kMaxWriteBatchMessages = 64;
+// Messages other than Hello / AdminRequest a client may send before the
+// handshake before it is disconnected.
+inline constexpr int kMaxMessagesBeforeHandshake = 8;
+// A write that makes no progress for this long means the peer stopped reading.
+inline constexpr std::chrono::seconds kWriteTimeout{10};
+
+class Session : public SessionHandle, public ReplySink, public std::enable_shared_from_this<Session> {
+ public:
+  using Executor = boost::asio::strand<boost::asio::io_context::executor_type>;
+  using Clock = std::chrono::steady_clock;
+
+  // `socket` was accepted on `strand` (a strand of the I/O context).
+  Session(boost::asio::ip::tcp::socket socket, Executor strand, ServerContext& context);
+  ~Session() override;
+
+  void start();
+
+  bool describe(v1::SessionInfo& out) const override;
+  void shut_down() override;
+  void deliver(std::vector<std::uint8_t> encoded_frame) override;
+
+ private:
+  enum class Phase { kAwaitingHandshake, kRobot, kAdmin };
+
+  boost::asio::awaitable<void> read_loop();
+  boost::asio::awaitable<void> write_loop();
+  boost::asio::awaitable<void> watchdog();
+  boost::asio::awaitable<void> graceful_close();
+
+  boost::asio::awaitable<void> handle(proto::MessageType type, std::span<const std::uint8_t> body,
+                                      Clock::time_point received);
+  boost::asio::awaitable<void> handle_hello(const v1::Hello& hello);
+  boost::asio::awaitable<void> handle_admin(const v1::AdminRequest& request);
+  void handle_robot_message(ClientMessage& message, Clock::time_point received);
+  void handle_ping(const v1::Ping& ping, std::int64_t received_ns);
+  void refuse_hello(const Refusal& refusal);
+
+  void send_refusal(const Refusal& refusal);
+  void enqueue(std::vector<std::uint8_t> encoded);
+  // Queues a last message, stops reading and closes once it is written.
+  void close_after(std::vector<std::uint8_t> last);
+  void stop_reading();
+  void close_now();
+  void wake_writer();
+  std::string tag() const;  // "[session 12 10.0.0.5:51234 robot r7]" for logs
+
+  ServerContext& context_;
+  boost::asio::ip::tcp::socket socket_;
+  Executor strand_;
+  std::uint64_t id_ = 0;
+  std::string peer_;
+  std::int64_t connected_unix_ns_ = 0;
+
+  // Strand only.
+  Phase phase_ = Phase::kAwaitingHandshake;
+  int messages_before_handshake_ = 0;
+  bool stop_reading_ = false;
+  bool closing_ = false;  // a last message is queued; no more input
+  bool closed_ = false;
+  bool shutting_down_ = false;
+  bool reading_ = false;
+  bool mid_message_ = false;  // the header arrived, the body has not
+  Clock::time_point read_deadline_ = Clock::time_point::max();
+  bool writing_ = false;
+  Clock::time_point write_deadline_ = Clock::time_point::max();
+  boost::asio::cancellation_signal read_cancel_;
+  boost::asio::steady_timer write_signal_;
+  boost::asio::steady_timer watchdog_timer_;
+  std::deque<std::vector<std::uint8_t>> outgoing_;
+  std::size_t outgoing_bytes_ = 0;
+  std::optional<SensorStreamChecks> checks_;
+  std::shared_ptr<RobotPipeline> pipeline_;
+  bool pipeline_finished_ = false;
+
+  // Written once at the handshake (strand), read by describe() from any thread.
+  mutable std::mutex info_mutex_;
+  std::string robot_id_;
+  std::string building_;
+  v1::SyncPolicy sync_policy_ = v1::SYNC_POLICY_UNSPECIFIED;
+  v1::SessionMode mode_ = v1::SESSION_MODE_UNSPECIFIED;
+  std::atomic<std::uint64_t> frames_received_{0};
+};
+
+}  // namespace vlp::server

@@ -1,0 +1,27 @@
+#pragma once
+// The SQLite map store (storage/map_store.h) as the registry's MapSource.
+//
+// Thread safety: MapStore serialises itself; so does this adapter.
+
+#include <memory>
+
+#include "server/map_source.h"
+#include "storage/map_store.h"
+
+namespace vlp::server {
+
+class StoreMapSource final : public MapSource {
+ public:
+  explicit StoreMapSource(std::unique_ptr<storage::MapStore> store) : store_(std::move(store)) {}
+
+  Expected<std::vector<MapVersionInfo>> list() override;
+  Expected<VersionedMap> get(const std::string& building) override;
+  Expected<MapVersionInfo> put(const LedMap& map) override;
+  Status remove(const std::string& building) override;
+  std::optional<std::uint64_t> change_counter() override;
+
+ private:
+  std::unique_ptr<storage::MapStore> store_;
+};
+
+}  // namespace vlp::server
