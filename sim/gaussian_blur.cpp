@@ -28,20 +28,19 @@ void gaussian_blur(std::vector<float>& image, int width_px, int height_px, doubl
     const float* in = image.data() + y * w;
     float* out = scratch.data() + y * w;
     for (int x = 0; x < width_px; ++x) {
-      const int lo = std::max(-radius, -x), hi = std::min(radius, width_px - 1 - x);
       float acc = 0.0f;
-      for (int i = lo; i <= hi; ++i) acc += kernel[static_cast<std::size_t>(i + radius)] * in[x + i];
+      for (int i = -radius; i <= radius; ++i)
+        acc += kernel[static_cast<std::size_t>(i + radius)] * in[std::clamp(x + i, 0, width_px - 1)];
       out[x] = acc;
     }
   }
   // Vertical pass: scratch -> image, a row at a time so memory is read in order.
   std::fill(image.begin(), image.end(), 0.0f);
   for (int y = 0; y < height_px; ++y) {
-    const int lo = std::max(-radius, -y), hi = std::min(radius, height_px - 1 - y);
     float* out = image.data() + static_cast<std::size_t>(y) * w;
-    for (int i = lo; i <= hi; ++i) {
+    for (int i = -radius; i <= radius; ++i) {
       const float k = kernel[static_cast<std::size_t>(i + radius)];
-      const float* in = scratch.data() + static_cast<std::size_t>(y + i) * w;
+      const float* in = scratch.data() + static_cast<std::size_t>(std::clamp(y + i, 0, height_px - 1)) * w;
       for (std::size_t x = 0; x < w; ++x) out[x] += k * in[x];
     }
   }

@@ -1,7 +1,9 @@
 #pragma once
 // Separable Gaussian blur of a small float image (a light's bounding box),
-// standing in for the lens's point-spread function. Outside the image is
-// zero: the renderer's boxes carry a margin of dark pixels.
+// standing in for the lens's point-spread function. Beyond its border the
+// image is taken to continue as its edge pixels: inside the sensor a
+// renderer's box ends in a margin of dark pixels anyway, and where a box is
+// cut by the sensor edge the light does continue past it.
 
 #include <vector>
 

@@ -130,7 +130,7 @@ TEST(FrameRenderer, RollingShutterSkewFollowsThePoseAtEachRow) {
   renderer->render(t0, 1, scratch, frame);
 
   int rows_checked = 0;
-  double first_u = 0.0, last_u = 0.0;
+  double first_u = 0.0, last_u = 0.0, first_expected_u = 0.0, last_expected_u = 0.0;
   for (int v = 0; v < cam.height_px; ++v) {
     double sum = 0.0, su = 0.0;
     for (int u = 0; u < cam.width_px; ++u) {
@@ -140,20 +140,27 @@ TEST(FrameRenderer, RollingShutterSkewFollowsThePoseAtEachRow) {
     if (sum < 200.0 * 8) continue;  // chords shorter than 8 px are dominated by rounding
     const Pose2 at_row = traj->pose_at(t0 + cam.row_mid_exposure_s(v));
     const Eigen::Vector2d expected = analytic_pixel(cam, scene.mount, at_row, scene.lights[0].centre_m);
-    EXPECT_NEAR(su / sum, expected.x(), 0.05) << "row " << v;
-    if (rows_checked == 0) first_u = su / sum;
+    // Chord ends are anti-aliased over 1 px and rounded to 8 bits.
+    EXPECT_NEAR(su / sum, expected.x(), 0.08) << "row " << v;
+    if (rows_checked == 0) {
+      first_u = su / sum;
+      first_expected_u = expected.x();
+    }
     last_u = su / sum;
+    last_expected_u = expected.x();
     ++rows_checked;
   }
   EXPECT_GT(rows_checked, 30);
-  // Driving forward (+x = image +u) moves the LED towards -u as rows go down.
-  EXPECT_LT(last_u - first_u, -10.0);
+  // Driving forward (+x = image +u) moves the LED towards -u as rows go
+  // down: 0.8 m/s over the disc's ~60 rows of 1 ms is ~5.7 px at 2.53 m.
+  EXPECT_LT(last_u - first_u, -4.0);
+  EXPECT_NEAR(last_u - first_u, last_expected_u - first_expected_u, 0.1);
 }
 
 TEST(FrameRenderer, CutOffAtTheSensorEdge) {
   const Pose2 pose{0.0, 0.0, 0.0, 0.0};
-  // 1.1 m ahead at 2.53 m is about u = 290 px: the disc (36 px) crosses u = 319.
-  RenderScene scene{small_camera(), robot_mount(), clean_optics(0.8), {disc(1.2, 0.0, 0.3)}, standing(pose)};
+  // 1.25 m ahead of the camera at 2.53 m is u = 308 px: the disc (36 px) crosses u = 319.
+  RenderScene scene{small_camera(), robot_mount(), clean_optics(0.8), {disc(1.3, 0.0, 0.3)}, standing(pose)};
   auto renderer = make_renderer(scene);
   RenderScratch scratch;
   RenderedFrame frame;
@@ -163,7 +170,9 @@ TEST(FrameRenderer, CutOffAtTheSensorEdge) {
   const Roi& box = frame.lights[0].box;
   EXPECT_EQ(box.x_px + box.width_px, 320);
   const int v = static_cast<int>(std::lround(analytic_pixel(scene.camera, scene.mount, pose, scene.lights[0].centre_m).y()));
-  EXPECT_GT(frame.image.at(319, v), 150);
+  // The disc continues past the edge: the last column is fully lit, not
+  // darkened by blurring against an imagined dark border.
+  EXPECT_NEAR(frame.image.at(319, v), 200, 1);
 }
 
 TEST(FrameRenderer, VignettingIsCosFourth) {

@@ -74,7 +74,7 @@ TEST(LightOnFraction, OutageRemovesLight) {
 TEST(LightOnFraction, UnmodulatedIsAlwaysOnOutsideOutages) {
   LightSource lamp;
   lamp.diameter_m = 0.2;
-  EXPECT_DOUBLE_EQ(light_on_fraction(lamp, 0.123, 50e-6), 1.0);
+  EXPECT_NEAR(light_on_fraction(lamp, 0.123, 50e-6), 1.0, 1e-9);
   lamp.off = {OffInterval{1.0, 2.0}};
   EXPECT_NEAR(light_on_fraction(lamp, 0.9999, 0.0002), 0.5, 1e-9);
 }

@@ -2,7 +2,6 @@
 
 #include <filesystem>
 #include <fstream>
-#include <iterator>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -41,8 +40,10 @@ class RecordingOutput : public ::testing::Test {
   }
 
   static std::string slurp(const fs::path& p) {
+    std::string bytes(static_cast<std::size_t>(fs::file_size(p)), '\0');
     std::ifstream in(p, std::ios::binary);
-    return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+    in.read(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+    return bytes;
   }
 
   fs::path root_;

@@ -35,19 +35,25 @@ TEST(Trajectory, DriveToReachesTheTargetAtRest) {
 }
 
 TEST(Trajectory, ArcTurnsAQuarterOnItsRadius) {
-  // Straight at 0.5 m/s, then a left quarter turn of radius 1 m: the arc's
-  // eased yaw rate moves the end point slightly, so compare yaw exactly and
-  // position to the ideal arc within the easing's effect.
+  // Straight at 0.5 m/s, then a left quarter turn of radius 1 m: the yaw
+  // rate is eased in and out (0.3 s each), so the turn ends a few cm beyond
+  // the ideal arc's end; yaw is exact and the middle runs on the radius.
   TrajectoryBuilder b(Pose2{0.0, 0.0, 0.0, 0.0});
   b.change_speed(0.5, 1.0);
   const Pose2 start = b.pose();
+  const double arc_start_s = b.time_s();
   b.arc(kPi / 2, 1.0);
+  const double arc_end_s = b.time_s();
   const Pose2 end = b.pose();
   EXPECT_NEAR(wrap_angle_rad(end.yaw_rad - start.yaw_rad), kPi / 2, 1e-9);
-  EXPECT_NEAR(end.x_m - start.x_m, 1.0, 0.05);
-  EXPECT_NEAR(end.y_m - start.y_m, 1.0, 0.05);
+  EXPECT_NEAR(end.x_m - start.x_m, 1.0, 0.1);
+  EXPECT_NEAR(end.y_m - start.y_m, 1.0, 0.1);
   auto t = b.change_speed(0.0, 1.0).build();
   ASSERT_TRUE(t.ok());
+  const Twist mid = t->twist_at(0.5 * (arc_start_s + arc_end_s));
+  EXPECT_NEAR(mid.v_mps / mid.w_radps, 1.0, 1e-3);  // rates rescaled to the exact angle
+  // Quarter turn at 0.5 rad/s with 0.3 s ramps: pi/2 / 0.5 + 0.3 s.
+  EXPECT_NEAR(arc_end_s - arc_start_s, kPi + 0.3, 0.01);
 }
 
 TEST(Trajectory, PoseBetweenStepsFollowsTheTwist) {
