@@ -1,0 +1,70 @@
+#!/usr/bin/env bash
+# The README's demo command. Installs what is missing and builds, then:
+#   1. renders (once, cached) the simulated robots' camera stream,
+#   2. starts vlp-server on a SQLite map database in data/demo/,
+#   3. uploads the sample building map with vlp-admin,
+#   4. streams several simulated robots through the SDK, showing their
+#      positions live with the error against ground truth, then a summary.
+# Options (environment): VLP_DEMO_ROBOTS (default 4), VLP_DEMO_SECONDS (30).
+set -euo pipefail
+root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+build="$root/build"
+robots=${VLP_DEMO_ROBOTS:-4}
+seconds=${VLP_DEMO_SECONDS:-30}
+
+"$root/scripts/build.sh" "$build"
+
+server_bin="$build/server/vlp-server"
+admin_bin="$build/admin/vlp-admin"
+fleet_bin="$build/tools/demo_fleet/vlp-demo-fleet"
+for b in "$server_bin" "$admin_bin" "$fleet_bin"; do
+  [ -x "$b" ] || { echo "demo: $b was not built" >&2; exit 1; }
+done
+
+data="$root/data/demo"
+mkdir -p "$data"
+admin_token=demo-admin-token
+robot_token=demo-robot-token
+
+echo "== 1/4 simulated camera stream (rendered once, then cached in $data/fleet)"
+map_file=$("$fleet_bin" --prepare-only --data-dir "$data/fleet" | tail -n 1)
+[ -f "$map_file" ] || { echo "demo: no map file at '$map_file'" >&2; exit 1; }
+
+echo "== 2/4 vlp-server on $data/maps.db"
+server_log="$data/server.log"
+"$server_bin" --data-dir "$data" --port 0 --metrics-port 0 \
+  --admin-token "$admin_token" --robot-token "$robot_token" >"$server_log" 2>&1 &
+server_pid=$!
+cleanup() {
+  if kill -0 "$server_pid" 2>/dev/null; then
+    kill -TERM "$server_pid" 2>/dev/null || true
+    wait "$server_pid" 2>/dev/null || true
+  fi
+}
+trap cleanup EXIT INT TERM
+
+endpoint=""
+for _ in $(seq 1 100); do
+  endpoint=$(sed -n 's/^listening on \([^ ]*\).*/\1/p' "$server_log" | head -n 1)
+  [ -n "$endpoint" ] && break
+  kill -0 "$server_pid" 2>/dev/null || { cat "$server_log" >&2; exit 1; }
+  sleep 0.1
+done
+[ -n "$endpoint" ] || { echo "demo: server did not start" >&2; cat "$server_log" >&2; exit 1; }
+port=${endpoint##*:}
+echo "   listening on 127.0.0.1:$port (log: $server_log)"
+metrics=$(sed -n 's/^metrics on \([^ ]*\).*/\1/p' "$server_log" | head -n 1)
+[ -n "$metrics" ] && echo "   metrics at http://$metrics/metrics"
+
+admin() { "$admin_bin" --server "127.0.0.1:$port" --token "$admin_token" "$@"; }
+
+echo "== 3/4 upload the sample building map ($map_file)"
+admin map upload "$map_file"
+admin map list
+
+echo "== 4/4 $robots simulated robots streaming through the SDK for ${seconds} s"
+"$fleet_bin" --server "127.0.0.1:$port" --robots "$robots" --duration-s "$seconds" \
+  --data-dir "$data/fleet" --credentials "$robot_token"
+
+echo "== server statistics"
+admin stats
