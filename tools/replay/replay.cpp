@@ -149,7 +149,16 @@ Expected<ReplayResult> replay_recording(const Recording& recording, const Replay
           continue;
         }
         ++stats.full_frames;
-        for (const Roi& roi : extractor.extract(img.view())) {
+        const bool was_tracking = extractor.tracking();
+        std::vector<Roi> rois = extractor.extract(img.view());
+        if (rois.empty() && was_tracking) {
+          // Tracking lost every light (the view jumped, e.g. between the
+          // grid's stops): search the same frame in full rather than lose it.
+          extractor.reset();
+          rois = extractor.extract(img.view());
+          ++stats.tracking_resets;
+        }
+        for (const Roi& roi : rois) {
           f.crops.crops.push_back(
               FrameCrop{img.view().crop(roi.x_px, roi.y_px, roi.width_px, roi.height_px), roi});
           f.crop_row.push_back(r);

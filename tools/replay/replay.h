@@ -45,6 +45,7 @@ struct ReplayStats {
   std::size_t frames = 0;          // distinct frame times
   std::size_t images = 0;          // frames.csv rows
   std::size_t full_frames = 0;     // images searched for ROIs
+  std::size_t tracking_resets = 0; // full frames re-searched after tracking found nothing
   std::size_t crops_decoded = 0;
   std::size_t crop_errors = 0;
   std::size_t lights = 0;
