@@ -1,0 +1,178 @@
+#include "tools/demo_fleet/demo_robot.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace vlp::demo {
+
+namespace {
+
+// Robot clocks start here rather than at 0 so that no time stamp is ever
+// near zero or negative after the recording's own origin is subtracted.
+constexpr TimeNs kRobotClockOriginNs = 1'000'000'000;
+// Truth is looked up this far beyond its first/last row (the nearest row).
+constexpr TimeNs kTruthSlackNs = 50'000'000;
+
+sdk::ClientConfig client_config(const Recording& recording, const DemoRobotOptions& options) {
+  sdk::ClientConfig config;
+  config.endpoints = {options.server};
+  config.robot_id = options.robot_id;
+  config.building = recording.meta.building;
+  config.credentials = options.credentials;
+  const CameraModel& c = recording.meta.camera;
+  config.camera = sdk::CameraIntrinsics{c.width_px, c.height_px, c.fx_px, c.fy_px, c.cx_px, c.cy_px,
+                                        c.distortion, c.line_time_s, c.exposure_s};
+  for (int r = 0; r < 3; ++r) {
+    for (int k = 0; k < 3; ++k) config.mount.rotation[static_cast<std::size_t>(r * 3 + k)] = recording.meta.mount.rotation(r, k);
+    config.mount.translation_m[static_cast<std::size_t>(r)] = recording.meta.mount.translation_m(r);
+  }
+  config.sync_policy = sdk::SyncPolicy::kInterpolate;
+  config.max_queued_frames = 8;
+  return config;
+}
+
+sdk::YawSource to_sdk(YawSource source) {
+  switch (source) {
+    case YawSource::kImu: return sdk::YawSource::kImu;
+    case YawSource::kImuMag: return sdk::YawSource::kImuMag;
+    case YawSource::kOdom: return sdk::YawSource::kOdom;
+    case YawSource::kFused: return sdk::YawSource::kFused;
+  }
+  return sdk::YawSource::kImu;
+}
+
+}  // namespace
+
+DemoRobot::DemoRobot(std::shared_ptr<const DemoRecording> recording, DemoRobotOptions options)
+    : recording_(std::move(recording)), options_(std::move(options)), truth_(recording_->recording.truth) {}
+
+DemoRobot::~DemoRobot() { stop(); }
+
+bool DemoRobot::start(std::string* message) {
+  client_ = std::make_unique<sdk::Client>(client_config(recording_->recording, options_));
+  position_sub_ = client_->subscribe_positions([this](const sdk::Position& p) { on_position(p); });
+  const sdk::Result result = client_->start();
+  if (result != sdk::Result::kOk) {
+    if (message != nullptr) *message = std::string(sdk::to_string(result)) + ": " + client_->connection_status().message;
+    return false;
+  }
+  thread_ = std::thread([this] { stream(); });
+  return true;
+}
+
+void DemoRobot::stop() {
+  stopping_ = true;
+  if (thread_.joinable()) thread_.join();
+  position_sub_.reset();
+  if (client_) client_->stop();
+}
+
+void DemoRobot::stream() {
+  const auto& events = recording_->events;
+  const auto& rec = recording_->recording;
+  if (events.empty()) return;
+  // One pass of the recording, plus a frame's gap so the loop's first frame
+  // does not share a time stamp with its last.
+  const TimeNs period_ns = events.back().send_t_ns - events.front().send_t_ns + recording_->frame_interval_ns;
+  const std::size_t first = std::min(events.size() - 1, static_cast<std::size_t>(options_.start_fraction *
+                                                                                  static_cast<double>(events.size())));
+  const TimeNs t_first_ns = events[first].send_t_ns;
+  const auto wall_start = std::chrono::steady_clock::now();
+
+  std::size_t i = first;
+  std::int64_t loops = 0;
+  std::vector<sdk::Crop> crops;
+  while (!stopping_) {
+    const DemoEvent& event = events[i];
+    // Robot clock = recording clock shifted to start at the origin, plus one
+    // period per completed loop: strictly increasing across the wrap.
+    const TimeNs shift_ns = kRobotClockOriginNs - t_first_ns + loops * period_ns;
+    const TimeNs elapsed_ns = event.send_t_ns + shift_ns - kRobotClockOriginNs;
+    std::this_thread::sleep_until(wall_start + std::chrono::nanoseconds(elapsed_ns));
+    robot_elapsed_ns_ = elapsed_ns;
+    switch (event.kind) {
+      case DemoEvent::Kind::kYaw: {
+        const YawRow& yaw = rec.yaw[event.index];
+        (void)client_->send_yaw(yaw.t_ns + shift_ns, yaw.yaw_rad, to_sdk(yaw.source));
+        break;
+      }
+      case DemoEvent::Kind::kOdometry: {
+        const OdomRow& o = rec.odom[event.index];
+        // The odom frame restarts with each loop in the recording; the server
+        // only uses odometry increments, so the jump costs one carried fix.
+        (void)client_->send_odometry(sdk::Odometry{o.t_ns + shift_ns, o.x_m, o.y_m, o.yaw_rad, o.vx_mps, o.wz_radps});
+        break;
+      }
+      case DemoEvent::Kind::kFrame: {
+        const DemoFrame& frame = recording_->frames[event.index];
+        crops.clear();
+        for (const DemoCrop& crop : frame.crops) {
+          crops.push_back(sdk::Crop{crop.roi_x_px, crop.roi_y_px,
+                                    sdk::GrayImage{crop.image.pixels.data(), crop.image.width_px,
+                                                   crop.image.height_px, crop.image.width_px}});
+        }
+        std::uint64_t frame_id = 0;
+        if (client_->send_crops(frame.t_ns + shift_ns, crops, &frame_id) == sdk::Result::kOk) {
+          std::lock_guard lock(mutex_);
+          unanswered_[frame_id] = frame.t_ns;
+          while (unanswered_.size() > kMaxUnansweredFrames) unanswered_.erase(unanswered_.begin());
+        }
+        break;
+      }
+    }
+    if (++i == events.size()) {
+      i = 0;
+      ++loops;
+    }
+  }
+}
+
+void DemoRobot::on_position(const sdk::Position& position) {
+  std::lock_guard lock(mutex_);
+  ++positions_;
+  if (position.source == sdk::PositionSource::kVlp) ++vlp_fixes_;
+  last_ = position;
+  last_error_m_.reset();
+  const auto it = unanswered_.find(position.frame_id);
+  if (it == unanswered_.end()) return;
+  if (const auto truth = truth_.at(it->second, kTruthSlackNs)) {
+    const double error_m = std::hypot(position.x_m - truth->x_m, position.y_m - truth->y_m);
+    last_error_m_ = error_m;
+    if (errors_m_.size() < kMaxScoredPositions) errors_m_.push_back(error_m);
+  }
+  unanswered_.erase(it);
+}
+
+RobotSnapshot DemoRobot::snapshot() const {
+  RobotSnapshot s;
+  s.robot_id = options_.robot_id;
+  s.t_s = static_cast<double>(robot_elapsed_ns_.load()) * 1e-9;
+  if (client_) {
+    const sdk::ConnectionStatus status = client_->connection_status();
+    s.state = status.state;
+    s.state_message = status.message;
+    s.frames_sent = client_->stats().frames_sent;
+  }
+  std::lock_guard lock(mutex_);
+  s.last = last_;
+  s.last_error_m = last_error_m_;
+  s.positions = positions_;
+  return s;
+}
+
+RobotSummary DemoRobot::summary() const {
+  RobotSummary s;
+  s.robot_id = options_.robot_id;
+  if (client_) {
+    const sdk::ClientStats stats = client_->stats();
+    s.frames = stats.frames_submitted;
+    s.dropped = stats.frames_dropped_queue + stats.frames_dropped_server;
+  }
+  std::lock_guard lock(mutex_);
+  s.positions = positions_;
+  s.vlp_fixes = vlp_fixes_;
+  s.errors_m = errors_m_;
+  return s;
+}
+
+}  // namespace vlp::demo
