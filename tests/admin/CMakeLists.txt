@@ -1,0 +1,16 @@
+# admin: vlp-admin's pieces in process, its client against an in-test fake
+# server, and end to end against the real vlp-server.
+vlp_add_test(admin_cli_test SOURCES cli_test.cpp text_table_test.cpp endpoint_test.cpp
+  LIBS vlp_admin vlp_recording)
+vlp_add_test(admin_client_test SOURCES admin_client_test.cpp LIBS vlp_admin Boost::headers Threads::Threads)
+# GCC 12 -Wnull-dereference false positives from inlined Asio and std::string
+# code (see admin/CMakeLists.txt).
+set_property(SOURCE admin_client_test.cpp cli_test.cpp APPEND PROPERTY COMPILE_OPTIONS -Wno-null-dereference)
+
+# End to end: vlp-admin (the binary) against vlp-server started on port 0.
+if(TARGET vlp-server AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/end_to_end_test.cpp)
+  vlp_add_test(admin_end_to_end_test SOURCES end_to_end_test.cpp LIBS vlp_recording)
+  target_compile_definitions(admin_end_to_end_test PRIVATE
+    VLP_SERVER_BINARY="$<TARGET_FILE:vlp-server>" VLP_ADMIN_BINARY="$<TARGET_FILE:vlp-admin>")
+  add_dependencies(admin_end_to_end_test vlp-server vlp-admin)
+endif()

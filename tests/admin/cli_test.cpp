@@ -1,0 +1,313 @@
+// vlp-admin in process: argument handling, what each command sends, how it
+// prints replies, and its exit codes. A fake stands in for the server.
+#include "admin/cli.h"
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include "admin/exit_codes.h"
+#include "recording/map_file.h"
+
+namespace vlp::admin {
+namespace {
+
+using ::testing::ContainsRegex;
+using ::testing::HasSubstr;
+using ::testing::Not;
+
+const std::string kData = VLP_TEST_DATA_DIR;
+
+// Records requests and answers each with the next canned result.
+struct FakeServer {
+  std::vector<v1::AdminRequest> requests;
+  std::function<CallResult(const v1::AdminRequest&)> answer = [](const v1::AdminRequest& r) {
+    CallResult ok;
+    ok.ok = true;
+    ok.reply.set_request_id(r.request_id());
+    ok.reply.set_result(v1::RESULT_CODE_OK);
+    return ok;
+  };
+
+  std::function<CallResult(const v1::AdminRequest&)> sender() {
+    return [this](const v1::AdminRequest& r) {
+      requests.push_back(r);
+      return answer(r);
+    };
+  }
+};
+
+struct CliRun {
+  int code = -1;
+  std::string out;
+  std::string err;
+};
+
+CliRun run(std::vector<std::string> args, FakeServer* server = nullptr) {
+  args.insert(args.begin(), "vlp-admin");
+  std::vector<const char*> argv;
+  for (const std::string& a : args) argv.push_back(a.c_str());
+  std::ostringstream out, err;
+  CliRun r;
+  r.code = run_cli(static_cast<int>(argv.size()), argv.data(), out, err,
+                   server ? server->sender() : std::function<CallResult(const v1::AdminRequest&)>{});
+  r.out = out.str();
+  r.err = err.str();
+  return r;
+}
+
+CallResult refused(v1::ResultCode code, const std::string& message) {
+  CallResult r;
+  r.ok = true;
+  r.reply.set_result(code);
+  r.reply.set_message(message);
+  return r;
+}
+
+TEST(Cli, NoCommandIsUsage) {
+  CliRun r = run({});
+  EXPECT_EQ(r.code, kExitUsage);
+}
+
+TEST(Cli, HelpIsOk) {
+  CliRun r = run({"--help"});
+  EXPECT_EQ(r.code, kExitOk);
+  EXPECT_THAT(r.out, HasSubstr("plan-frequencies"));
+  EXPECT_THAT(r.out, HasSubstr("Exit codes"));
+}
+
+TEST(Cli, UnknownCommandAndMissingArgumentsAreUsage) {
+  EXPECT_EQ(run({"frobnicate"}).code, kExitUsage);
+  EXPECT_EQ(run({"map"}).code, kExitUsage);
+  EXPECT_EQ(run({"map", "upload"}).code, kExitUsage);
+  EXPECT_EQ(run({"--timeout-s", "0", "map", "list"}).code, kExitUsage);
+  EXPECT_EQ(run({"--timeout-s", "abc", "map", "list"}).code, kExitUsage);
+}
+
+TEST(Cli, BadServerAddressIsUsage) {
+  CliRun r = run({"--server", "no-port", "map", "list"});
+  EXPECT_EQ(r.code, kExitUsage);
+  EXPECT_THAT(r.err, HasSubstr("'no-port'"));
+}
+
+TEST(MapUpload, SendsTheFilesMapWithTheToken) {
+  FakeServer server;
+  server.answer = [](const v1::AdminRequest& r) {
+    CallResult ok;
+    ok.ok = true;
+    ok.reply.set_result(v1::RESULT_CODE_OK);
+    ok.reply.mutable_map_summary()->set_building(r.map_put().map().building());
+    ok.reply.mutable_map_summary()->set_version(4);
+    ok.reply.mutable_map_summary()->set_led_count(static_cast<std::uint32_t>(r.map_put().map().leds_size()));
+    return ok;
+  };
+  CliRun r = run({"--token", "s3cret", "map", "upload", kData + "/lab-a.json"}, &server);
+  ASSERT_EQ(r.code, kExitOk) << r.err;
+  EXPECT_EQ(r.out, "uploaded map of 'lab-a': version 4, 3 LEDs\n");
+  ASSERT_EQ(server.requests.size(), 1u);
+  const v1::AdminRequest& sent = server.requests[0];
+  ASSERT_TRUE(sent.has_map_put());
+  EXPECT_EQ(sent.map_put().map().building(), "lab-a");
+  ASSERT_EQ(sent.map_put().map().leds_size(), 3);
+  EXPECT_EQ(sent.map_put().map().leds(2).id(), 3u);
+  EXPECT_EQ(sent.map_put().map().leds(2).frequency_hz(), 3333.3);
+  EXPECT_EQ(sent.map_put().map().leds(2).z_m(), 2.75);
+}
+
+TEST(MapUpload, BadFilesNeverReachTheServer) {
+  for (const char* file : {"duplicate-ids.json", "missing-field.json", "does-not-exist.json"}) {
+    FakeServer server;
+    CliRun r = run({"map", "upload", kData + "/" + file}, &server);
+    EXPECT_EQ(r.code, kExitBadFile) << file;
+    EXPECT_THAT(r.err, HasSubstr(file));
+    EXPECT_TRUE(server.requests.empty()) << file;
+  }
+}
+
+TEST(MapUpload, ServerRefusalIsExitFourWithItsCode) {
+  FakeServer server;
+  server.answer = [](const v1::AdminRequest&) { return refused(v1::RESULT_CODE_INVALID_MAP, "LED 2 clashes"); };
+  CliRun r = run({"map", "upload", kData + "/lab-a.json"}, &server);
+  EXPECT_EQ(r.code, kExitRefused);
+  EXPECT_THAT(r.err, HasSubstr("RESULT_CODE_INVALID_MAP: LED 2 clashes"));
+}
+
+TEST(MapUpload, PermissionDeniedWithoutTokenHints) {
+  FakeServer server;
+  server.answer = [](const v1::AdminRequest&) { return refused(v1::RESULT_CODE_PERMISSION_DENIED, "no"); };
+  CliRun r = run({"map", "list"}, &server);
+  EXPECT_EQ(r.code, kExitRefused);
+  EXPECT_THAT(r.err, HasSubstr("VLP_ADMIN_TOKEN"));
+}
+
+TEST(Transport, FailuresAreExitThree) {
+  FakeServer server;
+  server.answer = [](const v1::AdminRequest&) {
+    CallResult r;
+    r.error = CallError{TransportFailure::kTimeout, "no reply from 10.0.0.1:7700 within the timeout"};
+    return r;
+  };
+  CliRun r = run({"stats"}, &server);
+  EXPECT_EQ(r.code, kExitConnection);
+  EXPECT_THAT(r.err, HasSubstr("timed out: no reply from 10.0.0.1:7700"));
+}
+
+v1::LedMap wire_map() {
+  v1::LedMap map;
+  map.set_building("lab-a");
+  map.set_version(7);
+  v1::Led* led = map.add_leds();
+  led->set_id(9);
+  led->set_frequency_hz(2000.0);
+  led->set_x_m(1.0);
+  led->set_y_m(2.0);
+  led->set_z_m(3.0);
+  led->set_diameter_m(0.1);
+  return map;
+}
+
+TEST(MapDownload, WritesTheMapFileThatReadsBack) {
+  FakeServer server;
+  server.answer = [](const v1::AdminRequest& r) {
+    EXPECT_EQ(r.map_get().building(), "lab-a");
+    CallResult ok;
+    ok.ok = true;
+    ok.reply.set_result(v1::RESULT_CODE_OK);
+    *ok.reply.mutable_map() = wire_map();
+    return ok;
+  };
+  const std::filesystem::path out =
+      std::filesystem::temp_directory_path() / ("vlp-admin-download-" + std::to_string(::getpid()) + ".json");
+  CliRun r = run({"map", "download", "lab-a", "-o", out.string()}, &server);
+  ASSERT_EQ(r.code, kExitOk) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("version 7"));
+  Expected<LedMap> back = read_map_file(out);
+  std::filesystem::remove(out);
+  ASSERT_TRUE(back.ok()) << back.error().message;
+  ASSERT_EQ(back->leds.size(), 1u);
+  EXPECT_EQ(back->leds[0].id, 9u);
+  EXPECT_EQ(back->leds[0].position_m, Eigen::Vector3d(1.0, 2.0, 3.0));
+
+  // Without -o the map goes to standard output, in the map-file format.
+  r = run({"map", "download", "lab-a"}, &server);
+  ASSERT_EQ(r.code, kExitOk);
+  EXPECT_THAT(r.out, HasSubstr("\"vlp-map\""));
+  EXPECT_TRUE(parse_map_json(r.out, "stdout").ok());
+}
+
+TEST(MapDownload, UnwritableOutputIsExitFive) {
+  FakeServer server;
+  server.answer = [](const v1::AdminRequest&) {
+    CallResult ok;
+    ok.ok = true;
+    ok.reply.set_result(v1::RESULT_CODE_OK);
+    *ok.reply.mutable_map() = wire_map();
+    return ok;
+  };
+  CliRun r = run({"map", "download", "lab-a", "-o", "/nonexistent-dir/x/map.json"}, &server);
+  EXPECT_EQ(r.code, kExitBadFile);
+}
+
+TEST(MapDownload, AnInvalidMapFromTheServerIsNotWritten) {
+  FakeServer server;
+  server.answer = [](const v1::AdminRequest&) {
+    CallResult ok;
+    ok.ok = true;
+    ok.reply.set_result(v1::RESULT_CODE_OK);
+    *ok.reply.mutable_map() = wire_map();
+    ok.reply.mutable_map()->mutable_leds(0)->set_x_m(std::numeric_limits<double>::quiet_NaN());
+    return ok;
+  };
+  CliRun r = run({"map", "download", "lab-a"}, &server);
+  EXPECT_EQ(r.code, kExitConnection);
+  EXPECT_THAT(r.err, HasSubstr("invalid map"));
+  EXPECT_THAT(r.out, Not(HasSubstr("vlp-map")));
+}
+
+TEST(MapListAndDelete, PrintATableAndSendTheBuilding) {
+  FakeServer server;
+  server.answer = [](const v1::AdminRequest& r) {
+    CallResult ok;
+    ok.ok = true;
+    ok.reply.set_result(v1::RESULT_CODE_OK);
+    if (r.has_map_list()) {
+      v1::MapSummary* a = ok.reply.mutable_map_list()->add_maps();
+      a->set_building("lab-a");
+      a->set_version(12);
+      a->set_led_count(300);
+      a->set_updated_unix_ns(1'700'000'000'000'000'000);
+    }
+    return ok;
+  };
+  CliRun r = run({"map", "list"}, &server);
+  ASSERT_EQ(r.code, kExitOk);
+  EXPECT_EQ(r.out,
+            "BUILDING  VERSION  LEDS  UPDATED (UTC)\n"
+            "lab-a          12   300  2023-11-14T22:13:20Z\n");
+
+  r = run({"map", "delete", "lab-b"}, &server);
+  ASSERT_EQ(r.code, kExitOk);
+  ASSERT_EQ(server.requests.size(), 2u);
+  EXPECT_EQ(server.requests[1].map_delete().building(), "lab-b");
+
+  server.answer = [](const v1::AdminRequest&) { return refused(v1::RESULT_CODE_MAP_NOT_FOUND, "no map"); };
+  EXPECT_EQ(run({"map", "delete", "lab-b"}, &server).code, kExitRefused);
+}
+
+TEST(SessionsAndStats, PrintWhatTheServerSays) {
+  FakeServer server;
+  server.answer = [](const v1::AdminRequest& r) {
+    CallResult ok;
+    ok.ok = true;
+    ok.reply.set_result(v1::RESULT_CODE_OK);
+    if (r.has_sessions()) {
+      v1::SessionInfo* s = ok.reply.mutable_sessions()->add_sessions();
+      s->set_session_id("s-1");
+      s->set_robot_id("robot-7");
+      s->set_building("lab-a");
+      s->set_frames_received(1200);
+      s->set_sync_policy(v1::SYNC_POLICY_FILTER);
+    } else {
+      ok.reply.mutable_stats()->set_frames_dropped(3);
+      ok.reply.mutable_stats()->set_latency_p99_ms(4.25);
+      ok.reply.mutable_stats()->set_uptime_ns(3'723'000'000'000);
+    }
+    return ok;
+  };
+  CliRun r = run({"sessions"}, &server);
+  ASSERT_EQ(r.code, kExitOk);
+  EXPECT_THAT(r.out, HasSubstr("robot-7"));
+  EXPECT_THAT(r.out, HasSubstr("1200"));
+  EXPECT_THAT(r.out, HasSubstr("filter"));
+  r = run({"stats"}, &server);
+  ASSERT_EQ(r.code, kExitOk);
+  EXPECT_THAT(r.out, ContainsRegex("frames dropped +3\n"));
+  EXPECT_THAT(r.out, HasSubstr("4.25"));
+  EXPECT_THAT(r.out, HasSubstr("01:02:03"));
+}
+
+TEST(PlanFrequencies, PrintsWholeRowPeriods) {
+  CliRun r = run({"plan-frequencies", "--line-time-s", "2e-5", "--count", "4", "--min-hz", "1000", "--max-hz", "5000"});
+  ASSERT_EQ(r.code, kExitOk) << r.err;
+  // 5000 Hz at 20 us is 10 rows; 1000 Hz is 50 rows: both ends are used.
+  EXPECT_THAT(r.out, HasSubstr("5000.00"));
+  EXPECT_THAT(r.out, HasSubstr("1000.00"));
+  EXPECT_THAT(r.out, HasSubstr("minimum separation"));
+  EXPECT_THAT(r.out, HasSubstr("ROWS/PERIOD"));
+}
+
+TEST(PlanFrequencies, ImpossiblePlansAndMissingOptionsAreUsage) {
+  EXPECT_EQ(run({"plan-frequencies", "--line-time-s", "2e-5", "--count", "4"}).code, kExitUsage);
+  CliRun r = run({"plan-frequencies", "--line-time-s", "2e-5", "--count", "100", "--min-hz", "4900", "--max-hz", "5000"});
+  EXPECT_EQ(r.code, kExitUsage);
+  EXPECT_THAT(r.err, HasSubstr("plan-frequencies"));
+}
+
+}  // namespace
+}  // namespace vlp::admin
