@@ -1,0 +1,249 @@
+// vlp-loadgen: N simulated robots against a vlp-server over loopback, from
+// one process and one io_context (docs/benchmarks.md).
+//
+//   vlp-loadgen --spawn-server --robots 300 --rate-hz 30 --yaw-hz 100 --duration-s 30
+//   vlp-loadgen --server 127.0.0.1:7700 --admin-token T --robots 50 --duration-s 10
+//   vlp-loadgen --spawn-server --idle-connections 1000
+//
+// Reports fixes per second, p50/p99/max frame-to-position latency (frame
+// sent to answer received), dropped frames, and the server's CPU and memory
+// from /proc (with --spawn-server, or --server-pid).
+
+#include <sys/resource.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <optional>
+#include <string>
+
+#include <CLI/CLI.hpp>
+#include <boost/asio/co_spawn.hpp>
+#include <boost/asio/connect.hpp>
+#include <boost/asio/io_context.hpp>
+#include <boost/asio/read.hpp>
+#include <boost/asio/steady_timer.hpp>
+#include <boost/asio/write.hpp>
+
+#include "proto/conversions.h"
+#include "proto/framing.h"
+#include "tools/loadgen/prepared_scene.h"
+#include "tools/loadgen/server_process.h"
+#include "tools/loadgen/simulated_robot.h"
+
+namespace {
+
+namespace asio = boost::asio;
+using asio::ip::tcp;
+using Clock = std::chrono::steady_clock;
+using namespace vlp;
+using namespace vlp::loadgen;
+
+constexpr std::uint32_t kMaxReplyBytes = 16u << 20;
+
+// Uploads the scene's map over a blocking admin connection.
+Status upload_map(const tcp::endpoint& server, const std::string& token, const LedMap& map) {
+  try {
+    asio::io_context io;
+    tcp::socket socket(io);
+    socket.connect(server);
+    v1::AdminRequest request;
+    request.set_request_id(1);
+    request.set_credentials(token);
+    *request.mutable_map_put()->mutable_map() = proto::ToProto(map);
+    const auto frame = proto::encode_frame(proto::MessageType::kAdminRequest, request.SerializeAsString());
+    asio::write(socket, asio::buffer(frame));
+    std::array<std::uint8_t, proto::kHeaderBytes> header_bytes{};
+    asio::read(socket, asio::buffer(header_bytes));
+    const proto::HeaderResult header = proto::parse_header(header_bytes, kMaxReplyBytes);
+    if (!header.ok) return make_error(ErrorCode::kParseError, header.error.message);
+    std::vector<std::uint8_t> body(header.header.body_bytes);
+    asio::read(socket, asio::buffer(body));
+    v1::AdminReply reply;
+    if (header.header.type != proto::MessageType::kAdminReply ||
+        !reply.ParseFromArray(body.data(), static_cast<int>(body.size()))) {
+      return make_error(ErrorCode::kParseError, "map upload: unexpected reply");
+    }
+    if (reply.result() != v1::RESULT_CODE_OK) {
+      return make_error(ErrorCode::kInvalidArgument, "map upload refused: " + reply.message());
+    }
+    return Status::Ok();
+  } catch (const std::exception& e) {
+    return make_error(ErrorCode::kIoError, std::string("map upload: ") + e.what());
+  }
+}
+
+double percentile_ms(std::vector<std::uint32_t>& sorted_us, double q) {
+  if (sorted_us.empty()) return 0.0;
+  const auto i = static_cast<std::size_t>(q * static_cast<double>(sorted_us.size() - 1));
+  return sorted_us[i] * 1e-3;
+}
+
+std::string default_server_binary() {
+  std::error_code ec;
+  const auto self = std::filesystem::read_symlink("/proc/self/exe", ec);
+  // Build tree: build/tools/loadgen/vlp-loadgen next to build/server/vlp-server.
+  const auto candidate = self.parent_path().parent_path().parent_path() / "server" / "vlp-server";
+  if (!ec && std::filesystem::exists(candidate)) return candidate.string();
+  return "vlp-server";
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"vlp-loadgen: simulated robots against a vlp-server"};
+  std::string server = "127.0.0.1:7700";
+  std::string admin_token = "loadgen";
+  std::string server_binary = default_server_binary();
+  int robots = 10;
+  int idle_connections = 0;
+  double rate_hz = 30.0;
+  double yaw_hz = 100.0;
+  double duration_s = 10.0;
+  double warmup_s = 2.0;
+  int stops = 8;
+  int server_pid = 0;
+  std::uint32_t worker_threads = 0;
+  bool spawn = false;
+  bool upload = true;
+  app.add_option("--server", server, "HOST:PORT of a running server");
+  app.add_flag("--spawn-server", spawn, "start vlp-server on port 0 with a temporary database");
+  app.add_option("--server-binary", server_binary, "vlp-server to spawn");
+  app.add_option("--server-pid", server_pid, "pid of a running server, for its CPU and memory");
+  app.add_option("--admin-token", admin_token, "admin token for the map upload");
+  app.add_option("--robots", robots, "streaming robots")->check(CLI::Range(0, 5000));
+  app.add_option("--idle-connections", idle_connections, "robots that only say Hello and ping")
+      ->check(CLI::Range(0, 20000));
+  app.add_option("--rate-hz", rate_hz, "frames per second per robot")->check(CLI::Range(1.0, 200.0));
+  app.add_option("--yaw-hz", yaw_hz, "yaw samples per second per robot")->check(CLI::Range(1.0, 1000.0));
+  app.add_option("--duration-s", duration_s, "measured seconds")->check(CLI::Range(1.0, 3600.0));
+  app.add_option("--warmup-s", warmup_s, "seconds before measuring")->check(CLI::Range(0.0, 60.0));
+  app.add_option("--stops", stops, "pre-rendered robot poses")->check(CLI::Range(1, 65));
+  app.add_option("--worker-threads", worker_threads, "spawned server's worker threads (0: one per core)");
+  app.add_flag("!--no-upload", upload, "do not upload the map (it is already on the server)");
+  CLI11_PARSE(app, argc, argv);
+
+  // 1000+ sockets need more than the usual 1024 descriptors (the child inherits it).
+  rlimit limit{};
+  if (getrlimit(RLIMIT_NOFILE, &limit) == 0) {
+    limit.rlim_cur = limit.rlim_max;
+    setrlimit(RLIMIT_NOFILE, &limit);
+  }
+
+  const auto prepare_start = Clock::now();
+  Expected<PreparedScene> scene = prepare_scene(stops, 1);
+  if (!scene) {
+    std::cerr << "vlp-loadgen: " << scene.error().message << "\n";
+    return 1;
+  }
+  std::printf("scene: %zu stops, %zu LEDs, %dx%d sensor, %zu PNG bytes per frame, rendered in %.1f s\n",
+              scene->stops.size(), scene->map.leds.size(), scene->camera.width_px, scene->camera.height_px,
+              scene->crop_bytes, std::chrono::duration<double>(Clock::now() - prepare_start).count());
+
+  std::optional<SpawnedServer> spawned;
+  if (spawn) {
+    const auto connections = static_cast<std::uint32_t>(robots + idle_connections + 100);
+    Expected<SpawnedServer> started = SpawnedServer::start(server_binary, admin_token, connections, worker_threads);
+    if (!started) {
+      std::cerr << "vlp-loadgen: " << started.error().message << "\n";
+      return 1;
+    }
+    spawned.emplace(std::move(*started));
+    server = "127.0.0.1:" + std::to_string(spawned->port());
+    server_pid = spawned->pid();
+  }
+  const auto colon = server.rfind(':');
+  if (colon == std::string::npos) {
+    std::cerr << "vlp-loadgen: --server must be HOST:PORT\n";
+    return 2;
+  }
+  boost::system::error_code ec;
+  const auto address = asio::ip::make_address(server.substr(0, colon), ec);
+  if (ec) {
+    std::cerr << "vlp-loadgen: bad server address " << server << "\n";
+    return 2;
+  }
+  const tcp::endpoint endpoint(address, static_cast<std::uint16_t>(std::stoul(server.substr(colon + 1))));
+  if (upload) {
+    if (Status s = upload_map(endpoint, admin_token, scene->map); !s.ok()) {
+      std::cerr << "vlp-loadgen: " << s.error().message << "\n";
+      return 1;
+    }
+  }
+
+  asio::io_context io(1);
+  LoadStats stats;
+  RobotSettings settings;
+  settings.server = endpoint;
+  settings.building = scene->map.building;
+  settings.rate_hz = rate_hz;
+  settings.yaw_hz = yaw_hz;
+  const auto start = Clock::now();
+  settings.stop_at = start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(warmup_s + duration_s));
+  RobotSettings idle_settings = settings;
+  idle_settings.idle = true;
+  for (int i = 0; i < robots; ++i) {
+    asio::co_spawn(io, run_robot(i, *scene, settings, stats), [](std::exception_ptr) {});
+  }
+  for (int i = 0; i < idle_connections; ++i) {
+    asio::co_spawn(io, run_robot(robots + i, *scene, idle_settings, stats), [](std::exception_ptr) {});
+  }
+
+  // Measurement window: after the warm-up, until the robots stop.
+  std::optional<ProcessSample> server_before, server_after;
+  std::optional<ProcessSample> self_before, self_after;
+  std::uint64_t answers_before = 0;
+  Clock::time_point window_start;
+  asio::steady_timer window(io);
+  window.expires_at(start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(warmup_s)));
+  window.async_wait([&](const boost::system::error_code&) {
+    stats.recording = true;
+    window_start = Clock::now();
+    answers_before = stats.positions_vlp + stats.positions_odom + stats.no_fixes;
+    if (server_pid > 0) {
+      if (auto s = sample_process(server_pid)) server_before = *s;
+    }
+    if (auto s = sample_process(getpid())) self_before = *s;
+    window.expires_at(settings.stop_at);
+    window.async_wait([&](const boost::system::error_code&) {
+      stats.recording = false;
+      if (server_pid > 0) {
+        if (auto s = sample_process(server_pid)) server_after = *s;
+      }
+      if (auto s = sample_process(getpid())) self_after = *s;
+    });
+  });
+  io.run();
+  const double window_s = std::max(1e-9, duration_s);
+  const std::uint64_t answers = stats.positions_vlp + stats.positions_odom + stats.no_fixes - answers_before;
+
+  std::vector<std::uint32_t> sorted = stats.latencies_us;
+  std::sort(sorted.begin(), sorted.end());
+  std::printf("robots: %d streaming (%llu connected, %llu failed), %d idle; %.0f Hz frames, %.0f Hz yaw, %.0f s measured\n",
+              robots, static_cast<unsigned long long>(stats.robots_connected),
+              static_cast<unsigned long long>(stats.connect_failures), idle_connections, rate_hz, yaw_hz, duration_s);
+  std::printf("frames sent %llu; answers: %llu vlp, %llu odom, %llu no-fix; dropped %llu; other errors %llu\n",
+              static_cast<unsigned long long>(stats.frames_sent), static_cast<unsigned long long>(stats.positions_vlp),
+              static_cast<unsigned long long>(stats.positions_odom), static_cast<unsigned long long>(stats.no_fixes),
+              static_cast<unsigned long long>(stats.dropped), static_cast<unsigned long long>(stats.errors));
+  std::printf("answers per second %.0f (expected %.0f); max VLP position error %.3f m\n",
+              static_cast<double>(answers) / window_s, robots * rate_hz, stats.max_position_error_m);
+  std::printf("latency frame->answer: p50 %.2f ms, p99 %.2f ms, max %.2f ms (%zu samples)\n",
+              percentile_ms(sorted, 0.5), percentile_ms(sorted, 0.99), sorted.empty() ? 0.0 : sorted.back() * 1e-3,
+              sorted.size());
+  if (server_before && server_after) {
+    std::printf("server pid %d: CPU %.0f%% of one core, RSS %.1f MB (peak %.1f MB)\n", server_pid,
+                100.0 * (server_after->cpu_s - server_before->cpu_s) / window_s, server_after->rss_kib / 1024.0,
+                server_after->peak_rss_kib / 1024.0);
+  }
+  if (self_before && self_after) {
+    std::printf("loadgen: CPU %.0f%% of one core, RSS %.1f MB\n",
+                100.0 * (self_after->cpu_s - self_before->cpu_s) / window_s, self_after->rss_kib / 1024.0);
+  }
+  if (spawned) spawned->stop();
+  return stats.dropped == 0 && stats.connect_failures == 0 ? 0 : 3;
+}

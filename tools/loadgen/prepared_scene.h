@@ -1,0 +1,38 @@
+#pragma once
+// The load generator's pre-rendered material: the simulator's `grid`
+// scenario (three LEDs, a robot standing at several stops with one LED fully
+// in view) rendered once at start, each LED crop cut out and PNG-encoded
+// once, then reused for every frame of every simulated robot. A robot stands
+// at one stop, so its yaw stream is that stop's true yaw and the server
+// solves its crops into the stop's true position.
+//
+// Thread safety: immutable after prepare_scene().
+
+#include <cstdint>
+#include <vector>
+
+#include "core/camera_model.h"
+#include "core/expected.h"
+#include "core/led_map.h"
+#include "core/pose.h"
+#include "vlp/v1/robot.pb.h"
+
+namespace vlp::loadgen {
+
+struct PreparedStop {
+  Pose2 truth;                  // base_link in map
+  std::vector<v1::Crop> crops;  // PNG crops of the LEDs in view
+};
+
+struct PreparedScene {
+  CameraModel camera;
+  Mount mount;
+  LedMap map;
+  std::vector<PreparedStop> stops;
+  std::size_t crop_bytes = 0;  // mean PNG bytes per frame
+};
+
+// Renders `stops` stops (1..65) of the grid scenario.
+Expected<PreparedScene> prepare_scene(int stops, std::uint64_t seed);
+
+}  // namespace vlp::loadgen

@@ -1,0 +1,48 @@
+#pragma once
+// The server under load, seen from outside: its CPU time and memory from
+// /proc, and (with --spawn-server) the child process itself, started on port
+// 0 with a temporary database.
+//
+// Thread safety: none; used from the load generator's main thread.
+
+#include <sys/types.h>
+
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include "core/expected.h"
+
+namespace vlp::loadgen {
+
+struct ProcessSample {
+  double cpu_s = 0.0;       // utime + stime
+  std::uint64_t rss_kib = 0;  // VmRSS
+  std::uint64_t peak_rss_kib = 0;  // VmHWM
+};
+
+Expected<ProcessSample> sample_process(pid_t pid);
+
+class SpawnedServer {
+ public:
+  // Starts `binary` with --port 0 on a fresh temporary folder and waits for
+  // its "listening on HOST:PORT" line.
+  static Expected<SpawnedServer> start(const std::string& binary, const std::string& admin_token,
+                                       std::uint32_t max_connections, std::uint32_t worker_threads);
+  SpawnedServer(SpawnedServer&& other) noexcept;
+  SpawnedServer& operator=(SpawnedServer&&) = delete;
+  ~SpawnedServer();
+
+  pid_t pid() const { return pid_; }
+  std::uint16_t port() const { return port_; }
+  // SIGTERM, then waits; returns the exit status.
+  int stop();
+
+ private:
+  SpawnedServer() = default;
+  pid_t pid_ = -1;
+  std::uint16_t port_ = 0;
+  std::string temp_dir_;
+};
+
+}  // namespace vlp::loadgen

@@ -1,0 +1,212 @@
+#include "tools/loadgen/simulated_robot.h"
+
+#include <array>
+#include <cmath>
+#include <cstring>
+
+#include <boost/asio/as_tuple.hpp>
+#include <boost/asio/co_spawn.hpp>
+#include <boost/asio/read.hpp>
+#include <boost/asio/steady_timer.hpp>
+#include <boost/asio/use_awaitable.hpp>
+#include <boost/asio/write.hpp>
+
+#include "proto/conversions.h"
+#include "proto/framing.h"
+
+namespace vlp::loadgen {
+namespace {
+
+namespace asio = boost::asio;
+using asio::awaitable;
+using asio::ip::tcp;
+using Clock = std::chrono::steady_clock;
+constexpr auto kTuple = asio::as_tuple(asio::use_awaitable);
+// Frames remembered for latency; frame ids wrap around this ring.
+constexpr std::size_t kSendRing = 1024;
+constexpr std::uint32_t kMaxReplyBytes = 1u << 20;
+constexpr auto kIdlePingPeriod = std::chrono::seconds(5);
+
+std::string encoded(proto::MessageType type, const google::protobuf::MessageLite& message) {
+  const std::vector<std::uint8_t> frame = proto::encode_frame(type, message.SerializeAsString());
+  return std::string(frame.begin(), frame.end());
+}
+
+TimeNs clock_ns(Clock::time_point t) {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(t.time_since_epoch()).count();
+}
+
+struct Shared {
+  std::array<Clock::time_point, kSendRing> sent{};
+  bool done = false;
+};
+
+awaitable<void> read_replies(tcp::socket& socket, Shared& shared, const PreparedStop& stop, LoadStats& stats) {
+  std::array<std::uint8_t, proto::kHeaderBytes> header_bytes{};
+  std::vector<std::uint8_t> body;
+  for (;;) {
+    auto [ec, n] = co_await asio::async_read(socket, asio::buffer(header_bytes), kTuple);
+    if (ec) break;
+    const proto::HeaderResult header = proto::parse_header(header_bytes, kMaxReplyBytes);
+    if (!header.ok) break;
+    body.resize(header.header.body_bytes);
+    auto [ec2, m] = co_await asio::async_read(socket, asio::buffer(body), kTuple);
+    if (ec2) break;
+    const auto now = Clock::now();
+    const auto record = [&](std::uint64_t frame_id) {
+      if (!stats.recording) return;
+      const auto latency = now - shared.sent[frame_id % kSendRing];
+      stats.latencies_us.push_back(
+          static_cast<std::uint32_t>(std::chrono::duration_cast<std::chrono::microseconds>(latency).count()));
+    };
+    switch (header.header.type) {
+      case proto::MessageType::kPosition: {
+        v1::Position position;
+        if (!position.ParseFromArray(body.data(), static_cast<int>(body.size()))) break;
+        record(position.frame_id());
+        if (position.source() == v1::POSITION_SOURCE_VLP) {
+          ++stats.positions_vlp;
+          const double error = std::hypot(position.x_m() - stop.truth.x_m, position.y_m() - stop.truth.y_m);
+          if (stats.recording) stats.max_position_error_m = std::max(stats.max_position_error_m, error);
+        } else {
+          ++stats.positions_odom;
+        }
+        break;
+      }
+      case proto::MessageType::kNoFix: {
+        v1::NoFix no_fix;
+        if (!no_fix.ParseFromArray(body.data(), static_cast<int>(body.size()))) break;
+        record(no_fix.frame_id());
+        ++stats.no_fixes;
+        break;
+      }
+      case proto::MessageType::kError: {
+        v1::Error error;
+        if (!error.ParseFromArray(body.data(), static_cast<int>(body.size()))) break;
+        if (error.code() == v1::RESULT_CODE_FRAME_DROPPED) {
+          ++stats.dropped;
+        } else if (error.code() != v1::RESULT_CODE_SHUTTING_DOWN) {
+          ++stats.errors;
+        }
+        break;
+      }
+      default: break;
+    }
+  }
+  shared.done = true;
+}
+
+}  // namespace
+
+awaitable<void> run_robot(int index, const PreparedScene& scene, const RobotSettings& settings, LoadStats& stats) {
+  auto executor = co_await asio::this_coro::executor;
+  tcp::socket socket(executor);
+  auto [ec] = co_await socket.async_connect(settings.server, kTuple);
+  if (ec) {
+    ++stats.connect_failures;
+    co_return;
+  }
+  socket.set_option(tcp::no_delay(true));
+  const PreparedStop& stop = scene.stops[static_cast<std::size_t>(index) % scene.stops.size()];
+
+  v1::Hello hello;
+  hello.set_protocol_version(proto::kProtocolVersion);
+  hello.set_robot_id("loadgen-" + std::to_string(index));
+  hello.set_building(settings.building);
+  *hello.mutable_camera() = proto::ToProto(scene.camera);
+  *hello.mutable_mount() = proto::ToProto(scene.mount);
+  hello.set_sync_policy(v1::SYNC_POLICY_INTERPOLATE);
+  hello.set_flat_floor(true);
+  hello.set_floor_z_m(stop.truth.z_m);
+  hello.set_client_version("vlp-loadgen");
+  const std::string hello_bytes = encoded(proto::MessageType::kHello, hello);
+  if (auto [wec, wn] = co_await asio::async_write(socket, asio::buffer(hello_bytes), kTuple); wec) {
+    ++stats.connect_failures;
+    co_return;
+  }
+  std::array<std::uint8_t, proto::kHeaderBytes> header_bytes{};
+  auto [rec, rn] = co_await asio::async_read(socket, asio::buffer(header_bytes), kTuple);
+  const proto::HeaderResult header = proto::parse_header(header_bytes, kMaxReplyBytes);
+  if (rec || !header.ok || header.header.type != proto::MessageType::kHelloReply) {
+    ++stats.connect_failures;
+    co_return;
+  }
+  std::vector<std::uint8_t> body(header.header.body_bytes);
+  co_await asio::async_read(socket, asio::buffer(body), kTuple);
+  v1::HelloReply reply;
+  if (!reply.ParseFromArray(body.data(), static_cast<int>(body.size())) || reply.result() != v1::RESULT_CODE_OK) {
+    ++stats.connect_failures;
+    co_return;
+  }
+  ++stats.robots_connected;
+
+  Shared shared;
+  asio::co_spawn(executor, read_replies(socket, shared, stop, stats), [](std::exception_ptr) {});
+
+  asio::steady_timer timer(executor);
+  if (settings.idle) {
+    std::uint64_t nonce = 0;
+    while (Clock::now() < settings.stop_at && !shared.done) {
+      timer.expires_after(kIdlePingPeriod);
+      co_await timer.async_wait(kTuple);
+      v1::Ping ping;
+      ping.set_nonce(++nonce);
+      const std::string bytes = encoded(proto::MessageType::kPing, ping);
+      co_await asio::async_write(socket, asio::buffer(bytes), kTuple);
+    }
+  } else {
+    v1::Frame frame;
+    frame.set_sensor_width_px(static_cast<std::uint32_t>(scene.camera.width_px));
+    frame.set_sensor_height_px(static_cast<std::uint32_t>(scene.camera.height_px));
+    for (const v1::Crop& crop : stop.crops) *frame.add_crops() = crop;
+    const auto yaw_period = std::chrono::nanoseconds(static_cast<std::int64_t>(1e9 / settings.yaw_hz));
+    const auto frame_period = std::chrono::nanoseconds(static_cast<std::int64_t>(1e9 / settings.rate_hz));
+    // Robots start spread over one frame period, as independent robots would.
+    auto next_yaw = Clock::now() + (frame_period * (index % 97)) / 97;
+    auto next_frame = next_yaw + settings.frame_age + yaw_period;
+    std::uint64_t frame_id = 0;
+    std::string out;
+    v1::Yaw yaw;
+    yaw.set_yaw_rad(stop.truth.yaw_rad);
+    yaw.set_source(v1::YAW_SOURCE_IMU);
+    while (!shared.done) {
+      const auto wake = std::min(next_yaw, next_frame);
+      if (wake >= settings.stop_at) break;
+      timer.expires_at(wake);
+      co_await timer.async_wait(kTuple);
+      out.clear();
+      const auto now = Clock::now();
+      while (next_yaw <= now) {
+        yaw.set_t_ns(clock_ns(next_yaw));
+        out += encoded(proto::MessageType::kYaw, yaw);
+        next_yaw += yaw_period;
+      }
+      bool frame_due = false;
+      if (next_frame <= now) {
+        frame.set_frame_id(++frame_id);
+        frame.set_t_ns(clock_ns(next_frame - settings.frame_age));
+        out += encoded(proto::MessageType::kFrame, frame);
+        next_frame += frame_period;
+        frame_due = true;
+      }
+      if (frame_due) {
+        shared.sent[frame_id % kSendRing] = Clock::now();
+        ++stats.frames_sent;
+      }
+      auto [wec2, wn2] = co_await asio::async_write(socket, asio::buffer(out), kTuple);
+      if (wec2) break;
+    }
+  }
+  // Let the last answers arrive, then close.
+  timer.expires_after(std::chrono::milliseconds(300));
+  co_await timer.async_wait(kTuple);
+  boost::system::error_code ignored;
+  socket.shutdown(tcp::socket::shutdown_both, ignored);
+  socket.close(ignored);
+  while (!shared.done) {
+    timer.expires_after(std::chrono::milliseconds(5));
+    co_await timer.async_wait(kTuple);
+  }
+}
+
+}  // namespace vlp::loadgen

@@ -1,0 +1,52 @@
+#pragma once
+// One simulated robot on the load generator's single io_context: a raw
+// protocol-v1 connection (no SDK thread), Hello, then yaw at yaw_hz and
+// frames at rate_hz on the robot's own clock, and a reader that matches every
+// Position / NoFix / FRAME_DROPPED with its frame's send time.
+//
+// Thread safety: all robots run on one thread (the io_context's); the shared
+// LoadStats is only touched there.
+
+#include <chrono>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <boost/asio/awaitable.hpp>
+#include <boost/asio/io_context.hpp>
+#include <boost/asio/ip/tcp.hpp>
+
+#include "tools/loadgen/prepared_scene.h"
+
+namespace vlp::loadgen {
+
+struct LoadStats {
+  std::uint64_t robots_connected = 0;
+  std::uint64_t frames_sent = 0;
+  std::uint64_t positions_vlp = 0;
+  std::uint64_t positions_odom = 0;
+  std::uint64_t no_fixes = 0;
+  std::uint64_t dropped = 0;
+  std::uint64_t errors = 0;
+  std::uint64_t connect_failures = 0;
+  double max_position_error_m = 0.0;
+  std::vector<std::uint32_t> latencies_us;  // frame sent -> answer received, after warm-up
+  bool recording = false;                   // false during warm-up
+};
+
+struct RobotSettings {
+  boost::asio::ip::tcp::endpoint server;
+  std::string building;
+  double rate_hz = 30.0;
+  double yaw_hz = 100.0;
+  // Frames are stamped this long before they are sent: exposure start to
+  // the end of readout and on-robot cropping, as on a real camera.
+  std::chrono::nanoseconds frame_age{std::chrono::milliseconds(12)};
+  std::chrono::steady_clock::time_point stop_at;
+  bool idle = false;  // connect, Hello, then only Ping now and then
+};
+
+boost::asio::awaitable<void> run_robot(int index, const PreparedScene& scene, const RobotSettings& settings,
+                                       LoadStats& stats);
+
+}  // namespace vlp::loadgen
