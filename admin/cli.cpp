@@ -23,7 +23,7 @@ int run_cli(int argc, const char* const* argv, std::ostream& out, std::ostream& 
   app.require_subcommand(1);
   app.footer(
       "Exit codes: 0 ok, 2 usage, 3 connection failed or timed out, 4 server refused, 5 bad input or output file.\n"
-      "See docs/admin-cli.md.");
+      "See docs/admin-cli.md.\n");
 
   register_map_commands(app, ctx);
   register_session_commands(app, ctx);
