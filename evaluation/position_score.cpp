@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <set>
 
@@ -20,6 +21,11 @@ PositionScore score_positions(std::span<const PositionRow> positions, const Trut
   PositionScore score;
   score.frames = frames.size();
 
+  TimeNs first_fix = std::numeric_limits<TimeNs>::max();
+  for (const PositionRow& p : positions) first_fix = std::min(first_fix, p.t_ns);
+  const auto frames_after = static_cast<std::size_t>(
+      std::count_if(frames.begin(), frames.end(), [&](TimeNs t) { return t >= first_fix; }));
+
   auto score_one = [&](const std::string& name, bool all) {
     SourceScore s;
     s.source = name;
@@ -35,6 +41,8 @@ PositionScore score_positions(std::span<const PositionRow> positions, const Trut
       horizontal_cm.push_back(100.0 * std::hypot(p.x_m - t->x_m, p.y_m - t->y_m));
       yaw_deg.push_back(std::abs(wrap_angle_rad(p.yaw_rad - t->yaw_rad)) * 180.0 / std::numbers::pi);
     }
+    s.coverage_after_first_fix =
+        frames_after == 0 ? 0.0 : static_cast<double>(covered.size()) / static_cast<double>(frames_after);
     s.coverage = frames.empty() ? 0.0 : static_cast<double>(covered.size()) / static_cast<double>(frames.size());
     s.horizontal_error_cm = summarize(horizontal_cm);
     s.yaw_error_deg = summarize(yaw_deg);

@@ -22,6 +22,9 @@ struct SourceScore {
   // Fraction of the recording's frames with at least one position of this
   // source at the frame's t_ns.
   double coverage = 0.0;
+  // The same over the frames from the first position of any source on: no
+  // position can exist before the first fix (odometry needs an anchor).
+  double coverage_after_first_fix = 0.0;
   ErrorStats horizontal_error_cm;
   ErrorStats yaw_error_deg;
 };

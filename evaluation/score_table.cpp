@@ -23,11 +23,11 @@ __attribute__((format(printf, 1, 2))) std::string format(const char* fmt, ...) {
 
 std::string format_position_table(const PositionScore& score) {
   std::string out = format("positions against truth (%zu frames)\n", score.frames);
-  out += "source      count  scored  coverage   mean_cm  median_cm  p90_cm   max_cm  yaw_mean_deg  yaw_p90_deg\n";
+  out += "source      count  scored  coverage  after_1st   mean_cm  median_cm  p90_cm   max_cm  yaw_mean_deg  yaw_p90_deg\n";
   for (const SourceScore& s : score.sources) {
     const ErrorStats& h = s.horizontal_error_cm;
-    out += format("%-8s %8zu %7zu %8.1f%% %9.3f %10.3f %7.3f %8.3f %13.3f %12.3f\n", s.source.c_str(), s.count,
-                  s.scored, 100.0 * s.coverage, h.mean, h.median, h.p90, h.max, s.yaw_error_deg.mean,
+    out += format("%-8s %8zu %7zu %8.1f%% %9.1f%% %9.3f %10.3f %7.3f %8.3f %13.3f %12.3f\n", s.source.c_str(), s.count,
+                  s.scored, 100.0 * s.coverage, 100.0 * s.coverage_after_first_fix, h.mean, h.median, h.p90, h.max, s.yaw_error_deg.mean,
                   s.yaw_error_deg.p90);
   }
   return out;

@@ -91,7 +91,8 @@ std::vector<TargetCheck> check_targets(const std::vector<EvalCaseResult>& result
       } else if (n == "grid-calib") {
         checks.push_back(at_most(n, "vlp mean horizontal error", v.mean, 2.5, "cm"));
       } else if (n == "moving") {
-        checks.push_back(at_least(n, "coverage (vlp + odom)", all ? 100.0 * all->coverage : 0.0, 100.0, "%"));
+        checks.push_back(at_least(n, "coverage from the first fix (vlp + odom)",
+                                  all ? 100.0 * all->coverage_after_first_fix : 0.0, 100.0, "%"));
         checks.push_back(at_most(n, "vlp mean horizontal error", v.mean, 1.0, "cm"));
         checks.push_back(at_most(n, "all rows mean horizontal error", all ? all->horizontal_error_cm.mean : 0.0,
                                  2.0, "cm"));
