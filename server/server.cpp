@@ -153,8 +153,8 @@ awaitable<void> Server::map_poll_loop() {
     auto [ec] = co_await poll_timer_.async_wait(kTuple);
     if (ec || stop_requested_) co_return;
     // The store is disk I/O: checked on the pool.
-    Expected<RefreshResult> result =
-        co_await run_on(context_->workers.get_executor(), [this] { return context_->maps.refresh(); });
+    const auto refresh = [this] { return context_->maps.refresh(); };
+    Expected<RefreshResult> result = co_await run_on(context_->workers, refresh);
     if (!result) {
       spdlog::warn("map check failed: {}", result.error().message);
     } else if (result->updated + result->removed > 0) {

@@ -319,8 +319,8 @@ awaitable<void> Session::handle_hello(const v1::Hello& hello) {
   AcceptedHello accepted = std::move(std::get<AcceptedHello>(checked));
   // The registry may ask the store (disk I/O): on the pool, not here.
   const std::string building = accepted.building;
-  std::shared_ptr<BuildingMapSlot> slot =
-      co_await run_on(context_.workers.get_executor(), [this, building] { return context_.maps.find(building); });
+  const auto find_building = [this, &building] { return context_.maps.find(building); };
+  std::shared_ptr<BuildingMapSlot> slot = co_await run_on(context_.workers, find_building);
   if (closed_ || closing_) co_return;
   if (!slot) {
     refuse_hello(Refusal{v1::RESULT_CODE_UNKNOWN_BUILDING, "building '" + building + "' has no map on this server", 0,
@@ -372,8 +372,8 @@ awaitable<void> Session::handle_hello(const v1::Hello& hello) {
 }
 
 awaitable<void> Session::handle_admin(const v1::AdminRequest& request) {
-  v1::AdminReply reply = co_await run_on(context_.workers.get_executor(),
-                                          [this, &request] { return handle_admin_request(request, context_); });
+  const auto handle_request = [this, &request] { return handle_admin_request(request, context_); };
+  v1::AdminReply reply = co_await run_on(context_.workers, handle_request);
   if (reply.result() != v1::RESULT_CODE_OK) {
     spdlog::info("{} admin request {} refused ({}): {}", tag(), request.request_id(),
                  v1::ResultCode_Name(reply.result()), reply.message());

@@ -41,7 +41,7 @@ struct RobotSettings {
   double yaw_hz = 100.0;
   // Frames are stamped this long before they are sent: exposure start to
   // the end of readout and on-robot cropping, as on a real camera.
-  std::chrono::nanoseconds frame_age{std::chrono::milliseconds(12)};
+  std::chrono::nanoseconds frame_age{std::chrono::milliseconds(34)};
   std::chrono::steady_clock::time_point stop_at;
   bool idle = false;  // connect, Hello, then only Ping now and then
 };
