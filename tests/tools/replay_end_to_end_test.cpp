@@ -59,9 +59,9 @@ TEST(ReplayEndToEndTest, MovingRobotAlwaysHasAPosition) {
   ASSERT_TRUE(r.score.positions);
   const auto* all = r.score.positions->find("all");
   ASSERT_NE(all, nullptr);
-  // Crops mode has no row for a frame with no light in view; the frames that
-  // have rows all get a position once the first fix is in.
-  EXPECT_GT(all->coverage, 0.9);
+  // No position can precede the first fix; from then on every frame has one.
+  EXPECT_GT(all->coverage, 0.5);
+  EXPECT_EQ(all->coverage_after_first_fix, 1.0);
   EXPECT_LT(all->horizontal_error_cm.mean, 4.0);
   const auto* vlp = r.score.positions->find("vlp");
   ASSERT_NE(vlp, nullptr);
