@@ -50,6 +50,7 @@ int main(int argc, char** argv) {
     for (const auto& [reason, count] : r->replay_stats.no_fix_reasons)
       std::printf("   frames without a VLP fix, %s: %zu\n", reason.c_str(), count);
     std::printf("%s\n", vlp::evaluation::format_recording_score(r->score).c_str());
+    std::fflush(stdout);  // long runs: show each case as it completes
     results.push_back(std::move(r).value());
   }
   const auto checks = vlp::eval::check_targets(results);
