@@ -44,6 +44,7 @@ add_subdirectory(sim)
 add_subdirectory(proto)
 add_subdirectory(storage)
 add_subdirectory(evaluation)
+add_subdirectory(calibration)
 # Middle: the service and the library robots link.
 add_subdirectory(server)
 add_subdirectory(sdk)

@@ -11,7 +11,7 @@ function(vlp_add_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 endfunction()
 
-foreach(dir core codec recording sim proto storage evaluation server sdk admin tools system fuzz bench)
+foreach(dir core codec recording sim proto storage evaluation calibration server sdk admin tools system fuzz bench)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()
