@@ -1,0 +1,45 @@
+#include "server/server_config.h"
+
+#include <gtest/gtest.h>
+
+namespace vlp::server {
+namespace {
+
+TEST(ServerConfig, JsonOverridesDefaultsAndKeepsTheRest) {
+  Expected<ServerConfig> c = parse_server_config_json(
+      R"({"port": 0, "admin_token": "a", "limits": {"max_frames_in_flight": 3}, "default_sync_policy": "latest"})");
+  ASSERT_TRUE(c.ok()) << c.error().message;
+  EXPECT_EQ(c->port, 0);
+  EXPECT_EQ(c->limits.max_frames_in_flight, 3u);
+  EXPECT_EQ(c->limits.max_crops_per_frame, SessionLimits{}.max_crops_per_frame);
+  EXPECT_EQ(c->default_sync_policy, SyncPolicy::kLatest);
+  EXPECT_TRUE(validate(*c).ok());
+}
+
+TEST(ServerConfig, UnknownKeyIsAnErrorNamingIt) {
+  Expected<ServerConfig> c = parse_server_config_json(R"({"limits": {"max_frames_in_fligth": 3}})");
+  ASSERT_FALSE(c.ok());
+  EXPECT_NE(c.error().message.find("max_frames_in_fligth"), std::string::npos);
+}
+
+TEST(ServerConfig, WrongTypesAndOverflowAreRefused) {
+  EXPECT_FALSE(parse_server_config_json(R"({"port": "7700"})").ok());
+  EXPECT_FALSE(parse_server_config_json(R"({"port": 70000})").ok());
+  EXPECT_FALSE(parse_server_config_json(R"({"port": -1})").ok());
+  EXPECT_FALSE(parse_server_config_json("not json").ok());
+}
+
+TEST(ServerConfig, ValidateRefusesOutOfRangeLimitsAndEmptyAdminToken) {
+  ServerConfig c;
+  c.admin_token = "";
+  EXPECT_FALSE(validate(c).ok());
+  c.admin_token = "a";
+  EXPECT_TRUE(validate(c).ok());
+  c.limits.max_frames_in_flight = 0;
+  EXPECT_FALSE(validate(c).ok());
+  c.limits.max_frames_in_flight = kMaxConfigurableFramesInFlight + 1;
+  EXPECT_FALSE(validate(c).ok());
+}
+
+}  // namespace
+}  // namespace vlp::server
