@@ -10,6 +10,7 @@
 #include "calibration/placement.h"
 #include "calibration/robust_merge.h"
 #include "calibration/spatial_clusters.h"
+#include "recording/map_file.h"
 
 namespace vlp::calibration {
 namespace {
@@ -187,8 +188,9 @@ Status validate(const SurveyOptions& o) {
   if (o.led_count && (*o.led_count < 1 || *o.led_count > kMaxLedsPerMap))
     return make_error(ErrorCode::kInvalidArgument, "LED count " + std::to_string(*o.led_count) + " outside [1, " +
                                                        std::to_string(kMaxLedsPerMap) + "]");
-  if (o.building.size() > 256)
-    return make_error(ErrorCode::kInvalidArgument, "building name longer than 256 bytes");
+  if (o.building.empty() || o.building.size() > kMaxBuildingNameBytes)
+    return make_error(ErrorCode::kInvalidArgument, "building name '" + o.building + "' must be 1 to " +
+                                                       std::to_string(kMaxBuildingNameBytes) + " bytes");
   for (double v : {o.link_distance_m, o.min_led_separation_m, o.pose_sigma_m, o.yaw_sigma_rad, o.height_sigma_m})
     if (!(v > 0.0) || !std::isfinite(v))
       return make_error(ErrorCode::kInvalidArgument, "survey distance and sigma options must be positive (got " +

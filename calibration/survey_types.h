@@ -31,7 +31,7 @@ struct SurveyDetection {
 // estimates each one's diameter from its disc's size; the second estimates
 // each LED's height from the disc's size.
 struct SurveyOptions {
-  std::string building;
+  std::string building;  // required: the map file names its building
   std::optional<double> ceiling_height_m;  // LED disc centres' z in the map frame
   std::optional<double> led_diameter_m;
   // The number of LEDs the building has, if known: more found ones are cut

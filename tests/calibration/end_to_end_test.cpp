@@ -63,6 +63,7 @@ class SurveyEndToEnd : public ::testing::Test {
 
   static SurveyOptions options() {
     SurveyOptions o;
+    o.building = "sim";
     o.led_diameter_m = 0.15;
     return o;
   }
@@ -94,7 +95,7 @@ TEST_F(SurveyEndToEnd, FindsTheLedsItPassedWithinBounds) {
   ASSERT_TRUE(reference.ok()) << reference.error().message;
   auto c = compare_maps(result->map, *reference);
   ASSERT_TRUE(c.ok()) << c.error().message;
-  EXPECT_GE(c->matches.size(), 1u);
+  EXPECT_GE(c->matches.size(), 2u);
   EXPECT_TRUE(c->unmatched_survey_ids.empty()) << "invented an LED";
   EXPECT_LE(c->frequency_error_hz.max_abs, 5.0);
   for (const LedMatch& m : c->matches) {

@@ -153,6 +153,7 @@ TEST(SurveySolver, GivenCeilingHeightPlacesAtItAndEstimatesDiameters) {
   for (Led& l : leds) l.position_m.z() = 2.73;
   const Scene scene = make_scene(leds, 22.0, 2.0, 2);
   SurveyOptions o;
+  o.building = "test";
   o.ceiling_height_m = 2.73;
   auto r = feed(scene).finish(o);
   ASSERT_TRUE(r.ok()) << r.error().message;
