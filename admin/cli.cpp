@@ -2,6 +2,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "admin/commands/replay_command.h"
 #include "admin/exit_codes.h"
 
 namespace vlp::admin {
@@ -29,6 +30,7 @@ int run_cli(int argc, const char* const* argv, std::ostream& out, std::ostream& 
   register_session_commands(app, ctx);
   register_plan_command(app, ctx);
   register_calibrate_command(app, ctx);
+  register_replay_command(app, ctx);
   // Further subcommands (replay RECORDING, calibrate SURVEY, survey ...) are
   // added here, each from its own file in admin/commands/.
 

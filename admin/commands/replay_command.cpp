@@ -1,0 +1,437 @@
+// vlp-admin replay RECORDING: streams a recording through the SDK to a
+// running vlp-server, as the robot that recorded it would have, writes the
+// answers to positions.csv and, where truth.csv exists, prints the score
+// (docs/admin-cli.md).
+//
+// The SDK drops the oldest frame when its queue is full, which is right for
+// a robot and wrong for a replay: every frame of the recording must reach
+// the server. So the replay never has more than kMaxFramesInFlight frames
+// sent and unanswered; at the real rate this only waits when the server is
+// slower than the recording.
+
+#include "admin/commands/replay_command.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <cstdint>
+#include <filesystem>
+#include <mutex>
+#include <optional>
+#include <set>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+#include <vlp/client.h>
+
+#include "admin/commands/command_context.h"
+#include "admin/exit_codes.h"
+#include "core/pose.h"
+#include "core/yaw_synchronizer.h"
+#include "evaluation/recording_score.h"
+#include "evaluation/score_table.h"
+#include "recording/recording_csv.h"
+#include "recording/recording_paths.h"
+#include "recording/recording_reader.h"
+
+namespace vlp::admin {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// Frames sent and not yet answered; below the SDK queue so none is dropped.
+inline constexpr std::uint32_t kMaxFramesInFlight = 8;
+inline constexpr std::uint32_t kSdkQueuedFrames = 2 * kMaxFramesInFlight;
+inline constexpr double kMaxRate = 1000.0;
+inline constexpr int kProgressSteps = 10;
+
+struct ReplayFlags {
+  std::string recording;
+  std::string out_dir;  // empty: the recording's folder
+  double rate = 1.0;
+  bool fast = false;
+  std::string robot_id = "vlp-admin-replay";
+  std::string credentials;
+  std::string sync = "interpolate";
+};
+
+// What the callbacks (on the SDK's network thread) collect.
+struct Answers {
+  std::mutex mutex;
+  std::condition_variable changed;
+  std::vector<sdk::Position> positions;
+  std::set<std::uint64_t> answered;  // frame ids with a Position or a NoFix
+  std::size_t no_fixes = 0;
+};
+
+sdk::SyncPolicy to_sdk(SyncPolicy policy) {
+  switch (policy) {
+    case SyncPolicy::kFilter: return sdk::SyncPolicy::kFilter;
+    case SyncPolicy::kLatest: return sdk::SyncPolicy::kLatest;
+    case SyncPolicy::kInterpolate: return sdk::SyncPolicy::kInterpolate;
+  }
+  return sdk::SyncPolicy::kServerDefault;
+}
+
+sdk::YawSource to_sdk(YawSource source) {
+  switch (source) {
+    case YawSource::kImu: return sdk::YawSource::kImu;
+    case YawSource::kImuMag: return sdk::YawSource::kImuMag;
+    case YawSource::kOdom: return sdk::YawSource::kOdom;
+    case YawSource::kFused: return sdk::YawSource::kFused;
+  }
+  return sdk::YawSource::kImu;
+}
+
+PositionSource from_sdk(sdk::PositionSource source) {
+  switch (source) {
+    case sdk::PositionSource::kOdom: return PositionSource::kOdom;
+    case sdk::PositionSource::kFused: return PositionSource::kFused;
+    case sdk::PositionSource::kVlp:
+    case sdk::PositionSource::kUnspecified: break;
+  }
+  return PositionSource::kVlp;
+}
+
+sdk::ClientConfig client_config(const Recording& rec, const ReplayFlags& flags, const GlobalOptions& global,
+                                SyncPolicy sync) {
+  sdk::ClientConfig config;
+  config.endpoints = {global.server};
+  config.robot_id = flags.robot_id;
+  config.building = rec.meta.building;
+  config.credentials = flags.credentials;
+  const CameraModel& c = rec.meta.camera;
+  config.camera = {c.width_px, c.height_px, c.fx_px, c.fy_px, c.cx_px, c.cy_px, c.distortion, c.line_time_s,
+                   c.exposure_s};
+  for (int r = 0; r < 3; ++r) {
+    for (int k = 0; k < 3; ++k) {
+      config.mount.rotation[static_cast<std::size_t>(r * 3 + k)] = rec.meta.mount.rotation(r, k);
+    }
+    config.mount.translation_m[static_cast<std::size_t>(r)] = rec.meta.mount.translation_m(r);
+  }
+  config.sync_policy = to_sdk(sync);
+  config.max_queued_frames = kSdkQueuedFrames;
+  const auto timeout = std::chrono::milliseconds(static_cast<std::int64_t>(global.timeout_s * 1000.0));
+  config.connect_timeout = std::max(timeout, std::chrono::milliseconds(1));
+  config.receive_timeout = std::max(config.receive_timeout, config.connect_timeout);
+  // Ping stamps must come from the clock of the frame and yaw stamps: the
+  // recording's, advancing at the replay's rate from its first sample.
+  TimeNs t0 = rec.frames.empty() ? 0 : rec.frames.front().t_ns;
+  if (!rec.yaw.empty()) t0 = std::min(t0, rec.yaw.front().t_ns);
+  const double rate = flags.fast ? 1.0 : flags.rate;
+  const auto wall_start = Clock::now();
+  config.clock_ns = [t0, rate, wall_start] {
+    const double elapsed_ns = static_cast<double>(std::chrono::nanoseconds(Clock::now() - wall_start).count());
+    return t0 + static_cast<std::int64_t>(elapsed_ns * rate);
+  };
+  return config;
+}
+
+// Refusals the server states in its handshake answer; anything else that
+// keeps the client from connecting is a connection failure.
+bool is_refusal(sdk::Result r) {
+  switch (r) {
+    case sdk::Result::kAuthenticationFailed:
+    case sdk::Result::kUnknownBuilding:
+    case sdk::Result::kInvalidCamera:
+    case sdk::Result::kTooManyConnections:
+    case sdk::Result::kUnsupportedVersion:
+    case sdk::Result::kPermissionDenied:
+    case sdk::Result::kShuttingDown:
+      return true;
+    default:
+      return false;
+  }
+}
+
+// A frame, yaw or odometry sample in the order a live robot sends them:
+// yaw and odometry at their stamps, a frame once its readout has ended.
+struct Event {
+  TimeNs send_t_ns;
+  enum Kind { kYaw, kOdom, kFrame } kind;
+  std::size_t index;  // into rec.yaw / rec.odom / rec.frames (first row of the frame)
+};
+
+std::vector<Event> merged_events(const Recording& rec) {
+  const CameraModel& c = rec.meta.camera;
+  const TimeNs readout_ns = s_to_ns(c.height_px * c.line_time_s + c.exposure_s);
+  std::vector<Event> events;
+  events.reserve(rec.yaw.size() + rec.odom.size() + rec.frames.size());
+  for (std::size_t i = 0; i < rec.yaw.size(); ++i) events.push_back({rec.yaw[i].t_ns, Event::kYaw, i});
+  for (std::size_t i = 0; i < rec.odom.size(); ++i) events.push_back({rec.odom[i].t_ns, Event::kOdom, i});
+  for (std::size_t i = 0; i < rec.frames.size(); ++i) {
+    if (i == 0 || rec.frames[i].t_ns != rec.frames[i - 1].t_ns) {
+      events.push_back({rec.frames[i].t_ns + readout_ns, Event::kFrame, i});
+    }
+  }
+  std::stable_sort(events.begin(), events.end(),
+                   [](const Event& a, const Event& b) { return a.send_t_ns < b.send_t_ns; });
+  return events;
+}
+
+class Replayer {
+ public:
+  Replayer(CommandContext& ctx, const ReplayFlags& flags, const Recording& rec)
+      : ctx_(ctx), flags_(flags), rec_(rec), timeout_(std::chrono::duration<double>(ctx.global.timeout_s)) {}
+
+  int run() {
+    auto sync = parse_sync_policy(flags_.sync);
+    if (!sync) return usage(sync.error().message);
+    if (!parse_endpoint(ctx_.global.server)) return usage("--server '" + ctx_.global.server + "' is not HOST:PORT");
+
+    sdk::ClientConfig config = client_config(rec_, flags_, ctx_.global, *sync);
+    std::string problem;
+    if (sdk::validate(config, &problem) != sdk::Result::kOk) {
+      ctx_.err << "vlp-admin: " << (rec_.dir / kRecordingJsonName).string() << ": " << problem << "\n";
+      return kExitBadFile;
+    }
+    sdk::Client client(std::move(config));
+    sdk::Subscription positions = client.subscribe_positions([this](const sdk::Position& p) {
+      std::lock_guard lock(answers_.mutex);
+      answers_.positions.push_back(p);
+      answers_.answered.insert(p.frame_id);
+      answers_.changed.notify_all();
+    });
+    sdk::Subscription no_fixes = client.subscribe_no_fix([this](const sdk::NoFix& n) {
+      std::lock_guard lock(answers_.mutex);
+      ++answers_.no_fixes;
+      answers_.answered.insert(n.frame_id);
+      answers_.changed.notify_all();
+    });
+    if (client.start() != sdk::Result::kOk) {
+      ctx_.err << "vlp-admin: " << client.connection_status().message << "\n";
+      return kExitBadFile;
+    }
+    const auto connect_wait = std::chrono::duration_cast<std::chrono::milliseconds>(timeout_);
+    if (client.wait_connected(std::max(connect_wait, std::chrono::milliseconds(1))) != sdk::Result::kOk) {
+      const sdk::ConnectionStatus status = client.connection_status();
+      const std::string why = status.message.empty() ? sdk::to_string(status.last_error) : status.message;
+      ctx_.err << "vlp-admin: replay: cannot connect to " << ctx_.global.server << " as robot '" << flags_.robot_id
+               << "' of building '" << rec_.meta.building << "': " << why << "\n";
+      return is_refusal(status.last_error) ? kExitRefused : kExitConnection;
+    }
+
+    if (int code = stream(client); code != kExitOk) return code;
+    const bool all_answered = wait_for_answers(client);
+    client.stop();
+    return finish(client.stats(), all_answered);
+  }
+
+ private:
+  int usage(const std::string& message) {
+    ctx_.err << "vlp-admin: replay: " << message << "\n";
+    return kExitUsage;
+  }
+
+  // The number of frames sent and not answered, counting those the server
+  // or the SDK dropped as answered (they never will be). Caller holds
+  // answers_.mutex; `stats` is read before taking it, so the SDK's locks are
+  // never taken under ours.
+  std::size_t in_flight(const sdk::ClientStats& stats) const {
+    const std::size_t lost = static_cast<std::size_t>(stats.frames_dropped_server + stats.frames_dropped_queue);
+    const std::size_t done = answers_.answered.size() + lost;
+    return frames_sent_ > done ? frames_sent_ - done : 0;
+  }
+
+  // Waits until fewer than `limit` frames are in flight; false on timeout.
+  bool wait_in_flight_below(const sdk::Client& client, std::size_t limit) {
+    const auto deadline = Clock::now() + timeout_;
+    for (;;) {
+      const sdk::ClientStats stats = client.stats();
+      std::unique_lock lock(answers_.mutex);
+      if (in_flight(stats) < limit) return true;
+      if (Clock::now() >= deadline) return false;
+      // Polled too: drops are counted in the SDK's stats, not signalled.
+      answers_.changed.wait_for(lock, std::chrono::milliseconds(20));
+    }
+  }
+
+  int stream(sdk::Client& client) {
+    const std::vector<Event> events = merged_events(rec_);
+    std::size_t frames_total = 0;
+    for (const Event& e : events) frames_total += e.kind == Event::kFrame ? 1 : 0;
+    if (events.empty()) return kExitOk;
+
+    const auto wall_start = Clock::now();
+    const TimeNs t0 = events.front().send_t_ns;
+    std::size_t next_progress = 1;
+    for (const Event& e : events) {
+      if (!flags_.fast) {
+        const double offset_ns = static_cast<double>(e.send_t_ns - t0) / flags_.rate;
+        std::this_thread::sleep_until(wall_start + std::chrono::nanoseconds(static_cast<std::int64_t>(offset_ns)));
+      }
+      sdk::Result r = sdk::Result::kOk;
+      if (e.kind == Event::kYaw) {
+        const YawRow& y = rec_.yaw[e.index];
+        r = client.send_yaw(y.t_ns, y.yaw_rad, to_sdk(y.source));
+      } else if (e.kind == Event::kOdom) {
+        const OdomRow& o = rec_.odom[e.index];
+        r = client.send_odometry({o.t_ns, o.x_m, o.y_m, o.yaw_rad, o.vx_mps, o.wz_radps});
+      } else {
+        if (!wait_in_flight_below(client, kMaxFramesInFlight)) {
+          ctx_.err << "vlp-admin: replay: the server answered none of the last " << kMaxFramesInFlight
+                   << " frames within " << ctx_.global.timeout_s << " s\n";
+          return kExitConnection;
+        }
+        if (int code = send_frame(client, e.index); code != kExitOk) return code;
+        if (frames_sent_ * kProgressSteps >= next_progress * frames_total) {
+          ctx_.err << "vlp-admin: replay: " << frames_sent_ << "/" << frames_total << " frames sent ("
+                   << (frames_sent_ * 100 / frames_total) << " %)\n";
+          while (next_progress * frames_total <= frames_sent_ * kProgressSteps) ++next_progress;
+        }
+        continue;
+      }
+      if (r != sdk::Result::kOk) {
+        ctx_.err << "vlp-admin: replay: the SDK refused a " << (e.kind == Event::kYaw ? "yaw" : "odometry")
+                 << " sample at t_ns " << e.send_t_ns << ": " << sdk::to_string(r) << "\n";
+        return r == sdk::Result::kInvalidValue || r == sdk::Result::kTimestampOutOfOrder ? kExitBadFile
+                                                                                          : kExitConnection;
+      }
+    }
+    return kExitOk;
+  }
+
+  // One frame: a full sensor image through send_frame (the SDK finds the
+  // LEDs), otherwise all the crops sharing its t_ns through send_crops.
+  int send_frame(sdk::Client& client, std::size_t first) {
+    const TimeNs t_ns = rec_.frames[first].t_ns;
+    std::vector<GrayImage> images;
+    for (std::size_t j = first; j < rec_.frames.size() && rec_.frames[j].t_ns == t_ns; ++j) {
+      auto image = load_frame_image(rec_, rec_.frames[j]);
+      if (!image) {
+        ctx_.err << "vlp-admin: " << image.error().message << "\n";
+        return kExitBadFile;
+      }
+      images.push_back(std::move(*image));
+    }
+    const FrameRow& row = rec_.frames[first];
+    const GrayImage& img = images.front();
+    const bool full = images.size() == 1 && row.roi_x == 0 && row.roi_y == 0 &&
+                      img.width_px == rec_.meta.camera.width_px && img.height_px == rec_.meta.camera.height_px;
+    std::uint64_t frame_id = 0;
+    sdk::Result r = sdk::Result::kOk;
+    if (full) {
+      r = client.send_frame(t_ns, {img.pixels.data(), img.width_px, img.height_px, img.width_px}, &frame_id);
+    } else {
+      if (images.size() > sdk::kMaxCropsPerFrame) {
+        ctx_.err << "vlp-admin: " << (rec_.dir / kFramesCsvName).string() << ": frame at t_ns " << t_ns << " has "
+                 << images.size() << " crops, more than the " << sdk::kMaxCropsPerFrame << " the SDK sends\n";
+        return kExitBadFile;
+      }
+      std::vector<sdk::Crop> crops;
+      for (std::size_t k = 0; k < images.size(); ++k) {
+        const FrameRow& f = rec_.frames[first + k];
+        const GrayImage& c = images[k];
+        crops.push_back({f.roi_x, f.roi_y, {c.pixels.data(), c.width_px, c.height_px, c.width_px}});
+      }
+      r = client.send_crops(t_ns, crops, &frame_id);
+    }
+    if (r != sdk::Result::kOk) {
+      ctx_.err << "vlp-admin: replay: the SDK refused the frame at t_ns " << t_ns << " ("
+               << rec_.frames[first].image << "): " << sdk::to_string(r) << "\n";
+      return r == sdk::Result::kInvalidArgument || r == sdk::Result::kTimestampOutOfOrder ? kExitBadFile
+                                                                                           : kExitConnection;
+    }
+    std::lock_guard lock(answers_.mutex);
+    ++frames_sent_;
+    return kExitOk;
+  }
+
+  bool wait_for_answers(const sdk::Client& client) {
+    return wait_in_flight_below(client, 1);
+  }
+
+  int finish(const sdk::ClientStats& stats, bool all_answered) {
+    std::vector<PositionRow> rows;
+    std::size_t no_fixes = 0;
+    {
+      std::lock_guard lock(answers_.mutex);
+      no_fixes = answers_.no_fixes;
+      for (const sdk::Position& p : answers_.positions) {
+        PositionRow row;
+        row.t_ns = p.t_ns;
+        row.x_m = p.x_m;
+        row.y_m = p.y_m;
+        row.z_m = p.z_m;
+        row.yaw_rad = p.yaw_rad;
+        row.source = from_sdk(p.source);
+        row.led_ids = p.led_ids;
+        rows.push_back(std::move(row));
+      }
+    }
+    // positions.csv is in t_ns order; answers come in server order.
+    std::stable_sort(rows.begin(), rows.end(), [](const PositionRow& a, const PositionRow& b) { return a.t_ns < b.t_ns; });
+
+    const std::filesystem::path out = flags_.out_dir.empty() ? rec_.dir : std::filesystem::path(flags_.out_dir);
+    std::error_code ec;
+    std::filesystem::create_directories(out, ec);
+    if (ec) {
+      ctx_.err << "vlp-admin: cannot create " << out.string() << ": " << ec.message() << "\n";
+      return kExitBadFile;
+    }
+    const std::filesystem::path path = out / kPositionsCsvName;
+    if (Status s = write_positions_csv(path, rows); !s) {
+      ctx_.err << "vlp-admin: " << s.error().message << "\n";
+      return kExitBadFile;
+    }
+
+    ctx_.out << "replayed " << frames_sent_ << " frames of '" << rec_.meta.building << "' to " << ctx_.global.server
+             << ": " << rows.size() << " positions, " << no_fixes << " without a fix";
+    const std::uint64_t dropped = stats.frames_dropped_server + stats.frames_dropped_queue;
+    if (dropped > 0) ctx_.out << ", " << dropped << " dropped";
+    ctx_.out << "\nwrote " << path.string() << "\n";
+    if (!rec_.truth.empty()) {
+      const evaluation::RecordingScore score = evaluation::score_recording(rec_, rows, {});
+      if (score.positions) ctx_.out << "\n" << evaluation::format_position_table(*score.positions);
+    }
+    if (!all_answered) {
+      std::lock_guard lock(answers_.mutex);
+      ctx_.err << "vlp-admin: replay: " << frames_sent_ - std::min(frames_sent_, answers_.answered.size())
+               << " frames unanswered after " << ctx_.global.timeout_s << " s\n";
+      return kExitConnection;
+    }
+    return kExitOk;
+  }
+
+  CommandContext& ctx_;
+  const ReplayFlags& flags_;
+  const Recording& rec_;
+  std::chrono::duration<double> timeout_;
+  Answers answers_;
+  std::size_t frames_sent_ = 0;  // guarded by answers_.mutex
+};
+
+int run_replay(CommandContext& ctx, const ReplayFlags& flags) {
+  auto recording = read_recording(flags.recording);
+  if (!recording) {
+    ctx.err << "vlp-admin: " << recording.error().message << "\n";
+    return kExitBadFile;
+  }
+  Replayer replayer(ctx, flags, *recording);
+  return replayer.run();
+}
+
+}  // namespace
+
+void register_replay_command(CLI::App& app, CommandContext& ctx) {
+  auto flags = std::make_shared<ReplayFlags>();
+  CLI::App* replay = app.add_subcommand(
+      "replay", "stream a recording through the SDK to the server; write positions.csv and score it against truth.csv");
+  replay->add_option("RECORDING", flags->recording, "recording folder (../shared/recording-format.md)")->required();
+  auto* rate = replay->add_option("--rate", flags->rate, "speed relative to the recording's real rate")
+                   ->check(CLI::Range(1e-3, kMaxRate))
+                   ->capture_default_str();
+  replay->add_flag("--fast", flags->fast, "as fast as the server answers")->excludes(rate);
+  replay->add_option("-o,--out", flags->out_dir, "folder for positions.csv (default: the recording)");
+  replay->add_option("--robot-id", flags->robot_id, "robot id in the handshake")->capture_default_str();
+  replay->add_option("--credentials", flags->credentials, "the server's robot token")->envname("VLP_ROBOT_TOKEN");
+  replay->add_option("--sync", flags->sync, "yaw synchronization policy")
+      ->check(CLI::IsMember({"filter", "latest", "interpolate"}))
+      ->capture_default_str();
+  replay->callback([&ctx, flags] { ctx.action = [&ctx, flags] { return run_replay(ctx, *flags); }; });
+}
+
+}  // namespace vlp::admin
