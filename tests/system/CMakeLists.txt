@@ -7,3 +7,7 @@ foreach(t IN ITEMS server_protocol_test)
     set_property(SOURCE ${t}.cpp APPEND PROPERTY COMPILE_OPTIONS -Wno-null-dereference -Wno-mismatched-new-delete)
   endif()
 endforeach()
+
+# The server against a raw protocol client: bad input, positions, map upload.
+vlp_add_test(server_system_test SOURCES server_system_test.cpp LIBS vlp_server vlp_proto vlp_storage vlp_codec vlp_sim vlp_recording)
+set_property(SOURCE server_system_test.cpp APPEND PROPERTY COMPILE_OPTIONS -Wno-null-dereference -Wno-mismatched-new-delete)

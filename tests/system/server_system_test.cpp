@@ -1,0 +1,676 @@
+// vlp-server over loopback with a raw protocol client: the server library on
+// 127.0.0.1 port 0 with a temporary SQLite map database holding a simulated
+// building's map. Every bad-input test asserts the specific ResultCode while a
+// second, well-behaved robot connection keeps getting its frames answered
+// (the fixture checks it before and after each test). Also: a real Position
+// for a simulated crop, a map upload while a robot streams, Ping -> Pong and
+// the idle timeout. Waits have generous deadlines; nothing asserts on speed.
+
+#include <poll.h>
+#include <sys/socket.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <limits>
+#include <memory>
+#include <optional>
+#include <random>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <boost/asio/connect.hpp>
+#include <boost/asio/io_context.hpp>
+#include <boost/asio/ip/tcp.hpp>
+#include <boost/asio/write.hpp>
+#include <gtest/gtest.h>
+
+#include "proto/conversions.h"
+#include "proto/framing.h"
+#include "proto/result_codes.h"
+#include "recording/recording_reader.h"
+#include "server/server.h"
+#include "server/store_map_source.h"
+#include "sim/recording_output.h"
+#include "sim/scenario.h"
+#include "sim/simulation.h"
+#include "storage/map_store.h"
+
+namespace vlp {
+namespace {
+
+using namespace std::chrono_literals;
+namespace asio = boost::asio;
+using proto::MessageType;
+
+constexpr int kFrames = 30;  // 1 s of the moving scenario at 30 Hz
+constexpr const char* kAdminToken = "system-test-admin";
+constexpr auto kReadTimeout = 10s;
+
+std::filesystem::path temp_dir(const std::string& name) {
+  auto dir = std::filesystem::temp_directory_path() /
+             ("vlp-server-system-" + name + "-" + std::to_string(std::random_device{}()));
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+struct Received {
+  MessageType type = MessageType::kError;
+  std::string body;
+};
+
+// A blocking client of the raw protocol: frames out, frames in, with a
+// read deadline. Not thread-safe.
+class RawClient {
+ public:
+  explicit RawClient(std::uint16_t port) : socket_(io_) {
+    boost::system::error_code ec;
+    socket_.connect({asio::ip::address_v4::loopback(), port}, ec);
+    connected_ = !ec;
+  }
+  bool connected() const { return connected_; }
+
+  bool send_bytes(const std::vector<std::uint8_t>& bytes) {
+    boost::system::error_code ec;
+    asio::write(socket_, asio::buffer(bytes), ec);
+    return !ec;
+  }
+  bool send_raw(MessageType type, std::string_view body) { return send_bytes(proto::encode_frame(type, body)); }
+  bool send(MessageType type, const google::protobuf::MessageLite& message) {
+    return send_raw(type, message.SerializeAsString());
+  }
+  void shutdown_send() {
+    boost::system::error_code ec;
+    socket_.shutdown(asio::ip::tcp::socket::shutdown_send, ec);
+  }
+
+  // The next message, or nullopt on close, error or timeout (closed() tells).
+  std::optional<Received> read(std::chrono::milliseconds timeout = kReadTimeout) {
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    std::array<std::uint8_t, proto::kHeaderBytes> header{};
+    if (!read_exact(header.data(), header.size(), deadline)) return std::nullopt;
+    const proto::HeaderResult parsed = proto::parse_header(header, proto::kAbsoluteMaxBodyBytes);
+    if (!parsed.ok) {
+      ADD_FAILURE() << "server sent bad framing: " << parsed.error.message;
+      return std::nullopt;
+    }
+    Received r;
+    r.type = parsed.header.type;
+    r.body.resize(parsed.header.body_bytes);
+    if (!read_exact(reinterpret_cast<std::uint8_t*>(r.body.data()), r.body.size(), deadline)) return std::nullopt;
+    return r;
+  }
+  bool closed() const { return closed_; }
+
+  // True if the server closes the connection (EOF or reset) within timeout,
+  // skipping whatever it still sends.
+  bool wait_closed(std::chrono::milliseconds timeout = kReadTimeout) {
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    while (std::chrono::steady_clock::now() < deadline) {
+      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
+      if (!read(left) && closed_) return true;
+    }
+    return closed_;
+  }
+
+ private:
+  bool read_exact(std::uint8_t* out, std::size_t n, std::chrono::steady_clock::time_point deadline) {
+    std::size_t got = 0;
+    while (got < n) {
+      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
+      if (left.count() <= 0) return false;
+      pollfd p{socket_.native_handle(), POLLIN, 0};
+      const int ready = ::poll(&p, 1, static_cast<int>(left.count()));
+      if (ready <= 0) return false;
+      boost::system::error_code ec;
+      const std::size_t k = socket_.read_some(asio::buffer(out + got, n - got), ec);
+      if (ec) {
+        closed_ = true;
+        return false;
+      }
+      got += k;
+    }
+    return true;
+  }
+
+  asio::io_context io_;
+  asio::ip::tcp::socket socket_;
+  bool connected_ = false;
+  bool closed_ = false;
+};
+
+template <typename Message>
+std::optional<Message> parse_as(const Received& r) {
+  auto parsed = proto::parse<Message>({reinterpret_cast<const std::uint8_t*>(r.body.data()), r.body.size()});
+  if (!parsed.ok()) return std::nullopt;
+  return std::move(*parsed);
+}
+
+std::string describe(const std::optional<Received>& r) {
+  if (!r) return "nothing (closed or timed out)";
+  std::string s = proto::to_string(r->type);
+  if (r->type == MessageType::kError) {
+    if (auto e = parse_as<v1::Error>(*r)) s += " " + proto::to_string(e->code()) + ": " + e->message();
+  }
+  return s;
+}
+
+// Reads the next message, which must be an Error with `code`.
+::testing::AssertionResult expect_error(RawClient& client, v1::ResultCode code, bool fatal,
+                                        std::uint64_t frame_id = 0) {
+  const auto r = client.read();
+  if (!r || r->type != MessageType::kError) {
+    return ::testing::AssertionFailure() << "expected Error " << proto::to_string(code) << ", got " << describe(r);
+  }
+  const auto e = parse_as<v1::Error>(*r);
+  if (!e) return ::testing::AssertionFailure() << "Error body does not parse";
+  if (e->code() != code) {
+    return ::testing::AssertionFailure() << "expected " << proto::to_string(code) << ", got "
+                                         << proto::to_string(e->code()) << ": " << e->message();
+  }
+  if (e->fatal() != fatal) return ::testing::AssertionFailure() << "fatal is " << e->fatal();
+  if (e->frame_id() != frame_id) return ::testing::AssertionFailure() << "frame_id is " << e->frame_id();
+  return ::testing::AssertionSuccess();
+}
+
+class ServerSystemTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    root_ = new std::filesystem::path(temp_dir("suite"));
+    sim::ScenarioOptions options;
+    options.size = kFrames;
+    auto spec = sim::make_scenario("moving", options);
+    ASSERT_TRUE(spec.ok()) << spec.error().message;
+    auto simulation = sim::Simulation::create(*spec, sim::SimulationOptions{});
+    ASSERT_TRUE(simulation.ok()) << simulation.error().message;
+    sim::OutputOptions out;
+    out.crops = true;
+    out.threads = 2;
+    auto written = sim::write_recording(*simulation, *root_ / "recording", out);
+    ASSERT_TRUE(written.ok()) << written.error().message;
+    auto recording = read_recording(*root_ / "recording");
+    ASSERT_TRUE(recording.ok()) << recording.error().message;
+    ASSERT_TRUE(recording->map);
+    recording_ = new Recording(std::move(*recording));
+    server_ = start_server(*root_ / "server", 2000).release();
+  }
+  static void TearDownTestSuite() {
+    if (server_) {
+      server_->request_stop();
+      server_->wait();
+      delete server_;
+    }
+    std::filesystem::remove_all(*root_);
+    delete recording_;
+    delete root_;
+  }
+
+  // A server on 127.0.0.1, any port, over a fresh database holding the map.
+  static std::unique_ptr<server::Server> start_server(const std::filesystem::path& dir, std::uint32_t idle_ms) {
+    std::filesystem::create_directories(dir);
+    auto store = storage::MapStore::open(dir / "maps.db");
+    EXPECT_TRUE(store.ok()) << store.error().message;
+    if (!store.ok()) return nullptr;
+    auto put = (*store)->put_map(*recording_->map);
+    EXPECT_TRUE(put.ok()) << put.error().message;
+    server::ServerConfig config;
+    config.listen_address = "127.0.0.1";
+    config.port = 0;
+    config.data_dir = dir.string();
+    config.admin_token = kAdminToken;
+    config.worker_threads = 2;
+    config.log_level = "warn";
+    config.limits.idle_timeout_ms = idle_ms;
+    config.body_timeout_ms = 2000;
+    auto s = std::make_unique<server::Server>(config, std::make_shared<server::StoreMapSource>(std::move(*store)));
+    const Status started = s->start();
+    EXPECT_TRUE(started.ok()) << started.error().message;
+    return started.ok() ? std::move(s) : nullptr;
+  }
+
+  static v1::Hello hello(const std::string& robot_id, const std::string& building) {
+    v1::Hello h;
+    h.set_protocol_version(1);
+    h.set_robot_id(robot_id);
+    h.set_building(building);
+    *h.mutable_camera() = proto::ToProto(recording_->meta.camera);
+    *h.mutable_mount() = proto::ToProto(recording_->meta.mount);
+    h.set_sync_policy(v1::SYNC_POLICY_INTERPOLATE);
+    return h;
+  }
+
+  // Connects and handshakes; the HelloReply must be OK.
+  static std::unique_ptr<RawClient> robot(std::uint16_t port, const std::string& robot_id,
+                                          v1::HelloReply* reply_out = nullptr) {
+    auto client = std::make_unique<RawClient>(port);
+    EXPECT_TRUE(client->connected());
+    EXPECT_TRUE(client->send(MessageType::kHello, hello(robot_id, recording_->meta.building)));
+    const auto r = client->read();
+    EXPECT_TRUE(r && r->type == MessageType::kHelloReply) << describe(r);
+    if (!r || r->type != MessageType::kHelloReply) return nullptr;
+    const auto reply = parse_as<v1::HelloReply>(*r);
+    EXPECT_TRUE(reply);
+    EXPECT_EQ(reply->result(), v1::RESULT_CODE_OK) << reply->message();
+    if (reply_out) *reply_out = *reply;
+    return client;
+  }
+
+  static v1::Yaw yaw(TimeNs t_ns, double yaw_rad) {
+    v1::Yaw y;
+    y.set_t_ns(t_ns);
+    y.set_yaw_rad(yaw_rad);
+    y.set_source(v1::YAW_SOURCE_IMU);
+    return y;
+  }
+
+  static v1::Frame empty_frame(std::uint64_t frame_id, TimeNs t_ns) {
+    v1::Frame f;
+    f.set_frame_id(frame_id);
+    f.set_t_ns(t_ns);
+    f.set_sensor_width_px(static_cast<std::uint32_t>(recording_->meta.camera.width_px));
+    f.set_sensor_height_px(static_cast<std::uint32_t>(recording_->meta.camera.height_px));
+    return f;
+  }
+
+  // A valid frame (no light: yaw around it, no crops) must be answered with
+  // a Position or NoFix carrying its id.
+  struct Streamer {
+    std::uint64_t next_id = 1;
+    TimeNs t_ns = 1'000'000'000;
+  };
+  static ::testing::AssertionResult served(RawClient& client, Streamer& s) {
+    const std::uint64_t id = s.next_id++;
+    const TimeNs t = s.t_ns;
+    s.t_ns += 100'000'000;
+    client.send(MessageType::kYaw, yaw(t - 1'000'000, 0.1));
+    client.send(MessageType::kYaw, yaw(t + 40'000'000, 0.1));
+    client.send(MessageType::kFrame, empty_frame(id, t));
+    const auto r = client.read();
+    if (!r) return ::testing::AssertionFailure() << "no answer to frame " << id << ": " << describe(r);
+    if (r->type == MessageType::kNoFix) {
+      const auto n = parse_as<v1::NoFix>(*r);
+      if (n && n->frame_id() == id) return ::testing::AssertionSuccess();
+    } else if (r->type == MessageType::kPosition) {
+      const auto p = parse_as<v1::Position>(*r);
+      if (p && p->frame_id() == id) return ::testing::AssertionSuccess();
+    }
+    return ::testing::AssertionFailure() << "frame " << id << " answered with " << describe(r);
+  }
+
+  void SetUp() override {
+    ASSERT_TRUE(server_);
+    good_ = robot(server_->port(), "well-behaved-robot");
+    ASSERT_TRUE(good_);
+    ASSERT_TRUE(served(*good_, good_stream_));
+  }
+  void TearDown() override {
+    if (good_) {
+      EXPECT_TRUE(served(*good_, good_stream_)) << "the other robot is still served after the bad input";
+      EXPECT_TRUE(served(*good_, good_stream_));
+    }
+  }
+
+  // The crops of the recording's frame group starting at frames[index].
+  static v1::Frame recording_frame(std::size_t index, std::uint64_t frame_id) {
+    const Recording& rec = *recording_;
+    const TimeNs t_ns = rec.frames[index].t_ns;
+    v1::Frame f = empty_frame(frame_id, t_ns);
+    for (std::size_t j = index; j < rec.frames.size() && rec.frames[j].t_ns == t_ns; ++j) {
+      auto image = load_frame_image(rec, rec.frames[j]);
+      EXPECT_TRUE(image.ok()) << image.error().message;
+      std::ifstream in(rec.dir / rec.frames[j].image, std::ios::binary);
+      std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+      v1::Crop* c = f.add_crops();
+      c->set_roi_x(rec.frames[j].roi_x);
+      c->set_roi_y(rec.frames[j].roi_y);
+      c->set_width_px(static_cast<std::uint32_t>(image->width_px));
+      c->set_height_px(static_cast<std::uint32_t>(image->height_px));
+      c->set_encoding(v1::IMAGE_ENCODING_PNG);
+      c->set_data(bytes);
+    }
+    return f;
+  }
+
+  // First index of each frame group (crops of one camera frame).
+  static std::vector<std::size_t> frame_groups() {
+    std::vector<std::size_t> groups;
+    const auto& frames = recording_->frames;
+    for (std::size_t i = 0; i < frames.size(); ++i) {
+      if (i == 0 || frames[i].t_ns != frames[i - 1].t_ns) groups.push_back(i);
+    }
+    return groups;
+  }
+
+  // Streams the recording's yaw up to `until_ns` (from *next_yaw on).
+  static void send_yaw_until(RawClient& client, std::size_t* next_yaw, TimeNs until_ns) {
+    const auto& rows = recording_->yaw;
+    while (*next_yaw < rows.size() && rows[*next_yaw].t_ns <= until_ns) {
+      client.send(MessageType::kYaw, yaw(rows[*next_yaw].t_ns, rows[*next_yaw].yaw_rad));
+      ++*next_yaw;
+    }
+  }
+
+  // Truth at t_ns, linearly interpolated.
+  static std::optional<PoseRow> truth_at(TimeNs t_ns) {
+    const auto& truth = recording_->truth;
+    for (std::size_t i = 0; i + 1 < truth.size(); ++i) {
+      if (truth[i].t_ns <= t_ns && t_ns <= truth[i + 1].t_ns) {
+        const double span = static_cast<double>(truth[i + 1].t_ns - truth[i].t_ns);
+        const double a = span > 0 ? static_cast<double>(t_ns - truth[i].t_ns) / span : 0.0;
+        PoseRow p = truth[i];
+        p.x_m += a * (truth[i + 1].x_m - truth[i].x_m);
+        p.y_m += a * (truth[i + 1].y_m - truth[i].y_m);
+        return p;
+      }
+    }
+    if (!truth.empty() && truth.front().t_ns == t_ns) return truth.front();
+    return std::nullopt;
+  }
+
+  static inline std::filesystem::path* root_ = nullptr;
+  static inline Recording* recording_ = nullptr;
+  static inline server::Server* server_ = nullptr;
+  std::unique_ptr<RawClient> good_;
+  Streamer good_stream_;
+};
+
+// ---- framing: fatal, the connection closes ----------------------------------
+
+TEST_F(ServerSystemTest, TruncatedFrameIsRefusedAndClosed) {
+  RawClient bad(server_->port());
+  ASSERT_TRUE(bad.connected());
+  auto header = proto::encode_header(MessageType::kPing, 100);
+  std::vector<std::uint8_t> bytes(header.begin(), header.end());
+  bytes.resize(bytes.size() + 10, 0x08);  // 10 of the promised 100 bytes
+  ASSERT_TRUE(bad.send_bytes(bytes));
+  bad.shutdown_send();
+  EXPECT_TRUE(expect_error(bad, v1::RESULT_CODE_TRUNCATED_MESSAGE, true));
+  EXPECT_TRUE(bad.wait_closed());
+}
+
+TEST_F(ServerSystemTest, LengthOverTheLimitIsMessageTooLarge) {
+  RawClient bad(server_->port());
+  ASSERT_TRUE(bad.connected());
+  // The default limit is 4 MiB; promise one byte more and send nothing else.
+  auto header = proto::encode_header(MessageType::kFrame, (4u << 20) + 1);
+  ASSERT_TRUE(bad.send_bytes({header.begin(), header.end()}));
+  EXPECT_TRUE(expect_error(bad, v1::RESULT_CODE_MESSAGE_TOO_LARGE, true));
+  EXPECT_TRUE(bad.wait_closed());
+}
+
+TEST_F(ServerSystemTest, WrongMagicIsBadMagic) {
+  RawClient bad(server_->port());
+  ASSERT_TRUE(bad.connected());
+  ASSERT_TRUE(bad.send_bytes({'X', 'L', 1, 10, 0, 0, 0, 0}));
+  EXPECT_TRUE(expect_error(bad, v1::RESULT_CODE_BAD_MAGIC, true));
+  EXPECT_TRUE(bad.wait_closed());
+}
+
+TEST_F(ServerSystemTest, WrongVersionIsUnsupportedVersion) {
+  RawClient bad(server_->port());
+  ASSERT_TRUE(bad.connected());
+  ASSERT_TRUE(bad.send_bytes({'V', 'L', 2, 10, 0, 0, 0, 0}));
+  EXPECT_TRUE(expect_error(bad, v1::RESULT_CODE_UNSUPPORTED_VERSION, true));
+  EXPECT_TRUE(bad.wait_closed());
+}
+
+TEST_F(ServerSystemTest, UnknownMessageTypeIsRefused) {
+  RawClient bad(server_->port());
+  ASSERT_TRUE(bad.connected());
+  ASSERT_TRUE(bad.send_bytes({'V', 'L', 1, 99, 0, 0, 0, 0}));
+  EXPECT_TRUE(expect_error(bad, v1::RESULT_CODE_UNKNOWN_MESSAGE_TYPE, true));
+  EXPECT_TRUE(bad.wait_closed());
+}
+
+// ---- session rules ------------------------------------------------------------
+
+TEST_F(ServerSystemTest, MalformedBodyIsRefusedAndTheSessionGoesOn) {
+  auto bad = robot(server_->port(), "malformed-robot");
+  ASSERT_TRUE(bad);
+  ASSERT_TRUE(bad->send_raw(MessageType::kFrame, std::string("\xff\xff\xff\xff\xff\xff", 6)));
+  EXPECT_TRUE(expect_error(*bad, v1::RESULT_CODE_MALFORMED_MESSAGE, false));
+  Streamer s;
+  EXPECT_TRUE(served(*bad, s)) << "the session goes on after a malformed body";
+}
+
+TEST_F(ServerSystemTest, UnknownBuildingIsRefusedInHelloReply) {
+  RawClient bad(server_->port());
+  ASSERT_TRUE(bad.connected());
+  ASSERT_TRUE(bad.send(MessageType::kHello, hello("lost-robot", "no-such-building")));
+  const auto r = bad.read();
+  ASSERT_TRUE(r && r->type == MessageType::kHelloReply) << describe(r);
+  const auto reply = parse_as<v1::HelloReply>(*r);
+  ASSERT_TRUE(reply);
+  EXPECT_EQ(reply->result(), v1::RESULT_CODE_UNKNOWN_BUILDING) << reply->message();
+  EXPECT_TRUE(bad.wait_closed());
+}
+
+TEST_F(ServerSystemTest, FrameBeforeHandshakeIsHandshakeRequired) {
+  RawClient bad(server_->port());
+  ASSERT_TRUE(bad.connected());
+  ASSERT_TRUE(bad.send(MessageType::kFrame, empty_frame(1, 1'000'000'000)));
+  EXPECT_TRUE(expect_error(bad, v1::RESULT_CODE_HANDSHAKE_REQUIRED, false));
+  // Not fatal: a Hello afterwards is accepted.
+  ASSERT_TRUE(bad.send(MessageType::kHello, hello("late-robot", recording_->meta.building)));
+  const auto r = bad.read();
+  ASSERT_TRUE(r && r->type == MessageType::kHelloReply) << describe(r);
+  EXPECT_EQ(parse_as<v1::HelloReply>(*r)->result(), v1::RESULT_CODE_OK);
+}
+
+TEST_F(ServerSystemTest, CorruptPngCropIsBadImage) {
+  auto bad = robot(server_->port(), "corrupt-png-robot");
+  ASSERT_TRUE(bad);
+  v1::Frame f = empty_frame(7, 2'000'000'000);
+  v1::Crop* c = f.add_crops();
+  c->set_roi_x(10);
+  c->set_roi_y(10);
+  c->set_width_px(16);
+  c->set_height_px(16);
+  c->set_encoding(v1::IMAGE_ENCODING_PNG);
+  c->set_data("this is not a PNG file at all, just some text");
+  ASSERT_TRUE(bad->send(MessageType::kFrame, f));
+  EXPECT_TRUE(expect_error(*bad, v1::RESULT_CODE_BAD_IMAGE, false, 7));
+}
+
+TEST_F(ServerSystemTest, OversizedCropIsImageTooLarge) {
+  auto bad = robot(server_->port(), "oversized-crop-robot");
+  ASSERT_TRUE(bad);
+  // max_crop_pixels is 256 * 256 by default; 257 x 257 is one row and column more.
+  const std::uint32_t side = 257;
+  ASSERT_GE(recording_->meta.camera.width_px, static_cast<int>(side));
+  ASSERT_GE(recording_->meta.camera.height_px, static_cast<int>(side));
+  v1::Frame f = empty_frame(8, 2'000'000'000);
+  v1::Crop* c = f.add_crops();
+  c->set_width_px(side);
+  c->set_height_px(side);
+  c->set_encoding(v1::IMAGE_ENCODING_RAW_GRAY8);
+  c->set_data(std::string(side * side, '\0'));
+  ASSERT_TRUE(bad->send(MessageType::kFrame, f));
+  EXPECT_TRUE(expect_error(*bad, v1::RESULT_CODE_IMAGE_TOO_LARGE, false, 8));
+}
+
+TEST_F(ServerSystemTest, NanYawIsInvalidValue) {
+  auto bad = robot(server_->port(), "nan-yaw-robot");
+  ASSERT_TRUE(bad);
+  ASSERT_TRUE(bad->send(MessageType::kYaw, yaw(1'000'000'000, std::numeric_limits<double>::quiet_NaN())));
+  EXPECT_TRUE(expect_error(*bad, v1::RESULT_CODE_INVALID_VALUE, false));
+  Streamer s;
+  s.t_ns = 2'000'000'000;
+  EXPECT_TRUE(served(*bad, s)) << "not fatal";
+}
+
+TEST_F(ServerSystemTest, YawGoingBackwardsIsTimestampOutOfOrder) {
+  auto bad = robot(server_->port(), "backwards-robot");
+  ASSERT_TRUE(bad);
+  ASSERT_TRUE(bad->send(MessageType::kYaw, yaw(2'000'000'000, 0.2)));
+  ASSERT_TRUE(bad->send(MessageType::kYaw, yaw(1'000'000'000, 0.2)));
+  EXPECT_TRUE(expect_error(*bad, v1::RESULT_CODE_TIMESTAMP_OUT_OF_ORDER, false));
+  Streamer s;
+  s.t_ns = 3'000'000'000;
+  EXPECT_TRUE(served(*bad, s)) << "not fatal";
+}
+
+TEST_F(ServerSystemTest, PingIsAnsweredWithPong) {
+  auto client = robot(server_->port(), "pinging-robot");
+  ASSERT_TRUE(client);
+  v1::Ping ping;
+  ping.set_nonce(424242);
+  ping.set_client_send_ns(123456789);
+  ASSERT_TRUE(client->send(MessageType::kPing, ping));
+  const auto r = client->read();
+  ASSERT_TRUE(r && r->type == MessageType::kPong) << describe(r);
+  const auto pong = parse_as<v1::Pong>(*r);
+  ASSERT_TRUE(pong);
+  EXPECT_EQ(pong->nonce(), 424242u);
+  EXPECT_EQ(pong->client_send_ns(), 123456789);
+  EXPECT_GT(pong->server_receive_ns(), 0);
+  EXPECT_LE(pong->server_receive_ns(), pong->server_send_ns());
+}
+
+// ---- positions and maps ---------------------------------------------------------
+
+TEST_F(ServerSystemTest, SimulatedCropGivesTheRenderedPosition) {
+  auto client = robot(server_->port(), "positioned-robot");
+  ASSERT_TRUE(client);
+  const std::vector<std::size_t> groups = frame_groups();
+  ASSERT_GE(groups.size(), 3u);
+  std::size_t next_yaw = 0;
+  int positions = 0;
+  std::uint64_t id = 100;
+  for (std::size_t k = 0; k < groups.size() && k < 10; ++k) {
+    const TimeNs t_ns = recording_->frames[groups[k]].t_ns;
+    send_yaw_until(*client, &next_yaw, t_ns + 100'000'000);
+    ASSERT_TRUE(client->send(MessageType::kFrame, recording_frame(groups[k], ++id)));
+    const auto r = client->read();
+    ASSERT_TRUE(r && (r->type == MessageType::kPosition || r->type == MessageType::kNoFix)) << describe(r);
+    if (r->type != MessageType::kPosition) continue;
+    const auto p = parse_as<v1::Position>(*r);
+    ASSERT_TRUE(p);
+    EXPECT_EQ(p->frame_id(), id);
+    EXPECT_EQ(p->t_ns(), t_ns);
+    if (p->source() != v1::POSITION_SOURCE_VLP) continue;
+    const auto truth = truth_at(t_ns);
+    ASSERT_TRUE(truth);
+    EXPECT_NEAR(p->x_m(), truth->x_m, 0.05) << "frame " << k;
+    EXPECT_NEAR(p->y_m(), truth->y_m, 0.05) << "frame " << k;
+    EXPECT_EQ(p->covariance_size(), 36);
+    EXPECT_GT(p->led_ids_size(), 0);
+    ++positions;
+  }
+  EXPECT_GE(positions, 1) << "at least one VLP fix from the simulated crops";
+}
+
+TEST_F(ServerSystemTest, MapUploadWhileStreamingSwitchesTheSessionToTheNewVersion) {
+  v1::HelloReply hello_reply;
+  auto client = robot(server_->port(), "streaming-robot", &hello_reply);
+  ASSERT_TRUE(client);
+  const std::uint64_t old_version = hello_reply.map_version();
+  ASSERT_GT(old_version, 0u);
+  const std::vector<std::size_t> groups = frame_groups();
+  std::size_t next_yaw = 0;
+  std::uint64_t id = 0;
+  std::uint64_t new_version = 0;
+  int positions_after = 0;
+  const std::size_t half = groups.size() / 2;
+  for (std::size_t k = 0; k < groups.size(); ++k) {
+    if (k == half) {
+      RawClient admin(server_->port());
+      ASSERT_TRUE(admin.connected());
+      v1::AdminRequest request;
+      request.set_request_id(77);
+      request.set_credentials(kAdminToken);
+      *request.mutable_map_put()->mutable_map() = proto::ToProto(*recording_->map);
+      ASSERT_TRUE(admin.send(MessageType::kAdminRequest, request));
+      const auto r = admin.read();
+      ASSERT_TRUE(r && r->type == MessageType::kAdminReply) << describe(r);
+      const auto reply = parse_as<v1::AdminReply>(*r);
+      ASSERT_TRUE(reply);
+      EXPECT_EQ(reply->request_id(), 77u);
+      ASSERT_EQ(reply->result(), v1::RESULT_CODE_OK) << reply->message();
+      new_version = reply->map_summary().version();
+      ASSERT_GT(new_version, old_version);
+    }
+    const TimeNs t_ns = recording_->frames[groups[k]].t_ns;
+    send_yaw_until(*client, &next_yaw, t_ns + 100'000'000);
+    ASSERT_TRUE(client->send(MessageType::kFrame, recording_frame(groups[k], ++id)));
+    const auto r = client->read();
+    ASSERT_TRUE(r && (r->type == MessageType::kPosition || r->type == MessageType::kNoFix))
+        << "frame " << k << ": " << describe(r);
+    if (r->type != MessageType::kPosition) continue;
+    const auto p = parse_as<v1::Position>(*r);
+    ASSERT_TRUE(p);
+    EXPECT_EQ(p->frame_id(), id);
+    if (k < half) {
+      EXPECT_EQ(p->map_version(), old_version) << "frame " << k;
+    } else {
+      EXPECT_EQ(p->map_version(), new_version) << "frame " << k << " after the upload";
+      ++positions_after;
+    }
+  }
+  EXPECT_GE(positions_after, 1) << "the session was not dropped and kept getting positions";
+}
+
+// ---- idle timeout (its own server: a short idle timeout) -------------------------
+
+TEST(ServerIdleTest, SilentClientIsClosedAfterTheIdleTimeout) {
+  // The suite's recording is not needed: a map with one LED is enough.
+  const auto dir = temp_dir("idle");
+  auto store = storage::MapStore::open(dir / "maps.db");
+  ASSERT_TRUE(store.ok()) << store.error().message;
+  LedMap map;
+  map.building = "idle-building";
+  Led led;
+  led.id = 1;
+  led.frequency_hz = 2000;
+  led.position_m = {1.0, 1.0, 3.0};
+  led.diameter_m = 0.1;
+  map.leds.push_back(led);
+  auto put = (*store)->put_map(map);
+  ASSERT_TRUE(put.ok()) << put.error().message;
+  server::ServerConfig config;
+  config.listen_address = "127.0.0.1";
+  config.port = 0;
+  config.data_dir = dir.string();
+  config.admin_token = kAdminToken;
+  config.worker_threads = 1;
+  config.log_level = "warn";
+  config.limits.idle_timeout_ms = 300;
+  server::Server server(config, std::make_shared<server::StoreMapSource>(std::move(*store)));
+  ASSERT_TRUE(server.start().ok());
+
+  // A client that keeps pinging stays connected all along.
+  RawClient lively(server.port());
+  RawClient silent(server.port());
+  ASSERT_TRUE(lively.connected());
+  ASSERT_TRUE(silent.connected());
+  const auto start = std::chrono::steady_clock::now();
+  for (int i = 0; i < 8; ++i) {
+    v1::AdminRequest request;  // an admin session: no camera needed
+    request.set_request_id(static_cast<std::uint64_t>(i + 1));
+    request.set_credentials(kAdminToken);
+    request.mutable_map_list();
+    ASSERT_TRUE(lively.send(MessageType::kAdminRequest, request));
+    const auto r = lively.read();
+    ASSERT_TRUE(r && r->type == MessageType::kAdminReply) << describe(r);
+    std::this_thread::sleep_for(100ms);
+  }
+  EXPECT_TRUE(expect_error(silent, v1::RESULT_CODE_IDLE_TIMEOUT, true));
+  EXPECT_TRUE(silent.wait_closed(5s));
+  EXPECT_LT(std::chrono::steady_clock::now() - start, 10s);
+  v1::Ping ping;
+  ping.set_nonce(1);
+  ASSERT_TRUE(lively.send(MessageType::kPing, ping));
+  const auto pong = lively.read();
+  EXPECT_TRUE(pong && pong->type == MessageType::kPong) << describe(pong);
+  server.request_stop();
+  server.wait();
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace vlp
