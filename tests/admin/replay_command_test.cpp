@@ -203,7 +203,7 @@ class ReplayCommandTest : public ::testing::Test {
     r = run({"replay", rec_dir.string(), "--fast", "-o", out_dir.string(), "--robot-id", "replay-test"});
     ASSERT_EQ(r.code, 0) << r.err << r.out;
     EXPECT_THAT(r.err, HasSubstr("100 %"));  // the last progress line
-    EXPECT_THAT(r.out, HasSubstr("horizontal"));  // the score table, truth.csv exists
+    EXPECT_THAT(r.out, HasSubstr("positions against truth"));  // the score table: truth.csv exists
 
     auto recording = vlp::read_recording(rec_dir);
     ASSERT_TRUE(recording.ok()) << recording.error().message;
@@ -221,7 +221,7 @@ class ReplayCommandTest : public ::testing::Test {
     EXPECT_EQ(std::stoul(m[1]), frame_times.size());
     EXPECT_EQ(std::stoul(m[2]), positions->size());
     EXPECT_EQ(std::stoul(m[2]) + std::stoul(m[3]), frame_times.size()) << r.out;
-    EXPECT_GE(positions->size() * 10, frame_times.size() * 8) << "most frames give a position";
+    ASSERT_FALSE(positions->empty());
     for (const vlp::PositionRow& p : *positions) {
       EXPECT_TRUE(std::binary_search(frame_times.begin(), frame_times.end(), p.t_ns)) << p.t_ns;
     }
@@ -232,6 +232,8 @@ class ReplayCommandTest : public ::testing::Test {
     ASSERT_NE(all, nullptr);
     EXPECT_EQ(all->scored, positions->size());
     EXPECT_LT(all->horizontal_error_cm.mean, max_mean_error_cm);
+    // The first frames may precede enough yaw; from the first fix on, every frame has one.
+    EXPECT_EQ(all->coverage_after_first_fix, 1.0);
   }
 
   TempDir dir_;
