@@ -29,142 +29,19 @@
 #include "sim/recording_output.h"
 #include "sim/scenario.h"
 #include "sim/simulation.h"
+#include "tests/admin/admin_processes.h"
 
 namespace {
 
 using ::testing::HasSubstr;
+using vlp::admin::testing::AdminRun;
+using vlp::admin::testing::ServerProcess;
+using vlp::admin::testing::TempDir;
+using vlp::admin::testing::admin;
+using vlp::admin::testing::slurp;
 
 const std::string kToken = "replay-e2e-admin-token";
 
-class TempDir {
- public:
-  TempDir() {
-    std::random_device random;
-    path_ = std::filesystem::temp_directory_path() /
-            ("vlp-admin-replay-" + std::to_string(::getpid()) + "-" + std::to_string(random()));
-    std::filesystem::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ignored;
-    std::filesystem::remove_all(path_, ignored);
-  }
-  const std::filesystem::path& path() const { return path_; }
-
- private:
-  std::filesystem::path path_;
-};
-
-std::vector<char*> c_args(std::vector<std::string>& args) {
-  std::vector<char*> out;
-  for (std::string& a : args) out.push_back(a.data());
-  out.push_back(nullptr);
-  return out;
-}
-
-// vlp-server on 127.0.0.1, port 0; the port comes from its "listening on" line.
-class ServerProcess {
- public:
-  explicit ServerProcess(const std::filesystem::path& data_dir) {
-    int out[2];
-    if (::pipe(out) != 0) return;
-    pid_ = ::fork();
-    if (pid_ == 0) {
-      ::dup2(out[1], STDOUT_FILENO);
-      ::close(out[0]);
-      ::close(out[1]);
-      const std::string log = (data_dir / "server.log").string();
-      const int log_fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-      if (log_fd >= 0) ::dup2(log_fd, STDERR_FILENO);
-      std::vector<std::string> args = {VLP_SERVER_BINARY, "--listen",      "127.0.0.1",       "--port",
-                                       "0",               "--data-dir",    data_dir.string(), "--admin-token",
-                                       kToken,            "--map-poll-ms", "100"};
-      ::execv(VLP_SERVER_BINARY, c_args(args).data());
-      ::_exit(127);
-    }
-    ::close(out[1]);
-    out_fd_ = out[0];
-    port_ = wait_for_port(std::chrono::seconds(30));
-  }
-
-  ~ServerProcess() {
-    if (pid_ > 0) {
-      ::kill(pid_, SIGTERM);
-      for (int i = 0; i < 100 && pid_ > 0; ++i) {
-        if (::waitpid(pid_, nullptr, WNOHANG) == pid_) pid_ = -1;
-        else ::usleep(100'000);
-      }
-      if (pid_ > 0) {
-        ::kill(pid_, SIGKILL);
-        ::waitpid(pid_, nullptr, 0);
-      }
-    }
-    if (out_fd_ >= 0) ::close(out_fd_);
-  }
-
-  std::string address() const { return "127.0.0.1:" + std::to_string(port_); }
-  int port() const { return port_; }
-
- private:
-  int wait_for_port(std::chrono::seconds timeout) {
-    const auto deadline = std::chrono::steady_clock::now() + timeout;
-    std::string seen;
-    while (std::chrono::steady_clock::now() < deadline) {
-      pollfd p{out_fd_, POLLIN, 0};
-      if (::poll(&p, 1, 100) <= 0) continue;
-      char buffer[256];
-      const ssize_t n = ::read(out_fd_, buffer, sizeof buffer);
-      if (n <= 0) return 0;
-      seen.append(buffer, static_cast<std::size_t>(n));
-      const std::size_t at = seen.find("listening on ");
-      const std::size_t eol = at == std::string::npos ? at : seen.find('\n', at);
-      if (eol != std::string::npos) {
-        const std::string line = seen.substr(at, eol - at);
-        return std::stoi(line.substr(line.rfind(':') + 1));
-      }
-    }
-    return 0;
-  }
-
-  pid_t pid_ = -1;
-  int out_fd_ = -1;
-  int port_ = 0;
-};
-
-std::string slurp(const std::filesystem::path& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-struct AdminRun {
-  int code = -1;
-  std::string out;
-  std::string err;
-};
-
-AdminRun admin(const std::filesystem::path& scratch, std::vector<std::string> args) {
-  const std::filesystem::path out = scratch / "admin.out";
-  const std::filesystem::path err = scratch / "admin.err";
-  args.insert(args.begin(), VLP_ADMIN_BINARY);
-  const pid_t pid = ::fork();
-  if (pid == 0) {
-    const int o = ::open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    const int e = ::open(err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    ::dup2(o, STDOUT_FILENO);
-    ::dup2(e, STDERR_FILENO);
-    std::vector<std::string> environment = {"PATH=/usr/bin:/bin"};
-    ::execve(VLP_ADMIN_BINARY, c_args(args).data(), c_args(environment).data());
-    ::_exit(127);
-  }
-  int status = 0;
-  ::waitpid(pid, &status, 0);
-  AdminRun r;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  r.out = slurp(out);
-  r.err = slurp(err);
-  return r;
-}
 
 // A simulated recording of `scenario` with `size` frames (stops for grid).
 void simulate(const std::string& scenario, int size, bool crops, const std::filesystem::path& dir) {
@@ -236,8 +113,8 @@ class ReplayCommandTest : public ::testing::Test {
     EXPECT_EQ(all->coverage_after_first_fix, 1.0);
   }
 
-  TempDir dir_;
-  ServerProcess server_{dir_.path()};
+  TempDir dir_{"vlp-admin-replay-"};
+  ServerProcess server_{dir_.path(), kToken};
 };
 
 TEST_F(ReplayCommandTest, CropsOfAMovingRobotGivePositionsCloseToTruth) {
