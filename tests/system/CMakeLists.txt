@@ -1,13 +1,18 @@
-# System tests: server (and SDK) over loopback on port 0 with a temporary
-# database. Each test file is listed only if present, so the SDK engineer
-# can append theirs while the server's are being written.
-foreach(t IN ITEMS server_protocol_test)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${t}.cpp)
-    vlp_add_test(system_${t} SOURCES ${t}.cpp LIBS vlp_server vlp_storage vlp_sim)
-    set_property(SOURCE ${t}.cpp APPEND PROPERTY COMPILE_OPTIONS -Wno-null-dereference -Wno-mismatched-new-delete)
-  endif()
-endforeach()
+# System tests: server and SDK over loopback on port 0 with a temporary
+# map database (docs/architecture.md). GCC 12 reports false positives from
+# inlined Asio code (-Wnull-dereference, -Wmismatched-new-delete on
+# coroutine frames); they are silenced for these sources only.
 
 # The server against a raw protocol client: bad input, positions, map upload.
-vlp_add_test(server_system_test SOURCES server_system_test.cpp LIBS vlp_server vlp_proto vlp_storage vlp_codec vlp_sim vlp_recording)
-set_property(SOURCE server_system_test.cpp APPEND PROPERTY COMPILE_OPTIONS -Wno-null-dereference -Wno-mismatched-new-delete)
+vlp_add_test(server_system_test SOURCES server_system_test.cpp
+  LIBS vlp_server vlp_proto vlp_storage vlp_codec vlp_sim vlp_recording)
+
+# The SDK against the real server library: positions of a simulated run
+# against truth, reconnection across a server restart (docs/sdk.md). It links
+# the static SDK: the server brings vlp_proto too, and the generated protobuf
+# code may be linked only once.
+vlp_add_test(sdk_server_test SOURCES sdk_server_test.cpp
+  LIBS vlp_sdk_static vlp_server vlp_storage vlp_sim vlp_recording vlp_evaluation)
+
+set_property(SOURCE server_system_test.cpp sdk_server_test.cpp APPEND PROPERTY
+  COMPILE_OPTIONS -Wno-null-dereference -Wno-mismatched-new-delete)

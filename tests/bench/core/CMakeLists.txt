@@ -1,6 +1,3 @@
-set(core_benches solver_bench decoder_bench roi_extractor_bench localizer_bench)
-foreach(b IN LISTS core_benches)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${b}.cpp)
-    vlp_add_benchmark(${b} SOURCES ${b}.cpp LIBS vlp_core)
-  endif()
+foreach(b solver_bench decoder_bench roi_extractor_bench localizer_bench)
+  vlp_add_benchmark(${b} SOURCES ${b}.cpp LIBS vlp_core)
 endforeach()
