@@ -12,7 +12,5 @@ function(vlp_add_test name)
 endfunction()
 
 foreach(dir core codec recording sim proto storage evaluation calibration server sdk admin tools system fuzz bench)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
-    add_subdirectory(${dir})
-  endif()
+  add_subdirectory(${dir})
 endforeach()

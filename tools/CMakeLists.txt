@@ -1,6 +1,4 @@
-# One folder per tool; each is optional while it is being built.
+# One folder per tool.
 foreach(tool replay eval loadgen demo_fleet)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${tool}/CMakeLists.txt)
-    add_subdirectory(${tool})
-  endif()
+  add_subdirectory(${tool})
 endforeach()

@@ -8,7 +8,7 @@ vlp_add_test(admin_client_test SOURCES admin_client_test.cpp LIBS vlp_admin Boos
 set_property(SOURCE admin_client_test.cpp cli_test.cpp APPEND PROPERTY COMPILE_OPTIONS -Wno-null-dereference)
 
 # End to end: vlp-admin (the binary) against vlp-server started on port 0.
-if(TARGET vlp-server AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/end_to_end_test.cpp)
+if(TARGET vlp-server)
   vlp_add_test(admin_end_to_end_test SOURCES end_to_end_test.cpp LIBS vlp_recording)
   target_compile_definitions(admin_end_to_end_test PRIVATE
     VLP_SERVER_BINARY="$<TARGET_FILE:vlp-server>" VLP_ADMIN_BINARY="$<TARGET_FILE:vlp-admin>")

@@ -13,7 +13,5 @@ function(vlp_add_benchmark name)
 endfunction()
 
 foreach(dir core codec sim server)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
-    add_subdirectory(${dir})
-  endif()
+  add_subdirectory(${dir})
 endforeach()

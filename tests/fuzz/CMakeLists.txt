@@ -19,7 +19,5 @@ function(vlp_add_fuzzer name)
 endfunction()
 
 foreach(dir codec recording proto storage server)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
-    add_subdirectory(${dir})
-  endif()
+  add_subdirectory(${dir})
 endforeach()
