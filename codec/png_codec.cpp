@@ -8,6 +8,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "codec/gray8_png.h"
 #include "codec/png_header.h"
 
 namespace vlp {
@@ -79,6 +80,10 @@ Expected<GrayImage> decode_png_gray8(std::span<const std::uint8_t> bytes, const 
   if (!header) return header.error();
   if (Status s = check_limits(*header, limits); !s) return s.error();
 
+  // 8-bit gray (everything robots and recordings write) has its own fast
+  // path; other kinds, which only outside tools produce, go through OpenCV.
+  if (codec_detail::is_gray8_progressive(*header)) return codec_detail::decode_gray8_png(bytes, *header);
+
   cv::Mat decoded;
   try {
     // imdecode only reads the buffer; the Mat header needs a non-const pointer.
@@ -118,22 +123,7 @@ Expected<std::vector<std::uint8_t>> encode_png_gray8(const GrayImageView& image,
     return make_error(ErrorCode::kInvalidArgument,
                       "PNG encode: compression level " + std::to_string(compression_level) + " outside 0..9");
   }
-  std::vector<std::uint8_t> out;
-  try {
-    const cv::Mat mat(image.height_px, image.width_px, CV_8UC1,
-                      const_cast<std::uint8_t*>(image.data),  // NOLINT(cppcoreguidelines-pro-type-const-cast)
-                      static_cast<std::size_t>(image.stride_bytes));
-    // The strategy must follow the level: OpenCV resets it when it reads a level.
-    if (!cv::imencode(".png", mat, out,
-                      {cv::IMWRITE_PNG_COMPRESSION, compression_level, cv::IMWRITE_PNG_STRATEGY,
-                       cv::IMWRITE_PNG_STRATEGY_RLE})) {
-      return make_error(ErrorCode::kInternal, "PNG encode: OpenCV refused a " + std::to_string(image.width_px) + "x" +
-                                                  std::to_string(image.height_px) + " image");
-    }
-  } catch (const cv::Exception& e) {
-    return make_error(ErrorCode::kInternal, std::string("PNG encode: ") + e.what());
-  }
-  return out;
+  return codec_detail::encode_gray8_png(image, compression_level);
 }
 
 }  // namespace vlp

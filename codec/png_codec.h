@@ -23,7 +23,7 @@ inline constexpr std::uint64_t kMaxImagePixels = 2048ull * 1536ull * 4ull;
 // largest allowed image fits.
 inline constexpr std::uint64_t kMaxPngDecodedBytes = kMaxImagePixels * 8ull;
 
-inline constexpr int kDefaultPngCompressionLevel = 1;  // zlib level: fast, still ~3x on crops
+inline constexpr int kDefaultPngCompressionLevel = 1;  // fast; ~2x on noisy crops
 inline constexpr int kMinPngCompressionLevel = 0;
 inline constexpr int kMaxPngCompressionLevel = 9;
 
@@ -42,11 +42,10 @@ struct PngLimits {
 // that is not a complete, valid PNG. Never throws.
 Expected<GrayImage> decode_png_gray8(std::span<const std::uint8_t> bytes, const PngLimits& limits = {});
 
-// Encodes 8-bit gray as PNG at zlib level 0..9 (1 is fast and is what robots
-// use for crops), with zlib's RLE strategy: LED images are flat background
-// and stripes, which RLE packs ~15% smaller than the default strategy at
-// the same speed (tests/bench/codec). Errors: kInvalidArgument for an empty view, a stride shorter
-// than the width, or a level outside 0..9.
+// Encodes 8-bit gray as PNG at compression level 0..9 (0 stores, 1 is fast
+// and is what robots use for crops; libdeflate's levels, on zlib's scale)
+// with the Sub row filter, in one IDAT chunk. Errors: kInvalidArgument for
+// an empty view, a stride shorter than the width, or a level outside 0..9.
 Expected<std::vector<std::uint8_t>> encode_png_gray8(const GrayImageView& image,
                                                      int compression_level = kDefaultPngCompressionLevel);
 
