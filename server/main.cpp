@@ -57,6 +57,9 @@ int main(int argc, char** argv) {
   auto* crops = app.add_option("--max-crops-per-frame", flags.limits.max_crops_per_frame, "crops per frame limit");
   auto* poll = app.add_option("--map-poll-ms", flags.map_poll_interval_ms, "map store check interval");
   auto* grace = app.add_option("--shutdown-grace-ms", flags.shutdown_grace_ms, "time to answer in-flight frames");
+  auto* hint_radius = app.add_option("--hint-radius-mm", flags.hint_radius_mm,
+                                     "identify LEDs only this near the last fix (0: off)");
+  auto* hint_age = app.add_option("--hint-max-age-ms", flags.hint_max_age_ms, "oldest fix that still gives a hint");
   auto* level = app.add_option("--log-level", flags.log_level, "trace, debug, info, warn, error, critical, off");
   CLI11_PARSE(app, argc, argv);
 
@@ -91,6 +94,8 @@ int main(int argc, char** argv) {
   if (given(crops)) config.limits.max_crops_per_frame = flags.limits.max_crops_per_frame;
   if (given(poll)) config.map_poll_interval_ms = flags.map_poll_interval_ms;
   if (given(grace)) config.shutdown_grace_ms = flags.shutdown_grace_ms;
+  if (given(hint_radius)) config.hint_radius_mm = flags.hint_radius_mm;
+  if (given(hint_age)) config.hint_max_age_ms = flags.hint_max_age_ms;
   if (given(level)) config.log_level = flags.log_level;
   if (given(policy)) {
     vlp::Expected<vlp::SyncPolicy> parsed = vlp::parse_sync_policy(sync_policy);

@@ -172,8 +172,8 @@ void RobotPipeline::process(QueuedFrame queued) {
     return;
   }
   const DecodedCrops& decoded = std::get<DecodedCrops>(crops);
-  Expected<FrameObservation> observation =
-      decode_frame(decoded.frame, settings_.localizer.camera, localizer_.map().get(), settings_.decoder);
+  Expected<FrameObservation> observation = decode_frame(decoded.frame, settings_.localizer.camera,
+                                                       localizer_.map().get(), settings_.decoder, hint_for(frame.t_ns()));
   Expected<FrameKey> key = observation ? localizer_.add_frame_observation(std::move(*observation))
                                        : Expected<FrameKey>(observation.error());
   if (!key) {
@@ -187,6 +187,13 @@ void RobotPipeline::process(QueuedFrame queued) {
   emit(localizer_.take_outputs());
   expire_now();
   arm_expiry();
+}
+
+std::optional<PositionHint> RobotPipeline::hint_for(TimeNs frame_t_ns) const {
+  if (settings_.hint_radius_m <= 0.0) return std::nullopt;
+  const std::optional<PoseEstimate> last = localizer_.last_vlp_fix();
+  if (!last || frame_t_ns < last->t_ns || frame_t_ns - last->t_ns > settings_.hint_max_age_ns) return std::nullopt;
+  return PositionHint{Eigen::Vector2d(last->pose.x_m, last->pose.y_m), settings_.hint_radius_m};
 }
 
 void RobotPipeline::note_robot_time(TimeNs t_ns, Clock::time_point received) {

@@ -56,6 +56,9 @@ class RobotPipeline : public std::enable_shared_from_this<RobotPipeline> {
     FrameDecoderConfig decoder;
     SessionLimits limits;
     std::string robot_id;  // for logs
+    // Identification near the last VLP fix (ServerConfig::hint_radius_mm).
+    double hint_radius_m = 0.0;  // 0: no hint
+    TimeNs hint_max_age_ns = 0;
   };
 
   static Expected<std::shared_ptr<RobotPipeline>> create(Executor executor, Settings settings,
@@ -94,6 +97,7 @@ class RobotPipeline : public std::enable_shared_from_this<RobotPipeline> {
 
   void drain();  // strand
   void process(QueuedFrame queued);  // strand
+  std::optional<PositionHint> hint_for(TimeNs frame_t_ns) const;  // strand
   void refresh_map();  // strand
   void emit(std::vector<LocalizerOutput> outputs);  // strand
   void expire_now();  // strand

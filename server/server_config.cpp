@@ -90,6 +90,8 @@ Status validate(const ServerConfig& config) {
   if (Status s = check_range("limits.idle_timeout_ms", l.idle_timeout_ms, 100, 3'600'000); !s) return s;
   if (Status s = check_range("max_connections", config.max_connections, 1, kMaxConfigurableConnections); !s) return s;
   if (Status s = check_range("worker_threads", config.worker_threads, 0, kMaxWorkerThreads); !s) return s;
+  if (Status s = check_range("hint_radius_mm", config.hint_radius_mm, 0, 100'000); !s) return s;
+  if (Status s = check_range("hint_max_age_ms", config.hint_max_age_ms, 0, 60'000); !s) return s;
   if (Status s = check_range("map_poll_interval_ms", config.map_poll_interval_ms, 50, 3'600'000); !s) return s;
   if (Status s = check_range("shutdown_grace_ms", config.shutdown_grace_ms, 0, 60'000); !s) return s;
   if (Status s = check_range("body_timeout_ms", config.body_timeout_ms, 100, 600'000); !s) return s;
@@ -107,7 +109,7 @@ Expected<ServerConfig> parse_server_config_json(std::string_view json_text, Serv
       root,
       {"listen_address", "port", "data_dir", "database_path", "metrics_address", "metrics_port",
        "robot_token", "admin_token", "limits", "max_connections", "worker_threads", "default_sync_policy",
-       "map_poll_interval_ms", "shutdown_grace_ms", "body_timeout_ms", "log_level"},
+       "hint_radius_mm", "hint_max_age_ms", "map_poll_interval_ms", "shutdown_grace_ms", "body_timeout_ms", "log_level"},
       ""));
   ServerConfig c = std::move(base);
   VLP_RETURN_IF_ERROR(read_string(root, "listen_address", "", c.listen_address));
@@ -123,6 +125,8 @@ Expected<ServerConfig> parse_server_config_json(std::string_view json_text, Serv
   VLP_RETURN_IF_ERROR(read_string(root, "admin_token", "", c.admin_token));
   VLP_RETURN_IF_ERROR(read_unsigned(root, "max_connections", "", c.max_connections));
   VLP_RETURN_IF_ERROR(read_unsigned(root, "worker_threads", "", c.worker_threads));
+  VLP_RETURN_IF_ERROR(read_unsigned(root, "hint_radius_mm", "", c.hint_radius_mm));
+  VLP_RETURN_IF_ERROR(read_unsigned(root, "hint_max_age_ms", "", c.hint_max_age_ms));
   VLP_RETURN_IF_ERROR(read_unsigned(root, "map_poll_interval_ms", "", c.map_poll_interval_ms));
   VLP_RETURN_IF_ERROR(read_unsigned(root, "shutdown_grace_ms", "", c.shutdown_grace_ms));
   VLP_RETURN_IF_ERROR(read_unsigned(root, "body_timeout_ms", "", c.body_timeout_ms));

@@ -53,6 +53,14 @@ struct ServerConfig {
   // 0 = one per core.
   std::uint32_t worker_threads = 0;
   SyncPolicy default_sync_policy = SyncPolicy::kInterpolate;
+  // Identification near the robot's last VLP fix: only LEDs within
+  // hint_radius_mm of it are candidates, which tells apart LEDs that reuse a
+  // frequency (map validation keeps those 6 m apart, core/led_map.h: a
+  // camera footprint of ~2 m plus 1 m of travel stays inside 3 m and clear
+  // of the twin). A fix older than hint_max_age_ms gives no hint; 0 mm
+  // turns the hint off.
+  std::uint32_t hint_radius_mm = 3000;
+  std::uint32_t hint_max_age_ms = 1000;
   // How often the map store is checked for changes written by other processes.
   std::uint32_t map_poll_interval_ms = 1000;
   // At shutdown, how long in-flight frames get to be answered.

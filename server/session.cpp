@@ -334,6 +334,8 @@ awaitable<void> Session::handle_hello(const v1::Hello& hello) {
   settings.localizer.floor = accepted.floor;
   settings.limits = context_.config.limits;
   settings.robot_id = accepted.robot_id;
+  settings.hint_radius_m = context_.config.hint_radius_mm * 1e-3;
+  settings.hint_max_age_ns = TimeNs{context_.config.hint_max_age_ms} * 1'000'000;
   Expected<std::shared_ptr<RobotPipeline>> pipeline = RobotPipeline::create(
       context_.workers.get_executor(), std::move(settings), slot,
       std::static_pointer_cast<ReplySink>(shared_from_this()), context_.metrics);

@@ -3,8 +3,9 @@
 // building's map. Every bad-input test asserts the specific ResultCode while a
 // second, well-behaved robot connection keeps getting its frames answered
 // (the fixture checks it before and after each test). Also: a real Position
-// for a simulated crop, a map upload while a robot streams, Ping -> Pong and
-// the idle timeout. Waits have generous deadlines; nothing asserts on speed.
+// for a simulated crop, a map upload while a robot streams, Ping -> Pong,
+// graceful shutdown with frames in flight and the idle timeout. Waits have
+// generous deadlines; nothing asserts on speed.
 
 #include <poll.h>
 #include <sys/socket.h>
@@ -211,7 +212,8 @@ class ServerSystemTest : public ::testing::Test {
   }
 
   // A server on 127.0.0.1, any port, over a fresh database holding the map.
-  static std::unique_ptr<server::Server> start_server(const std::filesystem::path& dir, std::uint32_t idle_ms) {
+  static std::unique_ptr<server::Server> start_server(const std::filesystem::path& dir, std::uint32_t idle_ms,
+                                                      std::uint32_t hint_radius_mm = 3000) {
     std::filesystem::create_directories(dir);
     auto store = storage::MapStore::open(dir / "maps.db");
     EXPECT_TRUE(store.ok()) << store.error().message;
@@ -227,6 +229,7 @@ class ServerSystemTest : public ::testing::Test {
     config.log_level = "warn";
     config.limits.idle_timeout_ms = idle_ms;
     config.body_timeout_ms = 2000;
+    config.hint_radius_mm = hint_radius_mm;
     auto s = std::make_unique<server::Server>(config, std::make_shared<server::StoreMapSource>(std::move(*store)));
     const Status started = s->start();
     EXPECT_TRUE(started.ok()) << started.error().message;
@@ -477,6 +480,25 @@ TEST_F(ServerSystemTest, CorruptPngCropIsBadImage) {
   EXPECT_TRUE(expect_error(*bad, v1::RESULT_CODE_BAD_IMAGE, false, 7));
 }
 
+TEST_F(ServerSystemTest, PngWithDamagedImageDataIsBadImage) {
+  // A real crop whose header is intact but whose compressed pixels are not:
+  // the size checks pass, the decoder must still refuse it.
+  auto bad = robot(server_->port(), "damaged-png-robot");
+  ASSERT_TRUE(bad);
+  v1::Frame f = recording_frame(frame_groups().front(), 9);
+  ASSERT_GT(f.crops_size(), 0);
+  std::string& data = *f.mutable_crops(0)->mutable_data();
+  ASSERT_GT(data.size(), 100u);
+  for (std::size_t i = 60; i < data.size() - 20; i += 7) data[i] = static_cast<char>(data[i] ^ 0x5A);
+  ASSERT_TRUE(bad->send(MessageType::kFrame, f));
+  EXPECT_TRUE(expect_error(*bad, v1::RESULT_CODE_BAD_IMAGE, false, 9));
+  // And the session goes on: the next frame is served.
+  Streamer stream;
+  stream.next_id = 10;
+  stream.t_ns = f.t_ns() + 1'000'000'000;
+  EXPECT_TRUE(served(*bad, stream));
+}
+
 TEST_F(ServerSystemTest, OversizedCropIsImageTooLarge) {
   auto bad = robot(server_->port(), "oversized-crop-robot");
   ASSERT_TRUE(bad);
@@ -613,6 +635,147 @@ TEST_F(ServerSystemTest, MapUploadWhileStreamingSwitchesTheSessionToTheNewVersio
     }
   }
   EXPECT_GE(positions_after, 1) << "the session was not dropped and kept getting positions";
+}
+
+// ---- identification near the last fix (own servers: hint on and off) ---------------
+
+// Streams the recording; once the first VLP fix is in, uploads the map plus
+// a twin of the LED that gave it (same frequency, 8 m away, which map
+// validation allows). Returns the VLP fixes that still name that LED after.
+int fixes_naming_the_twinned_led_after_upload(server::Server& server, const Recording& recording,
+                                             const std::vector<std::size_t>& groups,
+                                             v1::Frame (*frame_at)(std::size_t, std::uint64_t),
+                                             std::unique_ptr<RawClient> client) {
+  std::size_t next_yaw = 0;
+  std::uint64_t id = 0;
+  std::optional<std::uint32_t> twinned;
+  int after = 0;
+  for (std::size_t k = 0; k < groups.size(); ++k) {
+    const TimeNs t_ns = recording.frames[groups[k]].t_ns;
+    const auto& rows = recording.yaw;
+    while (next_yaw < rows.size() && rows[next_yaw].t_ns <= t_ns + 100'000'000) {
+      v1::Yaw y;
+      y.set_t_ns(rows[next_yaw].t_ns);
+      y.set_yaw_rad(rows[next_yaw].yaw_rad);
+      y.set_source(v1::YAW_SOURCE_IMU);
+      EXPECT_TRUE(client->send(MessageType::kYaw, y));
+      ++next_yaw;
+    }
+    EXPECT_TRUE(client->send(MessageType::kFrame, frame_at(groups[k], ++id)));
+    const auto r = client->read();
+    if (!r || (r->type != MessageType::kPosition && r->type != MessageType::kNoFix)) {
+      ADD_FAILURE() << "frame " << k << ": " << describe(r);
+      return after;
+    }
+    if (r->type != MessageType::kPosition) continue;
+    const auto p = parse_as<v1::Position>(*r);
+    if (!p || p->source() != v1::POSITION_SOURCE_VLP || p->led_ids_size() == 0) continue;
+    if (twinned) {
+      for (std::uint32_t led : p->led_ids()) after += led == *twinned ? 1 : 0;
+      continue;
+    }
+    twinned = p->led_ids(0);
+    LedMap map = *recording.map;
+    const Led* original = map.find(*twinned);
+    EXPECT_NE(original, nullptr);
+    if (original == nullptr) return after;
+    Led twin = *original;
+    twin.id = 900;
+    twin.position_m.x() += 8.0;
+    map.leds.push_back(twin);
+    RawClient admin(server.port());
+    v1::AdminRequest request;
+    request.set_request_id(1);
+    request.set_credentials(kAdminToken);
+    *request.mutable_map_put()->mutable_map() = proto::ToProto(map);
+    EXPECT_TRUE(admin.send(MessageType::kAdminRequest, request));
+    const auto reply = admin.read();
+    const auto parsed = reply ? parse_as<v1::AdminReply>(*reply) : std::nullopt;
+    EXPECT_TRUE(parsed && parsed->result() == v1::RESULT_CODE_OK) << describe(reply);
+  }
+  EXPECT_TRUE(twinned) << "no VLP fix before the upload";
+  return after;
+}
+
+TEST_F(ServerSystemTest, LastFixTellsApartLedsThatReuseAFrequency) {
+  auto with_hint = start_server(*root_ / "hint-on", 30000, 3000);
+  auto without_hint = start_server(*root_ / "hint-off", 30000, 0);
+  ASSERT_TRUE(with_hint && without_hint);
+  const std::vector<std::size_t> groups = frame_groups();
+  const int hinted = fixes_naming_the_twinned_led_after_upload(*with_hint, *recording_, groups, recording_frame,
+                                                               robot(with_hint->port(), "hinted-robot"));
+  const int unhinted = fixes_naming_the_twinned_led_after_upload(*without_hint, *recording_, groups,
+                                                                 recording_frame, robot(without_hint->port(), "unhinted-robot"));
+  EXPECT_GE(hinted, 1) << "the last fix should pick the near one of the two LEDs";
+  EXPECT_EQ(unhinted, 0) << "without a hint a reused frequency is ambiguous";
+  with_hint->request_stop();
+  without_hint->request_stop();
+  with_hint->wait();
+  without_hint->wait();
+}
+
+// ---- graceful shutdown (its own server: this one is stopped) -------------------------
+
+TEST_F(ServerSystemTest, ShutdownAnswersEveryFrameInFlightBeforeClosing) {
+  auto own = start_server(*root_ / "shutdown-server", 30000);
+  ASSERT_TRUE(own);
+  auto client = robot(own->port(), "robot-at-shutdown");
+  ASSERT_TRUE(client);
+  // Yaw only up to the first frame: with the interpolate policy every frame
+  // then waits inside the server for the sample after its exposure, and the
+  // later ones are still queued for decoding, when the stop comes.
+  const std::vector<std::size_t> groups = frame_groups();
+  const std::size_t frames = std::min<std::size_t>(groups.size(), 6);
+  std::size_t next_yaw = 0;
+  send_yaw_until(*client, &next_yaw, recording_->frames[groups[0]].t_ns - 1);
+  std::vector<std::uint64_t> unanswered;
+  for (std::size_t k = 0; k < frames; ++k) {
+    ASSERT_TRUE(client->send(MessageType::kFrame, recording_frame(groups[k], 500 + k)));
+    unanswered.push_back(500 + k);
+  }
+  // The Pong proves the server has read every frame (one reader, in
+  // order); what it has read is in flight and must be answered. Bytes still
+  // in the socket at the stop are not: the server stops reading first.
+  v1::Ping ping;
+  ping.set_nonce(42);
+  ASSERT_TRUE(client->send(MessageType::kPing, ping));
+  bool stopped = false;
+
+  // Every frame gets its Position or NoFix, and only then the fatal
+  // SHUTTING_DOWN error, and then the connection closes.
+  bool shutting_down = false;
+  while (!shutting_down) {
+    const auto r = client->read();
+    ASSERT_TRUE(r) << unanswered.size() << " frames unanswered when the server closed";
+    std::uint64_t id = 0;
+    if (r->type == MessageType::kPong) {
+      ASSERT_FALSE(stopped);
+      own->request_stop();
+      stopped = true;
+      continue;
+    }
+    if (r->type == MessageType::kPosition) {
+      id = parse_as<v1::Position>(*r).value().frame_id();
+    } else if (r->type == MessageType::kNoFix) {
+      id = parse_as<v1::NoFix>(*r).value().frame_id();
+    } else if (r->type == MessageType::kError) {
+      const auto e = parse_as<v1::Error>(*r);
+      ASSERT_TRUE(e);
+      ASSERT_EQ(e->code(), v1::RESULT_CODE_SHUTTING_DOWN) << describe(r);
+      EXPECT_TRUE(e->fatal());
+      shutting_down = true;
+      continue;
+    } else {
+      FAIL() << "unexpected " << describe(r);
+    }
+    const auto it = std::find(unanswered.begin(), unanswered.end(), id);
+    ASSERT_NE(it, unanswered.end()) << "answer for frame " << id << ", which was not sent or answered twice";
+    unanswered.erase(it);
+  }
+  EXPECT_TRUE(stopped);
+  EXPECT_TRUE(unanswered.empty()) << unanswered.size() << " frames answered by nothing but SHUTTING_DOWN";
+  EXPECT_TRUE(client->wait_closed(5s));
+  own->wait();
 }
 
 // ---- idle timeout (its own server: a short idle timeout) -------------------------

@@ -1,10 +1,57 @@
 // PNG bytes from a robot or a recording: decoding must fail cleanly, never
-// crash, and never allocate past the limits.
+// crash, and never allocate past the limits. 8-bit gray images, which
+// codec/ decodes with its own chunk walker and libdeflate, are checked
+// against libpng: whatever vlp accepts, libpng must read to the same pixels.
+#include <png.h>
+
+#include <csetjmp>
 #include <cstdint>
 #include <cstdlib>
+#include <cstring>
 #include <span>
+#include <vector>
 
 #include "codec/png_codec.h"
+#include "codec/png_header.h"
+
+namespace {
+
+struct Source {
+  const std::uint8_t* data;
+  std::size_t size;
+  std::size_t offset;
+};
+
+void read_source(png_structp png, png_bytep out, png_size_t count) {
+  auto* source = static_cast<Source*>(png_get_io_ptr(png));
+  if (count > source->size - source->offset) png_error(png, "truncated");
+  std::memcpy(out, source->data + source->offset, count);
+  source->offset += count;
+}
+
+void ignore_warning(png_structp, png_const_charp) {}
+
+// libpng's reading of an 8-bit gray image, untransformed, into `pixels`
+// (width * height bytes). Only trivially destructible locals: libpng
+// longjmps on error.
+bool libpng_reads(const std::uint8_t* data, std::size_t size, std::uint8_t* pixels, std::uint32_t width,
+                  std::uint32_t height) {
+  Source source{data, size, 0};
+  png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, ignore_warning);
+  png_infop info = png_create_info_struct(png);
+  if (setjmp(png_jmpbuf(png)) != 0) {
+    png_destroy_read_struct(&png, &info, nullptr);
+    return false;
+  }
+  png_set_read_fn(png, &source, read_source);
+  png_read_info(png, info);
+  for (std::uint32_t y = 0; y < height; ++y) png_read_row(png, pixels + std::size_t{y} * width, nullptr);
+  png_read_end(png, nullptr);
+  png_destroy_read_struct(&png, &info, nullptr);
+  return true;
+}
+
+}  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   // Small limits keep each run fast; the checks are the same at any size.
@@ -13,12 +60,20 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   limits.max_height_px = 1024;
   limits.max_pixels = 1u << 18;
   limits.max_decoded_bytes = 1u << 21;
-  auto image = vlp::decode_png_gray8(std::span<const std::uint8_t>(data, size), limits);
+  const std::span<const std::uint8_t> bytes(data, size);
+  auto image = vlp::decode_png_gray8(bytes, limits);
   if (!image) return 0;
   if (image->width_px <= 0 || image->height_px <= 0 || image->width_px > limits.max_width_px ||
       image->height_px > limits.max_height_px ||
       image->pixels.size() != static_cast<std::size_t>(image->width_px) * static_cast<std::size_t>(image->height_px)) {
     std::abort();
+  }
+  auto header = vlp::parse_png_header(bytes);
+  if (!header) std::abort();
+  if (header->color_type == vlp::PngColorType::kGray && header->bit_depth == 8 && !header->interlaced) {
+    std::vector<std::uint8_t> reference(image->pixels.size());
+    if (!libpng_reads(data, size, reference.data(), header->width_px, header->height_px)) std::abort();
+    if (reference != image->pixels) std::abort();
   }
   // What decodes must survive re-encoding unchanged.
   auto png = vlp::encode_png_gray8(image->view());
