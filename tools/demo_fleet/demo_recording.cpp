@@ -71,25 +71,59 @@ Status render(const DemoRecordingOptions& options, const std::filesystem::path& 
   return Status::Ok();
 }
 
+// The camera's frame interval: the most common gap between frames with light.
+TimeNs typical_frame_interval_ns(const std::vector<DemoFrame>& frames) {
+  std::vector<TimeNs> gaps;
+  for (std::size_t i = 1; i < frames.size(); ++i) gaps.push_back(frames[i].t_ns - frames[i - 1].t_ns);
+  if (gaps.empty()) return 33'333'333;
+  std::nth_element(gaps.begin(), gaps.begin() + static_cast<std::ptrdiff_t>(gaps.size() / 2), gaps.end());
+  return gaps[gaps.size() / 2];
+}
+
+// A frame in which no light was found has no row in a recording of crops
+// (recording format), but the camera took it and a robot would still send
+// it, empty, so that the server answers it (with odometry) and the robot
+// has a position for every frame. Puts those frames back on the camera's
+// clock from the recording's start.
+void add_frames_without_light(DemoRecording& demo) {
+  const TimeNs interval_ns = demo.frame_interval_ns;
+  std::vector<DemoFrame> all;
+  all.reserve(demo.frames.size());
+  for (DemoFrame& frame : demo.frames) {
+    if (!all.empty()) {
+      // Half an interval of slack: frame times are rounded to whole ns.
+      for (TimeNs t = all.back().t_ns + interval_ns; t + interval_ns / 2 < frame.t_ns; t += interval_ns) {
+        all.push_back(DemoFrame{t, {}});
+      }
+    }
+    all.push_back(std::move(frame));
+  }
+  demo.frames = std::move(all);
+}
+
 void build_events(DemoRecording& demo) {
   const CameraModel& camera = demo.recording.meta.camera;
   const TimeNs readout_ns = s_to_ns(camera.height_px * camera.line_time_s + camera.exposure_s);
   auto& events = demo.events;
+  // Robots loop over the span of the camera frames: the simulator's sensor
+  // streams run on to the end of the trajectory's last lap, and a robot
+  // starting out there would send samples and no frames.
+  const TimeNs from_ns = demo.frames.front().t_ns - demo.frame_interval_ns;
+  const TimeNs to_ns = demo.frames.back().t_ns + readout_ns;
+  const auto within = [&](TimeNs t_ns) { return t_ns >= from_ns && t_ns <= to_ns; };
   for (std::size_t i = 0; i < demo.recording.yaw.size(); ++i) {
-    events.push_back(DemoEvent{demo.recording.yaw[i].t_ns, DemoEvent::Kind::kYaw, i});
+    if (within(demo.recording.yaw[i].t_ns)) events.push_back(DemoEvent{demo.recording.yaw[i].t_ns, DemoEvent::Kind::kYaw, i});
   }
   for (std::size_t i = 0; i < demo.recording.odom.size(); ++i) {
-    events.push_back(DemoEvent{demo.recording.odom[i].t_ns, DemoEvent::Kind::kOdometry, i});
+    if (within(demo.recording.odom[i].t_ns)) {
+      events.push_back(DemoEvent{demo.recording.odom[i].t_ns, DemoEvent::Kind::kOdometry, i});
+    }
   }
   for (std::size_t i = 0; i < demo.frames.size(); ++i) {
     events.push_back(DemoEvent{demo.frames[i].t_ns + readout_ns, DemoEvent::Kind::kFrame, i});
   }
   std::stable_sort(events.begin(), events.end(),
                    [](const DemoEvent& a, const DemoEvent& b) { return a.send_t_ns < b.send_t_ns; });
-  std::vector<TimeNs> gaps;
-  for (std::size_t i = 1; i < demo.frames.size(); ++i) gaps.push_back(demo.frames[i].t_ns - demo.frames[i - 1].t_ns);
-  std::sort(gaps.begin(), gaps.end());
-  demo.frame_interval_ns = gaps.empty() ? 33'333'333 : gaps[gaps.size() / 2];
 }
 
 }  // namespace
@@ -118,6 +152,8 @@ Expected<std::shared_ptr<const DemoRecording>> prepare_demo_recording(const Demo
   }
   if (demo->frames.empty()) return make_error(ErrorCode::kNotFound, dir.string() + ": no frames with light");
   demo->recording = std::move(*recording);
+  demo->frame_interval_ns = typical_frame_interval_ns(demo->frames);
+  add_frames_without_light(*demo);
   build_events(*demo);
   return std::shared_ptr<const DemoRecording>(std::move(demo));
 }

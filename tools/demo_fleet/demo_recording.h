@@ -55,9 +55,10 @@ struct DemoEvent {
 struct DemoRecording {
   std::filesystem::path dir;
   Recording recording;  // meta, map, yaw, odom, truth (frames as rows)
+  // Every camera frame: with its crops, or empty where no light was found.
   std::vector<DemoFrame> frames;
   std::vector<DemoEvent> events;  // sorted by send_t_ns
-  TimeNs frame_interval_ns = 0;   // median spacing of the frames
+  TimeNs frame_interval_ns = 0;   // median spacing of the frames with light
 };
 
 // The folder a recording with these options is cached in.

@@ -6,6 +6,7 @@
 //   vlp-demo-fleet --server HOST:PORT --robots N --duration-s S [--data-dir DIR]
 //   vlp-demo-fleet --prepare-only [--data-dir DIR]   # render, print map.json's path
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <csignal>
@@ -84,8 +85,10 @@ int main(int argc, char** argv) {
     std::printf("%s\n", (demo->dir / "map.json").c_str());
     return kExitOk;
   }
-  std::fprintf(stderr, "vlp-demo-fleet: %d robots, building %s, %zu frames with light, %.0f s\n", robots,
-               demo->recording.meta.building.c_str(), demo->frames.size(), duration_s);
+  const auto lit = std::count_if(demo->frames.begin(), demo->frames.end(),
+                                 [](const vlp::demo::DemoFrame& f) { return !f.crops.empty(); });
+  std::fprintf(stderr, "vlp-demo-fleet: %d robots, building %s, %zu frames (%td with light), %.0f s\n", robots,
+               demo->recording.meta.building.c_str(), demo->frames.size(), lit, duration_s);
 
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
