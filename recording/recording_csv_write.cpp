@@ -2,8 +2,52 @@
 #include "recording/recording_csv.h"
 #include "recording/row_checks.h"
 
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
 namespace vlp {
 namespace {
+
+// The kinds of field the format writes, each with its precision.
+struct Int { std::int64_t value; };
+struct Metres { double value; };  // also m/s
+struct Angle { double value; };   // also rad/s
+struct Pixels { double value; };
+struct Hertz { double value; };
+struct Text { std::string_view value; };
+struct OptionalInt { const std::optional<std::uint32_t>& value; };  // empty field if unset
+struct IdList { const std::vector<std::uint32_t>& value; };         // ';'-separated
+
+void append_field(std::string& out, Int f) { append_int(out, f.value); }
+void append_field(std::string& out, Metres f) { append_fixed(out, f.value, kMetreDecimals); }
+void append_field(std::string& out, Angle f) { append_general(out, f.value, kAngleDigits); }
+void append_field(std::string& out, Pixels f) { append_fixed(out, f.value, kPixelDecimals); }
+void append_field(std::string& out, Hertz f) { append_general(out, f.value, kFrequencyDigits); }
+void append_field(std::string& out, Text f) { append_text_field(out, f.value); }
+void append_field(std::string& out, OptionalInt f) {
+  if (f.value) append_int(out, *f.value);
+}
+void append_field(std::string& out, IdList f) {
+  for (std::size_t i = 0; i < f.value.size(); ++i) {
+    if (i != 0) out += ';';
+    append_int(out, f.value[i]);
+  }
+}
+
+// One row: the fields in column order, comma-separated.
+template <typename... Fields>
+void append_row(std::string& out, const Fields&... fields) {
+  bool first = true;
+  const auto one = [&](const auto& field) {
+    if (!first) out += ',';
+    first = false;
+    append_field(out, field);
+  };
+  (one(fields), ...);
+}
 
 // Header and row text of each file; the column names are the format's.
 template <typename Row>
@@ -12,103 +56,50 @@ struct RowFormat;
 template <>
 struct RowFormat<FrameRow> {
   static constexpr std::string_view kHeader = "t_ns,image,roi_x,roi_y";
-  static void format(std::string& out, const FrameRow& row) {
-    append_int(out, row.t_ns);
-    out += ',';
-    append_text_field(out, row.image);
-    out += ',';
-    append_int(out, row.roi_x);
-    out += ',';
-    append_int(out, row.roi_y);
+  static void format(std::string& out, const FrameRow& r) {
+    append_row(out, Int{r.t_ns}, Text{r.image}, Int{r.roi_x}, Int{r.roi_y});
   }
 };
 
 template <>
 struct RowFormat<YawRow> {
   static constexpr std::string_view kHeader = "t_ns,yaw_rad,source";
-  static void format(std::string& out, const YawRow& row) {
-    append_int(out, row.t_ns);
-    out += ',';
-    append_general(out, row.yaw_rad, kAngleDigits);
-    out += ',';
-    out += to_string(row.source);
+  static void format(std::string& out, const YawRow& r) {
+    append_row(out, Int{r.t_ns}, Angle{r.yaw_rad}, Text{to_string(r.source)});
   }
 };
 
 template <>
 struct RowFormat<OdomRow> {
   static constexpr std::string_view kHeader = "t_ns,x,y,yaw,vx,wz";
-  static void format(std::string& out, const OdomRow& row) {
-    append_int(out, row.t_ns);
-    out += ',';
-    append_fixed(out, row.x_m, kMetreDecimals);
-    out += ',';
-    append_fixed(out, row.y_m, kMetreDecimals);
-    out += ',';
-    append_general(out, row.yaw_rad, kAngleDigits);
-    out += ',';
-    append_fixed(out, row.vx_mps, kMetreDecimals);
-    out += ',';
-    append_general(out, row.wz_radps, kAngleDigits);
+  static void format(std::string& out, const OdomRow& r) {
+    append_row(out, Int{r.t_ns}, Metres{r.x_m}, Metres{r.y_m}, Angle{r.yaw_rad}, Metres{r.vx_mps}, Angle{r.wz_radps});
   }
 };
 
 template <>
 struct RowFormat<PoseRow> {
   static constexpr std::string_view kHeader = "t_ns,x,y,z,yaw";
-  static void format(std::string& out, const PoseRow& row) {
-    append_int(out, row.t_ns);
-    out += ',';
-    append_fixed(out, row.x_m, kMetreDecimals);
-    out += ',';
-    append_fixed(out, row.y_m, kMetreDecimals);
-    out += ',';
-    append_fixed(out, row.z_m, kMetreDecimals);
-    out += ',';
-    append_general(out, row.yaw_rad, kAngleDigits);
+  static void format(std::string& out, const PoseRow& r) {
+    append_row(out, Int{r.t_ns}, Metres{r.x_m}, Metres{r.y_m}, Metres{r.z_m}, Angle{r.yaw_rad});
   }
 };
 
 template <>
 struct RowFormat<PositionRow> {
   static constexpr std::string_view kHeader = "t_ns,x,y,z,yaw,source,led_ids";
-  static void format(std::string& out, const PositionRow& row) {
-    append_int(out, row.t_ns);
-    out += ',';
-    append_fixed(out, row.x_m, kMetreDecimals);
-    out += ',';
-    append_fixed(out, row.y_m, kMetreDecimals);
-    out += ',';
-    append_fixed(out, row.z_m, kMetreDecimals);
-    out += ',';
-    append_general(out, row.yaw_rad, kAngleDigits);
-    out += ',';
-    out += to_string(row.source);
-    out += ',';
-    for (std::size_t i = 0; i < row.led_ids.size(); ++i) {
-      if (i != 0) out += ';';
-      append_int(out, row.led_ids[i]);
-    }
+  static void format(std::string& out, const PositionRow& r) {
+    append_row(out, Int{r.t_ns}, Metres{r.x_m}, Metres{r.y_m}, Metres{r.z_m}, Angle{r.yaw_rad},
+               Text{to_string(r.source)}, IdList{r.led_ids});
   }
 };
 
 template <>
 struct RowFormat<DetectionRow> {
   static constexpr std::string_view kHeader = "t_ns,image,led_id,frequency_hz,u,v,diameter_px";
-  static void format(std::string& out, const DetectionRow& row) {
-    append_int(out, row.t_ns);
-    out += ',';
-    append_text_field(out, row.image);
-    out += ',';
-    if (row.led_id) append_int(out, *row.led_id);
-    out += ',';
-    append_general(out, row.frequency_hz, kFrequencyDigits);
-    out += ',';
-    append_fixed(out, row.u_px, kPixelDecimals);
-    out += ',';
-    append_fixed(out, row.v_px, kPixelDecimals);
-    out += ',';
-    append_fixed(out, row.diameter_px, kPixelDecimals);
+  static void format(std::string& out, const DetectionRow& r) {
+    append_row(out, Int{r.t_ns}, Text{r.image}, OptionalInt{r.led_id}, Hertz{r.frequency_hz}, Pixels{r.u_px},
+               Pixels{r.v_px}, Pixels{r.diameter_px});
   }
 };
 

@@ -1,6 +1,9 @@
 #include "recording/recording_csv.h"
 
 #include <cmath>
+#include <fstream>
+#include <sstream>
+#include <string>
 
 #include <gtest/gtest.h>
 
@@ -222,6 +225,54 @@ TEST(CsvNumbers, AreWrittenWithoutLocale) {
   out += ' ';
   append_general(out, 0.0123, kAngleDigits);
   EXPECT_EQ(out, "1.500000 0.0123");
+}
+
+std::string file_text(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+TEST(CsvRowWriter, WritesEachColumnWithTheFormatsPrecision) {
+  // The exact bytes outside tools will read: metres to the micrometre,
+  // angles to 9 significant digits, pixels to 1e-4, quoted text only where
+  // needed, led id lists ';'-separated and empty fields for no value.
+  TempDir dir;
+  PositionRow position;
+  position.t_ns = 1033000000;
+  position.x_m = 1.2031;
+  position.y_m = -0.5;
+  position.z_m = 0.0;
+  position.yaw_rad = 0.0131;
+  position.source = PositionSource::kVlp;
+  position.led_ids = {3, 12};
+  PositionRow odom = position;
+  odom.t_ns += 1;
+  odom.source = PositionSource::kOdom;
+  odom.led_ids.clear();
+  const std::vector<PositionRow> positions = {position, odom};
+  ASSERT_TRUE(write_positions_csv(dir.path() / "positions.csv", positions));
+  EXPECT_EQ(file_text(dir.path() / "positions.csv"),
+            "t_ns,x,y,z,yaw,source,led_ids\n"
+            "1033000000,1.203100,-0.500000,0.000000,0.0131,vlp,3;12\n"
+            "1033000001,1.203100,-0.500000,0.000000,0.0131,odom,\n");
+
+  DetectionRow detection;
+  detection.t_ns = 5;
+  detection.image = "images/a,b.png";
+  detection.frequency_hz = 4919.8123456;
+  detection.u_px = 1023.12345;
+  detection.v_px = 7.0;
+  detection.diameter_px = 88.5;
+  DetectionRow unmatched = detection;
+  detection.led_id = 7;
+  const std::vector<DetectionRow> detections = {detection, unmatched};
+  ASSERT_TRUE(write_detections_csv(dir.path() / "detections.csv", detections));
+  EXPECT_EQ(file_text(dir.path() / "detections.csv"),
+            "t_ns,image,led_id,frequency_hz,u,v,diameter_px\n"
+            "5,\"images/a,b.png\",7,4919.81235,1023.1235,7.0000,88.5000\n"
+            "5,\"images/a,b.png\",,4919.81235,1023.1235,7.0000,88.5000\n");
 }
 
 TEST(CsvFiles, ReadErrorsNameThePath) {
