@@ -51,9 +51,40 @@ bool libpng_reads(const std::uint8_t* data, std::size_t size, std::uint8_t* pixe
   return true;
 }
 
+std::uint32_t crc32(const std::uint8_t* p, std::size_t n) {
+  std::uint32_t crc = 0xFFFFFFFFu;
+  for (std::size_t i = 0; i < n; ++i) {
+    crc ^= p[i];
+    for (int bit = 0; bit < 8; ++bit) crc = (crc >> 1) ^ (0xEDB88320u & (0u - (crc & 1u)));
+  }
+  return crc ^ 0xFFFFFFFFu;
+}
+
+// Rewrites every chunk's CRC to match its bytes: random mutations almost
+// always break a CRC, and the decoder would stop there, never reaching the
+// chunk order, zlib and row-filter code behind it.
+void fix_chunk_crcs(std::vector<std::uint8_t>& png) {
+  std::size_t offset = 8;
+  while (offset + 12 <= png.size()) {
+    const std::uint32_t length = (std::uint32_t{png[offset]} << 24) | (std::uint32_t{png[offset + 1]} << 16) |
+                                 (std::uint32_t{png[offset + 2]} << 8) | png[offset + 3];
+    if (length > png.size() - offset - 12) return;
+    const std::uint32_t crc = crc32(&png[offset + 4], length + 4u);
+    for (int i = 0; i < 4; ++i) png[offset + 8 + length + i] = static_cast<std::uint8_t>(crc >> (24 - 8 * i));
+    offset += 12 + length;
+  }
+}
+
 }  // namespace
 
-extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* raw, std::size_t raw_size) {
+  // The first byte chooses: odd, fix the CRCs of what follows; even, keep
+  // them (so CRC errors are fuzzed too).
+  if (raw_size == 0) return 0;
+  std::vector<std::uint8_t> input(raw + 1, raw + raw_size);
+  if ((raw[0] & 1u) != 0) fix_chunk_crcs(input);
+  const std::uint8_t* data = input.data();
+  const std::size_t size = input.size();
   // Small limits keep each run fast; the checks are the same at any size.
   vlp::PngLimits limits;
   limits.max_width_px = 1024;
