@@ -85,6 +85,7 @@ Status validate(const RoiExtractorConfig& c) {
   if (c.full_search_interval_frames < 1) {
     return field_error("full_search_interval_frames", c.full_search_interval_frames);
   }
+  if (c.entry_band_px < 0 || c.entry_band_px > kMaxFrameWidthPx) return field_error("entry_band_px", c.entry_band_px);
   return Status::Ok();
 }
 
@@ -127,6 +128,7 @@ RoiExtractor::RoiExtractor(RoiExtractorConfig config) : config_(config) {
   fix(&RoiExtractorConfig::tracking_window_px);
   fix(&RoiExtractorConfig::frames_before_lost);
   fix(&RoiExtractorConfig::full_search_interval_frames);
+  fix(&RoiExtractorConfig::entry_band_px);
   if (!validate(c).ok()) {  // each blob size fine alone, not together
     c.min_blob_size_px = d.min_blob_size_px;
     c.max_blob_size_px = d.max_blob_size_px;
@@ -174,6 +176,43 @@ std::vector<Box> find_lights(const GrayImageView& frame, int ox, int oy, int w, 
     lights.push_back(box);
   }
   return lights;
+}
+
+bool overlaps(const Box& a, const Box& b) {
+  return a.x_min <= b.x_max && b.x_min <= a.x_max && a.y_min <= b.y_max && b.y_min <= a.y_max;
+}
+
+// The light nearest `predicted` within the box grown by `reach`; if it runs
+// into the window's side, searched once more around what was found, so a
+// light larger than expected still gets its whole box.
+std::optional<Box> locate_light(const GrayImageView& frame, Box predicted, int reach, std::uint8_t threshold,
+                                const RoiExtractorConfig& c, std::vector<std::uint8_t>& decimated,
+                                std::vector<std::uint8_t>& scratch) {
+  std::optional<Box> found;
+  for (int attempt = 0; attempt < 2; ++attempt) {
+    const int x0 = std::clamp(predicted.x_min - reach, 0, frame.width_px - 1);
+    const int y0 = std::clamp(predicted.y_min - reach, 0, frame.height_px - 1);
+    const int x1 = std::clamp(predicted.x_max + reach, x0, frame.width_px - 1);
+    const int y1 = std::clamp(predicted.y_max + reach, y0, frame.height_px - 1);
+    const std::vector<Box> lights =
+        find_lights(frame, x0, y0, x1 - x0 + 1, y1 - y0 + 1, threshold, c, decimated, scratch);
+    found.reset();
+    double best = 0.0;
+    for (const Box& b : lights) {
+      const double d = std::hypot(b.cx() - predicted.cx(), b.cy() - predicted.cy());
+      if (!found || d < best) {
+        found = b;
+        best = d;
+      }
+    }
+    if (!found) break;
+    const bool at_window_side = (found->x_min <= x0 && x0 > 0) || (found->y_min <= y0 && y0 > 0) ||
+                                (found->x_max >= x1 && x1 < frame.width_px - 1) ||
+                                (found->y_max >= y1 && y1 < frame.height_px - 1);
+    if (!at_window_side) break;
+    predicted = *found;
+  }
+  return found;
 }
 
 }  // namespace
@@ -249,35 +288,12 @@ std::vector<Roi> RoiExtractor::search(const GrayImageView& frame) {
 std::vector<Roi> RoiExtractor::track(const GrayImageView& frame, bool* lost_one) {
   std::vector<Roi> rois;
   std::vector<Track> kept;
-  const int reach = config_.tracking_window_px;
   for (const Track& t : tracks_) {
     // Search the predicted box grown by the window; if the light runs into
     // the window's side, search once more around what was found.
-    Box predicted{t.x_min + t.dx_px, t.y_min + t.dy_px, t.x_max + t.dx_px, t.y_max + t.dy_px};
-    std::optional<Box> found;
-    for (int attempt = 0; attempt < 2; ++attempt) {
-      const int x0 = std::clamp(predicted.x_min - reach, 0, frame.width_px - 1);
-      const int y0 = std::clamp(predicted.y_min - reach, 0, frame.height_px - 1);
-      const int x1 = std::clamp(predicted.x_max + reach, x0, frame.width_px - 1);
-      const int y1 = std::clamp(predicted.y_max + reach, y0, frame.height_px - 1);
-      const std::vector<Box> lights = find_lights(frame, x0, y0, x1 - x0 + 1, y1 - y0 + 1, threshold_,
-                                                  config_, decimated_, scratch_);
-      found.reset();
-      double best = 0.0;
-      for (const Box& b : lights) {
-        const double d = std::hypot(b.cx() - predicted.cx(), b.cy() - predicted.cy());
-        if (!found || d < best) {
-          found = b;
-          best = d;
-        }
-      }
-      if (!found) break;
-      const bool at_window_side = (found->x_min <= x0 && x0 > 0) || (found->y_min <= y0 && y0 > 0) ||
-                                  (found->x_max >= x1 && x1 < frame.width_px - 1) ||
-                                  (found->y_max >= y1 && y1 < frame.height_px - 1);
-      if (!at_window_side) break;
-      predicted = *found;
-    }
+    const Box predicted{t.x_min + t.dx_px, t.y_min + t.dy_px, t.x_max + t.dx_px, t.y_max + t.dy_px};
+    const std::optional<Box> found =
+        locate_light(frame, predicted, config_.tracking_window_px, threshold_, config_, decimated_, scratch_);
     if (!found) {
       Track missed = t;
       if (++missed.missed_frames >= config_.frames_before_lost) {
@@ -303,8 +319,47 @@ std::vector<Roi> RoiExtractor::track(const GrayImageView& frame, bool* lost_one)
     kept.push_back(next);
     rois.push_back(roi_for(b.x_min, b.y_min, b.x_max, b.y_max, frame.width_px, frame.height_px));
   }
+  add_entering(frame, kept, rois);
   tracks_.swap(kept);
   return rois;
+}
+
+void RoiExtractor::add_entering(const GrayImageView& frame, std::vector<Track>& kept, std::vector<Roi>& rois) {
+  const int band = config_.entry_band_px;
+  if (band <= 0) return;
+  const int w = frame.width_px, h = frame.height_px;
+  // Top and bottom rows full width, left and right columns between them, so
+  // that no pixel is labelled twice; a frame narrower than two bands is one
+  // region.
+  std::vector<Box> regions;
+  if (2 * band >= w || 2 * band >= h) {
+    regions.push_back(Box{0, 0, w - 1, h - 1});
+  } else {
+    regions = {Box{0, 0, w - 1, band - 1}, Box{0, h - band, w - 1, h - 1}, Box{0, band, band - 1, h - band - 1},
+               Box{w - band, band, w - 1, h - band - 1}};
+  }
+  auto known = [&](const Box& b) {
+    for (const Track& k : kept) {
+      if (overlaps(b, Box{k.x_min + k.dx_px * k.missed_frames, k.y_min + k.dy_px * k.missed_frames,
+                          k.x_max + k.dx_px * k.missed_frames, k.y_max + k.dy_px * k.missed_frames}))
+        return true;
+    }
+    return false;
+  };
+  for (const Box& region : regions) {
+    const std::vector<Box> lights = find_lights(frame, region.x_min, region.y_min, region.width(), region.height(),
+                                                threshold_, config_, decimated_, scratch_);
+    for (const Box& piece : lights) {
+      if (static_cast<int>(kept.size()) >= config_.max_rois) return;
+      if (known(piece)) continue;
+      // The band may cut the light: its whole box from a window around it.
+      const std::optional<Box> whole =
+          locate_light(frame, piece, config_.tracking_window_px, threshold_, config_, decimated_, scratch_);
+      if (!whole || known(*whole)) continue;
+      kept.push_back(Track{whole->x_min, whole->y_min, whole->x_max, whole->y_max, 0, 0, 0});
+      rois.push_back(roi_for(whole->x_min, whole->y_min, whole->x_max, whole->y_max, w, h));
+    }
+  }
 }
 
 }  // namespace vlp

@@ -53,8 +53,14 @@ struct RoiExtractorConfig {
   // full search runs to find it again.
   int frames_before_lost = 3;
   // Full search every this many frames even while tracking, to pick up
-  // lights entering the view.
+  // lights that come on (or out from behind something) inside the view.
   int full_search_interval_frames = 15;
+  // While tracking, the frame's outer band of this width is searched too:
+  // a light entering the view does so across the sensor's edge, and waiting
+  // for the next full search (up to half a second at 30 fps) would leave it
+  // unreported in the frames where it is already whole. Wider than the
+  // largest image motion per frame (~70 px at 1 rad/s); 0 disables.
+  int entry_band_px = 96;
 };
 
 // Checks every field against its range; the message names the field.
@@ -95,6 +101,8 @@ class RoiExtractor {
 
   std::vector<Roi> search(const GrayImageView& frame);
   std::vector<Roi> track(const GrayImageView& frame, bool* lost_one);
+  // New lights in the entry band that no track in `kept` covers.
+  void add_entering(const GrayImageView& frame, std::vector<Track>& kept, std::vector<Roi>& rois);
   Roi roi_for(int x_min, int y_min, int x_max, int y_max, int width, int height) const;
 
   RoiExtractorConfig config_;

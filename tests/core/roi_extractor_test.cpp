@@ -149,6 +149,46 @@ TEST(RoiExtractor, LosesAnLedThatGoesDarkAndFindsANewOne) {
   EXPECT_TRUE(seen);
 }
 
+// Frames in which a disc entering across the right edge at `speed_px`
+// per frame is whole on the sensor but lies in no ROI, while the extractor
+// only tracks (no periodic full search) a disc already in view.
+int whole_but_missed_frames(const RoiExtractorConfig& config, double speed_px) {
+  SyntheticScene s;
+  s.sensor_width_px = 1024;  // a quarter of the pixels: the test stays quick
+  s.sensor_height_px = 768;
+  s.noise_sigma = 2.0;
+  s.discs = {{300.0, 300.0, 130.0, 1515.2, 0.0, 190.0}};
+  RoiExtractor extractor(config);
+  EXPECT_EQ(extractor.extract(render_frame(s).view()).size(), 1u);
+  const double r = 65.0;
+  s.discs.push_back({s.sensor_width_px - 1 + r - 5.0, 500.0, 2.0 * r, 2631.6, 0.0, 190.0});
+  int missed = 0;
+  for (int frame = 1; frame <= 12; ++frame) {
+    s.seed = static_cast<std::uint32_t>(frame + 1);
+    const std::vector<Roi> rois = extractor.extract(render_frame(s).view());
+    const SyntheticDisc& entering = s.discs.back();
+    if (entering.cx_px + r < s.sensor_width_px - 1) {
+      bool covered = false;
+      for (const Roi& roi : rois) covered = covered || contains(roi, entering);
+      missed += covered ? 0 : 1;
+    }
+    s.discs.back().cx_px -= speed_px;
+  }
+  return missed;
+}
+
+TEST(RoiExtractor, ALightEnteringAtTheEdgeIsFoundWhileTracking) {
+  RoiExtractorConfig config;
+  config.full_search_interval_frames = 1000;  // tracking only
+  // 0.8 m/s under a 2.73 m ceiling moves the image ~23 px per frame; 1 rad/s
+  // near the sensor's corner ~45 px.
+  EXPECT_EQ(whole_but_missed_frames(config, 23.0), 0);
+  EXPECT_EQ(whole_but_missed_frames(config, 45.0), 0);
+  // Without the entry band the same light waits for a full search.
+  config.entry_band_px = 0;
+  EXPECT_GT(whole_but_missed_frames(config, 23.0), 0);
+}
+
 TEST(RoiExtractor, DiscCutByTheFrameEdgeGivesAClampedRoi) {
   SyntheticScene s;
   s.discs = {{30.0, 700.0, 120.0, 2025.8, 0.0, 200.0}};  // 30 px of 60 px radius cut off
