@@ -11,6 +11,7 @@ add_library(vlp_admin STATIC
   commands/plan_command.cpp
   commands/calibrate_command.cpp
   commands/replay_command.cpp
+  commands/survey_commands.cpp
 )
 vlp_target_defaults(vlp_admin)
 target_link_libraries(vlp_admin
@@ -20,7 +21,7 @@ target_link_libraries(vlp_admin
 # out of Asio and CLI11 (std::string internals; see server/CMakeLists.txt).
 # Only the files that include those headers opt out.
 set_property(SOURCE admin_client.cpp cli.cpp commands/map_commands.cpp commands/session_commands.cpp
-  commands/plan_command.cpp commands/calibrate_command.cpp commands/replay_command.cpp main.cpp APPEND PROPERTY COMPILE_OPTIONS -Wno-null-dereference)
+  commands/plan_command.cpp commands/calibrate_command.cpp commands/replay_command.cpp commands/survey_commands.cpp main.cpp APPEND PROPERTY COMPILE_OPTIONS -Wno-null-dereference)
 
 add_executable(vlp-admin main.cpp)
 vlp_target_defaults(vlp-admin)

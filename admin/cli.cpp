@@ -31,8 +31,9 @@ int run_cli(int argc, const char* const* argv, std::ostream& out, std::ostream& 
   register_plan_command(app, ctx);
   register_calibrate_command(app, ctx);
   register_replay_command(app, ctx);
-  // Further subcommands (replay RECORDING, calibrate SURVEY, survey ...) are
-  // added here, each from its own file in admin/commands/.
+  register_survey_commands(app, ctx);
+  // Further subcommands are added here, each from its own file in
+  // admin/commands/.
 
   try {
     app.parse(argc, argv);

@@ -12,6 +12,11 @@ set(vlp_server_sources
   crop_decoding.cpp
   robot_pipeline.cpp
   session_registry.cpp
+  survey_checks.cpp
+  survey_state.cpp
+  survey_registry.cpp
+  survey_pipeline.cpp
+  survey_admin.cpp
   admin_handler.cpp
   session.cpp
   server.cpp
@@ -28,7 +33,7 @@ function(vlp_asio_sources)
 endfunction()
 set_property(SOURCE ${vlp_server_sources} main.cpp APPEND PROPERTY COMPILE_OPTIONS -Wno-null-dereference)
 target_link_libraries(vlp_server
-  PUBLIC vlp_core vlp_codec vlp_proto vlp_storage Boost::headers Threads::Threads spdlog::spdlog
+  PUBLIC vlp_core vlp_codec vlp_proto vlp_storage vlp_calibration Boost::headers Threads::Threads spdlog::spdlog
   PRIVATE nlohmann_json::nlohmann_json)
 
 add_executable(vlp-server main.cpp)

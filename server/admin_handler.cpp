@@ -7,6 +7,7 @@
 #include "proto/conversions.h"
 #include "proto/result_codes.h"
 #include "server/handshake.h"
+#include "server/survey_admin.h"
 
 namespace vlp::server {
 namespace {
@@ -17,27 +18,15 @@ v1::AdminReply fail(v1::AdminReply reply, v1::ResultCode code, std::string messa
   return reply;
 }
 
-void fill(const MapVersionInfo& info, v1::MapSummary* out) {
-  out->set_building(info.building);
-  out->set_version(info.version);
-  out->set_led_count(info.led_count);
-  out->set_updated_unix_ns(info.updated_unix_ns);
-}
-
 v1::AdminReply map_put(v1::AdminReply reply, const v1::MapPut& put, ServerContext& context) {
   Expected<LedMap> map = proto::FromProto(put.map());
   if (!map) return fail(std::move(reply), v1::RESULT_CODE_INVALID_MAP, "MapPut.map: " + map.error().message);
-  Expected<MapVersionInfo> stored = context.maps.source_put(*map);
+  Expected<MapVersionInfo> stored = store_and_publish(std::move(*map), context);
   if (!stored) {
     return fail(std::move(reply), proto::to_result_code(stored.error().code, proto::ResultContext::kMap),
                 stored.error().message);
   }
-  // Sessions of this building see the new version at their next frame.
-  const std::string building = map->building;
-  context.maps.publish(building, std::make_shared<const LedMap>(std::move(*map)), stored->version);
-  context.metrics.map_updates.fetch_add(1, std::memory_order_relaxed);
-  spdlog::info("admin: map of '{}' is now version {} ({} LEDs)", building, stored->version, stored->led_count);
-  fill(*stored, reply.mutable_map_summary());
+  fill_map_summary(*stored, reply.mutable_map_summary());
   reply.set_result(v1::RESULT_CODE_OK);
   return reply;
 }
@@ -59,7 +48,7 @@ v1::AdminReply map_list(v1::AdminReply reply, ServerContext& context) {
     return fail(std::move(reply), proto::to_result_code(maps.error().code, proto::ResultContext::kMap),
                 maps.error().message);
   }
-  for (const MapVersionInfo& info : *maps) fill(info, reply.mutable_map_list()->add_maps());
+  for (const MapVersionInfo& info : *maps) fill_map_summary(info, reply.mutable_map_list()->add_maps());
   reply.set_result(v1::RESULT_CODE_OK);
   return reply;
 }
@@ -104,6 +93,24 @@ v1::AdminReply stats(v1::AdminReply reply, ServerContext& context) {
 
 }  // namespace
 
+void fill_map_summary(const MapVersionInfo& info, v1::MapSummary* out) {
+  out->set_building(info.building);
+  out->set_version(info.version);
+  out->set_led_count(info.led_count);
+  out->set_updated_unix_ns(info.updated_unix_ns);
+}
+
+Expected<MapVersionInfo> store_and_publish(LedMap map, ServerContext& context) {
+  Expected<MapVersionInfo> stored = context.maps.source_put(map);
+  if (!stored) return stored.error();
+  // Sessions of this building see the new version at their next frame.
+  const std::string building = map.building;
+  context.maps.publish(building, std::make_shared<const LedMap>(std::move(map)), stored->version);
+  context.metrics.map_updates.fetch_add(1, std::memory_order_relaxed);
+  spdlog::info("admin: map of '{}' is now version {} ({} LEDs)", building, stored->version, stored->led_count);
+  return stored;
+}
+
 v1::AdminReply handle_admin_request(const v1::AdminRequest& request, ServerContext& context) {
   context.metrics.admin_requests.fetch_add(1, std::memory_order_relaxed);
   v1::AdminReply reply;
@@ -125,9 +132,11 @@ v1::AdminReply handle_admin_request(const v1::AdminRequest& request, ServerConte
     }
     case v1::AdminRequest::kStats: return stats(std::move(reply), context);
     case v1::AdminRequest::kSurveyStatus:
+      answer_survey_status(request.survey_status(), context, reply);
+      return reply;
     case v1::AdminRequest::kSurveyFinish:
-      return fail(std::move(reply), v1::RESULT_CODE_INVALID_VALUE,
-                  "survey requests are not served by this server version");
+      answer_survey_finish(request.survey_finish(), context, reply);
+      return reply;
     case v1::AdminRequest::REQUEST_NOT_SET: break;
   }
   return fail(std::move(reply), v1::RESULT_CODE_INVALID_VALUE, "AdminRequest names no request");

@@ -1,6 +1,6 @@
 #pragma once
-// Admin requests (map put / get / list / delete, sessions, stats) against the
-// map store and the server's state. Runs on the worker pool: the store does
+// Admin requests (map put / get / list / delete, sessions, stats, survey
+// status / finish) against the map store and the server's state. Runs on the worker pool: the store does
 // disk I/O that must not stall the I/O thread.
 //
 // Thread safety: safe to call concurrently (the registry serialises store
@@ -12,5 +12,11 @@
 namespace vlp::server {
 
 v1::AdminReply handle_admin_request(const v1::AdminRequest& request, ServerContext& context);
+
+// The one way a map becomes a building's next version: the store validates
+// it and writes it in one transaction, then the building's sessions get it
+// at their next frame. Used by MapPut and by SurveyFinish with upload.
+Expected<MapVersionInfo> store_and_publish(LedMap map, ServerContext& context);
+void fill_map_summary(const MapVersionInfo& info, v1::MapSummary* out);
 
 }  // namespace vlp::server

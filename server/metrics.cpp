@@ -151,6 +151,10 @@ std::string Metrics::render_prometheus(
           load(sensor_samples_dropped));
   counter("vlp_admin_requests_total", "Admin requests handled.", load(admin_requests));
   counter("vlp_map_updates_total", "Map versions published to sessions.", load(map_updates));
+  gauge("vlp_surveys_open", "Surveys held by the server (one per building).", load(surveys_open));
+  counter("vlp_survey_frames_total", "Survey frames decoded and added to a survey.", load(survey_frames));
+  counter("vlp_survey_detections_total", "Lights found in survey frames.", load(survey_detections));
+  counter("vlp_slam_poses_total", "SLAM poses added to a survey.", load(slam_poses));
 
   header(out, "vlp_positions_total", "counter", "Positions sent, by source.");
   for (std::size_t i = 1; i < positions_by_source.size(); ++i) {

@@ -23,7 +23,7 @@ inline constexpr std::array<double, 14> kLatencyBucketsS = {
 
 // Label spaces: indices are the wire enum values (common.proto, robot.proto).
 inline constexpr std::size_t kResultCodeCount = 30;
-inline constexpr std::size_t kNoFixReasonCount = 9;
+inline constexpr std::size_t kNoFixReasonCount = 10;
 inline constexpr std::size_t kPositionSourceCount = 4;
 
 class LatencyHistogram {
@@ -58,6 +58,11 @@ struct Metrics {
   std::atomic<std::uint64_t> sensor_samples_dropped{0};
   std::atomic<std::uint64_t> admin_requests{0};
   std::atomic<std::uint64_t> map_updates{0};
+  // Survey sessions (server/survey_*.h).
+  std::atomic<std::uint64_t> surveys_open{0};
+  std::atomic<std::uint64_t> survey_frames{0};      // decoded and added to a survey
+  std::atomic<std::uint64_t> survey_detections{0};  // lights those frames held
+  std::atomic<std::uint64_t> slam_poses{0};         // added to a survey
   std::array<std::atomic<std::uint64_t>, kPositionSourceCount> positions_by_source{};
   std::array<std::atomic<std::uint64_t>, kNoFixReasonCount> no_fix_by_reason{};
   // Errors the server sent, by ResultCode.

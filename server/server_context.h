@@ -1,6 +1,7 @@
 #pragma once
-// What every session shares: configuration, metrics, maps, the worker pool
-// and the list of live sessions. Owned by Server; outlives every session.
+// What every session shares: configuration, metrics, maps, the surveys in
+// progress, the worker pool and the list of live sessions. Owned by Server;
+// outlives every session.
 //
 // Thread safety: the members are themselves thread-safe (or immutable after
 // start: config).
@@ -11,6 +12,7 @@
 #include "server/metrics.h"
 #include "server/server_config.h"
 #include "server/session_registry.h"
+#include "server/survey_registry.h"
 
 namespace vlp::server {
 
@@ -19,10 +21,14 @@ struct ServerContext {
   Metrics metrics;
   MapRegistry maps;
   SessionRegistry sessions;
+  SurveyRegistry surveys;  // one survey per building (survey_registry.h)
   boost::asio::thread_pool workers;
 
   ServerContext(ServerConfig c, std::shared_ptr<MapSource> source, std::size_t worker_threads)
-      : config(std::move(c)), maps(std::move(source)), workers(worker_threads) {}
+      : config(std::move(c)),
+        maps(std::move(source)),
+        surveys(&metrics.surveys_open),
+        workers(worker_threads) {}
 };
 
 }  // namespace vlp::server

@@ -16,6 +16,7 @@
 #include "server/admin_handler.h"
 #include "server/handshake.h"
 #include "server/run_on_pool.h"
+#include "server/survey_checks.h"
 #include "server/wire_replies.h"
 
 namespace vlp::server {
@@ -248,7 +249,13 @@ awaitable<void> Session::handle(proto::MessageType type, std::span<const std::ui
                              0, false});
       }
       break;
-    case Phase::kRobot: handle_robot_message(message, received); break;
+    case Phase::kRobot:
+      if (survey_pipeline_) {
+        handle_survey_message(message, received);
+      } else {
+        handle_robot_message(message, received);
+      }
+      break;
   }
 }
 
@@ -287,8 +294,7 @@ void Session::handle_robot_message(ClientMessage& message, Clock::time_point rec
     context_.metrics.odometry_samples.fetch_add(1, std::memory_order_relaxed);
     pipeline_->submit_odometry(*odometry, received);
   } else if (std::holds_alternative<v1::SlamPose>(message)) {
-    // Survey sessions are accepted; map building from them is not served by
-    // this server version, so their SLAM poses are not used.
+    send_refusal(slam_pose_outside_survey());
   } else if (std::holds_alternative<v1::Hello>(message)) {
     send_refusal(Refusal{v1::RESULT_CODE_ALREADY_HANDSHAKEN, "a second Hello on a robot session", 0, false});
   } else if (std::holds_alternative<v1::AdminRequest>(message)) {
@@ -297,7 +303,55 @@ void Session::handle_robot_message(ClientMessage& message, Clock::time_point rec
   }
 }
 
+// A survey session: frames and SLAM poses into the building's survey. Yaw and
+// odometry pass the same checks as in positioning (a robot's streams stay
+// well-formed whatever the mode) but are not used: the SLAM pose has the yaw.
+void Session::handle_survey_message(ClientMessage& message, Clock::time_point received) {
+  if (auto* frame = std::get_if<v1::Frame>(&message)) {
+    frames_received_.fetch_add(1, std::memory_order_relaxed);
+    context_.metrics.frames_received.fetch_add(1, std::memory_order_relaxed);
+    if (std::optional<Refusal> refusal = checks_->check_frame(*frame)) {
+      context_.metrics.frames_refused.fetch_add(1, std::memory_order_relaxed);
+      send_refusal(*refusal);
+      return;
+    }
+    survey_pipeline_->submit_frame(std::move(*frame), received);
+  } else if (auto* pose = std::get_if<v1::SlamPose>(&message)) {
+    if (std::optional<Refusal> refusal = check_slam_pose(*pose)) {
+      send_refusal(*refusal);
+      return;
+    }
+    survey_pipeline_->submit_slam_pose(*pose);
+  } else if (auto* yaw = std::get_if<v1::Yaw>(&message)) {
+    if (std::optional<Refusal> refusal = checks_->check_yaw(*yaw)) send_refusal(*refusal);
+  } else if (auto* odometry = std::get_if<v1::Odometry>(&message)) {
+    if (std::optional<Refusal> refusal = checks_->check_odometry(*odometry)) send_refusal(*refusal);
+  } else {
+    handle_robot_message(message, received);  // Hello, AdminRequest: the same refusals
+  }
+}
+
 // ---- handshake and admin ---------------------------------------------------------
+
+bool Session::start_survey(const AcceptedHello& accepted) {
+  std::variant<std::shared_ptr<SurveyState>, Refusal> joined =
+      context_.surveys.join(SurveyJoin{accepted.building, accepted.robot_id, accepted.camera, accepted.mount, id_});
+  if (auto* refusal = std::get_if<Refusal>(&joined)) {
+    refuse_hello(*refusal);
+    return false;
+  }
+  SurveyPipeline::Settings settings;
+  settings.camera = accepted.camera;
+  settings.limits = context_.config.limits;
+  settings.session_id = id_;
+  settings.robot_id = accepted.robot_id;
+  auto pipeline = SurveyPipeline::create(context_.workers.get_executor(), std::move(settings),
+                                         std::move(std::get<std::shared_ptr<SurveyState>>(joined)),
+                                         std::static_pointer_cast<ReplySink>(shared_from_this()), context_.metrics);
+  std::lock_guard lock(info_mutex_);
+  survey_pipeline_ = std::move(pipeline);
+  return true;
+}
 
 void Session::refuse_hello(const Refusal& refusal) {
   context_.metrics.count_error(refusal.code);
@@ -322,11 +376,48 @@ awaitable<void> Session::handle_hello(const v1::Hello& hello) {
   const auto find_building = [this, &building] { return context_.maps.find(building); };
   std::shared_ptr<BuildingMapSlot> slot = co_await run_on(context_.workers, find_building);
   if (closed_ || closing_) co_return;
-  if (!slot) {
+  const bool survey = accepted.mode == v1::SESSION_MODE_SURVEY;
+  if (!slot && !survey) {
     refuse_hello(Refusal{v1::RESULT_CODE_UNKNOWN_BUILDING, "building '" + building + "' has no map on this server", 0,
                          true});
     co_return;
   }
+  if (survey) {
+    // A survey is how a building gets its first map: no map needed.
+    if (!start_survey(accepted)) co_return;
+  } else if (!start_positioning(accepted, slot)) {
+    co_return;
+  }
+  {
+    std::lock_guard lock(info_mutex_);
+    robot_id_ = accepted.robot_id;
+    building_ = accepted.building;
+    sync_policy_ = proto::ToProto(accepted.sync_policy);
+    mode_ = accepted.mode;
+  }
+  checks_.emplace(accepted.camera, context_.config.limits);
+  phase_ = Phase::kRobot;
+  context_.metrics.robot_sessions_open.fetch_add(1, std::memory_order_relaxed);
+
+  const std::uint64_t map_version = slot ? slot->current().version : 0;
+  v1::HelloReply reply;
+  reply.set_result(v1::RESULT_CODE_OK);
+  reply.set_message(survey ? "welcome; frames and SLAM poses go into the survey of '" + building + "'" : "welcome");
+  reply.set_session_id(std::to_string(id_));
+  reply.set_map_version(map_version);
+  v1::Limits* limits = reply.mutable_limits();
+  limits->set_max_message_bytes(context_.config.limits.max_message_bytes);
+  limits->set_max_crop_pixels(context_.config.limits.max_crop_pixels);
+  limits->set_max_crops_per_frame(context_.config.limits.max_crops_per_frame);
+  limits->set_max_frames_in_flight(context_.config.limits.max_frames_in_flight);
+  limits->set_idle_timeout_ms(context_.config.limits.idle_timeout_ms);
+  reply.set_server_time_ns(server_time_ns());
+  enqueue(encode_message(proto::MessageType::kHelloReply, reply));
+  spdlog::info("{} robot session in '{}' (map version {}, sync {}, mode {}, client '{}')", tag(), building_,
+               map_version, to_string(accepted.sync_policy), v1::SessionMode_Name(mode_), hello.client_version());
+}
+
+bool Session::start_positioning(const AcceptedHello& accepted, std::shared_ptr<BuildingMapSlot> slot) {
   RobotPipeline::Settings settings;
   settings.localizer.camera = accepted.camera;
   settings.localizer.mount = accepted.mount;
@@ -339,36 +430,11 @@ awaitable<void> Session::handle_hello(const v1::Hello& hello) {
       std::static_pointer_cast<ReplySink>(shared_from_this()), context_.metrics);
   if (!pipeline) {
     refuse_hello(Refusal{v1::RESULT_CODE_INVALID_CAMERA, "Hello: " + pipeline.error().message, 0, true});
-    co_return;
+    return false;
   }
-  {
-    std::lock_guard lock(info_mutex_);
-    robot_id_ = accepted.robot_id;
-    building_ = accepted.building;
-    sync_policy_ = proto::ToProto(accepted.sync_policy);
-    mode_ = accepted.mode;
-    pipeline_ = std::move(*pipeline);
-  }
-  checks_.emplace(accepted.camera, context_.config.limits);
-  phase_ = Phase::kRobot;
-  context_.metrics.robot_sessions_open.fetch_add(1, std::memory_order_relaxed);
-
-  const MapSnapshot map = slot->current();
-  v1::HelloReply reply;
-  reply.set_result(v1::RESULT_CODE_OK);
-  reply.set_message("welcome");
-  reply.set_session_id(std::to_string(id_));
-  reply.set_map_version(map.version);
-  v1::Limits* limits = reply.mutable_limits();
-  limits->set_max_message_bytes(context_.config.limits.max_message_bytes);
-  limits->set_max_crop_pixels(context_.config.limits.max_crop_pixels);
-  limits->set_max_crops_per_frame(context_.config.limits.max_crops_per_frame);
-  limits->set_max_frames_in_flight(context_.config.limits.max_frames_in_flight);
-  limits->set_idle_timeout_ms(context_.config.limits.idle_timeout_ms);
-  reply.set_server_time_ns(server_time_ns());
-  enqueue(encode_message(proto::MessageType::kHelloReply, reply));
-  spdlog::info("{} robot session in '{}' (map version {}, sync {}, mode {}, client '{}')", tag(), building_,
-               map.version, to_string(accepted.sync_policy), v1::SessionMode_Name(mode_), hello.client_version());
+  std::lock_guard lock(info_mutex_);
+  pipeline_ = std::move(*pipeline);
+  return true;
 }
 
 awaitable<void> Session::handle_admin(const v1::AdminRequest& request) {
@@ -474,6 +540,7 @@ void Session::close_now() {
   context_.sessions.remove(id_);
   context_.metrics.connections_open.fetch_sub(1, std::memory_order_relaxed);
   if (phase_ == Phase::kRobot) context_.metrics.robot_sessions_open.fetch_sub(1, std::memory_order_relaxed);
+  if (survey_pipeline_) survey_pipeline_->detach();  // the robot may carry on from a new connection
   spdlog::debug("{} closed", tag());
 }
 
@@ -492,8 +559,10 @@ void Session::shut_down() {
 
 awaitable<void> Session::graceful_close() {
   auto self = shared_from_this();
-  if (pipeline_) {
-    pipeline_->finish([self] { asio::post(self->strand_, [self] { self->pipeline_finished_ = true; }); });
+  const auto finished = [self] { asio::post(self->strand_, [self] { self->pipeline_finished_ = true; }); };
+  if (pipeline_) pipeline_->finish(finished);
+  if (survey_pipeline_) survey_pipeline_->finish(finished);
+  if (pipeline_ || survey_pipeline_) {
     const auto deadline = Clock::now() + std::chrono::milliseconds(context_.config.shutdown_grace_ms);
     asio::steady_timer poll(strand_);
     while (!pipeline_finished_ && !closed_ && Clock::now() < deadline) {
@@ -502,7 +571,8 @@ awaitable<void> Session::graceful_close() {
     }
     if (!pipeline_finished_) {
       spdlog::warn("{} {} frames still unanswered after the {} ms shutdown grace", tag(),
-                   pipeline_->unanswered_frames(), context_.config.shutdown_grace_ms);
+                   pipeline_ ? pipeline_->unanswered_frames() : survey_pipeline_->unanswered_frames(),
+                   context_.config.shutdown_grace_ms);
     }
   }
   context_.metrics.count_error(v1::RESULT_CODE_SHUTTING_DOWN);
@@ -513,16 +583,20 @@ awaitable<void> Session::graceful_close() {
 
 bool Session::describe(v1::SessionInfo& out) const {
   std::lock_guard lock(info_mutex_);
-  if (!pipeline_) return false;
+  if (!pipeline_ && !survey_pipeline_) return false;
   out.set_session_id(std::to_string(id_));
   out.set_robot_id(robot_id_);
   out.set_building(building_);
   out.set_peer(peer_);
   out.set_connected_unix_ns(connected_unix_ns_);
   out.set_frames_received(frames_received_.load(std::memory_order_relaxed));
-  out.set_positions_sent(pipeline_->positions_sent());
-  out.set_frames_dropped(pipeline_->frames_dropped());
-  out.set_map_version(pipeline_->map_version());
+  if (pipeline_) {
+    out.set_positions_sent(pipeline_->positions_sent());
+    out.set_frames_dropped(pipeline_->frames_dropped());
+    out.set_map_version(pipeline_->map_version());
+  } else {
+    out.set_frames_dropped(survey_pipeline_->frames_dropped());  // a survey session sends no positions
+  }
   out.set_sync_policy(sync_policy_);
   out.set_mode(mode_);
   return true;

@@ -6,7 +6,8 @@
 //             (parse_header: magic, version, type, length <= the limit) and
 //             only then reads the body (within the body timeout), parses it
 //             and acts on it. Sensor data goes to the robot's pipeline on the
-//             worker pool; nothing heavy runs here.
+//             worker pool (RobotPipeline, or SurveyPipeline for a survey
+//             session); nothing heavy runs here.
 //   writer    drains the bounded outgoing queue, several messages per write.
 //   watchdog  enforces the read timeouts and a write timeout.
 //
@@ -38,11 +39,13 @@
 
 #include "proto/framing.h"
 #include "server/client_message.h"
+#include "server/handshake.h"
 #include "server/reply_sink.h"
 #include "server/robot_pipeline.h"
 #include "server/sensor_checks.h"
 #include "server/server_context.h"
 #include "server/session_registry.h"
+#include "server/survey_pipeline.h"
 
 namespace vlp::server {
 
@@ -88,6 +91,11 @@ class Session : public SessionHandle, public ReplySink, public std::enable_share
   boost::asio::awaitable<void> handle_hello(const v1::Hello& hello);
   boost::asio::awaitable<void> handle_admin(const v1::AdminRequest& request);
   void handle_robot_message(ClientMessage& message, Clock::time_point received);
+  void handle_survey_message(ClientMessage& message, Clock::time_point received);
+  // Joins the building's survey; false if refused (the HelloReply is sent).
+  bool start_survey(const AcceptedHello& accepted);
+  // Creates the robot's RobotPipeline; false if refused (the HelloReply is sent).
+  bool start_positioning(const AcceptedHello& accepted, std::shared_ptr<BuildingMapSlot> slot);
   void handle_ping(const v1::Ping& ping, std::int64_t received_ns);
   void refuse_hello(const Refusal& refusal);
 
@@ -125,7 +133,8 @@ class Session : public SessionHandle, public ReplySink, public std::enable_share
   std::deque<std::vector<std::uint8_t>> outgoing_;
   std::size_t outgoing_bytes_ = 0;
   std::optional<SensorStreamChecks> checks_;
-  std::shared_ptr<RobotPipeline> pipeline_;
+  std::shared_ptr<RobotPipeline> pipeline_;          // positioning sessions
+  std::shared_ptr<SurveyPipeline> survey_pipeline_;  // survey sessions
   bool pipeline_finished_ = false;
 
   // Written once at the handshake (strand), read by describe() from any thread.

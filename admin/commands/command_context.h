@@ -52,5 +52,6 @@ void register_map_commands(CLI::App& app, CommandContext& ctx);      // map uplo
 void register_session_commands(CLI::App& app, CommandContext& ctx);  // sessions, stats
 void register_plan_command(CLI::App& app, CommandContext& ctx);      // plan-frequencies
 void register_calibrate_command(CLI::App& app, CommandContext& ctx); // calibrate (calibrate_command.cpp)
+void register_survey_commands(CLI::App& app, CommandContext& ctx);   // survey status/finish
 
 }  // namespace vlp::admin

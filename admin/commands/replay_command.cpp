@@ -1,7 +1,9 @@
 // vlp-admin replay RECORDING: streams a recording through the SDK to a
 // running vlp-server, as the robot that recorded it would have, writes the
 // answers to positions.csv and, where truth.csv exists, prints the score
-// (docs/admin-cli.md).
+// (docs/admin-cli.md). With --survey it is a survey session instead: the
+// frames and slam.csv's SLAM poses go into the server's survey of the
+// building (docs/calibration.md), and the answers only pace the frames.
 //
 // The SDK drops the oldest frame when its queue is full, which is right for
 // a robot and wrong for a replay: every frame of the recording must reach
@@ -56,6 +58,7 @@ struct ReplayFlags {
   std::string robot_id = "vlp-admin-replay";
   std::string credentials;
   std::string sync = "interpolate";
+  bool survey = false;  // a survey session: frames and SLAM poses, no positions
 };
 
 // What the callbacks (on the SDK's network thread) collect.
@@ -113,6 +116,7 @@ sdk::ClientConfig client_config(const Recording& rec, const ReplayFlags& flags, 
     config.mount.translation_m[static_cast<std::size_t>(r)] = rec.meta.mount.translation_m(r);
   }
   config.sync_policy = to_sdk(sync);
+  config.mode = flags.survey ? sdk::SessionMode::kSurvey : sdk::SessionMode::kPositioning;
   config.max_queued_frames = kSdkQueuedFrames;
   const auto timeout = std::chrono::milliseconds(static_cast<std::int64_t>(global.timeout_s * 1000.0));
   config.connect_timeout = std::max(timeout, std::chrono::milliseconds(1));
@@ -121,6 +125,7 @@ sdk::ClientConfig client_config(const Recording& rec, const ReplayFlags& flags, 
   // recording's, advancing at the replay's rate from its first sample.
   TimeNs t0 = rec.frames.empty() ? 0 : rec.frames.front().t_ns;
   if (!rec.yaw.empty()) t0 = std::min(t0, rec.yaw.front().t_ns);
+  if (flags.survey && !rec.slam.empty()) t0 = std::min(t0, rec.slam.front().t_ns);
   const double rate = flags.fast ? 1.0 : flags.rate;
   const auto wall_start = Clock::now();
   config.clock_ns = [t0, rate, wall_start] {
@@ -147,21 +152,26 @@ bool is_refusal(sdk::Result r) {
   }
 }
 
-// A frame, yaw or odometry sample in the order a live robot sends them:
-// yaw and odometry at their stamps, a frame once its readout has ended.
+// A frame, yaw, odometry or SLAM sample in the order a live robot sends
+// them: samples at their stamps, a frame once its readout has ended. A
+// survey sends frames and SLAM poses only (the server uses nothing else).
 struct Event {
   TimeNs send_t_ns;
-  enum Kind { kYaw, kOdom, kFrame } kind;
-  std::size_t index;  // into rec.yaw / rec.odom / rec.frames (first row of the frame)
+  enum Kind { kYaw, kOdom, kSlam, kFrame } kind;
+  std::size_t index;  // into rec.yaw / rec.odom / rec.slam / rec.frames (first row of the frame)
 };
 
-std::vector<Event> merged_events(const Recording& rec) {
+std::vector<Event> merged_events(const Recording& rec, bool survey) {
   const CameraModel& c = rec.meta.camera;
   const TimeNs readout_ns = s_to_ns(c.height_px * c.line_time_s + c.exposure_s);
   std::vector<Event> events;
-  events.reserve(rec.yaw.size() + rec.odom.size() + rec.frames.size());
-  for (std::size_t i = 0; i < rec.yaw.size(); ++i) events.push_back({rec.yaw[i].t_ns, Event::kYaw, i});
-  for (std::size_t i = 0; i < rec.odom.size(); ++i) events.push_back({rec.odom[i].t_ns, Event::kOdom, i});
+  events.reserve(rec.yaw.size() + rec.odom.size() + rec.slam.size() + rec.frames.size());
+  if (survey) {
+    for (std::size_t i = 0; i < rec.slam.size(); ++i) events.push_back({rec.slam[i].t_ns, Event::kSlam, i});
+  } else {
+    for (std::size_t i = 0; i < rec.yaw.size(); ++i) events.push_back({rec.yaw[i].t_ns, Event::kYaw, i});
+    for (std::size_t i = 0; i < rec.odom.size(); ++i) events.push_back({rec.odom[i].t_ns, Event::kOdom, i});
+  }
   for (std::size_t i = 0; i < rec.frames.size(); ++i) {
     if (i == 0 || rec.frames[i].t_ns != rec.frames[i - 1].t_ns) {
       events.push_back({rec.frames[i].t_ns + readout_ns, Event::kFrame, i});
@@ -250,7 +260,7 @@ class Replayer {
   }
 
   int stream(sdk::Client& client) {
-    const std::vector<Event> events = merged_events(rec_);
+    const std::vector<Event> events = merged_events(rec_, flags_.survey);
     std::size_t frames_total = 0;
     for (const Event& e : events) frames_total += e.kind == Event::kFrame ? 1 : 0;
     if (events.empty()) return kExitOk;
@@ -270,6 +280,9 @@ class Replayer {
       } else if (e.kind == Event::kOdom) {
         const OdomRow& o = rec_.odom[e.index];
         r = client.send_odometry({o.t_ns, o.x_m, o.y_m, o.yaw_rad, o.vx_mps, o.wz_radps});
+      } else if (e.kind == Event::kSlam) {
+        const PoseRow& p = rec_.slam[e.index];
+        r = client.send_slam_pose({p.t_ns, p.x_m, p.y_m, p.z_m, p.yaw_rad});
       } else {
         if (!wait_in_flight_below(client, kMaxFramesInFlight)) {
           ctx_.err << "vlp-admin: replay: the server answered none of the last " << kMaxFramesInFlight
@@ -285,7 +298,8 @@ class Replayer {
         continue;
       }
       if (r != sdk::Result::kOk) {
-        ctx_.err << "vlp-admin: replay: the SDK refused a " << (e.kind == Event::kYaw ? "yaw" : "odometry")
+        ctx_.err << "vlp-admin: replay: the SDK refused a "
+                 << (e.kind == Event::kYaw ? "yaw" : e.kind == Event::kOdom ? "odometry" : "SLAM pose")
                  << " sample at t_ns " << e.send_t_ns << ": " << sdk::to_string(r) << "\n";
         return r == sdk::Result::kInvalidValue || r == sdk::Result::kTimestampOutOfOrder ? kExitBadFile
                                                                                           : kExitConnection;
@@ -345,6 +359,7 @@ class Replayer {
   }
 
   int finish(const sdk::ClientStats& stats, bool all_answered) {
+    if (flags_.survey) return finish_survey(stats, all_answered);
     std::vector<PositionRow> rows;
     std::size_t no_fixes = 0;
     {
@@ -387,6 +402,25 @@ class Replayer {
       const evaluation::RecordingScore score = evaluation::score_recording(rec_, rows, {});
       if (score.positions) ctx_.out << "\n" << evaluation::format_position_table(*score.positions);
     }
+    return unanswered_exit(all_answered);
+  }
+
+  int finish_survey(const sdk::ClientStats& stats, bool all_answered) {
+    std::size_t added = 0;
+    {
+      std::lock_guard lock(answers_.mutex);
+      added = answers_.no_fixes;  // a survey session answers each frame it added with a NoFix
+    }
+    ctx_.out << "streamed " << frames_sent_ << " frames and " << stats.slam_poses_sent << " SLAM poses of '"
+             << rec_.meta.building << "' to " << ctx_.global.server << " for its survey: " << added << " frames added";
+    const std::uint64_t dropped = stats.frames_dropped_server + stats.frames_dropped_queue;
+    if (dropped > 0) ctx_.out << ", " << dropped << " dropped";
+    if (stats.samples_dropped > 0) ctx_.out << ", " << stats.samples_dropped << " samples dropped";
+    ctx_.out << "\nnext: vlp-admin survey status " << rec_.meta.building << "\n";
+    return unanswered_exit(all_answered);
+  }
+
+  int unanswered_exit(bool all_answered) {
     if (!all_answered) {
       std::lock_guard lock(answers_.mutex);
       ctx_.err << "vlp-admin: replay: " << frames_sent_ - std::min(frames_sent_, answers_.answered.size())
@@ -405,9 +439,18 @@ class Replayer {
 };
 
 int run_replay(CommandContext& ctx, const ReplayFlags& flags) {
-  auto recording = read_recording(flags.recording);
+  // The server holds the map; a survey has none and needs no yaw.
+  RecordingReadOptions options;
+  options.require_map = false;
+  options.require_yaw = !flags.survey;
+  auto recording = read_recording(flags.recording, options);
   if (!recording) {
     ctx.err << "vlp-admin: " << recording.error().message << "\n";
+    return kExitBadFile;
+  }
+  if (flags.survey && recording->slam.empty()) {
+    ctx.err << "vlp-admin: " << (recording->dir / kSlamCsvName).string()
+            << ": no SLAM poses; replay --survey streams the robot's SLAM poses with its frames\n";
     return kExitBadFile;
   }
   Replayer replayer(ctx, flags, *recording);
@@ -431,6 +474,8 @@ void register_replay_command(CLI::App& app, CommandContext& ctx) {
   replay->add_option("--sync", flags->sync, "yaw synchronization policy")
       ->check(CLI::IsMember({"filter", "latest", "interpolate"}))
       ->capture_default_str();
+  replay->add_flag("--survey", flags->survey,
+                   "a survey session: frames and slam.csv's SLAM poses into the server's survey of the building");
   replay->callback([&ctx, flags] { ctx.action = [&ctx, flags] { return run_replay(ctx, *flags); }; });
 }
 

@@ -46,6 +46,7 @@ const char* to_string(NoFixReason reason) {
     case NoFixReason::kSolverFailed: return "solver failed";
     case NoFixReason::kNoMap: return "no map";
     case NoFixReason::kBadImage: return "bad image";
+    case NoFixReason::kSurvey: return "survey";
   }
   return "?";
 }

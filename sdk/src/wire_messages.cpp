@@ -89,6 +89,7 @@ NoFixReason from_proto(vlp::v1::NoFixReason reason) {
     case vlp::v1::NO_FIX_REASON_SOLVER_FAILED: return NoFixReason::kSolverFailed;
     case vlp::v1::NO_FIX_REASON_NO_MAP: return NoFixReason::kNoMap;
     case vlp::v1::NO_FIX_REASON_BAD_IMAGE: return NoFixReason::kBadImage;
+    case vlp::v1::NO_FIX_REASON_SURVEY: return NoFixReason::kSurvey;
     default: return NoFixReason::kUnspecified;
   }
 }

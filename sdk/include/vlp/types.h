@@ -68,6 +68,7 @@ enum class NoFixReason {
   kSolverFailed,
   kNoMap,
   kBadImage,
+  kSurvey,  // survey session: the frame went into the building's survey (no position)
 };
 
 VLP_SDK_EXPORT const char* to_string(SyncPolicy policy);

@@ -1,0 +1,21 @@
+#pragma once
+// The admin side of a survey: SurveyStatusGet (what the building's survey
+// has so far) and SurveyFinish (the solver of calibration/ over it, the same
+// call `vlp-admin calibrate` makes, with the same report and map file;
+// with upload the map becomes the building's next version through
+// store_and_publish and the survey ends). Runs on the worker pool, like
+// every admin request: the solver and the store must not stall the I/O
+// thread.
+//
+// Thread safety: safe to call concurrently.
+
+#include "server/server_context.h"
+#include "vlp/v1/admin.pb.h"
+
+namespace vlp::server {
+
+// Each sets reply's result (and message), and on success its payload.
+void answer_survey_status(const v1::SurveyStatusGet& request, ServerContext& context, v1::AdminReply& reply);
+void answer_survey_finish(const v1::SurveyFinish& request, ServerContext& context, v1::AdminReply& reply);
+
+}  // namespace vlp::server

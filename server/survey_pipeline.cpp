@@ -1,0 +1,169 @@
+#include "server/survey_pipeline.h"
+
+#include <optional>
+#include <variant>
+
+#include <boost/asio/post.hpp>
+#include <spdlog/spdlog.h>
+
+#include "proto/result_codes.h"
+#include "server/crop_decoding.h"
+#include "server/wire_replies.h"
+
+namespace vlp::server {
+namespace {
+
+namespace asio = boost::asio;
+
+}  // namespace
+
+std::shared_ptr<SurveyPipeline> SurveyPipeline::create(Executor executor, Settings settings,
+                                                       std::shared_ptr<SurveyState> survey,
+                                                       std::weak_ptr<ReplySink> sink, Metrics& metrics) {
+  return std::shared_ptr<SurveyPipeline>(
+      new SurveyPipeline(executor, std::move(settings), std::move(survey), std::move(sink), metrics));
+}
+
+SurveyPipeline::SurveyPipeline(Executor executor, Settings settings, std::shared_ptr<SurveyState> survey,
+                               std::weak_ptr<ReplySink> sink, Metrics& metrics)
+    : strand_(asio::make_strand(executor)),
+      settings_(std::move(settings)),
+      survey_(std::move(survey)),
+      sink_(std::move(sink)),
+      metrics_(metrics),
+      queue_(settings_.limits.max_frames_in_flight) {}
+
+void SurveyPipeline::send(std::vector<std::uint8_t> encoded) {
+  if (auto sink = sink_.lock()) sink->deliver(std::move(encoded));
+}
+
+void SurveyPipeline::refuse(const Refusal& refusal) {
+  metrics_.count_error(refusal.code);
+  send(encode_error(refusal));
+}
+
+void SurveyPipeline::submit_frame(v1::Frame frame, Clock::time_point received) {
+  std::optional<QueuedFrame> evicted;
+  bool schedule = false;
+  {
+    std::lock_guard lock(queue_mutex_);
+    if (finishing_) return;
+    evicted = queue_.push(QueuedFrame{std::move(frame), received});
+    if (!drain_scheduled_) drain_scheduled_ = schedule = true;
+  }
+  unanswered_.fetch_add(1, std::memory_order_relaxed);
+  if (evicted) {
+    unanswered_.fetch_sub(1, std::memory_order_relaxed);
+    dropped_.fetch_add(1, std::memory_order_relaxed);
+    metrics_.frames_dropped.fetch_add(1, std::memory_order_relaxed);
+    const std::uint64_t id = evicted->frame.frame_id();
+    refuse(Refusal{v1::RESULT_CODE_FRAME_DROPPED,
+                   "survey frame " + std::to_string(id) + " dropped: more than " +
+                       std::to_string(settings_.limits.max_frames_in_flight) +
+                       " frames were waiting; pace frames by their answers",
+                   id, false});
+  }
+  if (schedule) asio::post(strand_, [self = shared_from_this()] { self->drain(); });
+}
+
+void SurveyPipeline::submit_slam_pose(const v1::SlamPose& pose) {
+  if (queued_poses_.fetch_add(1, std::memory_order_relaxed) >= kMaxQueuedSlamPoses) {
+    queued_poses_.fetch_sub(1, std::memory_order_relaxed);
+    metrics_.sensor_samples_dropped.fetch_add(1, std::memory_order_relaxed);
+    refuse(Refusal{v1::RESULT_CODE_INVALID_VALUE,
+                   "SlamPose at t_ns " + std::to_string(pose.t_ns()) + " refused: more than " +
+                       std::to_string(kMaxQueuedSlamPoses) + " poses are waiting to be added",
+                   0, false});
+    return;
+  }
+  const TimeNs t_ns = pose.t_ns();
+  const Pose2 base_link_in_map{pose.x_m(), pose.y_m(), pose.z_m(), pose.yaw_rad()};
+  asio::post(strand_, [self = shared_from_this(), t_ns, base_link_in_map] {
+    self->queued_poses_.fetch_sub(1, std::memory_order_relaxed);
+    if (Status s = self->survey_->add_slam_pose(self->settings_.session_id, t_ns, base_link_in_map); !s) {
+      self->refuse(Refusal{proto::to_result_code(s.error().code, proto::ResultContext::kSensorData),
+                           s.error().message, 0, false});
+      return;
+    }
+    self->metrics_.slam_poses.fetch_add(1, std::memory_order_relaxed);
+  });
+}
+
+void SurveyPipeline::drain() {
+  for (;;) {
+    std::optional<QueuedFrame> next;
+    {
+      std::lock_guard lock(queue_mutex_);
+      next = queue_.pop();
+      if (!next) {
+        drain_scheduled_ = false;
+        return;
+      }
+    }
+    process(*next);
+  }
+}
+
+void SurveyPipeline::process(const QueuedFrame& queued) {
+  const v1::Frame& frame = queued.frame;
+  unanswered_.fetch_sub(1, std::memory_order_relaxed);
+  std::variant<DecodedCrops, Refusal> crops = decode_crops(frame, settings_.limits.max_crop_pixels);
+  if (auto* refusal = std::get_if<Refusal>(&crops)) {
+    metrics_.frames_refused.fetch_add(1, std::memory_order_relaxed);
+    refuse(*refusal);
+    return;
+  }
+  // No map: a survey is what makes the map. Same decoder and settings as
+  // the offline survey (calibration/recording_survey.cpp) for stored crops.
+  Expected<FrameObservation> observation =
+      decode_frame(std::get<DecodedCrops>(crops).frame, settings_.camera, nullptr, settings_.decoder);
+  Status added = observation ? survey_->add_frame(settings_.session_id, *observation) : Status(observation.error());
+  if (!added) {
+    metrics_.frames_refused.fetch_add(1, std::memory_order_relaxed);
+    refuse(Refusal{proto::to_result_code(added.error().code, proto::ResultContext::kSensorData),
+                   "survey frame " + std::to_string(frame.frame_id()) + ": " + added.error().message,
+                   frame.frame_id(), false});
+    return;
+  }
+  const std::size_t lights = observation->lights.size();
+  added_.fetch_add(1, std::memory_order_relaxed);
+  metrics_.survey_frames.fetch_add(1, std::memory_order_relaxed);
+  metrics_.survey_detections.fetch_add(lights, std::memory_order_relaxed);
+
+  v1::NoFix answer;
+  answer.set_frame_id(frame.frame_id());
+  answer.set_t_ns(frame.t_ns());
+  answer.set_reason(v1::NO_FIX_REASON_SURVEY);
+  answer.set_message("added to the survey of '" + survey_->building() + "': " + std::to_string(lights) +
+                     (lights == 1 ? " light" : " lights"));
+  metrics_.count_no_fix(answer.reason());
+  metrics_.frames_answered.fetch_add(1, std::memory_order_relaxed);
+  send(encode_message(proto::MessageType::kNoFix, answer));
+}
+
+void SurveyPipeline::finish(std::function<void()> done) {
+  {
+    std::lock_guard lock(queue_mutex_);
+    finishing_ = true;
+  }
+  asio::post(strand_, [self = shared_from_this(), done = std::move(done)] {
+    // Queued frames are added, not dropped: they are survey data.
+    for (;;) {
+      std::optional<QueuedFrame> next;
+      {
+        std::lock_guard lock(self->queue_mutex_);
+        next = self->queue_.pop();
+      }
+      if (!next) break;
+      self->process(*next);
+    }
+    done();
+  });
+}
+
+void SurveyPipeline::detach() {
+  // After the frames and poses already posted, so they still count.
+  asio::post(strand_, [self = shared_from_this()] { self->survey_->detach(self->settings_.session_id); });
+}
+
+}  // namespace vlp::server
