@@ -1,10 +1,11 @@
 // vlp-sim: renders a standard scenario and writes it as a recording.
-//   vlp-sim --scenario grid --out DIR [--seed N] [--frames N] [--calibration-error]
+//   vlp-sim --scenario grid --out DIR [--seed N] [--frames N] [--calibration-error [--calibration-seed N]]
 //           [--crops] [--width W --height H] [--yaw-noise-deg X] [--threads N]
 // Exit codes: 0 written, 2 bad arguments, 1 the simulation or writing failed.
 
 #include <chrono>
 #include <cstdio>
+#include <optional>
 #include <string>
 #include <thread>
 
@@ -34,6 +35,7 @@ int main(int argc, char** argv) {
   std::string scenario_name;
   std::string out_dir;
   std::uint64_t seed = 1;
+  std::optional<std::uint64_t> calibration_seed;
   int frames = 0;
   int width = 0, height = 0;
   double yaw_noise_deg = -1.0;
@@ -48,6 +50,8 @@ int main(int argc, char** argv) {
   app.add_option("--frames", frames, "number of frames (grid: 5 per stop, at most 325)")->check(CLI::PositiveNumber);
   app.add_flag("--calibration-error", calibration_error,
                "render with camera, mount and LED positions perturbed from the ones written");
+  app.add_option("--calibration-seed", calibration_seed,
+                 "seed of the calibration errors only (default: --seed), for several draws on one scene");
   app.add_flag("--crops", crops, "store crops around every light instead of full frames");
   app.add_option("--crop-margin", crop_margin, "pixels added around each light's box in --crops mode")
       ->check(CLI::Range(0, vlp::sim::kMaxCropMarginPx));
@@ -102,6 +106,7 @@ int main(int argc, char** argv) {
   vlp::sim::SimulationOptions sim_options;
   sim_options.seed = seed;
   sim_options.calibration_error = calibration_error;
+  sim_options.calibration_seed = calibration_seed;
   auto sim = vlp::sim::Simulation::create(*spec, sim_options);
   if (!sim.ok()) {
     std::fprintf(stderr, "vlp-sim: %s\n", sim.error().message.c_str());

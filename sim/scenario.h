@@ -50,7 +50,7 @@ Status validate(const ScenarioSpec& spec);
 // What a caller may change about a standard scenario.
 struct ScenarioOptions {
   std::uint64_t seed = 1;         // scenario randomness (e.g. grid yaws)
-  std::optional<int> size;        // frames, or stops for `grid`; tests make tiny runs
+  std::optional<int> size;        // frames (grid: 5 per stop); tests make tiny runs
   std::optional<int> width_px;    // sensor size; focal length scales with width,
   std::optional<int> height_px;   // so the field of view stays the same
   std::optional<double> yaw_noise_deg;  // 1-sigma white noise of yaw.csv
@@ -62,7 +62,7 @@ Expected<ScenarioSpec> make_scenario(std::string_view name, const ScenarioOption
 
 // The single-LED paper's stationary experiment: 3 LEDs at 2.73 m over
 // 6.8 m x 2.7 m, 13 x 5 stops x 5 frames, one LED fully in view at each stop.
-// size = number of stops (1..65).
+// size = frames (1..325), taken 5 per stop from the first stop on.
 Expected<ScenarioSpec> make_grid_scenario(const ScenarioOptions& options);
 // A loop under six LEDs at up to 0.8 m/s and 1 rad/s, 30 Hz frames, an LED
 // outage, handovers and stretches with no LED in view. size = frames.

@@ -30,7 +30,7 @@ Expected<Simulation> Simulation::create(const ScenarioSpec& spec, const Simulati
   sim.written_ = Calibration{spec.camera, spec.mount, spec.map};
   sim.rendered_ = sim.written_;
   if (options.calibration_error) {
-    RandomStream rng(options.seed, RandomStreamId::kCalibrationError);
+    RandomStream rng(options.calibration_seed.value_or(options.seed), RandomStreamId::kCalibrationError);
     sim.rendered_ = perturb_calibration(sim.written_, options.calibration_error_params, rng);
   }
 
@@ -132,6 +132,7 @@ RecordingMeta Simulation::recording_meta() const {
                                       {"principal_point_px", p.principal_point_sigma_px},
                                       {"mount_rotation_rad", p.mount_rotation_sigma_rad},
                                       {"mount_translation_m", p.mount_translation_sigma_m}};
+    sim["calibration_seed"] = options_.calibration_seed.value_or(options_.seed);
   }
   meta.extra["simulator"] = std::move(sim);
   return meta;

@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "core/expected.h"
@@ -19,6 +20,9 @@ struct SimulationOptions {
   std::uint64_t seed = 1;  // LED phases, noise, calibration errors, sensor noise
   bool calibration_error = false;
   CalibrationErrorParams calibration_error_params;
+  // Draws the calibration errors; unset: `seed`. Separate so that several
+  // calibration draws can be scored on one and the same scene and noise.
+  std::optional<std::uint64_t> calibration_seed;
 };
 
 class Simulation {

@@ -38,7 +38,7 @@ eval::EvalCaseResult run(const eval::EvalCase& c, const std::filesystem::path& d
 
 TEST(ReplayEndToEndTest, GridFullFramesIsAccurate) {
   const auto dir = workdir("grid");
-  const auto r = run(eval::EvalCase{"grid", "grid", false, false, 2, {}, {}}, dir);
+  const auto r = run(eval::EvalCase{"grid", "grid", false, false, 2, {}, {}, {}}, dir);
   ASSERT_TRUE(r.score.positions && r.score.detections);
   const auto* vlp = r.score.positions->find("vlp");
   ASSERT_NE(vlp, nullptr);
@@ -55,7 +55,7 @@ TEST(ReplayEndToEndTest, GridFullFramesIsAccurate) {
 
 TEST(ReplayEndToEndTest, MovingRobotAlwaysHasAPosition) {
   const auto dir = workdir("moving");
-  const auto r = run(eval::EvalCase{"moving", "moving", false, true, 60, {}, {}}, dir);
+  const auto r = run(eval::EvalCase{"moving", "moving", false, true, 60, {}, {}, {}}, dir);
   ASSERT_TRUE(r.score.positions);
   const auto* all = r.score.positions->find("all");
   ASSERT_NE(all, nullptr);
@@ -71,7 +71,7 @@ TEST(ReplayEndToEndTest, MovingRobotAlwaysHasAPosition) {
 
 TEST(ReplayEndToEndTest, WorksWithoutOdometryOrTruthAndReportsBadImages) {
   const auto dir = workdir("bare");
-  const auto r = run(eval::EvalCase{"grid", "grid", false, true, 1, {}, {}}, dir);
+  const auto r = run(eval::EvalCase{"grid", "grid", false, true, 1, {}, {}, {}}, dir);
   std::filesystem::remove(r.recording_dir / "odom.csv");
   std::filesystem::remove(r.recording_dir / "truth.csv");
   auto recording = read_recording(r.recording_dir);

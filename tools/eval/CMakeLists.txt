@@ -1,5 +1,5 @@
 # vlp-eval: simulate, replay and score the standard scenarios.
-add_library(vlp_eval_runner eval_case.cpp)
+add_library(vlp_eval_runner eval_case.cpp calibration_draw.cpp calibration_draws.cpp)
 vlp_target_defaults(vlp_eval_runner)
 target_link_libraries(vlp_eval_runner PUBLIC vlp_replay vlp_evaluation vlp_sim)
 

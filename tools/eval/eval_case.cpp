@@ -1,5 +1,6 @@
 #include "tools/eval/eval_case.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -8,6 +9,7 @@
 #include "sim/recording_output.h"
 #include "sim/scenario.h"
 #include "sim/simulation.h"
+#include "tools/eval/calibration_draws.h"
 
 namespace vlp::eval {
 
@@ -22,6 +24,7 @@ Expected<EvalCaseResult> run_case(const EvalCase& spec, const EvalRunOptions& op
   sim::SimulationOptions sim_options;
   sim_options.seed = options.seed;
   sim_options.calibration_error = spec.calibration_error;
+  sim_options.calibration_seed = spec.calibration_seed;
   auto simulation = sim::Simulation::create(*scenario, sim_options);
   if (!simulation) return make_error(simulation.error().code, spec.name + ": " + simulation.error().message);
 
@@ -37,6 +40,15 @@ Expected<EvalCaseResult> run_case(const EvalCase& spec, const EvalRunOptions& op
   if (!written) return make_error(written.error().code, spec.name + ": " + written.error().message);
   result.simulate_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   result.frames = written->frames;
+  if (spec.calibration_error) {
+    result.calibration_draw = describe_draw(simulation->written(), simulation->rendered());
+    ExplainedErrorOptions explained;
+    explained.floor = options.replay.use_floor
+                          ? std::optional<FlatFloor>(FlatFloor{options.replay.floor_z_m, options.replay.floor_sigma_m})
+                          : std::nullopt;
+    explained.yaw_sigma_rad = std::max(scenario->sensors.yaw_noise_sigma_rad, explained.yaw_sigma_rad);
+    result.explained_error_cm = explained_error_cm(*simulation, explained);
+  }
 
   auto recording = read_recording(result.recording_dir);
   if (!recording) return make_error(recording.error().code, spec.name + ": " + recording.error().message);
@@ -52,15 +64,18 @@ Expected<EvalCaseResult> run_case(const EvalCase& spec, const EvalRunOptions& op
 std::vector<EvalCase> standard_cases(bool quick) {
   auto sized = [quick](int quick_size) { return quick ? std::optional<int>(quick_size) : std::nullopt; };
   return {
-      EvalCase{"grid", "grid", false, false, sized(13), {}, {}},
-      EvalCase{"grid-calib", "grid", true, false, sized(13), {}, {}},
-      EvalCase{"moving", "moving", false, false, sized(150), {}, {}},
-      EvalCase{"interference", "interference", false, false, sized(60), {}, {}},
-      EvalCase{"fast-id", "fast-id", false, false, sized(60), {}, {}},
+      EvalCase{"grid", "grid", false, false, sized(13), {}, {}, {}},
+      EvalCase{"grid-calib", "grid", true, false, sized(13), {}, {}, {}},
+      EvalCase{"moving", "moving", false, false, sized(150), {}, {}, {}},
+      EvalCase{"interference", "interference", false, false, sized(60), {}, {}, {}},
+      EvalCase{"fast-id", "fast-id", false, false, sized(60), {}, {}, {}},
   };
 }
 
 namespace {
+
+// Stands for a figure that could not be measured; fails every at_most check.
+constexpr double kNoValue = 1e9;
 
 TargetCheck at_most(const std::string& name, const std::string& what, double value, double limit,
                     const std::string& unit) {
@@ -74,23 +89,38 @@ TargetCheck at_least(const std::string& name, const std::string& what, double va
 }  // namespace
 
 std::vector<TargetCheck> check_targets(const std::vector<EvalCaseResult>& results) {
-  std::vector<TargetCheck> checks;
+  // Results sharing a case name are draws of one case (calibration draws):
+  // they are checked together, in the order the cases first appear.
+  std::vector<std::vector<EvalCaseResult>> groups;
   for (const EvalCaseResult& r : results) {
-    const std::string& n = r.spec.name;
+    auto same = [&](const std::vector<EvalCaseResult>& g) { return g.front().spec.name == r.spec.name; };
+    auto it = std::find_if(groups.begin(), groups.end(), same);
+    if (it == groups.end()) groups.push_back({r});
+    else it->push_back(r);
+  }
+  std::vector<TargetCheck> checks;
+  for (const std::vector<EvalCaseResult>& group : groups) {
+    const EvalCaseResult& r = group.front();
+    const std::string n = group.size() > 1 ? r.spec.name + " x" + std::to_string(group.size()) : r.spec.name;
     if (r.score.positions) {
       const evaluation::PositionScore& p = *r.score.positions;
       const evaluation::SourceScore* vlp = p.find("vlp");
       const evaluation::SourceScore* all = p.find("all");
       const evaluation::ErrorStats none;
       const evaluation::ErrorStats& v = vlp ? vlp->horizontal_error_cm : none;
-      if (n == "grid") {
+      if (r.spec.name == "grid") {
         checks.push_back(at_most(n, "vlp mean horizontal error", v.mean, 0.5, "cm"));
         checks.push_back(at_most(n, "vlp p90 horizontal error", v.p90, 1.0, "cm"));
         checks.push_back(at_most(n, "vlp max horizontal error", v.max, 2.0, "cm"));
         checks.push_back(at_least(n, "vlp coverage", vlp ? 100.0 * vlp->coverage : 0.0, 100.0, "%"));
-      } else if (n == "grid-calib") {
-        checks.push_back(at_most(n, "vlp mean horizontal error", v.mean, 2.5, "cm"));
-      } else if (n == "moving") {
+      } else if (r.spec.name == "grid-calib") {
+        const DrawsSummary d = summarize_draws(group);
+        // A draw without any fix has no mean: fail rather than average it away.
+        const double mean = d.draw_means_cm.count == d.draws ? d.draw_means_cm.mean : kNoValue;
+        checks.push_back(at_most(n, group.size() > 1 ? "vlp mean horizontal error over draws"
+                                                     : "vlp mean horizontal error",
+                                 mean, kGridCalibMeanTargetCm, "cm"));
+      } else if (r.spec.name == "moving") {
         checks.push_back(at_least(n, "coverage from the first fix (vlp + odom)",
                                   all ? 100.0 * all->coverage_after_first_fix : 0.0, 100.0, "%"));
         checks.push_back(at_most(n, "vlp mean horizontal error", v.mean, 1.0, "cm"));
@@ -99,19 +129,30 @@ std::vector<TargetCheck> check_targets(const std::vector<EvalCaseResult>& result
       }
     }
     if (r.score.detections) {
-      const evaluation::DetectionScore& d = *r.score.detections;
-      checks.push_back(at_most(n, "wrong ids", static_cast<double>(d.wrong_ids), 0.0, ""));
-      checks.push_back(at_most(n, "ids on lights that are no LED", static_cast<double>(d.ids_on_non_leds), 0.0, ""));
-      if (d.fully_in_view > 0) {
-        checks.push_back(at_least(n, "LEDs fully in view identified",
-                                  100.0 * static_cast<double>(d.fully_in_view_identified) /
-                                      static_cast<double>(d.fully_in_view),
-                                  100.0, "%"));
+      // Counts summed over the draws; frequency errors: the worst draw.
+      std::size_t wrong = 0, non_leds = 0, in_view = 0, identified = 0;
+      double median_hz = 0.0, p90_hz = 0.0;
+      for (const EvalCaseResult& g : group) {
+        if (!g.score.detections) continue;
+        const evaluation::DetectionScore& d = *g.score.detections;
+        wrong += d.wrong_ids;
+        non_leds += d.ids_on_non_leds;
+        in_view += d.fully_in_view;
+        identified += d.fully_in_view_identified;
+        median_hz = std::max(median_hz, d.abs_frequency_error_hz.median);
+        p90_hz = std::max(p90_hz, d.abs_frequency_error_hz.p90);
       }
-      checks.push_back(at_most(n, "frequency error median", d.abs_frequency_error_hz.median, 5.0, "Hz"));
-      checks.push_back(at_most(n, "frequency error p90", d.abs_frequency_error_hz.p90, 10.0, "Hz"));
-      for (const evaluation::LedFrequencyScore& l : d.per_led) {
-        if (n != "fast-id" || std::abs(l.frequency_hz - 4919.8) > 1.0) continue;
+      checks.push_back(at_most(n, "wrong ids", static_cast<double>(wrong), 0.0, ""));
+      checks.push_back(at_most(n, "ids on lights that are no LED", static_cast<double>(non_leds), 0.0, ""));
+      if (in_view > 0) {
+        checks.push_back(at_least(n, "LEDs fully in view identified",
+                                  100.0 * static_cast<double>(identified) / static_cast<double>(in_view), 100.0,
+                                  "%"));
+      }
+      checks.push_back(at_most(n, "frequency error median", median_hz, 5.0, "Hz"));
+      checks.push_back(at_most(n, "frequency error p90", p90_hz, 10.0, "Hz"));
+      for (const evaluation::LedFrequencyScore& l : r.score.detections->per_led) {
+        if (r.spec.name != "fast-id" || std::abs(l.frequency_hz - 4919.8) > 1.0) continue;
         checks.push_back(at_most(n, "4919.8 Hz LED frequency error median", l.abs_error_hz.median, 5.0, "Hz"));
         checks.push_back(at_most(n, "4919.8 Hz LED frequency error p90", l.abs_error_hz.p90, 10.0, "Hz"));
       }

@@ -12,6 +12,7 @@
 #include "core/expected.h"
 #include "core/yaw_synchronizer.h"
 #include "evaluation/recording_score.h"
+#include "tools/eval/calibration_draw.h"
 #include "tools/replay/replay.h"
 
 namespace vlp::eval {
@@ -21,9 +22,12 @@ struct EvalCase {
   std::string scenario;  // a sim::scenario_names() entry
   bool calibration_error = false;
   bool crops = false;          // store crops (robot-style) instead of full frames
-  std::optional<int> size;     // frames, or stops for grid; nullopt: the scenario's default
+  std::optional<int> size;     // frames (grid: 5 per stop); nullopt: the scenario's default
   std::optional<int> width_px;   // smaller sensors for tests
   std::optional<int> height_px;
+  // Seed of the calibration errors alone; unset: the run's seed. Several
+  // draws of one case differ only here (same scene, same noise).
+  std::optional<std::uint64_t> calibration_seed;
 };
 
 struct EvalRunOptions {
@@ -40,6 +44,9 @@ struct EvalCaseResult {
   std::size_t frames = 0;
   double simulate_s = 0.0;
   std::filesystem::path recording_dir;
+  // With calibration errors: the draw's sizes and the error it alone explains.
+  std::optional<CalibrationDrawSize> calibration_draw;
+  std::optional<evaluation::ErrorStats> explained_error_cm;
 };
 
 Expected<EvalCaseResult> run_case(const EvalCase& spec, const EvalRunOptions& options);
@@ -59,6 +66,11 @@ struct TargetCheck {
   bool pass = false;
 };
 
+// The target for grid with calibration errors: mean horizontal error.
+inline constexpr double kGridCalibMeanTargetCm = 2.5;
+
+// Results with one case name (draws of one case) are checked together:
+// grid-calib by the mean over its draws, detection counts summed.
 std::vector<TargetCheck> check_targets(const std::vector<EvalCaseResult>& results);
 std::string format_targets(const std::vector<TargetCheck>& checks);
 

@@ -10,7 +10,15 @@
 #include <CLI/CLI.hpp>
 
 #include "evaluation/score_table.h"
+#include "tools/eval/calibration_draws.h"
 #include "tools/eval/eval_case.h"
+
+namespace {
+
+// Each draw renders and replays the whole case again.
+constexpr int kMaxCalibrationDraws = 100;
+
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"Simulate, replay and score the standard vlp scenarios against the accuracy targets"};
@@ -20,6 +28,7 @@ int main(int argc, char** argv) {
   std::string sync = "interpolate";
   std::string only;
   int threads = 2;
+  int calibration_draws = 1;
   app.add_flag("--quick", quick, "smaller scenarios (a few minutes less, rougher figures)");
   app.add_option("--seed", seed, "simulation seed");
   app.add_option("--workdir", workdir, "where the recordings are written");
@@ -27,6 +36,10 @@ int main(int argc, char** argv) {
   app.add_option("--sync", sync, "yaw synchronization policy")
       ->check(CLI::IsMember({"filter", "latest", "interpolate"}));
   app.add_option("--only", only, "run only the case with this name");
+  app.add_option("--calibration-draws", calibration_draws,
+                 "score cases with calibration errors over this many draws (calibration seeds seed .. seed+N-1, "
+                 "same scene and noise); the target is held against the mean over the draws")
+      ->check(CLI::Range(1, kMaxCalibrationDraws));
   CLI11_PARSE(app, argc, argv);
 
   vlp::eval::EvalRunOptions options;
@@ -36,22 +49,39 @@ int main(int argc, char** argv) {
   options.replay.sync = vlp::parse_sync_policy(sync).value();
 
   std::vector<vlp::eval::EvalCaseResult> results;
-  for (const vlp::eval::EvalCase& c : vlp::eval::standard_cases(quick)) {
-    if (!only.empty() && c.name != only) continue;
-    std::fprintf(stderr, "vlp-eval: %s ...\n", c.name.c_str());
-    auto r = vlp::eval::run_case(c, options);
-    if (!r) {
-      std::fprintf(stderr, "vlp-eval: %s\n", r.error().message.c_str());
-      return 2;
+  for (const vlp::eval::EvalCase& standard : vlp::eval::standard_cases(quick)) {
+    if (!only.empty() && standard.name != only) continue;
+    const int draws = standard.calibration_error ? calibration_draws : 1;
+    std::vector<vlp::eval::EvalCaseResult> case_draws;
+    for (int k = 0; k < draws; ++k) {
+      vlp::eval::EvalCase c = standard;
+      if (c.calibration_error) c.calibration_seed = seed + static_cast<std::uint64_t>(k);
+      std::fprintf(stderr, "vlp-eval: %s%s ...\n", c.name.c_str(),
+                   draws > 1 ? (" draw " + std::to_string(k)).c_str() : "");
+      auto r = vlp::eval::run_case(c, options);
+      if (!r) {
+        std::fprintf(stderr, "vlp-eval: %s\n", r.error().message.c_str());
+        return 2;
+      }
+      if (k == 0) {
+        std::printf("== %s (%s%s, %zu frames, seed %llu; simulated in %.1f s, replayed in %.1f s)\n",
+                    c.name.c_str(), c.scenario.c_str(), c.calibration_error ? ", calibration errors" : "",
+                    r->frames, static_cast<unsigned long long>(seed), r->simulate_s, r->replay_stats.elapsed_s);
+        for (const auto& [reason, count] : r->replay_stats.no_fix_reasons)
+          std::printf("   frames without a VLP fix, %s: %zu\n", reason.c_str(), count);
+        std::printf("%s\n", vlp::evaluation::format_recording_score(r->score).c_str());
+      }
+      std::fflush(stdout);  // long runs: show each case as it completes
+      case_draws.push_back(std::move(r).value());
     }
-    std::printf("== %s (%s%s, %zu frames, seed %llu; simulated in %.1f s, replayed in %.1f s)\n", c.name.c_str(),
-                c.scenario.c_str(), c.calibration_error ? ", calibration errors" : "", r->frames,
-                static_cast<unsigned long long>(seed), r->simulate_s, r->replay_stats.elapsed_s);
-    for (const auto& [reason, count] : r->replay_stats.no_fix_reasons)
-      std::printf("   frames without a VLP fix, %s: %zu\n", reason.c_str(), count);
-    std::printf("%s\n", vlp::evaluation::format_recording_score(r->score).c_str());
-    std::fflush(stdout);  // long runs: show each case as it completes
-    results.push_back(std::move(r).value());
+    if (standard.calibration_error) {
+      std::printf("%s: calibration draws (error sizes rendered against written; explained = the draw alone, "
+                  "exact projections, true yaw)\n%s\n",
+                  standard.name.c_str(),
+                  vlp::eval::format_draws(case_draws, vlp::eval::kGridCalibMeanTargetCm).c_str());
+      std::fflush(stdout);
+    }
+    results.insert(results.end(), case_draws.begin(), case_draws.end());
   }
   const auto checks = vlp::eval::check_targets(results);
   std::printf("targets (sync %s)\n%s", sync.c_str(), vlp::eval::format_targets(checks).c_str());
