@@ -16,3 +16,14 @@ vlp_add_test(sdk_server_test SOURCES sdk_server_test.cpp
 
 set_property(SOURCE server_system_test.cpp sdk_server_test.cpp APPEND PROPERTY
   COMPILE_OPTIONS -Wno-null-dereference -Wno-mismatched-new-delete)
+
+# A survey streamed to the real vlp-server by `vlp-admin replay --survey`,
+# status and finish --upload through vlp-admin, the map compared with the
+# simulator's reference; bad survey input over the raw protocol.
+if(TARGET vlp-server)
+  vlp_add_test(survey_stream_test SOURCES survey_stream_test.cpp
+    LIBS vlp_proto vlp_calibration vlp_sim vlp_recording vlp_evaluation)
+  target_compile_definitions(survey_stream_test PRIVATE
+    VLP_SERVER_BINARY="$<TARGET_FILE:vlp-server>" VLP_ADMIN_BINARY="$<TARGET_FILE:vlp-admin>")
+  add_dependencies(survey_stream_test vlp-server vlp-admin)
+endif()

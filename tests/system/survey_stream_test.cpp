@@ -1,0 +1,344 @@
+// A survey streamed to the server over loopback, end to end with the real
+// binaries: vlp-server on port 0 with a temporary data folder, the
+// simulator's 8-LED survey (half resolution, stored crops) streamed through
+// the SDK by `vlp-admin replay --survey`, `vlp-admin survey status`, and
+// `survey finish --upload -o`, whose map is compared with the simulator's
+// reference; a positioning replay then positions with the new map version.
+// Bad input (SlamPose with NaN, poses going backwards, across a reconnect,
+// SlamPose outside a survey, a second robot, finishing what is not there or
+// has too few poses) goes over the raw protocol and vlp-admin. Bounds, not
+// exact values: the images carry sensor noise.
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "calibration/map_comparison.h"
+#include "evaluation/truth_track.h"
+#include "proto/conversions.h"
+#include "proto/framing.h"
+#include "recording/map_file.h"
+#include "recording/recording_csv.h"
+#include "recording/recording_reader.h"
+#include "sim/recording_output.h"
+#include "sim/scenario.h"
+#include "sim/simulation.h"
+#include "tests/admin/admin_processes.h"
+#include "vlp/v1/robot.pb.h"
+
+namespace vlp {
+namespace {
+
+namespace fs = std::filesystem;
+using admin::testing::admin;
+using admin::testing::AdminRun;
+using admin::testing::ServerProcess;
+using admin::testing::TempDir;
+using proto::MessageType;
+
+constexpr const char* kToken = "survey-test-admin";
+constexpr int kReadTimeoutMs = 10'000;
+
+// The value column of a `vlp-admin` METRIC/VALUE table row.
+std::string table_value(const std::string& out, const std::string& metric) {
+  std::istringstream lines(out);
+  for (std::string line; std::getline(lines, line);) {
+    if (line.rfind(metric + "  ", 0) != 0) continue;
+    const std::size_t end = line.find_last_not_of(' ');
+    const std::size_t start = line.find_last_of(' ', end);
+    return line.substr(start + 1, end - start);
+  }
+  return "";
+}
+
+// A robot speaking the raw protocol, to send what the SDK would never send.
+class RawRobot {
+ public:
+  explicit RawRobot(int port) {
+    fd_ = ::socket(AF_INET, SOCK_STREAM, 0);
+    sockaddr_in address{};
+    address.sin_family = AF_INET;
+    address.sin_port = htons(static_cast<std::uint16_t>(port));
+    address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    if (::connect(fd_, reinterpret_cast<sockaddr*>(&address), sizeof address) != 0) {
+      ::close(fd_);
+      fd_ = -1;
+    }
+  }
+  ~RawRobot() {
+    if (fd_ >= 0) ::close(fd_);
+  }
+
+  bool send(MessageType type, const google::protobuf::MessageLite& message) {
+    const std::vector<std::uint8_t> bytes = proto::encode_frame(type, message.SerializeAsString());
+    return fd_ >= 0 && ::send(fd_, bytes.data(), bytes.size(), MSG_NOSIGNAL) == static_cast<ssize_t>(bytes.size());
+  }
+
+  // The next message of `type` (others are skipped), or nullopt.
+  template <typename Message>
+  std::optional<Message> next(MessageType type) {
+    for (;;) {
+      std::uint8_t header[proto::kHeaderBytes];
+      if (!read_exact(header, sizeof header)) return std::nullopt;
+      const proto::HeaderResult h =
+          proto::parse_header(std::span<const std::uint8_t, proto::kHeaderBytes>(header), proto::kAbsoluteMaxBodyBytes);
+      if (!h.ok) return std::nullopt;
+      std::vector<std::uint8_t> body(h.header.body_bytes);
+      if (!read_exact(body.data(), body.size())) return std::nullopt;
+      if (h.header.type != type) continue;
+      Message m;
+      if (!m.ParseFromArray(body.data(), static_cast<int>(body.size()))) return std::nullopt;
+      return m;
+    }
+  }
+
+ private:
+  bool read_exact(std::uint8_t* out, std::size_t n) {
+    for (std::size_t got = 0; got < n;) {
+      pollfd p{fd_, POLLIN, 0};
+      if (fd_ < 0 || ::poll(&p, 1, kReadTimeoutMs) <= 0) return false;
+      const ssize_t k = ::recv(fd_, out + got, n - got, 0);
+      if (k <= 0) return false;
+      got += static_cast<std::size_t>(k);
+    }
+    return true;
+  }
+  int fd_ = -1;
+};
+
+class SurveyStreamTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    root_ = new TempDir("vlp-survey-stream-");
+    sim::ScenarioOptions so;  // the standard 8-LED survey (1200 frames) at half resolution
+    so.width_px = 1024;
+    so.height_px = 768;
+    auto spec = sim::make_scenario("survey", so);
+    ASSERT_TRUE(spec.ok()) << spec.error().message;
+    auto simulation = sim::Simulation::create(*spec, sim::SimulationOptions{});
+    ASSERT_TRUE(simulation.ok()) << simulation.error().message;
+    sim::OutputOptions out;
+    out.crops = true;  // what a robot's SDK sends: crops around the lights
+    out.threads = 2;
+    auto written = sim::write_recording(*simulation, survey_dir(), out);
+    ASSERT_TRUE(written.ok()) << written.error().message;
+    RecordingReadOptions read;
+    read.require_map = false;
+    auto rec = read_recording(survey_dir(), read);
+    ASSERT_TRUE(rec.ok()) << rec.error().message;
+    recording_ = new Recording(std::move(*rec));
+  }
+  static void TearDownTestSuite() {
+    delete recording_;
+    delete root_;
+  }
+  static fs::path survey_dir() { return root_->path() / "survey"; }
+  static std::size_t distinct_frames() {
+    std::size_t n = 0;
+    for (std::size_t i = 0; i < recording_->frames.size(); ++i) {
+      n += i == 0 || recording_->frames[i].t_ns != recording_->frames[i - 1].t_ns;
+    }
+    return n;
+  }
+
+  AdminRun run(const ServerProcess& server, std::vector<std::string> args) {
+    args.insert(args.begin(), {"--server", server.address(), "--token", kToken, "--timeout-s", "120"});
+    return admin(scratch_.path(), std::move(args));
+  }
+
+  v1::Hello hello(const std::string& robot, const std::string& building, v1::SessionMode mode) {
+    v1::Hello h;
+    h.set_protocol_version(proto::kProtocolVersion);
+    h.set_robot_id(robot);
+    h.set_building(building);
+    *h.mutable_camera() = proto::ToProto(recording_->meta.camera);
+    *h.mutable_mount() = proto::ToProto(recording_->meta.mount);
+    h.set_mode(mode);
+    return h;
+  }
+
+  static v1::SlamPose pose(std::int64_t t_ns, double x_m) {
+    v1::SlamPose p;
+    p.set_t_ns(t_ns);
+    p.set_x_m(x_m);
+    return p;
+  }
+
+  TempDir scratch_{"vlp-survey-stream-run-"};
+  static inline TempDir* root_ = nullptr;
+  static inline Recording* recording_ = nullptr;
+};
+
+TEST_F(SurveyStreamTest, StreamedSurveyBecomesTheMapThatPositioningUses) {
+  ServerProcess server(scratch_.path(), kToken);
+  ASSERT_GT(server.port(), 0);
+  const std::string building = recording_->meta.building;
+
+  const AdminRun before = run(server, {"survey", "status", building});
+  EXPECT_EQ(before.code, 4) << before.err;
+  EXPECT_NE(before.err.find("no survey of building '" + building + "'"), std::string::npos) << before.err;
+
+  const AdminRun streamed = run(server, {"replay", survey_dir().string(), "--survey", "--fast"});
+  ASSERT_EQ(streamed.code, 0) << streamed.err;
+  const std::size_t frames = distinct_frames();
+  EXPECT_NE(streamed.out.find("streamed " + std::to_string(frames) + " frames and " +
+                              std::to_string(recording_->slam.size()) + " SLAM poses"),
+            std::string::npos)
+      << streamed.out;
+  EXPECT_NE(streamed.out.find(std::to_string(frames) + " frames added"), std::string::npos) << streamed.out;
+
+  const AdminRun status = run(server, {"survey", "status", building});
+  ASSERT_EQ(status.code, 0) << status.err;
+  EXPECT_EQ(table_value(status.out, "frames"), std::to_string(frames)) << status.out;
+  EXPECT_EQ(table_value(status.out, "SLAM poses"), std::to_string(recording_->slam.size())) << status.out;
+  EXPECT_EQ(table_value(status.out, "LEDs found so far"), "8") << status.out;
+  EXPECT_GT(std::stoul(table_value(status.out, "modulated detections")), 500u) << status.out;
+  const double driven_m = std::stod(table_value(status.out, "distance driven (m)"));
+  EXPECT_GT(driven_m, 17.0) << status.out;  // the lawn-mower drive is about 18.8 m
+  EXPECT_LT(driven_m, 20.5) << status.out;
+  EXPECT_NE(status.out.find("(not connected)"), std::string::npos) << "the replay's session has ended";
+
+  const fs::path map_path = scratch_.path() / "surveyed.json";
+  const AdminRun finished =
+      run(server, {"survey", "finish", building, "--led-diameter-m", "0.15", "--upload", "-o", map_path.string()});
+  ASSERT_EQ(finished.code, 0) << finished.err;
+  EXPECT_NE(finished.out.find("uploaded map of '" + building + "': version 1, 8 LEDs"), std::string::npos)
+      << finished.out;
+  EXPECT_NE(finished.out.find("inter-LED"), std::string::npos) << "the calibrate report:\n" << finished.out;
+
+  auto surveyed = read_map_file(map_path);
+  ASSERT_TRUE(surveyed.ok()) << surveyed.error().message;
+  auto reference = read_map_file(survey_dir() / "reference-map.json", MapValidationOptions{0.0, 0.0});
+  ASSERT_TRUE(reference.ok()) << reference.error().message;
+  auto c = calibration::compare_maps(*surveyed, *reference);
+  ASSERT_TRUE(c.ok()) << c.error().message;
+  EXPECT_EQ(c->matches.size(), 8u);
+  EXPECT_TRUE(c->unmatched_survey_ids.empty()) << "invented an LED";
+  EXPECT_TRUE(c->unmatched_reference_ids.empty()) << "missed an LED";
+  EXPECT_LE(c->frequency_error_hz.max_abs, 5.0);
+  EXPECT_LT(c->distance_error_m.max_abs, 0.03);
+  EXPECT_LT(c->distance_error_m.mean_abs, 0.015);
+
+  const AdminRun list = run(server, {"map", "list"});
+  ASSERT_EQ(list.code, 0) << list.err;
+  EXPECT_NE(list.out.find(building), std::string::npos) << list.out;
+  const AdminRun gone = run(server, {"survey", "status", building});
+  EXPECT_EQ(gone.code, 4) << "an uploaded survey has ended";
+
+  // A positioning session of the building now positions with version 1.
+  const fs::path out_dir = scratch_.path() / "positioning";
+  const AdminRun positioned = run(server, {"replay", survey_dir().string(), "--fast", "-o", out_dir.string()});
+  ASSERT_EQ(positioned.code, 0) << positioned.err;
+  auto positions = read_positions_csv(out_dir / "positions.csv");
+  ASSERT_TRUE(positions.ok()) << positions.error().message;
+  EXPECT_GT(positions->size(), frames / 3) << positioned.out;
+  evaluation::TruthTrack truth(recording_->truth);
+  std::vector<double> errors_m;
+  for (const PositionRow& p : *positions) {
+    if (auto t = truth.at(p.t_ns)) errors_m.push_back(std::hypot(p.x_m - t->x_m, p.y_m - t->y_m));
+  }
+  ASSERT_FALSE(errors_m.empty());
+  std::nth_element(errors_m.begin(), errors_m.begin() + errors_m.size() / 2, errors_m.end());
+  EXPECT_LT(errors_m[errors_m.size() / 2], 0.05) << "median position error with the surveyed map";
+}
+
+TEST_F(SurveyStreamTest, BadInputIsRefusedWithClearMessages) {
+  ServerProcess server(scratch_.path(), kToken);
+  ASSERT_GT(server.port(), 0);
+  {
+    RawRobot robot(server.port());
+    ASSERT_TRUE(robot.send(MessageType::kHello, hello("raw", "lab", v1::SESSION_MODE_SURVEY)));
+    auto welcome = robot.next<v1::HelloReply>(MessageType::kHelloReply);
+    ASSERT_TRUE(welcome.has_value());
+    ASSERT_EQ(welcome->result(), v1::RESULT_CODE_OK) << welcome->message() << " (a survey needs no map)";
+
+    v1::SlamPose nan = pose(1'000'000'000, std::nan(""));
+    ASSERT_TRUE(robot.send(MessageType::kSlamPose, nan));
+    auto e = robot.next<v1::Error>(MessageType::kError);
+    ASSERT_TRUE(e.has_value());
+    EXPECT_EQ(e->code(), v1::RESULT_CODE_INVALID_VALUE);
+    EXPECT_FALSE(e->fatal());
+    EXPECT_NE(e->message().find("x_m"), std::string::npos) << e->message();
+
+    ASSERT_TRUE(robot.send(MessageType::kSlamPose, pose(2'000'000'000, 0.0)));
+    ASSERT_TRUE(robot.send(MessageType::kSlamPose, pose(1'000'000'000, 0.0)));
+    e = robot.next<v1::Error>(MessageType::kError);
+    ASSERT_TRUE(e.has_value());
+    EXPECT_EQ(e->code(), v1::RESULT_CODE_TIMESTAMP_OUT_OF_ORDER) << e->message();
+    EXPECT_NE(e->message().find("1000000000"), std::string::npos) << e->message();
+  }
+  // The pose at 2 s was added before the refusal was sent: one pose is too few.
+  const AdminRun few = run(server, {"survey", "finish", "lab", "--led-diameter-m", "0.15"});
+  EXPECT_EQ(few.code, 4);
+  EXPECT_NE(few.err.find("has 1 SLAM pose; at least 2"), std::string::npos) << few.err;
+
+  const AdminRun none = run(server, {"survey", "finish", "nowhere", "--led-diameter-m", "0.15", "--upload"});
+  EXPECT_EQ(none.code, 4);
+  EXPECT_NE(none.err.find("no survey of building 'nowhere'"), std::string::npos) << none.err;
+  const AdminRun unplaced = run(server, {"survey", "finish", "lab"});
+  EXPECT_EQ(unplaced.code, 2);
+  EXPECT_NE(unplaced.err.find("exactly one of --ceiling-height-m and --led-diameter-m"), std::string::npos)
+      << unplaced.err;
+
+  {
+    // The robot reconnects: its survey (and the order of its poses) is still there.
+    RawRobot again(server.port());
+    ASSERT_TRUE(again.send(MessageType::kHello, hello("raw", "lab", v1::SESSION_MODE_SURVEY)));
+    auto welcome = again.next<v1::HelloReply>(MessageType::kHelloReply);
+    ASSERT_TRUE(welcome.has_value() && welcome->result() == v1::RESULT_CODE_OK);
+    ASSERT_TRUE(again.send(MessageType::kSlamPose, pose(1'500'000'000, 0.0)));
+    auto e = again.next<v1::Error>(MessageType::kError);
+    ASSERT_TRUE(e.has_value());
+    EXPECT_EQ(e->code(), v1::RESULT_CODE_TIMESTAMP_OUT_OF_ORDER) << e->message();
+    ASSERT_TRUE(again.send(MessageType::kSlamPose, pose(3'000'000'000, 1.0)));
+
+    RawRobot intruder(server.port());
+    ASSERT_TRUE(intruder.send(MessageType::kHello, hello("other", "lab", v1::SESSION_MODE_SURVEY)));
+    auto refused = intruder.next<v1::HelloReply>(MessageType::kHelloReply);
+    ASSERT_TRUE(refused.has_value());
+    EXPECT_NE(refused->result(), v1::RESULT_CODE_OK);
+    EXPECT_NE(refused->message().find("robot 'raw'"), std::string::npos) << refused->message();
+
+    // Poses are added in order on the pool; poll until the second shows.
+    std::string poses;
+    for (int i = 0; i < 100 && poses != "2"; ++i) {
+      poses = table_value(run(server, {"survey", "status", "lab"}).out, "SLAM poses");
+      if (poses != "2") ::usleep(50'000);
+    }
+    EXPECT_EQ(poses, "2");
+  }
+
+  // SlamPose in a positioning session is a named mistake, not silence.
+  LedMap map;
+  map.building = "mapped";
+  Led led;
+  led.id = 1;
+  led.frequency_hz = 2000.0;
+  led.position_m = Eigen::Vector3d(1.0, 1.0, 2.7);
+  led.diameter_m = 0.15;
+  map.leds.push_back(led);
+  const fs::path map_path = scratch_.path() / "mapped.json";
+  ASSERT_TRUE(write_map_file(map_path, map).ok());
+  ASSERT_EQ(run(server, {"map", "upload", map_path.string()}).code, 0);
+  RawRobot positioning(server.port());
+  ASSERT_TRUE(positioning.send(MessageType::kHello, hello("pos", "mapped", v1::SESSION_MODE_POSITIONING)));
+  auto welcome = positioning.next<v1::HelloReply>(MessageType::kHelloReply);
+  ASSERT_TRUE(welcome.has_value() && welcome->result() == v1::RESULT_CODE_OK);
+  ASSERT_TRUE(positioning.send(MessageType::kSlamPose, pose(1'000'000'000, 0.0)));
+  auto e = positioning.next<v1::Error>(MessageType::kError);
+  ASSERT_TRUE(e.has_value());
+  EXPECT_EQ(e->code(), v1::RESULT_CODE_INVALID_VALUE);
+  EXPECT_NE(e->message().find("positioning session"), std::string::npos) << e->message();
+}
+
+}  // namespace
+}  // namespace vlp
