@@ -86,6 +86,7 @@ Status validate(const RoiExtractorConfig& c) {
     return field_error("full_search_interval_frames", c.full_search_interval_frames);
   }
   if (c.entry_band_px < 0 || c.entry_band_px > kMaxFrameWidthPx) return field_error("entry_band_px", c.entry_band_px);
+  if (c.max_tracking_gap_ns <= 0) return field_error("max_tracking_gap_ns", static_cast<double>(c.max_tracking_gap_ns));
   return Status::Ok();
 }
 
@@ -129,6 +130,7 @@ RoiExtractor::RoiExtractor(RoiExtractorConfig config) : config_(config) {
   fix(&RoiExtractorConfig::frames_before_lost);
   fix(&RoiExtractorConfig::full_search_interval_frames);
   fix(&RoiExtractorConfig::entry_band_px);
+  fix(&RoiExtractorConfig::max_tracking_gap_ns);
   if (!validate(c).ok()) {  // each blob size fine alone, not together
     c.min_blob_size_px = d.min_blob_size_px;
     c.max_blob_size_px = d.max_blob_size_px;
@@ -235,6 +237,12 @@ std::vector<Roi> RoiExtractor::extract(const GrayImageView& frame) {
   std::vector<Roi> rois = track(frame, &lost_one);
   if (lost_one) return search(frame);
   return rois;
+}
+
+std::vector<Roi> RoiExtractor::extract(const GrayImageView& frame, TimeNs t_ns) {
+  if (last_t_ns_ && (t_ns < *last_t_ns_ || t_ns - *last_t_ns_ > config_.max_tracking_gap_ns)) reset();
+  last_t_ns_ = t_ns;
+  return extract(frame);
 }
 
 std::vector<Roi> RoiExtractor::search(const GrayImageView& frame) {

@@ -8,10 +8,12 @@
 // Not thread-safe: one extractor per camera stream, fed frames in order.
 
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "core/expected.h"
 #include "core/image.h"
+#include "core/pose.h"
 #include "core/roi.h"
 
 namespace vlp {
@@ -61,6 +63,12 @@ struct RoiExtractorConfig {
   // unreported in the frames where it is already whole. Wider than the
   // largest image motion per frame (~70 px at 1 rad/s); 0 disables.
   int entry_band_px = 96;
+  // Tracking assumes the image moved little since the last frame. Frames
+  // given with their time (extract(frame, t_ns)) further apart than this,
+  // e.g. a camera paused while the robot drove to its next stop, start with
+  // a full search: the old tracks may sit on other lights by then, and a
+  // light now in the middle of the view would wait for the periodic search.
+  TimeNs max_tracking_gap_ns = 150'000'000;
 };
 
 // Checks every field against its range; the message names the field.
@@ -83,6 +91,10 @@ class RoiExtractor {
   // largest first. A frame that fails check_frame yields none and resets
   // tracking; so does a change of frame size.
   std::vector<Roi> extract(const GrayImageView& frame);
+  // The same for a frame taken at t_ns (robot clock): a gap over
+  // max_tracking_gap_ns since the previous timed frame, or time going
+  // backwards, resets tracking first.
+  std::vector<Roi> extract(const GrayImageView& frame, TimeNs t_ns);
 
   // True when the next extract() will search near the last ROIs only.
   bool tracking() const;
@@ -113,6 +125,7 @@ class RoiExtractor {
   int frame_height_px_ = 0;
   std::uint8_t threshold_ = 0;  // from the last full search
   int frames_since_search_ = 0;
+  std::optional<TimeNs> last_t_ns_;  // of the last timed frame
 };
 
 }  // namespace vlp

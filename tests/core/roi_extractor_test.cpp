@@ -5,6 +5,7 @@
 #include "core/roi_extractor.h"
 
 #include <cmath>
+#include <optional>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -187,6 +188,55 @@ TEST(RoiExtractor, ALightEnteringAtTheEdgeIsFoundWhileTracking) {
   // Without the entry band the same light waits for a full search.
   config.entry_band_px = 0;
   EXPECT_GT(whole_but_missed_frames(config, 23.0), 0);
+}
+
+// Two stops of a robot that streams no frames while driving between them:
+// at the second, another light lies where the first stop's light was (the
+// track finds it), and a second light sits in the middle of the view.
+// Returns whether the second stop's first frame crops that second light;
+// frames are timed when `second_stop_after_ns` is set, the second stop
+// coming that long after the first stop's first frame.
+bool second_stop_finds_the_middle_light(std::optional<TimeNs> second_stop_after_ns) {
+  const bool timed = second_stop_after_ns.has_value();
+  SyntheticScene s;
+  s.sensor_width_px = 1024;
+  s.sensor_height_px = 768;
+  s.noise_sigma = 2.0;
+  s.discs = {{300.0, 300.0, 130.0, 1515.2, 0.0, 190.0}};
+  RoiExtractorConfig config;
+  config.full_search_interval_frames = 1000;  // no periodic search in this short run
+  RoiExtractor extractor(config);
+  const TimeNs first_stop_ns = 1'000'000'000;
+  for (int k = 0; k < 3; ++k) {
+    s.seed = static_cast<std::uint32_t>(k + 1);
+    const GrayImage frame = render_frame(s);
+    if (timed) extractor.extract(frame.view(), first_stop_ns + k * 100'000'000);
+    else extractor.extract(frame.view());
+  }
+  s.discs = {{320.0, 310.0, 130.0, 2631.6, 0.0, 190.0}, {600.0, 420.0, 130.0, 5000.0, 0.0, 190.0}};
+  const GrayImage frame = render_frame(s);
+  const std::vector<Roi> rois = timed ? extractor.extract(frame.view(), first_stop_ns + *second_stop_after_ns)
+                                      : extractor.extract(frame.view());
+  bool found = false;
+  for (const Roi& roi : rois) found = found || contains(roi, s.discs[1]);
+  return found;
+}
+
+TEST(RoiExtractor, AGapInTimeStartsAFullSearch) {
+  EXPECT_TRUE(second_stop_finds_the_middle_light(TimeNs{3'000'000'000}));
+  // Time going backwards: another stream, search in full too.
+  EXPECT_TRUE(second_stop_finds_the_middle_light(TimeNs{-1'000'000'000}));
+  // Within the gap the track holds (so a stream at 30 fps keeps its cheap
+  // tracking), and so it does for untimed frames, taken as consecutive: the
+  // middle light waits for a periodic search.
+  EXPECT_FALSE(second_stop_finds_the_middle_light(TimeNs{300'000'000}));
+  EXPECT_FALSE(second_stop_finds_the_middle_light(std::nullopt));
+}
+
+TEST(RoiExtractor, TrackingGapMustBePositive) {
+  RoiExtractorConfig bad;
+  bad.max_tracking_gap_ns = 0;
+  EXPECT_NE(validate(bad).error().message.find("max_tracking_gap_ns"), std::string::npos);
 }
 
 TEST(RoiExtractor, DiscCutByTheFrameEdgeGivesAClampedRoi) {

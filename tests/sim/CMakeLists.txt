@@ -9,3 +9,4 @@ vlp_add_test(sim_frame_renderer_test SOURCES frame_renderer_test.cpp LIBS vlp_si
 vlp_add_test(sim_sensor_streams_test SOURCES sensor_streams_test.cpp LIBS vlp_sim)
 vlp_add_test(sim_scenario_test SOURCES scenario_test.cpp LIBS vlp_sim)
 vlp_add_test(sim_recording_output_test SOURCES recording_output_test.cpp LIBS vlp_sim)
+vlp_add_test(sim_calibration_error_test SOURCES calibration_error_test.cpp LIBS vlp_sim)

@@ -23,10 +23,8 @@ struct Seen {
 // Where `led` appears to the rendered camera at frame time t_s: the pose at
 // the LED's own row's exposure instant (a fixed point, as the detection
 // score finds it).
-std::optional<Seen> see(const sim::Simulation& simulation, const Led& rendered_led, const Led& written_led,
-                        double t_s, const ExplainedErrorOptions& options) {
-  const sim::Calibration& truth = simulation.rendered();
-  const sim::Trajectory& trajectory = simulation.spec().trajectory;
+std::optional<Seen> see(const sim::Trajectory& trajectory, const sim::Calibration& truth, const Led& rendered_led,
+                        const Led& written_led, double t_s, const ExplainedErrorOptions& options) {
   double t = t_s;
   std::optional<PredictedObservation> p;
   Pose2 pose;
@@ -83,17 +81,15 @@ CalibrationDrawSize describe_draw(const sim::Calibration& written, const sim::Ca
   return size;
 }
 
-evaluation::ErrorStats explained_error_cm(const sim::Simulation& simulation, const ExplainedErrorOptions& options) {
-  const sim::Calibration& written = simulation.written();
-  const sim::Calibration& rendered = simulation.rendered();
-  const sim::ScenarioSpec& spec = simulation.spec();
+evaluation::ErrorStats explained_error_cm(const sim::ScenarioSpec& spec, const sim::Calibration& written,
+                                          const sim::Calibration& rendered, const ExplainedErrorOptions& options) {
   std::vector<double> errors_cm;
   for (double t_s : spec.frame_times_s) {
     std::vector<Seen> seen;
     for (const Led& led : rendered.map.leds) {
       const Led* stated = written.map.find(led.id);
       if (stated == nullptr) continue;
-      if (auto s = see(simulation, led, *stated, t_s, options)) seen.push_back(*s);
+      if (auto s = see(spec.trajectory, rendered, led, *stated, t_s, options)) seen.push_back(*s);
     }
     if (seen.empty()) continue;
     const Pose2 truth = spec.trajectory.pose_at(t_s);

@@ -12,7 +12,7 @@
 #include "core/solver_common.h"
 #include "evaluation/error_stats.h"
 #include "sim/calibration_error.h"
-#include "sim/simulation.h"
+#include "sim/scenario.h"
 
 namespace vlp::eval {
 
@@ -44,8 +44,11 @@ struct ExplainedErrorOptions {
   double full_view_margin_px = 2.0;
 };
 
-// Horizontal error in cm, one value per frame with an LED fully in view.
-evaluation::ErrorStats explained_error_cm(const sim::Simulation& simulation,
+// Horizontal error in cm, one value per frame of `spec` with an LED fully in
+// view: LEDs projected with `rendered` (the calibration the images were
+// made with), solved with `written` (the one the recording states).
+evaluation::ErrorStats explained_error_cm(const sim::ScenarioSpec& spec, const sim::Calibration& written,
+                                          const sim::Calibration& rendered,
                                           const ExplainedErrorOptions& options = {});
 
 }  // namespace vlp::eval

@@ -47,7 +47,8 @@ Expected<EvalCaseResult> run_case(const EvalCase& spec, const EvalRunOptions& op
                           ? std::optional<FlatFloor>(FlatFloor{options.replay.floor_z_m, options.replay.floor_sigma_m})
                           : std::nullopt;
     explained.yaw_sigma_rad = std::max(scenario->sensors.yaw_noise_sigma_rad, explained.yaw_sigma_rad);
-    result.explained_error_cm = explained_error_cm(*simulation, explained);
+    result.explained_error_cm =
+        explained_error_cm(simulation->spec(), simulation->written(), simulation->rendered(), explained);
   }
 
   auto recording = read_recording(result.recording_dir);

@@ -150,7 +150,7 @@ Expected<ReplayResult> replay_recording(const Recording& recording, const Replay
         }
         ++stats.full_frames;
         const bool was_tracking = extractor.tracking();
-        std::vector<Roi> rois = extractor.extract(img.view());
+        std::vector<Roi> rois = extractor.extract(img.view(), f.crops.t_ns);
         if (rois.empty() && was_tracking) {
           // Tracking lost every light (the view jumped, e.g. between the
           // grid's stops): search the same frame in full rather than lose it.
