@@ -12,6 +12,7 @@ set(vlp_server_sources
   crop_decoding.cpp
   robot_pipeline.cpp
   session_registry.cpp
+  frames_in_flight.cpp
   survey_checks.cpp
   survey_state.cpp
   survey_registry.cpp

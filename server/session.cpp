@@ -268,17 +268,21 @@ void Session::handle_ping(const v1::Ping& ping, std::int64_t received_ns) {
   enqueue(encode_message(proto::MessageType::kPong, pong));
 }
 
+bool Session::accept_frame(const v1::Frame& frame) {
+  frames_received_.fetch_add(1, std::memory_order_relaxed);
+  context_.metrics.frames_received.fetch_add(1, std::memory_order_relaxed);
+  if (std::optional<Refusal> refusal = checks_->check_frame(frame)) {
+    context_.metrics.frames_refused.fetch_add(1, std::memory_order_relaxed);
+    spdlog::debug("{} frame {} refused: {}", tag(), frame.frame_id(), refusal->message);
+    send_refusal(*refusal);
+    return false;
+  }
+  return true;
+}
+
 void Session::handle_robot_message(ClientMessage& message, Clock::time_point received) {
   if (auto* frame = std::get_if<v1::Frame>(&message)) {
-    frames_received_.fetch_add(1, std::memory_order_relaxed);
-    context_.metrics.frames_received.fetch_add(1, std::memory_order_relaxed);
-    if (std::optional<Refusal> refusal = checks_->check_frame(*frame)) {
-      context_.metrics.frames_refused.fetch_add(1, std::memory_order_relaxed);
-      spdlog::debug("{} frame {} refused: {}", tag(), frame->frame_id(), refusal->message);
-      send_refusal(*refusal);
-      return;
-    }
-    pipeline_->submit_frame(std::move(*frame), received);
+    if (accept_frame(*frame)) pipeline_->submit_frame(std::move(*frame), received);
   } else if (auto* yaw = std::get_if<v1::Yaw>(&message)) {
     if (std::optional<Refusal> refusal = checks_->check_yaw(*yaw)) {
       send_refusal(*refusal);
@@ -308,14 +312,7 @@ void Session::handle_robot_message(ClientMessage& message, Clock::time_point rec
 // well-formed whatever the mode) but are not used: the SLAM pose has the yaw.
 void Session::handle_survey_message(ClientMessage& message, Clock::time_point received) {
   if (auto* frame = std::get_if<v1::Frame>(&message)) {
-    frames_received_.fetch_add(1, std::memory_order_relaxed);
-    context_.metrics.frames_received.fetch_add(1, std::memory_order_relaxed);
-    if (std::optional<Refusal> refusal = checks_->check_frame(*frame)) {
-      context_.metrics.frames_refused.fetch_add(1, std::memory_order_relaxed);
-      send_refusal(*refusal);
-      return;
-    }
-    survey_pipeline_->submit_frame(std::move(*frame), received);
+    if (accept_frame(*frame)) survey_pipeline_->submit_frame(std::move(*frame), received);
   } else if (auto* pose = std::get_if<v1::SlamPose>(&message)) {
     if (std::optional<Refusal> refusal = check_slam_pose(*pose)) {
       send_refusal(*refusal);

@@ -92,6 +92,8 @@ class Session : public SessionHandle, public ReplySink, public std::enable_share
   boost::asio::awaitable<void> handle_admin(const v1::AdminRequest& request);
   void handle_robot_message(ClientMessage& message, Clock::time_point received);
   void handle_survey_message(ClientMessage& message, Clock::time_point received);
+  // Counts a Frame and checks it (sensor_checks.h); false: refused, answered.
+  bool accept_frame(const v1::Frame& frame);
   // Joins the building's survey; false if refused (the HelloReply is sent).
   bool start_survey(const AcceptedHello& accepted);
   // Creates the robot's RobotPipeline; false if refused (the HelloReply is sent).

@@ -31,7 +31,7 @@ SurveyPipeline::SurveyPipeline(Executor executor, Settings settings, std::shared
       survey_(std::move(survey)),
       sink_(std::move(sink)),
       metrics_(metrics),
-      queue_(settings_.limits.max_frames_in_flight) {}
+      frames_(settings_.limits.max_frames_in_flight) {}
 
 void SurveyPipeline::send(std::vector<std::uint8_t> encoded) {
   if (auto sink = sink_.lock()) sink->deliver(std::move(encoded));
@@ -43,27 +43,17 @@ void SurveyPipeline::refuse(const Refusal& refusal) {
 }
 
 void SurveyPipeline::submit_frame(v1::Frame frame, Clock::time_point received) {
-  std::optional<QueuedFrame> evicted;
-  bool schedule = false;
-  {
-    std::lock_guard lock(queue_mutex_);
-    if (finishing_) return;
-    evicted = queue_.push(QueuedFrame{std::move(frame), received});
-    if (!drain_scheduled_) drain_scheduled_ = schedule = true;
-  }
-  unanswered_.fetch_add(1, std::memory_order_relaxed);
-  if (evicted) {
-    unanswered_.fetch_sub(1, std::memory_order_relaxed);
+  FramesInFlight::Pushed pushed = frames_.push(QueuedFrame{std::move(frame), received});
+  if (!pushed.accepted) return;
+  if (pushed.evicted) {
     dropped_.fetch_add(1, std::memory_order_relaxed);
     metrics_.frames_dropped.fetch_add(1, std::memory_order_relaxed);
-    const std::uint64_t id = evicted->frame.frame_id();
-    refuse(Refusal{v1::RESULT_CODE_FRAME_DROPPED,
-                   "survey frame " + std::to_string(id) + " dropped: more than " +
-                       std::to_string(settings_.limits.max_frames_in_flight) +
-                       " frames were waiting; pace frames by their answers",
-                   id, false});
+    refuse(frame_dropped(pushed.evicted->frame.frame_id(), frames_.capacity(),
+                         "a survey loses it: pace frames by their answers"));
+  } else {
+    unanswered_.fetch_add(1, std::memory_order_relaxed);
   }
-  if (schedule) asio::post(strand_, [self = shared_from_this()] { self->drain(); });
+  if (pushed.schedule_drain) asio::post(strand_, [self = shared_from_this()] { self->drain(); });
 }
 
 void SurveyPipeline::submit_slam_pose(const v1::SlamPose& pose) {
@@ -90,18 +80,7 @@ void SurveyPipeline::submit_slam_pose(const v1::SlamPose& pose) {
 }
 
 void SurveyPipeline::drain() {
-  for (;;) {
-    std::optional<QueuedFrame> next;
-    {
-      std::lock_guard lock(queue_mutex_);
-      next = queue_.pop();
-      if (!next) {
-        drain_scheduled_ = false;
-        return;
-      }
-    }
-    process(*next);
-  }
+  while (std::optional<QueuedFrame> next = frames_.next_for_drain()) process(*next);
 }
 
 void SurveyPipeline::process(const QueuedFrame& queued) {
@@ -142,21 +121,10 @@ void SurveyPipeline::process(const QueuedFrame& queued) {
 }
 
 void SurveyPipeline::finish(std::function<void()> done) {
-  {
-    std::lock_guard lock(queue_mutex_);
-    finishing_ = true;
-  }
+  frames_.stop();
   asio::post(strand_, [self = shared_from_this(), done = std::move(done)] {
     // Queued frames are added, not dropped: they are survey data.
-    for (;;) {
-      std::optional<QueuedFrame> next;
-      {
-        std::lock_guard lock(self->queue_mutex_);
-        next = self->queue_.pop();
-      }
-      if (!next) break;
-      self->process(*next);
-    }
+    while (std::optional<QueuedFrame> next = self->frames_.pop()) self->process(*next);
     done();
   });
 }

@@ -22,7 +22,6 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
-#include <mutex>
 #include <string>
 
 #include <boost/asio/strand.hpp>
@@ -31,7 +30,7 @@
 #include "core/camera_model.h"
 #include "core/frame_decoder.h"
 #include "server/client_message.h"
-#include "server/drop_oldest_queue.h"
+#include "server/frames_in_flight.h"
 #include "server/metrics.h"
 #include "server/reply_sink.h"
 #include "server/server_config.h"
@@ -75,11 +74,6 @@ class SurveyPipeline : public std::enable_shared_from_this<SurveyPipeline> {
   std::uint64_t unanswered_frames() const { return unanswered_.load(std::memory_order_relaxed); }
 
  private:
-  struct QueuedFrame {
-    v1::Frame frame;
-    Clock::time_point received;
-  };
-
   SurveyPipeline(Executor executor, Settings settings, std::shared_ptr<SurveyState> survey,
                  std::weak_ptr<ReplySink> sink, Metrics& metrics);
 
@@ -94,10 +88,7 @@ class SurveyPipeline : public std::enable_shared_from_this<SurveyPipeline> {
   std::weak_ptr<ReplySink> sink_;
   Metrics& metrics_;
 
-  std::mutex queue_mutex_;  // guards queue_, drain_scheduled_, finishing_
-  DropOldestQueue<QueuedFrame> queue_;
-  bool drain_scheduled_ = false;
-  bool finishing_ = false;
+  FramesInFlight frames_;
 
   std::atomic<std::uint32_t> queued_poses_{0};
   std::atomic<std::uint64_t> unanswered_{0};

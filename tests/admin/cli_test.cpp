@@ -309,5 +309,111 @@ TEST(PlanFrequencies, ImpossiblePlansAndMissingOptionsAreUsage) {
   EXPECT_THAT(r.err, HasSubstr("plan-frequencies"));
 }
 
+// ---- survey status / finish -------------------------------------------------
+
+CallResult survey_status_reply() {
+  CallResult ok;
+  ok.ok = true;
+  ok.reply.set_result(v1::RESULT_CODE_OK);
+  v1::SurveyStatus* s = ok.reply.mutable_survey_status();
+  s->set_building("lab-a");
+  s->set_robot_id("r7");
+  s->set_robot_connected(true);
+  s->set_frames(300);
+  s->set_first_frame_t_ns(1'000'000'000);
+  s->set_last_frame_t_ns(11'000'000'000);
+  s->set_slam_poses(150);
+  s->set_first_pose_t_ns(1'000'000'000);
+  s->set_last_pose_t_ns(6'000'000'000);  // the poses stopped half way
+  s->set_detections(280);
+  s->set_modulated(200);
+  s->set_modulated_with_pose(100);
+  s->set_distance_driven_m(4.25);
+  s->set_leds_found(1);
+  v1::Led* led = s->add_leds();
+  led->set_id(1);
+  led->set_frequency_hz(1567.4);
+  return ok;
+}
+
+TEST(SurveyStatus, PrintsCountsCoverageAndProvisionalLeds) {
+  FakeServer server;
+  server.answer = [](const v1::AdminRequest&) { return survey_status_reply(); };
+  CliRun r = run({"survey", "status", "lab-a"}, &server);
+  ASSERT_EQ(r.code, kExitOk) << r.err;
+  ASSERT_EQ(server.requests.size(), 1u);
+  EXPECT_EQ(server.requests[0].survey_status().building(), "lab-a");
+  EXPECT_THAT(r.out, HasSubstr("fed by robot 'r7' (connected)"));
+  EXPECT_THAT(r.out, ContainsRegex("frames +300"));
+  EXPECT_THAT(r.out, ContainsRegex("with a SLAM pose \\(placeable\\) +100 \\(50.0 %\\)"));
+  EXPECT_THAT(r.out, ContainsRegex("frames span covered by poses +50.0 %"));
+  EXPECT_THAT(r.out, ContainsRegex("distance driven \\(m\\) +4.25"));
+  EXPECT_THAT(r.out, ContainsRegex("1 +1567.40"));
+}
+
+TEST(SurveyFinish, SendsThePlacementAndWritesTheServersMapFile) {
+  FakeServer server;
+  server.answer = [](const v1::AdminRequest&) {
+    CallResult ok;
+    ok.ok = true;
+    ok.reply.set_result(v1::RESULT_CODE_OK);
+    v1::SurveyFinished* f = ok.reply.mutable_survey_finished();
+    f->set_report("1 LEDs found\n");
+    LedMap map;
+    map.building = "lab-a";
+    map.leds.push_back(Led{1, 1567.4, Eigen::Vector3d(1.0, 2.0, 2.7), 0.15});
+    f->set_map_file_json(map_to_json(map));
+    f->set_uploaded(true);
+    f->mutable_stored()->set_building("lab-a");
+    f->mutable_stored()->set_version(4);
+    f->mutable_stored()->set_led_count(1);
+    return ok;
+  };
+  const std::filesystem::path out = std::filesystem::temp_directory_path() /
+                                    ("vlp-survey-finish-" + std::to_string(::getpid()) + ".json");
+  CliRun r = run({"survey", "finish", "lab-a", "--led-diameter-m", "0.15", "--led-count", "3", "--upload", "-o",
+                  out.string()},
+                 &server);
+  ASSERT_EQ(r.code, kExitOk) << r.err;
+  const v1::SurveyFinish& sent = server.requests.at(0).survey_finish();
+  EXPECT_EQ(sent.building(), "lab-a");
+  EXPECT_TRUE(sent.upload());
+  EXPECT_DOUBLE_EQ(sent.led_diameter_m(), 0.15);
+  EXPECT_EQ(sent.ceiling_height_m(), 0.0);
+  EXPECT_EQ(sent.led_count(), 3u);
+  EXPECT_THAT(r.out, HasSubstr("1 LEDs found"));
+  EXPECT_THAT(r.out, HasSubstr("uploaded map of 'lab-a': version 4, 1 LEDs"));
+  auto back = read_map_file(out);
+  ASSERT_TRUE(back.ok()) << back.error().message;
+  EXPECT_EQ(back->leds.size(), 1u);
+  std::filesystem::remove(out);
+}
+
+TEST(SurveyFinish, PlacementIsRequiredAndABadMapFileIsNotWritten) {
+  FakeServer server;
+  EXPECT_EQ(run({"survey", "finish", "lab-a"}, &server).code, kExitUsage);
+  EXPECT_EQ(run({"survey", "finish", "lab-a", "--led-diameter-m", "0.15", "--ceiling-height-m", "2.7"}, &server).code,
+            kExitUsage);
+  EXPECT_TRUE(server.requests.empty());
+  server.answer = [](const v1::AdminRequest&) {
+    CallResult ok;
+    ok.ok = true;
+    ok.reply.set_result(v1::RESULT_CODE_OK);
+    ok.reply.mutable_survey_finished()->set_map_file_json("{\"leds\": 3}");
+    return ok;
+  };
+  const std::filesystem::path out = std::filesystem::temp_directory_path() /
+                                    ("vlp-survey-bad-" + std::to_string(::getpid()) + ".json");
+  CliRun r = run({"survey", "finish", "lab-a", "--ceiling-height-m", "2.7", "-o", out.string()}, &server);
+  EXPECT_EQ(r.code, kExitConnection) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(out));
+  server.answer = [](const v1::AdminRequest&) {
+    return refused(v1::RESULT_CODE_INVALID_VALUE, "no survey of building 'lab-a' is running on this server");
+  };
+  r = run({"survey", "finish", "lab-a", "--ceiling-height-m", "2.7"}, &server);
+  EXPECT_EQ(r.code, kExitRefused);
+  EXPECT_THAT(r.err, HasSubstr("no survey of building 'lab-a'"));
+}
+
 }  // namespace
 }  // namespace vlp::admin

@@ -15,6 +15,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <memory>
 #include <optional>
 #include <sstream>
 #include <string>
@@ -166,6 +167,18 @@ class SurveyStreamTest : public ::testing::Test {
     return h;
   }
 
+  // A raw robot past its Hello (survey or positioning), or a failure.
+  std::unique_ptr<RawRobot> connect(int port, const std::string& robot, const std::string& building,
+                                    v1::SessionMode mode) {
+    auto r = std::make_unique<RawRobot>(port);
+    EXPECT_TRUE(r->send(MessageType::kHello, hello(robot, building, mode)));
+    auto welcome = r->next<v1::HelloReply>(MessageType::kHelloReply);
+    EXPECT_TRUE(welcome.has_value());
+    EXPECT_EQ(welcome ? welcome->result() : v1::RESULT_CODE_UNSPECIFIED, v1::RESULT_CODE_OK)
+        << (welcome ? welcome->message() : "no HelloReply");
+    return r;
+  }
+
   static v1::SlamPose pose(std::int64_t t_ns, double x_m) {
     v1::SlamPose p;
     p.set_t_ns(t_ns);
@@ -255,11 +268,8 @@ TEST_F(SurveyStreamTest, BadInputIsRefusedWithClearMessages) {
   ServerProcess server(scratch_.path(), kToken);
   ASSERT_GT(server.port(), 0);
   {
-    RawRobot robot(server.port());
-    ASSERT_TRUE(robot.send(MessageType::kHello, hello("raw", "lab", v1::SESSION_MODE_SURVEY)));
-    auto welcome = robot.next<v1::HelloReply>(MessageType::kHelloReply);
-    ASSERT_TRUE(welcome.has_value());
-    ASSERT_EQ(welcome->result(), v1::RESULT_CODE_OK) << welcome->message() << " (a survey needs no map)";
+    auto connected = connect(server.port(), "raw", "lab", v1::SESSION_MODE_SURVEY);  // a survey needs no map
+    RawRobot& robot = *connected;
 
     v1::SlamPose nan = pose(1'000'000'000, std::nan(""));
     ASSERT_TRUE(robot.send(MessageType::kSlamPose, nan));
@@ -291,10 +301,8 @@ TEST_F(SurveyStreamTest, BadInputIsRefusedWithClearMessages) {
 
   {
     // The robot reconnects: its survey (and the order of its poses) is still there.
-    RawRobot again(server.port());
-    ASSERT_TRUE(again.send(MessageType::kHello, hello("raw", "lab", v1::SESSION_MODE_SURVEY)));
-    auto welcome = again.next<v1::HelloReply>(MessageType::kHelloReply);
-    ASSERT_TRUE(welcome.has_value() && welcome->result() == v1::RESULT_CODE_OK);
+    auto reconnected = connect(server.port(), "raw", "lab", v1::SESSION_MODE_SURVEY);
+    RawRobot& again = *reconnected;
     ASSERT_TRUE(again.send(MessageType::kSlamPose, pose(1'500'000'000, 0.0)));
     auto e = again.next<v1::Error>(MessageType::kError);
     ASSERT_TRUE(e.has_value());
@@ -329,10 +337,8 @@ TEST_F(SurveyStreamTest, BadInputIsRefusedWithClearMessages) {
   const fs::path map_path = scratch_.path() / "mapped.json";
   ASSERT_TRUE(write_map_file(map_path, map).ok());
   ASSERT_EQ(run(server, {"map", "upload", map_path.string()}).code, 0);
-  RawRobot positioning(server.port());
-  ASSERT_TRUE(positioning.send(MessageType::kHello, hello("pos", "mapped", v1::SESSION_MODE_POSITIONING)));
-  auto welcome = positioning.next<v1::HelloReply>(MessageType::kHelloReply);
-  ASSERT_TRUE(welcome.has_value() && welcome->result() == v1::RESULT_CODE_OK);
+  auto connected = connect(server.port(), "pos", "mapped", v1::SESSION_MODE_POSITIONING);
+  RawRobot& positioning = *connected;
   ASSERT_TRUE(positioning.send(MessageType::kSlamPose, pose(1'000'000'000, 0.0)));
   auto e = positioning.next<v1::Error>(MessageType::kError);
   ASSERT_TRUE(e.has_value());
