@@ -1,5 +1,6 @@
 #include "sim/scenario_common.h"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -13,6 +14,10 @@ constexpr int kDefaultHeightPx = 1536;
 constexpr double kDefaultFocalPx = 2196.0;
 constexpr double kDefaultExposureS = 50e-6;
 constexpr int kMinSensorSidePx = 64;
+constexpr double kDefaultYawNoiseDeg = 0.3;
+// Still time after the last frame's readout, so that interpolating the
+// trajectory at that frame never runs off its end.
+constexpr double kEndHoldS = 0.1;
 
 }  // namespace
 
@@ -64,6 +69,31 @@ Expected<int> scenario_size(const ScenarioOptions& options, int default_size, in
     return make_error(ErrorCode::kInvalidArgument, std::string("scenario size ") + std::to_string(size) + " " + what +
                                                        " outside 1.." + std::to_string(max_size));
   return size;
+}
+
+Expected<ScenarioSpec> base_scenario(const ScenarioOptions& options, const std::string& name,
+                                     const std::string& description, double line_time_s) {
+  auto camera = scenario_camera(options, line_time_s);
+  if (!camera.ok()) return camera.error();
+  ScenarioSpec spec;
+  spec.name = name;
+  spec.description = description;
+  spec.camera = *camera;
+  spec.mount = scenario_mount();
+  spec.map.building = spec.building;
+  spec.sensors.yaw_noise_sigma_rad = options.yaw_noise_deg.value_or(kDefaultYawNoiseDeg) * kDegToRad;
+  return spec;
+}
+
+Status finish_streaming_scenario(ScenarioSpec& spec, TrajectoryBuilder& builder, double first_frame_s, int frames) {
+  const double needed_s = frames_end_s(spec.camera, first_frame_s, frames);
+  builder.hold(std::max(0.0, needed_s - builder.time_s()) + kEndHoldS);
+  auto trajectory = builder.build();
+  if (!trajectory.ok()) return trajectory.error();
+  spec.trajectory = std::move(*trajectory);
+  spec.frame_times_s =
+      frame_clock(first_frame_s, spec.trajectory.duration_s(), kFrameRateHz, static_cast<std::size_t>(frames));
+  return validate(spec);
 }
 
 }  // namespace vlp::sim

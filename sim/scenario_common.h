@@ -3,12 +3,14 @@
 // mount, frame clocks and frequency plans.
 
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "core/camera_model.h"
 #include "core/expected.h"
 #include "core/led_map.h"
 #include "sim/scenario.h"
+#include "sim/trajectory.h"
 
 namespace vlp::sim {
 
@@ -28,6 +30,17 @@ std::vector<double> frame_clock(double start_s, double end_s, double rate_hz, st
 
 // size from the options within [1, max], or the default.
 Expected<int> scenario_size(const ScenarioOptions& options, int default_size, int max_size, const char* what);
+
+// What every standard scenario starts from: its name and description, the
+// standard camera at line_time_s, the mount, the building and the yaw
+// noise the options ask for (0.3 degree by default).
+Expected<ScenarioSpec> base_scenario(const ScenarioOptions& options, const std::string& name,
+                                     const std::string& description, double line_time_s);
+
+// How a scenario that streams frames at kFrameRateHz ends: hold still until
+// the last of `frames` frames from first_frame_s is read out, then build the
+// trajectory, set the frame times and validate the whole spec.
+Status finish_streaming_scenario(ScenarioSpec& spec, TrajectoryBuilder& builder, double first_frame_s, int frames);
 
 inline constexpr double kDegToRad = 0.017453292519943295;
 

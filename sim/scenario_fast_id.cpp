@@ -19,32 +19,20 @@ constexpr double kFirstFrameS = 0.5;
 Expected<ScenarioSpec> make_fast_id_scenario(const ScenarioOptions& options) {
   auto frames = scenario_size(options, 360, static_cast<int>(kMaxScenarioFrames), "frames");
   if (!frames.ok()) return frames.error();
-  auto camera = scenario_camera(options, kLineTimeS);
-  if (!camera.ok()) return camera.error();
-
-  ScenarioSpec spec;
-  spec.name = "fast-id";
-  spec.description = "calibration paper Table 1 frequencies (1565.4-4919.8 Hz) at 29 us, robot at 0.5 m/s";
-  spec.camera = *camera;
-  spec.mount = scenario_mount();
-  spec.map.building = spec.building;
+  auto base = base_scenario(options, "fast-id",
+                            "calibration paper Table 1 frequencies (1565.4-4919.8 Hz) at 29 us, robot at 0.5 m/s",
+                            kLineTimeS);
+  if (!base.ok()) return base.error();
+  ScenarioSpec spec = std::move(*base);
   spec.map.leds = {make_led(1, 1565.4, 1.5, 1.5), make_led(2, 2025.8, 3.0, 1.7), make_led(3, 2869.9, 4.5, 1.3),
                    make_led(4, 4919.8, 6.0, 1.5)};
-  spec.sensors.yaw_noise_sigma_rad = options.yaw_noise_deg.value_or(0.3) * kDegToRad;
   spec.sensors.odom_speed_scale_error = 0.01;
 
-  const double needed_s = frames_end_s(spec.camera, kFirstFrameS, *frames);
   TrajectoryBuilder b(Pose2{0.5, 1.5, 0.0, 0.0});
   b.change_speed(kSpeedMps, 1.0).straight(6.5).change_speed(0.0, 1.0);
   b.turn_by(std::numbers::pi, 1.0);
   b.change_speed(kSpeedMps, 1.0).straight(6.5).change_speed(0.0, 1.0);
-  b.hold(std::max(0.0, needed_s - b.time_s()) + 0.1);
-  auto trajectory = b.build();
-  if (!trajectory.ok()) return trajectory.error();
-  spec.trajectory = std::move(*trajectory);
-  spec.frame_times_s = frame_clock(kFirstFrameS, spec.trajectory.duration_s(), kFrameRateHz,
-                                   static_cast<std::size_t>(*frames));
-  if (Status s = validate(spec); !s.ok()) return s.error();
+  if (Status s = finish_streaming_scenario(spec, b, kFirstFrameS, *frames); !s.ok()) return s.error();
   return spec;
 }
 

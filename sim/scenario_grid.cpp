@@ -47,20 +47,14 @@ bool some_led_fully_in_view(const CameraModel& camera, const Mount& mount, const
 Expected<ScenarioSpec> make_grid_scenario(const ScenarioOptions& options) {
   auto frames = scenario_size(options, kStopsX * kStopsY * kFramesPerStop, kStopsX * kStopsY * kFramesPerStop, "frames");
   if (!frames.ok()) return frames.error();
-  auto camera = scenario_camera(options, kLineTimeS);
-  if (!camera.ok()) return camera.error();
+  auto base = base_scenario(options, "grid",
+                            "single-LED paper stationary experiment: 3 LEDs at 2.73 m, 13x5 stops x 5 frames", kLineTimeS);
+  if (!base.ok()) return base.error();
   auto freqs = planned_frequencies(3, 1500.0, 5000.0, kLineTimeS);
   if (!freqs.ok()) return freqs.error();
-
-  ScenarioSpec spec;
-  spec.name = "grid";
-  spec.description = "single-LED paper stationary experiment: 3 LEDs at 2.73 m, 13x5 stops x 5 frames";
-  spec.camera = *camera;
-  spec.mount = scenario_mount();
-  spec.map.building = spec.building;
+  ScenarioSpec spec = std::move(*base);
   spec.map.leds = {make_led(1, (*freqs)[0], 1.2, 1.35), make_led(2, (*freqs)[1], 3.4, 1.35),
                    make_led(3, (*freqs)[2], 5.6, 1.35)};
-  spec.sensors.yaw_noise_sigma_rad = options.yaw_noise_deg.value_or(0.3) * kDegToRad;
 
   // Serpentine order over the grid, so the robot drives short legs.
   const int stops = (*frames + kFramesPerStop - 1) / kFramesPerStop;

@@ -20,17 +20,12 @@ constexpr double kLampDn = 320.0;  // saturates, as office lamps do at LED expos
 Expected<ScenarioSpec> make_interference_scenario(const ScenarioOptions& options) {
   auto frames = scenario_size(options, 450, static_cast<int>(kMaxScenarioFrames), "frames");
   if (!frames.ok()) return frames.error();
-  auto camera = scenario_camera(options, kLineTimeS);
-  if (!camera.ok()) return camera.error();
+  auto base = base_scenario(options, "interference", "3 LEDs among strip lights and plain discs, driven under at 0.4 m/s",
+                            kLineTimeS);
+  if (!base.ok()) return base.error();
   auto freqs = planned_frequencies(3, 1500.0, 5000.0, kLineTimeS);
   if (!freqs.ok()) return freqs.error();
-
-  ScenarioSpec spec;
-  spec.name = "interference";
-  spec.description = "3 LEDs among strip lights and plain discs, driven under at 0.4 m/s";
-  spec.camera = *camera;
-  spec.mount = scenario_mount();
-  spec.map.building = spec.building;
+  ScenarioSpec spec = std::move(*base);
   spec.map.leds = {make_led(1, (*freqs)[0], 2.0, 1.5), make_led(2, (*freqs)[1], 4.0, 1.6),
                    make_led(3, (*freqs)[2], 6.0, 1.4)};
   const double z = kPaperCeilingHeightM;
@@ -42,22 +37,14 @@ Expected<ScenarioSpec> make_interference_scenario(const ScenarioOptions& options
       make_disc_light(3.3, 2.0, z, 0.15, kLampDn),                 make_disc_light(4.7, 1.2, z, 0.25, 240.0),
       make_disc_light(5.3, 1.7, z, 0.15, kLampDn),                 make_disc_light(6.7, 0.9, z, 0.30, 200.0),
   };
-  spec.sensors.yaw_noise_sigma_rad = options.yaw_noise_deg.value_or(0.3) * kDegToRad;
   spec.sensors.odom_speed_scale_error = 0.01;
   spec.sensors.odom_yaw_rate_bias_radps = 0.002;
 
-  const double needed_s = frames_end_s(spec.camera, kFirstFrameS, *frames);
   TrajectoryBuilder b(Pose2{1.0, 1.5, 0.0, 0.0});
   b.change_speed(kSpeedMps, 1.0).straight(5.6).change_speed(0.0, 1.0);
   b.turn_by(std::numbers::pi, 1.0);
   b.change_speed(kSpeedMps, 1.0).straight(5.6).change_speed(0.0, 1.0);
-  b.hold(std::max(0.0, needed_s - b.time_s()) + 0.1);
-  auto trajectory = b.build();
-  if (!trajectory.ok()) return trajectory.error();
-  spec.trajectory = std::move(*trajectory);
-  spec.frame_times_s = frame_clock(kFirstFrameS, spec.trajectory.duration_s(), kFrameRateHz,
-                                   static_cast<std::size_t>(*frames));
-  if (Status s = validate(spec); !s.ok()) return s.error();
+  if (Status s = finish_streaming_scenario(spec, b, kFirstFrameS, *frames); !s.ok()) return s.error();
   return spec;
 }
 

@@ -28,17 +28,13 @@ constexpr double kOutageStartS = 8.0, kOutageEndS = 20.0;
 Expected<ScenarioSpec> make_moving_scenario(const ScenarioOptions& options) {
   auto frames = scenario_size(options, 1200, static_cast<int>(kMaxScenarioFrames), "frames");
   if (!frames.ok()) return frames.error();
-  auto camera = scenario_camera(options, kLineTimeS);
-  if (!camera.ok()) return camera.error();
+  auto base = base_scenario(options, "moving",
+                            "laps of a 6 m x 3 m loop at 0.8 m/s / 1 rad/s under 6 LEDs, outage of LED 4, handovers",
+                            kLineTimeS);
+  if (!base.ok()) return base.error();
   auto freqs = planned_frequencies(6, 1500.0, 5000.0, kLineTimeS);
   if (!freqs.ok()) return freqs.error();
-
-  ScenarioSpec spec;
-  spec.name = "moving";
-  spec.description = "laps of a 6 m x 3 m loop at 0.8 m/s / 1 rad/s under 6 LEDs, outage of LED 4, handovers";
-  spec.camera = *camera;
-  spec.mount = scenario_mount();
-  spec.map.building = spec.building;
+  ScenarioSpec spec = std::move(*base);
   const auto& f = *freqs;
   spec.map.leds = {
       make_led(1, f[0], 2.6, 1.2),  make_led(2, f[3], 4.3, 0.8),   // bottom side: a handover pair
@@ -47,7 +43,6 @@ Expected<ScenarioSpec> make_moving_scenario(const ScenarioOptions& options) {
       make_led(6, f[5], 2.0, 4.0),
   };
   spec.led_outages[kOutageLedId] = {OffInterval{kOutageStartS, kOutageEndS}};
-  spec.sensors.yaw_noise_sigma_rad = options.yaw_noise_deg.value_or(0.3) * kDegToRad;
   spec.sensors.yaw_bias_walk_rad_per_sqrt_s = 0.0005;
   spec.sensors.odom_speed_scale_error = 0.01;
   spec.sensors.odom_yaw_rate_scale_error = 0.005;
@@ -68,13 +63,7 @@ Expected<ScenarioSpec> make_moving_scenario(const ScenarioOptions& options) {
     first_side_m = straight_x;
   }
   b.change_speed(0.0, kRampS);
-  b.hold(std::max(0.0, needed_s - b.time_s()) + 0.1);
-  auto trajectory = b.build();
-  if (!trajectory.ok()) return trajectory.error();
-  spec.trajectory = std::move(*trajectory);
-  spec.frame_times_s = frame_clock(kFirstFrameS, spec.trajectory.duration_s(), kFrameRateHz,
-                                   static_cast<std::size_t>(*frames));
-  if (Status s = validate(spec); !s.ok()) return s.error();
+  if (Status s = finish_streaming_scenario(spec, b, kFirstFrameS, *frames); !s.ok()) return s.error();
   return spec;
 }
 

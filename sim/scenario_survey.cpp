@@ -22,17 +22,13 @@ constexpr double kColumnSpacingM = 2.0;
 Expected<ScenarioSpec> make_survey_scenario(const ScenarioOptions& options) {
   auto frames = scenario_size(options, 1200, static_cast<int>(kMaxScenarioFrames), "frames");
   if (!frames.ok()) return frames.error();
-  auto camera = scenario_camera(options, kLineTimeS);
-  if (!camera.ok()) return camera.error();
+  auto base = base_scenario(options, "survey",
+                            "calibration survey: 8 LEDs at 1.5-5 kHz, 29 us, lawn-mower drive, slam.csv, no map.json",
+                            kLineTimeS);
+  if (!base.ok()) return base.error();
   auto freqs = planned_frequencies(8, 1500.0, 5000.0, kLineTimeS);
   if (!freqs.ok()) return freqs.error();
-
-  ScenarioSpec spec;
-  spec.name = "survey";
-  spec.description = "calibration survey: 8 LEDs at 1.5-5 kHz, 29 us, lawn-mower drive, slam.csv, no map.json";
-  spec.camera = *camera;
-  spec.mount = scenario_mount();
-  spec.map.building = spec.building;
+  ScenarioSpec spec = std::move(*base);
   // Frequencies interleaved so neighbours differ strongly.
   const int order[8] = {0, 4, 1, 5, 2, 6, 3, 7};
   for (int i = 0; i < 8; ++i) {
@@ -43,20 +39,12 @@ Expected<ScenarioSpec> make_survey_scenario(const ScenarioOptions& options) {
   }
   spec.write_map = false;
   spec.write_slam = true;
-  spec.sensors.yaw_noise_sigma_rad = options.yaw_noise_deg.value_or(0.3) * kDegToRad;
   spec.sensors.odom_speed_scale_error = 0.01;
 
-  const double needed_s = frames_end_s(spec.camera, kFirstFrameS, *frames);
   TrajectoryBuilder b(Pose2{0.5, 1.5, 0.0, 0.0});
   b.change_speed(kSpeedMps, 1.0).straight(7.6).arc(std::numbers::pi, 0.5 * kRowSpacingM);
   b.straight(7.6).change_speed(0.0, 1.0);
-  b.hold(std::max(0.0, needed_s - b.time_s()) + 0.1);
-  auto trajectory = b.build();
-  if (!trajectory.ok()) return trajectory.error();
-  spec.trajectory = std::move(*trajectory);
-  spec.frame_times_s = frame_clock(kFirstFrameS, spec.trajectory.duration_s(), kFrameRateHz,
-                                   static_cast<std::size_t>(*frames));
-  if (Status s = validate(spec); !s.ok()) return s.error();
+  if (Status s = finish_streaming_scenario(spec, b, kFirstFrameS, *frames); !s.ok()) return s.error();
   return spec;
 }
 
