@@ -7,6 +7,7 @@ add_library(vlp_evaluation
   detection_score.cpp
   score_table.cpp
   recording_score.cpp
+  imaging_truth.cpp
 )
 vlp_target_defaults(vlp_evaluation)
 target_link_libraries(vlp_evaluation PUBLIC vlp_core vlp_recording)

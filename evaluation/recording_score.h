@@ -5,6 +5,7 @@
 #include <optional>
 #include <span>
 #include <string>
+#include <vector>
 
 #include "evaluation/detection_score.h"
 #include "evaluation/position_score.h"
@@ -15,6 +16,10 @@ namespace vlp::evaluation {
 struct RecordingScore {
   std::optional<PositionScore> positions;    // nullopt without truth.csv
   std::optional<DetectionScore> detections;  // nullopt without map.json
+  // Detections were scored against the calibration the simulator rendered
+  // with (imaging_truth.h), not the stated one.
+  bool detections_against_rendered = false;
+  std::vector<std::string> warnings;  // e.g. a rendered calibration that did not parse
 };
 
 RecordingScore score_recording(const Recording& recording, std::span<const PositionRow> positions,

@@ -1,1 +1,2 @@
 vlp_add_test(evaluation_test SOURCES evaluation_test.cpp LIBS vlp_evaluation)
+vlp_add_test(evaluation_imaging_truth_test SOURCES imaging_truth_test.cpp LIBS vlp_evaluation)
