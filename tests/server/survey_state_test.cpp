@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 
 #include "server/server_context.h"
+#include "tests/core/solver_test_scene.h"
 #include "server/survey_admin.h"
 #include "server/survey_checks.h"
 #include "server/survey_registry.h"
@@ -19,17 +20,8 @@
 namespace vlp::server {
 namespace {
 
-CameraModel camera() {
-  CameraModel c;
-  c.width_px = 640;
-  c.height_px = 480;
-  c.fx_px = c.fy_px = 500.0;
-  c.cx_px = 319.5;
-  c.cy_px = 239.5;
-  c.line_time_s = 29e-6;
-  c.exposure_s = 1e-4;
-  return c;
-}
+// The reference camera of the core's solver tests.
+CameraModel camera() { return test::scene_camera(); }
 
 v1::SlamPose slam_pose(std::int64_t t_ns, double x_m, double y_m = 0.0, double yaw_rad = 0.0) {
   v1::SlamPose p;
@@ -141,7 +133,7 @@ TEST(SurveyRegistry, OneRobotAndOneRigPerBuildingUpToTheLimit) {
   EXPECT_TRUE(std::get<Refusal>(other).fatal);
 
   CameraModel wider = camera();
-  wider.fx_px = wider.fy_px = 400.0;
+  wider.fx_px = wider.fy_px = 1500.0;
   auto rig = registry.join({"lab", "r1", wider, Mount{}, 4});
   ASSERT_TRUE(std::holds_alternative<Refusal>(rig));
   EXPECT_EQ(std::get<Refusal>(rig).code, v1::RESULT_CODE_INVALID_CAMERA);

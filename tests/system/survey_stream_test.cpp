@@ -326,14 +326,7 @@ TEST_F(SurveyStreamTest, BadInputIsRefusedWithClearMessages) {
   }
 
   // SlamPose in a positioning session is a named mistake, not silence.
-  LedMap map;
-  map.building = "mapped";
-  Led led;
-  led.id = 1;
-  led.frequency_hz = 2000.0;
-  led.position_m = Eigen::Vector3d(1.0, 1.0, 2.7);
-  led.diameter_m = 0.15;
-  map.leds.push_back(led);
+  LedMap map{"mapped", {Led{1, 2000.0, Eigen::Vector3d(1.0, 1.0, 2.7), 0.15}}};
   const fs::path map_path = scratch_.path() / "mapped.json";
   ASSERT_TRUE(write_map_file(map_path, map).ok());
   ASSERT_EQ(run(server, {"map", "upload", map_path.string()}).code, 0);
