@@ -5,6 +5,7 @@
 #include "core/roi_extractor.h"
 
 #include <cmath>
+#include <optional>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -147,6 +148,95 @@ TEST(RoiExtractor, LosesAnLedThatGoesDarkAndFindsANewOne) {
     for (const Roi& roi : rois) seen = seen || contains(roi, s.discs.back());
   }
   EXPECT_TRUE(seen);
+}
+
+// Frames in which a disc entering across the right edge at `speed_px`
+// per frame is whole on the sensor but lies in no ROI, while the extractor
+// only tracks (no periodic full search) a disc already in view.
+int whole_but_missed_frames(const RoiExtractorConfig& config, double speed_px) {
+  SyntheticScene s;
+  s.sensor_width_px = 1024;  // a quarter of the pixels: the test stays quick
+  s.sensor_height_px = 768;
+  s.noise_sigma = 2.0;
+  s.discs = {{300.0, 300.0, 130.0, 1515.2, 0.0, 190.0}};
+  RoiExtractor extractor(config);
+  EXPECT_EQ(extractor.extract(render_frame(s).view()).size(), 1u);
+  const double r = 65.0;
+  s.discs.push_back({s.sensor_width_px - 1 + r - 5.0, 500.0, 2.0 * r, 2631.6, 0.0, 190.0});
+  int missed = 0;
+  for (int frame = 1; frame <= 12; ++frame) {
+    s.seed = static_cast<std::uint32_t>(frame + 1);
+    const std::vector<Roi> rois = extractor.extract(render_frame(s).view());
+    const SyntheticDisc& entering = s.discs.back();
+    if (entering.cx_px + r < s.sensor_width_px - 1) {
+      bool covered = false;
+      for (const Roi& roi : rois) covered = covered || contains(roi, entering);
+      missed += covered ? 0 : 1;
+    }
+    s.discs.back().cx_px -= speed_px;
+  }
+  return missed;
+}
+
+TEST(RoiExtractor, ALightEnteringAtTheEdgeIsFoundWhileTracking) {
+  RoiExtractorConfig config;
+  config.full_search_interval_frames = 1000;  // tracking only
+  // 0.8 m/s under a 2.73 m ceiling moves the image ~23 px per frame; 1 rad/s
+  // near the sensor's corner ~45 px.
+  EXPECT_EQ(whole_but_missed_frames(config, 23.0), 0);
+  EXPECT_EQ(whole_but_missed_frames(config, 45.0), 0);
+  // Without the entry band the same light waits for a full search.
+  config.entry_band_px = 0;
+  EXPECT_GT(whole_but_missed_frames(config, 23.0), 0);
+}
+
+// Two stops of a robot that streams no frames while driving between them:
+// at the second, another light lies where the first stop's light was (the
+// track finds it), and a second light sits in the middle of the view.
+// Returns whether the second stop's first frame crops that second light;
+// frames are timed when `second_stop_after_ns` is set, the second stop
+// coming that long after the first stop's first frame.
+bool second_stop_finds_the_middle_light(std::optional<TimeNs> second_stop_after_ns) {
+  const bool timed = second_stop_after_ns.has_value();
+  SyntheticScene s;
+  s.sensor_width_px = 1024;
+  s.sensor_height_px = 768;
+  s.noise_sigma = 2.0;
+  s.discs = {{300.0, 300.0, 130.0, 1515.2, 0.0, 190.0}};
+  RoiExtractorConfig config;
+  config.full_search_interval_frames = 1000;  // no periodic search in this short run
+  RoiExtractor extractor(config);
+  const TimeNs first_stop_ns = 1'000'000'000;
+  for (int k = 0; k < 3; ++k) {
+    s.seed = static_cast<std::uint32_t>(k + 1);
+    const GrayImage frame = render_frame(s);
+    if (timed) extractor.extract(frame.view(), first_stop_ns + k * 100'000'000);
+    else extractor.extract(frame.view());
+  }
+  s.discs = {{320.0, 310.0, 130.0, 2631.6, 0.0, 190.0}, {600.0, 420.0, 130.0, 5000.0, 0.0, 190.0}};
+  const GrayImage frame = render_frame(s);
+  const std::vector<Roi> rois = timed ? extractor.extract(frame.view(), first_stop_ns + *second_stop_after_ns)
+                                      : extractor.extract(frame.view());
+  bool found = false;
+  for (const Roi& roi : rois) found = found || contains(roi, s.discs[1]);
+  return found;
+}
+
+TEST(RoiExtractor, AGapInTimeStartsAFullSearch) {
+  EXPECT_TRUE(second_stop_finds_the_middle_light(TimeNs{3'000'000'000}));
+  // Time going backwards: another stream, search in full too.
+  EXPECT_TRUE(second_stop_finds_the_middle_light(TimeNs{-1'000'000'000}));
+  // Within the gap the track holds (so a stream at 30 fps keeps its cheap
+  // tracking), and so it does for untimed frames, taken as consecutive: the
+  // middle light waits for a periodic search.
+  EXPECT_FALSE(second_stop_finds_the_middle_light(TimeNs{300'000'000}));
+  EXPECT_FALSE(second_stop_finds_the_middle_light(std::nullopt));
+}
+
+TEST(RoiExtractor, TrackingGapMustBePositive) {
+  RoiExtractorConfig bad;
+  bad.max_tracking_gap_ns = 0;
+  EXPECT_NE(validate(bad).error().message.find("max_tracking_gap_ns"), std::string::npos);
 }
 
 TEST(RoiExtractor, DiscCutByTheFrameEdgeGivesAClampedRoi) {
