@@ -107,7 +107,9 @@ void FramePipeline::process(FrameJob& job) {
   std::vector<OwnedCrop>* crops = &job.crops;
   if (job.full_frame) {
     const GrayImageView frame{job.pixels.data(), job.width_px, job.height_px, job.width_px};
-    for (const Roi& roi : extractor_.extract(frame)) {
+    // With its time: after a gap in the stream (frames dropped on board, a
+    // paused camera) the extractor searches the whole frame again.
+    for (const Roi& roi : extractor_.extract(frame, job.t_ns)) {
       OwnedCrop crop{roi.x_px, roi.y_px, roi.width_px, roi.height_px, {}};
       crop.pixels.resize(static_cast<std::size_t>(roi.width_px) * static_cast<std::size_t>(roi.height_px));
       const GrayImageView view = frame.crop(roi.x_px, roi.y_px, roi.width_px, roi.height_px);
