@@ -117,4 +117,19 @@ evaluation::ErrorStats explained_error_cm(const sim::ScenarioSpec& spec, const s
   return evaluation::summarize(errors_cm);
 }
 
+evaluation::ErrorStats explained_over_draws_cm(const sim::ScenarioSpec& spec,
+                                               const sim::CalibrationErrorParams& params, std::uint64_t first_seed,
+                                               int draws, const ExplainedErrorOptions& options) {
+  const sim::Calibration written{spec.camera, spec.mount, spec.map};
+  std::vector<double> means_cm;
+  for (int k = 0; k < draws; ++k) {
+    // As sim::Simulation::create draws them.
+    sim::RandomStream rng(first_seed + static_cast<std::uint64_t>(k), sim::RandomStreamId::kCalibrationError);
+    const sim::Calibration rendered = sim::perturb_calibration(written, params, rng);
+    const evaluation::ErrorStats e = explained_error_cm(spec, written, rendered, options);
+    if (e.count > 0) means_cm.push_back(e.mean);
+  }
+  return evaluation::summarize(means_cm);
+}
+
 }  // namespace vlp::eval

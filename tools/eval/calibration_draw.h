@@ -7,6 +7,7 @@
 // noise. A pipeline error well above it means some stage adds error the draw
 // does not explain (or applies a calibration term wrongly).
 
+#include <cstdint>
 #include <optional>
 
 #include "core/solver_common.h"
@@ -50,5 +51,13 @@ struct ExplainedErrorOptions {
 evaluation::ErrorStats explained_error_cm(const sim::ScenarioSpec& spec, const sim::Calibration& written,
                                           const sim::Calibration& rendered,
                                           const ExplainedErrorOptions& options = {});
+
+// The explained mean error of `draws` calibration draws (seeds first_seed,
+// first_seed + 1, ...; drawn as the simulator draws them, with `params`),
+// one value per draw: cheap (no rendering), so it can be run over enough
+// draws to give the mean the target speaks of, not one sample of it.
+evaluation::ErrorStats explained_over_draws_cm(const sim::ScenarioSpec& spec,
+                                               const sim::CalibrationErrorParams& params, std::uint64_t first_seed,
+                                               int draws, const ExplainedErrorOptions& options = {});
 
 }  // namespace vlp::eval

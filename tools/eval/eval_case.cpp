@@ -13,7 +13,9 @@
 
 namespace vlp::eval {
 
-Expected<EvalCaseResult> run_case(const EvalCase& spec, const EvalRunOptions& options) {
+namespace {
+
+Expected<sim::ScenarioSpec> case_scenario(const EvalCase& spec, const EvalRunOptions& options) {
   sim::ScenarioOptions scenario_options;
   scenario_options.seed = options.seed;
   scenario_options.size = spec.size;
@@ -21,6 +23,31 @@ Expected<EvalCaseResult> run_case(const EvalCase& spec, const EvalRunOptions& op
   scenario_options.height_px = spec.height_px;
   auto scenario = sim::make_scenario(spec.scenario, scenario_options);
   if (!scenario) return make_error(scenario.error().code, spec.name + ": " + scenario.error().message);
+  return scenario;
+}
+
+// The solver settings of the replay, and the scenario's yaw noise.
+ExplainedErrorOptions explained_options(const sim::ScenarioSpec& scenario, const EvalRunOptions& options) {
+  ExplainedErrorOptions explained;
+  explained.floor = options.replay.use_floor
+                        ? std::optional<FlatFloor>(FlatFloor{options.replay.floor_z_m, options.replay.floor_sigma_m})
+                        : std::nullopt;
+  explained.yaw_sigma_rad = std::max(scenario.sensors.yaw_noise_sigma_rad, explained.yaw_sigma_rad);
+  return explained;
+}
+
+}  // namespace
+
+Expected<evaluation::ErrorStats> explain_case_draws(const EvalCase& spec, const EvalRunOptions& options, int draws) {
+  auto scenario = case_scenario(spec, options);
+  if (!scenario) return scenario.error();
+  return explained_over_draws_cm(*scenario, sim::SimulationOptions{}.calibration_error_params, options.seed, draws,
+                                 explained_options(*scenario, options));
+}
+
+Expected<EvalCaseResult> run_case(const EvalCase& spec, const EvalRunOptions& options) {
+  auto scenario = case_scenario(spec, options);
+  if (!scenario) return scenario.error();
   sim::SimulationOptions sim_options;
   sim_options.seed = options.seed;
   sim_options.calibration_error = spec.calibration_error;
@@ -42,13 +69,8 @@ Expected<EvalCaseResult> run_case(const EvalCase& spec, const EvalRunOptions& op
   result.frames = written->frames;
   if (spec.calibration_error) {
     result.calibration_draw = describe_draw(simulation->written(), simulation->rendered());
-    ExplainedErrorOptions explained;
-    explained.floor = options.replay.use_floor
-                          ? std::optional<FlatFloor>(FlatFloor{options.replay.floor_z_m, options.replay.floor_sigma_m})
-                          : std::nullopt;
-    explained.yaw_sigma_rad = std::max(scenario->sensors.yaw_noise_sigma_rad, explained.yaw_sigma_rad);
-    result.explained_error_cm =
-        explained_error_cm(simulation->spec(), simulation->written(), simulation->rendered(), explained);
+    result.explained_error_cm = explained_error_cm(simulation->spec(), simulation->written(), simulation->rendered(),
+                                                   explained_options(*scenario, options));
   }
 
   auto recording = read_recording(result.recording_dir);

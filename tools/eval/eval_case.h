@@ -51,6 +51,10 @@ struct EvalCaseResult {
 
 Expected<EvalCaseResult> run_case(const EvalCase& spec, const EvalRunOptions& options);
 
+// For a case with calibration errors: the explained mean error of `draws`
+// calibration draws from the run's seed on (calibration_draw.h), no rendering.
+Expected<evaluation::ErrorStats> explain_case_draws(const EvalCase& spec, const EvalRunOptions& options, int draws);
+
 // The standard set: grid (exact), grid with calibration errors, moving,
 // interference and fast-id; --quick makes each a fraction of the size.
 std::vector<EvalCase> standard_cases(bool quick);

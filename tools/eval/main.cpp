@@ -17,6 +17,8 @@ namespace {
 
 // Each draw renders and replays the whole case again.
 constexpr int kMaxCalibrationDraws = 100;
+// Without rendering a draw costs a few milliseconds.
+constexpr int kMaxExplainedDraws = 100000;
 
 }  // namespace
 
@@ -29,6 +31,7 @@ int main(int argc, char** argv) {
   std::string only;
   int threads = 2;
   int calibration_draws = 1;
+  int explained_draws = 0;
   app.add_flag("--quick", quick, "smaller scenarios (a few minutes less, rougher figures)");
   app.add_option("--seed", seed, "simulation seed");
   app.add_option("--workdir", workdir, "where the recordings are written");
@@ -40,6 +43,10 @@ int main(int argc, char** argv) {
                  "score cases with calibration errors over this many draws (calibration seeds seed .. seed+N-1, "
                  "same scene and noise); the target is held against the mean over the draws")
       ->check(CLI::Range(1, kMaxCalibrationDraws));
+  app.add_option("--explained-draws", explained_draws,
+                 "also print the error this many calibration draws alone explain (no rendering; the draws' "
+                 "expected mean, which the rendered draws sample)")
+      ->check(CLI::Range(0, kMaxExplainedDraws));
   CLI11_PARSE(app, argc, argv);
 
   vlp::eval::EvalRunOptions options;
@@ -79,6 +86,18 @@ int main(int argc, char** argv) {
                   "exact projections, true yaw)\n%s\n",
                   standard.name.c_str(),
                   vlp::eval::format_draws(case_draws, vlp::eval::kGridCalibMeanTargetCm).c_str());
+      if (explained_draws > 0) {
+        auto e = vlp::eval::explain_case_draws(standard, options, explained_draws);
+        if (!e) {
+          std::fprintf(stderr, "vlp-eval: %s\n", e.error().message.c_str());
+          return 2;
+        }
+        std::printf("%s: explained by %zu calibration draws alone (seeds %llu..%llu, no rendering): mean of the "
+                    "draws' means %.3f cm (median %.3f, p90 %.3f, max %.3f)\n\n",
+                    standard.name.c_str(), e->count, static_cast<unsigned long long>(seed),
+                    static_cast<unsigned long long>(seed) + static_cast<unsigned long long>(explained_draws) - 1,
+                    e->mean, e->median, e->p90, e->max);
+      }
       std::fflush(stdout);
     }
     results.insert(results.end(), case_draws.begin(), case_draws.end());
