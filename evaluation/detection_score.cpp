@@ -24,8 +24,10 @@ struct Projected {
 
 // Where `led` appears in the frame starting at t_ns: the pose at the LED's
 // own row's exposure instant (a fixed point found in a few iterations).
+template <typename DarkAt>
 std::optional<Projected> project_led(const Led& led, const CameraModel& camera, const Mount& mount,
-                                     const TruthTrack& truth, TimeNs t_ns, TimeNs max_outside_ns, double margin_px) {
+                                     const TruthTrack& truth, TimeNs t_ns, TimeNs max_outside_ns, double margin_px,
+                                     const DarkAt& dark_at) {
   TimeNs t = t_ns;
   std::optional<PredictedObservation> p;
   for (int i = 0; i < 3; ++i) {
@@ -36,6 +38,7 @@ std::optional<Projected> project_led(const Led& led, const CameraModel& camera, 
     t = t_ns + s_to_ns(camera.row_mid_exposure_s(std::clamp(p->centre_px.y(), 0.0, double(camera.height_px))));
   }
   Projected out{&led, p->centre_px, p->diameter_px, false};
+  if (dark_at(led.id, t)) return std::nullopt;
   const double r = 0.5 * p->diameter_px + margin_px;
   out.fully_in_view = p->centre_px.x() - r >= 0.0 && p->centre_px.y() - r >= 0.0 &&
                       p->centre_px.x() + r <= camera.width_px - 1.0 && p->centre_px.y() + r <= camera.height_px - 1.0;
@@ -50,6 +53,14 @@ DetectionScore score_detections(std::span<const DetectionRow> detections, const 
   DetectionScore score;
   score.truth_available = !truth.empty();
   score.detections = detections.size();
+
+  auto dark_at = [&](std::uint32_t id, TimeNs t) {
+    auto it = options.dark_ns.find(id);
+    if (it == options.dark_ns.end()) return false;
+    for (const auto& [start, end] : it->second)
+      if (t >= start && t < end) return true;
+    return false;
+  };
 
   std::map<TimeNs, std::vector<const DetectionRow*>> by_frame;
   for (TimeNs t : frame_times) by_frame[t];
@@ -80,7 +91,8 @@ DetectionScore score_detections(std::span<const DetectionRow> detections, const 
     std::vector<Projected> in_view;
     for (const Led& led : map.leds) {
       if (std::hypot(led.position_m.x() - pose->x_m, led.position_m.y() - pose->y_m) > kMaxViewDistanceM) continue;
-      auto p = project_led(led, camera, mount, truth, t_ns, options.max_truth_outside_ns, options.full_view_margin_px);
+      auto p = project_led(led, camera, mount, truth, t_ns, options.max_truth_outside_ns, options.full_view_margin_px,
+                           dark_at);
       if (p) in_view.push_back(*p);
     }
     std::set<std::uint32_t> identified;

@@ -11,7 +11,9 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <map>
 #include <span>
+#include <utility>
 #include <vector>
 
 #include "core/camera_model.h"
@@ -48,6 +50,10 @@ struct DetectionScoreOptions {
   // between its edge and every sensor edge.
   double full_view_margin_px = 2.0;
   TimeNs max_truth_outside_ns = 50'000'000;
+  // Intervals [start, end) of robot time during which an LED was switched
+  // off (a simulated outage): it is no light then, so neither in view nor a
+  // match for a detection.
+  std::map<std::uint32_t, std::vector<std::pair<TimeNs, TimeNs>>> dark_ns;
 };
 
 DetectionScore score_detections(std::span<const DetectionRow> detections, const LedMap& map,

@@ -8,7 +8,13 @@
 // would move every projected disc by 30 px and count discs cut by the edge
 // as fully in view.
 
+#include <cstdint>
+#include <map>
+#include <utility>
+#include <vector>
+
 #include "core/camera_model.h"
+#include "core/pose.h"
 #include "core/expected.h"
 #include "core/led_map.h"
 #include "recording/recording_types.h"
@@ -20,6 +26,9 @@ struct ImagingTruth {
   Mount mount;
   LedMap map;
   bool rendered = false;  // from "simulator"."rendered", not the stated calibration
+  // LED outages (robot time) from the rendered LEDs' "outages_s", seconds
+  // after "simulator"."start_ns".
+  std::map<std::uint32_t, std::vector<std::pair<TimeNs, TimeNs>>> dark_ns;
 };
 
 // The rendered calibration when the recording carries one, else the stated

@@ -20,10 +20,13 @@ RecordingScore score_recording(const Recording& recording, std::span<const Posit
     auto imaged = imaging_truth(recording);
     if (!imaged) {
       score.warnings.push_back(imaged.error().message + "; detections scored against the stated calibration");
-      imaged = ImagingTruth{recording.meta.camera, recording.meta.mount, *recording.map, false};
+      imaged = ImagingTruth{recording.meta.camera, recording.meta.mount, *recording.map, false, {}};
     }
     score.detections_against_rendered = imaged->rendered;
-    score.detections = score_detections(detections, imaged->map, imaged->camera, imaged->mount, truth, frame_times);
+    DetectionScoreOptions options;
+    options.dark_ns = imaged->dark_ns;
+    score.detections =
+        score_detections(detections, imaged->map, imaged->camera, imaged->mount, truth, frame_times, options);
   }
   return score;
 }

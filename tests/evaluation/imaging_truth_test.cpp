@@ -105,5 +105,19 @@ TEST(ImagingTruthTest, FullyInViewFollowsTheRenderedCalibration) {
   EXPECT_NE(format_recording_score(fallback).find("warning"), std::string::npos);
 }
 
+TEST(ImagingTruthTest, AnLedInAnOutageIsNotInView) {
+  Recording r = stated_recording();
+  r.frames = {{100 * kMs, "a.png", 0, 0}, {600 * kMs, "b.png", 0, 0}};
+  add_rendered(r, 0.0);
+  r.meta.extra["simulator"]["start_ns"] = 0;
+  r.meta.extra["simulator"]["rendered"]["leds"][0]["outages_s"] = {{0.05, 0.5}};
+  const RecordingScore s = score_recording(r, {}, {});
+  ASSERT_TRUE(s.detections);
+  EXPECT_TRUE(s.warnings.empty());
+  EXPECT_EQ(s.detections->fully_in_view, 1u);  // the frame after the outage only
+  r.meta.extra["simulator"]["rendered"]["leds"][0]["outages_s"] = {{0.05}};
+  EXPECT_FALSE(imaging_truth(r).ok());
+}
+
 }  // namespace
 }  // namespace vlp::evaluation
