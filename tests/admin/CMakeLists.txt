@@ -23,3 +23,9 @@ if(TARGET vlp-server)
     VLP_SERVER_BINARY="$<TARGET_FILE:vlp-server>" VLP_ADMIN_BINARY="$<TARGET_FILE:vlp-admin>")
   add_dependencies(admin_replay_test vlp-server vlp-admin)
 endif()
+if(VLP_SANITIZE)
+  # Under the sanitizers GCC 12 reports uninitialised members inside
+  # libstdc++'s <regex> for this file (the instrumentation blinds its flow
+  # analysis); the normal build keeps the warning as an error.
+  set_property(SOURCE replay_command_test.cpp APPEND PROPERTY COMPILE_OPTIONS -Wno-maybe-uninitialized)
+endif()
