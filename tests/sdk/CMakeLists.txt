@@ -18,9 +18,16 @@ vlp_add_test(sdk_loopback_test
 
 # Installs the SDK into a temporary prefix and builds sdk/examples against it
 # with find_package(vlp), as firmware would, then runs the example.
+# A sanitizer build's SDK needs the sanitizer runtime loaded first, so the
+# example is built with the same -fsanitize flags.
+set(vlp_example_flags "")
+if(VLP_SANITIZE)
+  set(vlp_example_flags "-fsanitize=address,undefined")
+endif()
 add_test(NAME sdk_install_and_find_package
   COMMAND ${CMAKE_COMMAND}
     -DVLP_BUILD_DIR=${PROJECT_BINARY_DIR}
+    -DVLP_EXAMPLE_FLAGS=${vlp_example_flags}
     -DVLP_EXAMPLE_DIR=${PROJECT_SOURCE_DIR}/sdk/examples
     -DVLP_WORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_test
     -DVLP_GENERATOR=${CMAKE_GENERATOR}

@@ -28,7 +28,8 @@ foreach(h IN LISTS headers)
   endif()
 endforeach()
 
-run(${CMAKE_COMMAND} -G ${VLP_GENERATOR} -S ${VLP_EXAMPLE_DIR} -B ${build} -DCMAKE_PREFIX_PATH=${prefix})
+run(${CMAKE_COMMAND} -G ${VLP_GENERATOR} -S ${VLP_EXAMPLE_DIR} -B ${build} -DCMAKE_PREFIX_PATH=${prefix}
+    "-DCMAKE_CXX_FLAGS=${VLP_EXAMPLE_FLAGS}" "-DCMAKE_EXE_LINKER_FLAGS=${VLP_EXAMPLE_FLAGS}")
 run(${CMAKE_COMMAND} --build ${build})
 # Port 1 on loopback: nothing listens, so the example backs off and ends.
 run(${build}/minimal_robot 127.0.0.1:1 lab-a 1)
