@@ -13,6 +13,7 @@
 
 #include "codec/png_codec.h"
 #include "codec/png_header.h"
+#include "tests/codec/png_test_util.h"
 
 namespace {
 
@@ -51,15 +52,6 @@ bool libpng_reads(const std::uint8_t* data, std::size_t size, std::uint8_t* pixe
   return true;
 }
 
-std::uint32_t crc32(const std::uint8_t* p, std::size_t n) {
-  std::uint32_t crc = 0xFFFFFFFFu;
-  for (std::size_t i = 0; i < n; ++i) {
-    crc ^= p[i];
-    for (int bit = 0; bit < 8; ++bit) crc = (crc >> 1) ^ (0xEDB88320u & (0u - (crc & 1u)));
-  }
-  return crc ^ 0xFFFFFFFFu;
-}
-
 // Rewrites every chunk's CRC to match its bytes: random mutations almost
 // always break a CRC, and the decoder would stop there, never reaching the
 // chunk order, zlib and row-filter code behind it.
@@ -69,8 +61,7 @@ void fix_chunk_crcs(std::vector<std::uint8_t>& png) {
     const std::uint32_t length = (std::uint32_t{png[offset]} << 24) | (std::uint32_t{png[offset + 1]} << 16) |
                                  (std::uint32_t{png[offset + 2]} << 8) | png[offset + 3];
     if (length > png.size() - offset - 12) return;
-    const std::uint32_t crc = crc32(&png[offset + 4], length + 4u);
-    for (int i = 0; i < 4; ++i) png[offset + 8 + length + i] = static_cast<std::uint8_t>(crc >> (24 - 8 * i));
+    vlp::test::put_be32(&png[offset + 8 + length], vlp::test::png_crc32(&png[offset + 4], length + 4u));
     offset += 12 + length;
   }
 }
