@@ -113,14 +113,22 @@ Expected<CircleFit> fit_circle(std::span<const Eigen::Vector2d> points) {
 
   // Kasa: minimise sum (x^2 + y^2 + D x + E y + F)^2 about the mean, which
   // keeps the normal equations well conditioned.
-  Eigen::Matrix3d ata = Eigen::Matrix3d::Zero();
-  Eigen::Vector3d atb = Eigen::Vector3d::Zero();
+  // Sums written out: Eigen's 3x3 outer products cost more here.
+  double sxx = 0.0, sxy = 0.0, syy = 0.0, sx = 0.0, sy = 0.0, sxr = 0.0, syr = 0.0, sr = 0.0;
   for (const Eigen::Vector2d& p : points) {
-    const Eigen::Vector2d q = p - mean;
-    const Eigen::Vector3d a(q.x(), q.y(), 1.0);
-    ata += a * a.transpose();
-    atb -= a * q.squaredNorm();
+    const double x = p.x() - mean.x(), y = p.y() - mean.y(), r2 = x * x + y * y;
+    sxx += x * x;
+    sxy += x * y;
+    syy += y * y;
+    sx += x;
+    sy += y;
+    sxr += x * r2;
+    syr += y * r2;
+    sr += r2;
   }
+  Eigen::Matrix3d ata;
+  ata << sxx, sxy, sx, sxy, syy, sy, sx, sy, static_cast<double>(n);
+  const Eigen::Vector3d atb(-sxr, -syr, -sr);
   const Eigen::LDLT<Eigen::Matrix3d> kasa(ata);
   if (kasa.info() != Eigen::Success || !kasa.isPositive()) {
     return make_error(ErrorCode::kNoSolution, "circle fit: degenerate points");
@@ -136,7 +144,9 @@ Expected<CircleFit> fit_circle(std::span<const Eigen::Vector2d> points) {
   // Geometric refinement: Gauss-Newton on the radial residuals, which the
   // algebraic fit biases when the arc is partial.
   constexpr int kMaxIterations = 20;
-  constexpr double kStepTolerancePx = 1e-9;
+  // Converges in two or three steps; a micro-pixel is far below the
+  // centre's own uncertainty (hundredths of a pixel).
+  constexpr double kStepTolerancePx = 1e-6;
   Eigen::Matrix3d jtj = Eigen::Matrix3d::Zero();
   double sum_sq = 0.0;
   for (int iter = 0; iter < kMaxIterations; ++iter) {
@@ -147,12 +157,23 @@ Expected<CircleFit> fit_circle(std::span<const Eigen::Vector2d> points) {
       const Eigen::Vector2d d = p - mean - c;
       const double dist = d.norm();
       if (dist < 1e-12) continue;
-      const Eigen::Vector3d j(-d.x() / dist, -d.y() / dist, -1.0);
+      const double jx = -d.x() / dist, jy = -d.y() / dist;
       const double res = dist - r;
-      jtj += j * j.transpose();
-      jtr += j * res;
+      // J = (jx, jy, -1): the lower triangle, mirrored after the loop.
+      jtj(0, 0) += jx * jx;
+      jtj(1, 0) += jy * jx;
+      jtj(1, 1) += jy * jy;
+      jtj(2, 0) -= jx;
+      jtj(2, 1) -= jy;
+      jtj(2, 2) += 1.0;
+      jtr(0) += jx * res;
+      jtr(1) += jy * res;
+      jtr(2) -= res;
       sum_sq += res * res;
     }
+    jtj(0, 1) = jtj(1, 0);
+    jtj(0, 2) = jtj(2, 0);
+    jtj(1, 2) = jtj(2, 1);
     const Eigen::LDLT<Eigen::Matrix3d> ldlt(jtj);
     if (ldlt.info() != Eigen::Success) break;
     const Eigen::Vector3d step = -ldlt.solve(jtr);

@@ -1,12 +1,18 @@
 #pragma once
 // Inner loops over 8-bit rows. The maximum and the run scans use 16-byte
-// vectors (GCC/Clang vector extensions: SSE2 on x86, NEON on ARM boards)
-// because char pointers may alias anything, which keeps the compilers'
-// cheap -O2 vectoriser away from the plain loops. Internal to the vision code.
+// vectors (GCC/Clang vector extensions: SSE2 on x86, NEON on ARM boards) and
+// the sum SSE2's byte sums where there are any, because char pointers may
+// alias anything, which keeps the compilers' cheap -O2 vectoriser away from
+// the plain loops. Internal to the vision code.
 
 #include <algorithm>
+#include <bit>
 #include <cstdint>
 #include <cstring>
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 namespace vlp::pixel {
 
@@ -62,25 +68,51 @@ inline void max_into(std::uint8_t* acc, const std::uint8_t* row, int n) {
   for (; x < n; ++x) acc[x] = std::max(acc[x], row[x]);
 }
 
-// Sum of row[0..n) (n < 2^24, so 32-bit lanes never overflow).
+// Sum of row[0..n) (n < 2^24, so 32-bit lanes never overflow). SSE2's
+// sum of absolute differences against zero adds 16 bytes in one step.
 inline std::uint32_t row_sum(const std::uint8_t* row, int n) {
-  std::uint32_t lanes[8] = {};
   int x = 0;
+  std::uint32_t s = 0;
+#if defined(__SSE2__)
+  __m128i acc = _mm_setzero_si128();
+  const __m128i zero = _mm_setzero_si128();
+  for (; x + kBlock <= n; x += kBlock) {
+    acc = _mm_add_epi64(acc, _mm_sad_epu8(_mm_loadu_si128(reinterpret_cast<const __m128i*>(row + x)), zero));
+  }
+  s = static_cast<std::uint32_t>(_mm_cvtsi128_si32(acc) + _mm_cvtsi128_si32(_mm_srli_si128(acc, 8)));
+#else
+  std::uint32_t lanes[8] = {};
   for (; x + 8 <= n; x += 8) {
     for (int k = 0; k < 8; ++k) lanes[k] += row[x + k];
   }
-  std::uint32_t s = 0;
   for (int k = 0; k < 8; ++k) s += lanes[k];
+#endif
   for (; x < n; ++x) s += row[x];
   return s;
 }
+
+#ifdef VLP_PIXEL_VECTORS
+// Index of the first lane set in a compare result (lanes 0 or 0xFF), or
+// kBlock when none is: the two 64-bit halves' trailing zero bits / 8.
+template <typename Mask>
+inline int first_set(Mask mask) {
+  static_assert(sizeof(Mask) == kBlock && std::endian::native == std::endian::little);
+  std::uint64_t half[2];
+  std::memcpy(half, &mask, sizeof half);
+  if (half[0] != 0) return __builtin_ctzll(half[0]) / 8;
+  if (half[1] != 0) return 8 + __builtin_ctzll(half[1]) / 8;
+  return kBlock;
+}
+#endif
 
 // First x in [from, n) with row[x] >= level, or n. Skips dark blocks whole.
 inline int first_at_least(const std::uint8_t* row, int from, int n, std::uint8_t level) {
   int x = from;
 #ifdef VLP_PIXEL_VECTORS
+  const Bytes16 threshold = Bytes16{} + level;
   for (; x + kBlock <= n; x += kBlock) {
-    if (hmax16(load16(row + x)) >= level) break;
+    const int at = first_set(load16(row + x) >= threshold);
+    if (at < kBlock) return x + at;
   }
 #endif
   while (x < n && row[x] < level) ++x;
@@ -91,8 +123,10 @@ inline int first_at_least(const std::uint8_t* row, int from, int n, std::uint8_t
 inline int first_below(const std::uint8_t* row, int from, int n, std::uint8_t level) {
   int x = from;
 #ifdef VLP_PIXEL_VECTORS
+  const Bytes16 threshold = Bytes16{} + level;
   for (; x + kBlock <= n; x += kBlock) {
-    if (hmin16(load16(row + x)) < level) break;
+    const int at = first_set(load16(row + x) < threshold);
+    if (at < kBlock) return x + at;
   }
 #endif
   while (x < n && row[x] >= level) ++x;

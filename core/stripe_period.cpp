@@ -83,13 +83,23 @@ class Phasor {
 
 // Weighted residual of the quadratic baseline, and its weighted sum of squares.
 std::vector<double> detrend(const Samples& s, double* baseline_ss) {
-  Eigen::Matrix3d ata = Eigen::Matrix3d::Zero();
-  Eigen::Vector3d atb = Eigen::Vector3d::Zero();
+  // The normal equations of (1, tau, tau^2) need only the weighted moments
+  // of tau up to the fourth.
+  double m0 = 0.0, m1 = 0.0, m2 = 0.0, m3 = 0.0, m4 = 0.0, b0 = 0.0, b1 = 0.0, b2 = 0.0;
   for (std::size_t i = 0; i < s.y.size(); ++i) {
-    const Eigen::Vector3d a(1.0, s.tau[i], s.tau[i] * s.tau[i]);
-    ata += s.w[i] * a * a.transpose();
-    atb += s.w[i] * a * s.y[i];
+    const double w = s.w[i], t = s.tau[i], t2 = t * t, wy = w * s.y[i];
+    m0 += w;
+    m1 += w * t;
+    m2 += w * t2;
+    m3 += w * t2 * t;
+    m4 += w * t2 * t2;
+    b0 += wy;
+    b1 += wy * t;
+    b2 += wy * t2;
   }
+  Eigen::Matrix3d ata;
+  ata << m0, m1, m2, m1, m2, m3, m2, m3, m4;
+  const Eigen::Vector3d atb(b0, b1, b2);
   const Eigen::Vector3d coef = ata.ldlt().solve(atb);
   std::vector<double> e(s.y.size());
   *baseline_ss = 0.0;
@@ -112,15 +122,29 @@ double coarse_period(const Samples& s, const std::vector<double>& e, double min_
     dense[static_cast<std::size_t>(s.index[i])] = e[i];
     valid[static_cast<std::size_t>(s.index[i])] = 1;
   }
+  // Energies of the two overlapping parts from prefix sums of squares, so
+  // that each lag costs one multiply-add per row.
+  std::vector<double> prefix_sq(static_cast<std::size_t>(s.span) + 1, 0.0);
+  for (int i = 0; i < s.span; ++i) {
+    const double a = dense[static_cast<std::size_t>(i)];
+    prefix_sq[static_cast<std::size_t>(i) + 1] = prefix_sq[static_cast<std::size_t>(i)] + a * a;
+  }
+  const double total_sq = prefix_sq.back();
   std::vector<double> ac(static_cast<std::size_t>(max_lag + 2), 0.0);
   for (int lag = 1; lag <= max_lag + 1 && lag < s.span; ++lag) {
-    double xy = 0.0, xx = 0.0, yy = 0.0;
-    for (int i = 0; i + lag < s.span; ++i) {
-      const double a = dense[static_cast<std::size_t>(i)], b = dense[static_cast<std::size_t>(i + lag)];
-      xy += a * b;
-      xx += a * a;
-      yy += b * b;
+    const double* a = dense.data();
+    const double* b = dense.data() + lag;
+    const int overlap = s.span - lag;
+    // Four partial sums: one would wait on each addition's latency.
+    double partial[4] = {0.0, 0.0, 0.0, 0.0};
+    int i = 0;
+    for (; i + 4 <= overlap; i += 4) {
+      for (int q = 0; q < 4; ++q) partial[q] += a[i + q] * b[i + q];
     }
+    for (; i < overlap; ++i) partial[0] += a[i] * b[i];
+    const double xy = (partial[0] + partial[1]) + (partial[2] + partial[3]);
+    const double xx = prefix_sq[static_cast<std::size_t>(overlap)];
+    const double yy = total_sq - prefix_sq[static_cast<std::size_t>(lag)];
     ac[static_cast<std::size_t>(lag)] = (xx > 0.0 && yy > 0.0) ? xy / std::sqrt(xx * yy) : 0.0;
   }
   int start = 1;
@@ -190,38 +214,86 @@ void design_row(double t, double tau, double c1, double s1, int harmonics, const
   row[kBaselineTerms + 2 * harmonics] = dfreq;
 }
 
+// Two doubles in one SSE2 / NEON register (GCC/Clang vector extensions).
+typedef double Double2 __attribute__((vector_size(16)));
+
 // J^T W J (lower triangle), J^T W r and the weighted residual sum of squares
 // of the model with H harmonics at frequency f; `used` columns (the linear
-// ones only, or all with d/df). Fixed sizes let the compiler unroll and
-// vectorise the outer products, the decoder's hottest loop.
+// ones only, or all with d/df). The decoder's hottest loop: fixed sizes, only
+// the lower triangle of the symmetric matrix (packed row by row), and two
+// profile rows per step, one in each lane, which halves the instructions of
+// the scalar loop (Eigen's per-row rank update was measured slower).
 template <int H>
 void accumulate_normal_equations(const Samples& s, double f, int linear, int used, const double* p,
                                  double (&jtj)[kMaxParams][kMaxParams], double (&jtr)[kMaxParams],
                                  double* ss) {
   constexpr int kParams = kBaselineTerms + 2 * H + 1;
-  Eigen::Matrix<double, kParams, kParams> m = Eigen::Matrix<double, kParams, kParams>::Zero();
-  Eigen::Matrix<double, kParams, 1> v = Eigen::Matrix<double, kParams, 1>::Zero();
-  Eigen::Matrix<double, kParams, 1> row;
-  double sum_sq = 0.0;
+  constexpr int kPacked = kParams * (kParams + 1) / 2;
+  Double2 m[kPacked] = {};
+  Double2 v[kParams] = {};
+  Double2 sum_sq = {};
+  double rows[2][kParams];
+  Double2 lanes[kParams];
   Phasor phasor(f);
-  for (std::size_t u = 0; u < s.y.size(); ++u) {
-    double c1 = 0.0, s1 = 0.0;
-    phasor.at(s.t[u], &c1, &s1);
-    design_row(s.t[u], s.tau[u], c1, s1, H, p, row.data());
-    if (used < kParams) row(kParams - 1) = 0.0;
-    double model = 0.0;
-    for (int a = 0; a < linear; ++a) model += row(a) * p[a];
-    const double w = s.w[u];
-    const double r = s.y[u] - model;
-    m.noalias() += (w * row) * row.transpose();
-    v.noalias() += (w * r) * row;
-    sum_sq += w * r * r;
+  const std::size_t n = s.y.size();
+  for (std::size_t u = 0; u < n; u += 2) {
+    double w[2] = {0.0, 0.0}, r[2] = {0.0, 0.0};
+    for (std::size_t lane = 0; lane < 2; ++lane) {
+      double* row = rows[lane];
+      if (u + lane >= n) {  // odd count: the last step's second lane weighs nothing
+        std::fill(row, row + kParams, 0.0);
+        continue;
+      }
+      const std::size_t i = u + lane;
+      double c1 = 0.0, s1 = 0.0;
+      phasor.at(s.t[i], &c1, &s1);
+      design_row(s.t[i], s.tau[i], c1, s1, H, p, row);
+      if (used < kParams) row[kParams - 1] = 0.0;
+      double model = 0.0;
+      for (int a = 0; a < linear; ++a) model += row[a] * p[a];
+      w[lane] = s.w[i];
+      r[lane] = s.y[i] - model;
+    }
+    const Double2 wv = {w[0], w[1]};
+    const Double2 rv = {r[0], r[1]};
+    for (int a = 0; a < kParams; ++a) lanes[a] = Double2{rows[0][a], rows[1][a]};
+    // Unrolled completely (the bounds are constants): the packed index is
+    // then a constant too and the triangle a straight run of multiply-adds.
+#pragma GCC unroll 16
+    for (int a = 0; a < kParams; ++a) {
+      const Double2 wa = wv * lanes[a];
+      v[a] += wa * rv;
+#pragma GCC unroll 16
+      for (int b = 0; b <= a; ++b) m[a * (a + 1) / 2 + b] += wa * lanes[b];
+    }
+    sum_sq += wv * rv * rv;
   }
-  for (int a = 0; a < used; ++a) {
-    jtr[a] = v(a);
-    for (int b = 0; b <= a; ++b) jtj[a][b] = m(a, b);
+  int k = 0;
+  for (int a = 0; a < kParams; ++a) {
+    if (a < used) jtr[a] = v[a][0] + v[a][1];
+    for (int b = 0; b <= a; ++b, ++k) {
+      if (a < used) jtj[a][b] = m[k][0] + m[k][1];
+    }
   }
-  *ss = sum_sq;
+  *ss = sum_sq[0] + sum_sq[1];
+}
+
+// cos and sin of 2 pi k / kDepthSamples, for sampling one period of the fit.
+constexpr int kDepthSamples = 64;
+struct DepthTable {
+  double cos[kDepthSamples];
+  double sin[kDepthSamples];
+};
+const DepthTable& depth_table() {
+  static const DepthTable table = [] {
+    DepthTable t{};
+    for (int k = 0; k < kDepthSamples; ++k) {
+      t.cos[k] = std::cos(kTwoPi * k / kDepthSamples);
+      t.sin[k] = std::sin(kTwoPi * k / kDepthSamples);
+    }
+    return t;
+  }();
+  return table;
 }
 
 }  // namespace
@@ -379,9 +451,11 @@ Expected<PeriodEstimate> estimate_period(const RowProfile& profile, const Period
     for (int a = 0; a < linear; ++a) p[a] += delta(a);
     // Never let one step leave the periodogram peak it started on.
     f += std::clamp(delta(params - 1), -df, df);
-    // 1e-7 of the period is far below any frequency tolerance; the normal
-    // equations of this last, negligible step serve for the covariance.
-    constexpr double kRelativeStepTolerance = 1e-7;
+    // Gauss-Newton converges quadratically here, so after a step under 1e-6
+    // of the frequency what is left is near 1e-12 of it, far below any
+    // frequency tolerance; the normal equations of this last step serve for
+    // the covariance.
+    constexpr double kRelativeStepTolerance = 1e-6;
     converged = std::abs(delta(params - 1)) < kRelativeStepTolerance * f;
   }
   if (!converged) accumulate(params, &ss);
@@ -393,14 +467,14 @@ Expected<PeriodEstimate> estimate_period(const RowProfile& profile, const Period
   const double var_f = solve(params, &unit_solution) ? variance * unit_solution(params - 1) : 0.0;
 
   // Peak-to-peak of the periodic part over one period.
-  constexpr int kDepthSamples = 64;
+  const DepthTable& table = depth_table();
   double lo = 0.0, hi = 0.0;
   for (int k = 0; k < kDepthSamples; ++k) {
-    const double phase = kTwoPi * k / kDepthSamples;
     double v = 0.0;
     for (int h = 1; h <= harmonics; ++h) {
       const int at = kBaselineTerms + 2 * (h - 1);
-      v += p[at] * std::cos(h * phase) + p[at + 1] * std::sin(h * phase);
+      const int i = (h * k) % kDepthSamples;
+      v += p[at] * table.cos[i] + p[at + 1] * table.sin[i];
     }
     lo = (k == 0) ? v : std::min(lo, v);
     hi = (k == 0) ? v : std::max(hi, v);
