@@ -232,7 +232,7 @@ struct Client::Impl {
     }
     auto bytes = internal::encode_message(type, message, proto::kDefaultMaxBodyBytes);
     if (!bytes.ok()) return Result::kInternal;
-    push(internal::OutgoingMessage{internal::OutboxLane::kSamples, type, std::move(*bytes), 0});
+    push(internal::OutgoingMessage{internal::OutboxLane::kSamples, type, std::move(*bytes), 0, t_ns});
     return Result::kOk;
   }
 

@@ -55,6 +55,12 @@ Result validate(const ClientConfig& config, std::string* message) {
                     std::to_string(kMaxBufferedSamplesLimit),
                 message);
   }
+  if (config.sample_hold.count() < 0 || config.sample_hold > kMaxSampleHoldLimit) {
+    return fail(Result::kInvalidArgument,
+                "sample_hold: " + std::to_string(config.sample_hold.count()) + " ms outside 0.." +
+                    std::to_string(kMaxSampleHoldLimit.count()) + " ms",
+                message);
+  }
   if (config.reconnect_backoff_min.count() < 1 || config.reconnect_backoff_max < config.reconnect_backoff_min) {
     return fail(Result::kInvalidArgument, "reconnect_backoff_min/max: need 1 ms <= min <= max", message);
   }

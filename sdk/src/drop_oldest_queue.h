@@ -41,6 +41,10 @@ class DropOldestQueue {
     return value;
   }
 
+  // The oldest entry; the queue must not be empty.
+  const T& front() const { return items_.front(); }
+  // The newest entry; the queue must not be empty.
+  const T& back() const { return items_.back(); }
   void clear() { items_.clear(); }
   bool empty() const { return items_.empty(); }
   std::size_t size() const { return items_.size(); }

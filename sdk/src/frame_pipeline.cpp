@@ -165,7 +165,7 @@ void FramePipeline::process(FrameJob& job) {
   }
   if (record_sink_ && !encoded.empty()) record_sink_(job.t_ns, encoded);
   frame_sink_(OutgoingMessage{OutboxLane::kFrames, proto::MessageType::kFrame, std::move(*bytes),
-                              static_cast<std::uint32_t>(frame.crops_size())});
+                              static_cast<std::uint32_t>(frame.crops_size()), job.t_ns});
 }
 
 }  // namespace vlp::sdk::internal

@@ -3,6 +3,7 @@
 #include <array>
 #include <chrono>
 #include <deque>
+#include <optional>
 #include <random>
 #include <thread>
 #include <vector>
@@ -77,6 +78,9 @@ struct NetworkLink::Impl {
         connect_timeout(config.connect_timeout),
         ping_interval(config.ping_interval),
         receive_timeout(config.receive_timeout),
+        sample_hold(config.sample_hold),
+        frame_exposure_span_ns(static_cast<std::int64_t>(
+            ((config.camera.height_px - 1) * config.camera.line_time_s + config.camera.exposure_s) * 1e9)),
         clock(config.clock_ns ? config.clock_ns : std::function<std::int64_t()>(steady_now_ns)),
         outbox(outbox_ref),
         limits(limits_ref),
@@ -87,7 +91,8 @@ struct NetworkLink::Impl {
         resolver(io),
         deadline(io),
         backoff_timer(io),
-        writer_signal(io) {}
+        writer_signal(io),
+        stop_flush_timer(io) {}
 
   // --- configuration (read-only after construction) ---
   const std::vector<std::string> endpoints;
@@ -95,6 +100,9 @@ struct NetworkLink::Impl {
   const std::chrono::milliseconds connect_timeout;
   const std::chrono::milliseconds ping_interval;
   const std::chrono::milliseconds receive_timeout;
+  const std::chrono::milliseconds sample_hold;
+  // From a frame's time stamp to the end of its last row's exposure.
+  const std::int64_t frame_exposure_span_ns;
   const std::function<std::int64_t()> clock;
   Outbox& outbox;
   ServerLimits& limits;
@@ -109,6 +117,7 @@ struct NetworkLink::Impl {
   asio::steady_timer deadline;
   asio::steady_timer backoff_timer;
   asio::steady_timer writer_signal;
+  asio::steady_timer stop_flush_timer;
   proto::FrameSplitter splitter;
   std::vector<proto::FrameSplitter::Message> early_messages;  // arrived with the HelloReply
   std::deque<WireBytes> control;
@@ -116,6 +125,9 @@ struct NetworkLink::Impl {
   std::uint64_t ping_nonce = 0;
   std::chrono::steady_clock::time_point last_receive;
   bool stopping = false;
+  bool session_running = false;
+  // stop() during a session: held samples are written first (see shutdown()).
+  bool flush_before_end = false;
   std::uint64_t attempt_serial = 0;
   bool attempt_timed_out = false;
   // Why the running session ended; the first reason wins.
@@ -135,6 +147,7 @@ struct NetworkLink::Impl {
     boost::system::error_code ignored;
     socket.close(ignored);  // wakes the reader and the writer
     writer_signal.cancel();
+    stop_flush_timer.cancel();
   }
 
   asio::awaitable<void> main_loop() {
@@ -269,7 +282,9 @@ struct NetworkLink::Impl {
     last_receive = std::chrono::steady_clock::now();
     for (auto& message : early_messages) dispatch(message);
     early_messages.clear();
+    session_running = true;
     co_await (reader() || writer() || pinger());
+    session_running = false;
     if (!session_end) session_end.emplace(Result::kConnectionFailed, "session ended");
     boost::system::error_code ignored;
     socket.close(ignored);
@@ -352,35 +367,76 @@ struct NetworkLink::Impl {
     }
   }
 
+  // Writes everything that is due in one gather write: pings and pongs at
+  // once; frames at once; samples with the next frame, or once the oldest
+  // has waited sample_hold (see ClientConfig), or at once when a sent frame
+  // still waits for them: the first sample stamped after a frame's last row
+  // was exposed is what lets the server interpolate yaw across the whole
+  // frame, and holding it for the next frame would delay that frame's
+  // answer by a frame period.
   asio::awaitable<void> writer() {
+    // One write carries at most this many messages; the rest go in the next.
+    constexpr std::size_t kMaxMessagesPerWrite = 64;
+    std::vector<WireBytes> batch;
+    std::vector<OutgoingMessage> sent;
+    std::vector<asio::const_buffer> buffers;
+    // The end of the last sent frame's exposure while no sample stamped
+    // after it has been sent.
+    std::optional<std::int64_t> frame_awaits_sample_after_ns;
     while (!session_end) {
-      WireBytes bytes;
-      std::optional<OutgoingMessage> message;
+      batch.clear();
+      sent.clear();
       if (ping_due) {
         ping_due = false;
         vlp::v1::Ping ping;
         ping.set_nonce(++ping_nonce);
         ping.set_client_send_ns(clock());  // stamped as late as possible: just before the write
         auto encoded = encode_message(proto::MessageType::kPing, ping, proto::kDefaultMaxBodyBytes);
-        if (encoded.ok()) bytes = std::move(*encoded);
-      } else if (!control.empty()) {
-        bytes = std::move(control.front());
+        if (encoded.ok()) batch.push_back(std::move(*encoded));
+      }
+      while (!control.empty() && batch.size() < kMaxMessagesPerWrite) {
+        batch.push_back(std::move(control.front()));
         control.pop_front();
-      } else if ((message = outbox.pop())) {
-        bytes = std::move(message->bytes);
-      } else {
-        writer_signal.expires_at(asio::steady_timer::time_point::max());
+      }
+      const OutboxState state = outbox.state();
+      const auto hold_until = state.oldest_sample_queued_at + sample_hold;
+      const bool frame_awaits = frame_awaits_sample_after_ns && state.newest_sample_t_ns >= *frame_awaits_sample_after_ns;
+      const bool samples_due = state.samples > 0 && (state.frames > 0 || frame_awaits || flush_before_end ||
+                                                     std::chrono::steady_clock::now() >= hold_until);
+      if (state.frames > 0 || samples_due) {
+        while (batch.size() + sent.size() < kMaxMessagesPerWrite) {
+          std::optional<OutgoingMessage> message = outbox.pop();
+          if (!message) break;
+          sent.push_back(std::move(*message));
+        }
+      }
+      if (batch.empty() && sent.empty()) {
+        if (flush_before_end) {  // everything written: the stop can close the session
+          end_session(Result::kOk, "stopped");
+          co_return;
+        }
+        // Nothing due: sleep until the held samples are, or until woken.
+        writer_signal.expires_at(state.samples > 0 ? hold_until : asio::steady_timer::time_point::max());
         co_await writer_signal.async_wait(kUseTuple);
         continue;
       }
-      if (bytes.empty()) continue;
-      auto [error, written] = co_await asio::async_write(socket, asio::buffer(bytes), kUseTuple);
+      buffers.clear();
+      for (const WireBytes& bytes : batch) buffers.emplace_back(asio::buffer(bytes));
+      for (const OutgoingMessage& message : sent) buffers.emplace_back(asio::buffer(message.bytes));
+      auto [error, written] = co_await asio::async_write(socket, buffers, kUseTuple);
       if (error) {
         end_session(Result::kConnectionFailed, "write: " + error.message());
         co_return;
       }
       counters.bytes_sent.fetch_add(written, std::memory_order_relaxed);
-      if (message) count_sent(*message);
+      for (const OutgoingMessage& message : sent) {
+        count_sent(message);
+        if (message.lane == OutboxLane::kFrames) {
+          frame_awaits_sample_after_ns = message.t_ns + frame_exposure_span_ns;
+        } else if (frame_awaits_sample_after_ns && message.t_ns >= *frame_awaits_sample_after_ns) {
+          frame_awaits_sample_after_ns.reset();
+        }
+      }
     }
   }
 
@@ -418,6 +474,19 @@ struct NetworkLink::Impl {
     resolver.cancel();
     deadline.cancel();
     backoff_timer.cancel();
+    if (session_running && outbox.state().samples > 0) {
+      // Samples held for a frame that will not come are written before the
+      // session closes (the writer ends it), within a bound for a server
+      // that stopped reading.
+      constexpr std::chrono::milliseconds kStopFlushTimeout{500};
+      flush_before_end = true;
+      writer_signal.cancel();
+      stop_flush_timer.expires_after(kStopFlushTimeout);
+      stop_flush_timer.async_wait([this](boost::system::error_code ec) {
+        if (!ec) end_session(Result::kOk, "stopped");
+      });
+      return;
+    }
     end_session(Result::kOk, "stopped");
   }
 };

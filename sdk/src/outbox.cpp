@@ -3,14 +3,22 @@
 namespace vlp::sdk::internal {
 
 bool Outbox::push(OutgoingMessage message) {
+  message.queued_at = std::chrono::steady_clock::now();
   std::lock_guard lock(mutex_);
-  const bool was_empty = samples_.empty() && frames_.empty();
-  if (message.lane == OutboxLane::kFrames) {
-    frames_.push(std::move(message));
-  } else {
-    samples_.push(std::move(message));
-  }
+  DropOldestQueue<OutgoingMessage>& lane = message.lane == OutboxLane::kFrames ? frames_ : samples_;
+  const bool was_empty = lane.empty();
+  lane.push(std::move(message));
   return was_empty;
+}
+
+OutboxState Outbox::state() const {
+  std::lock_guard lock(mutex_);
+  OutboxState state{samples_.size(), frames_.size(), {}, 0};
+  if (!samples_.empty()) {
+    state.oldest_sample_queued_at = samples_.front().queued_at;
+    state.newest_sample_t_ns = samples_.back().t_ns;
+  }
+  return state;
 }
 
 std::optional<OutgoingMessage> Outbox::pop() {

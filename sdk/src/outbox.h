@@ -7,6 +7,7 @@
 // newest data is what arrives. Thread-safe: the caller's and the frame
 // thread push, the network thread pops.
 
+#include <chrono>
 #include <cstdint>
 #include <mutex>
 #include <optional>
@@ -23,6 +24,16 @@ struct OutgoingMessage {
   proto::MessageType type = proto::MessageType::kYaw;
   WireBytes bytes;
   std::uint32_t crops = 0;  // frames: how many crops it carries
+  std::int64_t t_ns = 0;    // the frame's or sample's time stamp
+  std::chrono::steady_clock::time_point queued_at{};  // set by Outbox::push
+};
+
+// What the writer needs to decide whether to write now.
+struct OutboxState {
+  std::size_t samples = 0;
+  std::size_t frames = 0;
+  std::chrono::steady_clock::time_point oldest_sample_queued_at{};  // when samples > 0
+  std::int64_t newest_sample_t_ns = 0;                               // when samples > 0
 };
 
 struct OutboxCounts {
@@ -36,10 +47,11 @@ class Outbox {
  public:
   Outbox(std::size_t max_samples, std::size_t max_frames) : samples_(max_samples), frames_(max_frames) {}
 
-  // Returns true when the lane was empty before (the writer may be idle and
-  // needs waking).
+  // Returns true when the message's lane was empty before (the writer may be
+  // idle, or holding samples for a frame, and needs waking).
   bool push(OutgoingMessage message);
   std::optional<OutgoingMessage> pop();
+  OutboxState state() const;
   void clear_frames();
   OutboxCounts counts() const;
 

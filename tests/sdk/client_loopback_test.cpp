@@ -139,6 +139,51 @@ TEST(ClientLoopback, CropsAreAnsweredWithAPositionForTheirFrame) {
   EXPECT_EQ(server.yaws(), 1);
 }
 
+TEST(ClientLoopback, HeldSamplesGoOutAheadOfTheNextFrame) {
+  FakeServer server;
+  ASSERT_TRUE(server.start());
+  ClientConfig config = config_for(server.port());
+  config.sample_hold = 1'000ms;  // far longer than the test's pause
+  Client client(config);
+  ASSERT_EQ(client.start(), Result::kOk);
+  ASSERT_EQ(client.wait_connected(15s), Result::kOk);
+  for (int i = 0; i < 3; ++i) ASSERT_EQ(client.send_yaw(1'000 + i, 0.5, YawSource::kImu), Result::kOk);
+  std::this_thread::sleep_for(200ms);
+  EXPECT_EQ(server.yaws(), 0) << "samples left before their hold ended and with no frame";
+  Crops crops = make_crops(1, 16);
+  ASSERT_EQ(client.send_crops(2'000, crops.crops), Result::kOk);
+  ASSERT_TRUE(wait_until([&] { return server.frames() == 1; }));
+  EXPECT_EQ(server.yaws_at_frames(), std::vector<int>{3}) << "the frame arrived before its samples";
+  EXPECT_EQ(client.stats().yaw_sent, 3u);
+}
+
+TEST(ClientLoopback, HeldSamplesLeaveWhenTheHoldEndsWithoutAFrame) {
+  for (const auto hold : {0ms, 100ms}) {
+    FakeServer server;
+    ASSERT_TRUE(server.start());
+    ClientConfig config = config_for(server.port());
+    config.sample_hold = hold;
+    Client client(config);
+    ASSERT_EQ(client.start(), Result::kOk);
+    ASSERT_EQ(client.wait_connected(15s), Result::kOk);
+    for (int i = 0; i < 3; ++i) ASSERT_EQ(client.send_yaw(1'000 + i, 0.5, YawSource::kImu), Result::kOk);
+    EXPECT_TRUE(wait_until([&] { return server.yaws() == 3; })) << "hold " << hold.count() << " ms";
+  }
+}
+
+TEST(ClientLoopback, StopWritesTheSamplesItHolds) {
+  FakeServer server;
+  ASSERT_TRUE(server.start());
+  ClientConfig config = config_for(server.port());
+  config.sample_hold = 1'000ms;
+  Client client(config);
+  ASSERT_EQ(client.start(), Result::kOk);
+  ASSERT_EQ(client.wait_connected(15s), Result::kOk);
+  for (int i = 0; i < 3; ++i) ASSERT_EQ(client.send_yaw(1'000 + i, 0.5, YawSource::kImu), Result::kOk);
+  client.stop();
+  EXPECT_TRUE(wait_until([&] { return server.yaws() == 3; })) << "samples held for a frame were lost at stop()";
+}
+
 TEST(ClientLoopback, FullFramesAreCroppedOnBoard) {
   FakeServer server;
   ASSERT_TRUE(server.start());

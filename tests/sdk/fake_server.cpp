@@ -86,6 +86,11 @@ std::vector<std::uint64_t> FakeServer::frame_ids() const {
   return frame_ids_;
 }
 
+std::vector<int> FakeServer::yaws_at_frames() const {
+  std::lock_guard lock(mutex_);
+  return yaws_at_frames_;
+}
+
 void FakeServer::accept_loop() {
   while (!stopping_) {
     pollfd p{listen_fd_, POLLIN, 0};
@@ -138,6 +143,7 @@ void FakeServer::serve(int fd) {
           {
             std::lock_guard lock(mutex_);
             frame_ids_.push_back(frame.frame_id());
+            yaws_at_frames_.push_back(yaws_.load());
           }
           vlp::v1::Position position;
           position.set_frame_id(frame.frame_id());

@@ -35,6 +35,8 @@ class FakeServer {
   int frames() const { return frames_.load(); }
   int yaws() const { return yaws_.load(); }
   std::vector<std::uint64_t> frame_ids() const;
+  // yaws() as each frame arrived, in frame order.
+  std::vector<int> yaws_at_frames() const;
 
  private:
   void accept_loop();
@@ -49,6 +51,7 @@ class FakeServer {
   std::atomic<int> yaws_{0};
   mutable std::mutex mutex_;
   std::vector<std::uint64_t> frame_ids_;
+  std::vector<int> yaws_at_frames_;
   std::vector<int> client_fds_;
   std::vector<std::thread> threads_;
   std::thread acceptor_;

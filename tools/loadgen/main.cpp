@@ -103,6 +103,7 @@ int main(int argc, char** argv) {
   int idle_connections = 0;
   double rate_hz = 30.0;
   double yaw_hz = 100.0;
+  double sample_hold_ms = 50.0;
   double duration_s = 10.0;
   double warmup_s = 2.0;
   int stops = 8;
@@ -120,6 +121,9 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0, 20000));
   app.add_option("--rate-hz", rate_hz, "frames per second per robot")->check(CLI::Range(1.0, 200.0));
   app.add_option("--yaw-hz", yaw_hz, "yaw samples per second per robot")->check(CLI::Range(1.0, 1000.0));
+  app.add_option("--sample-hold-ms", sample_hold_ms,
+                 "yaw waits up to this long for the next frame's write, as the SDK's sample_hold (0: a write per sample)")
+      ->check(CLI::Range(0.0, 1000.0));
   app.add_option("--duration-s", duration_s, "measured seconds")->check(CLI::Range(1.0, 3600.0));
   app.add_option("--warmup-s", warmup_s, "seconds before measuring")->check(CLI::Range(0.0, 60.0));
   app.add_option("--stops", stops, "pre-rendered robot poses")->check(CLI::Range(1, 65));
@@ -182,11 +186,13 @@ int main(int argc, char** argv) {
   settings.building = scene->map.building;
   settings.rate_hz = rate_hz;
   settings.yaw_hz = yaw_hz;
+  settings.sample_hold = std::chrono::nanoseconds(static_cast<std::int64_t>(sample_hold_ms * 1e6));
   // A frame leaves the robot once it is read out (every row exposed) and
   // cropped: the readout time plus on-robot processing.
   constexpr double kOnRobotProcessingS = 0.002;
   const double readout_s = scene->camera.row_mid_exposure_s(scene->camera.height_px) + 0.5 * scene->camera.exposure_s;
   settings.frame_age = std::chrono::nanoseconds(static_cast<std::int64_t>((readout_s + kOnRobotProcessingS) * 1e9));
+  settings.frame_exposure_span = std::chrono::nanoseconds(static_cast<std::int64_t>(readout_s * 1e9));
   const auto start = Clock::now();
   settings.stop_at = start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(warmup_s + duration_s));
   RobotSettings idle_settings = settings;
@@ -228,9 +234,11 @@ int main(int argc, char** argv) {
 
   std::vector<std::uint32_t> sorted = stats.latencies_us;
   std::sort(sorted.begin(), sorted.end());
-  std::printf("robots: %d streaming (%llu connected, %llu failed), %d idle; %.0f Hz frames, %.0f Hz yaw, %.0f s measured\n",
-              robots, static_cast<unsigned long long>(stats.robots_connected),
-              static_cast<unsigned long long>(stats.connect_failures), idle_connections, rate_hz, yaw_hz, duration_s);
+  std::printf(
+      "robots: %d streaming (%llu connected, %llu failed), %d idle; %.0f Hz frames, %.0f Hz yaw (held up to %.0f ms "
+      "for the next frame), %.0f s measured\n",
+      robots, static_cast<unsigned long long>(stats.robots_connected), static_cast<unsigned long long>(stats.connect_failures),
+      idle_connections, rate_hz, yaw_hz, sample_hold_ms, duration_s);
   std::printf("frames sent %llu; answers: %llu vlp, %llu odom, %llu no-fix; dropped %llu; other errors %llu\n",
               static_cast<unsigned long long>(stats.frames_sent), static_cast<unsigned long long>(stats.positions_vlp),
               static_cast<unsigned long long>(stats.positions_odom), static_cast<unsigned long long>(stats.no_fixes),

@@ -3,6 +3,7 @@
 #include <array>
 #include <cmath>
 #include <cstring>
+#include <optional>
 
 #include <boost/asio/as_tuple.hpp>
 #include <boost/asio/co_spawn.hpp>
@@ -27,10 +28,48 @@ constexpr std::size_t kSendRing = 1024;
 constexpr std::uint32_t kMaxReplyBytes = 1u << 20;
 constexpr auto kIdlePingPeriod = std::chrono::seconds(5);
 
-std::string encoded(proto::MessageType type, const google::protobuf::MessageLite& message) {
-  const std::vector<std::uint8_t> frame = proto::encode_frame(type, message.SerializeAsString());
-  return std::string(frame.begin(), frame.end());
+// Appends one framed message to `out`: header, then the body serialized in place.
+void append_message(proto::MessageType type, const google::protobuf::MessageLite& message, std::string& out) {
+  const std::size_t body_bytes = message.ByteSizeLong();
+  const auto header = proto::encode_header(type, static_cast<std::uint32_t>(body_bytes));
+  out.append(reinterpret_cast<const char*>(header.data()), header.size());
+  const std::size_t at = out.size();
+  out.resize(at + body_bytes);
+  message.SerializeWithCachedSizesToArray(reinterpret_cast<std::uint8_t*>(out.data() + at));
 }
+
+std::string encoded(proto::MessageType type, const google::protobuf::MessageLite& message) {
+  std::string out;
+  append_message(type, message, out);
+  return out;
+}
+
+// A Frame whose crops are serialized once: protobuf reads concatenated
+// encodings as one message, so each frame is its few changing fields
+// followed by the same bytes for the crops, and a robot sends exactly what
+// serializing the whole Frame would give (in another field order) without
+// copying the crops through protobuf every time.
+class FrameEncoder {
+ public:
+  explicit FrameEncoder(const v1::Frame& constant_part) : constant_(constant_part.SerializeAsString()) {}
+
+  void append(std::uint64_t frame_id, TimeNs t_ns, std::string& out) {
+    changing_.set_frame_id(frame_id);
+    changing_.set_t_ns(t_ns);
+    const std::size_t changing_bytes = changing_.ByteSizeLong();
+    const auto header =
+        proto::encode_header(proto::MessageType::kFrame, static_cast<std::uint32_t>(changing_bytes + constant_.size()));
+    out.append(reinterpret_cast<const char*>(header.data()), header.size());
+    const std::size_t at = out.size();
+    out.resize(at + changing_bytes);
+    changing_.SerializeWithCachedSizesToArray(reinterpret_cast<std::uint8_t*>(out.data() + at));
+    out += constant_;
+  }
+
+ private:
+  std::string constant_;
+  v1::Frame changing_;
+};
 
 TimeNs clock_ns(Clock::time_point t) {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(t.time_since_epoch()).count();
@@ -42,16 +81,38 @@ struct Shared {
 };
 
 awaitable<void> read_replies(tcp::socket& socket, Shared& shared, const PreparedStop& stop, LoadStats& stats) {
-  std::array<std::uint8_t, proto::kHeaderBytes> header_bytes{};
-  std::vector<std::uint8_t> body;
+  // Replies are read through one buffer, many per read when they queue up,
+  // as the server reads robots: the generator's own cost is part of the figure.
+  constexpr std::size_t kReadBufferBytes = 64 * 1024;
+  std::vector<std::uint8_t> buffer(kReadBufferBytes);
+  std::size_t begin = 0, end = 0;
+  const auto header_at = [&] {
+    return proto::parse_header(std::span<const std::uint8_t, proto::kHeaderBytes>(buffer.data() + begin, proto::kHeaderBytes),
+                               kMaxReplyBytes);
+  };
   for (;;) {
-    auto [ec, n] = co_await asio::async_read(socket, asio::buffer(header_bytes), kTuple);
-    if (ec) break;
-    const proto::HeaderResult header = proto::parse_header(header_bytes, kMaxReplyBytes);
-    if (!header.ok) break;
-    body.resize(header.header.body_bytes);
-    auto [ec2, m] = co_await asio::async_read(socket, asio::buffer(body), kTuple);
-    if (ec2) break;
+    // A whole reply buffered: handle it. Otherwise read more.
+    std::optional<proto::HeaderResult> header;
+    if (end - begin >= proto::kHeaderBytes) {
+      header = header_at();
+      if (!header->ok) break;
+      const std::size_t whole = proto::kHeaderBytes + header->header.body_bytes;  // <= kMaxReplyBytes + header
+      if (end - begin < whole) {
+        if (whole > buffer.size()) buffer.resize(whole);
+        header.reset();
+      }
+    }
+    if (!header) {
+      std::memmove(buffer.data(), buffer.data() + begin, end - begin);
+      end -= begin;
+      begin = 0;
+      auto [ec, n] = co_await socket.async_read_some(asio::buffer(buffer.data() + end, buffer.size() - end), kTuple);
+      if (ec) break;
+      end += n;
+      continue;
+    }
+    const std::span<const std::uint8_t> body(buffer.data() + begin + proto::kHeaderBytes, header->header.body_bytes);
+    begin += proto::kHeaderBytes + header->header.body_bytes;
     const auto now = Clock::now();
     const auto record = [&](std::uint64_t frame_id) {
       if (!stats.recording) return;
@@ -59,7 +120,7 @@ awaitable<void> read_replies(tcp::socket& socket, Shared& shared, const Prepared
       stats.latencies_us.push_back(
           static_cast<std::uint32_t>(std::chrono::duration_cast<std::chrono::microseconds>(latency).count()));
     };
-    switch (header.header.type) {
+    switch (header->header.type) {
       case proto::MessageType::kPosition: {
         v1::Position position;
         if (!position.ParseFromArray(body.data(), static_cast<int>(body.size()))) break;
@@ -159,6 +220,7 @@ awaitable<void> run_robot(int index, const PreparedScene& scene, const RobotSett
     frame.set_sensor_width_px(static_cast<std::uint32_t>(scene.camera.width_px));
     frame.set_sensor_height_px(static_cast<std::uint32_t>(scene.camera.height_px));
     for (const v1::Crop& crop : stop.crops) *frame.add_crops() = crop;
+    FrameEncoder frames(frame);
     const auto yaw_period = std::chrono::nanoseconds(static_cast<std::int64_t>(1e9 / settings.yaw_hz));
     const auto frame_period = std::chrono::nanoseconds(static_cast<std::int64_t>(1e9 / settings.rate_hz));
     // Robots start spread over one frame period, as independent robots would.
@@ -166,11 +228,19 @@ awaitable<void> run_robot(int index, const PreparedScene& scene, const RobotSett
     auto next_frame = next_yaw + settings.frame_age + yaw_period;
     std::uint64_t frame_id = 0;
     std::string out;
+    // The last sent frame's exposure end, until a yaw sample after it is sent.
+    std::optional<Clock::time_point> frame_awaits_yaw_after;
     v1::Yaw yaw;
     yaw.set_yaw_rad(stop.truth.yaw_rad);
     yaw.set_source(v1::YAW_SOURCE_IMU);
     while (!shared.done) {
-      const auto wake = std::min(next_yaw, next_frame);
+      // The robot writes when a frame is due, when its oldest unsent yaw
+      // sample has been held long enough, or at once for the first sample
+      // after a sent frame's exposure (see the SDK's writer); samples taken
+      // meanwhile (stamped at their sample times) ride along, so it need not
+      // wake for each one.
+      const bool closes_frame = frame_awaits_yaw_after && next_yaw >= *frame_awaits_yaw_after;
+      const auto wake = std::min(next_frame, closes_frame ? next_yaw : next_yaw + settings.sample_hold);
       if (wake >= settings.stop_at) break;
       timer.expires_at(wake);
       co_await timer.async_wait(kTuple);
@@ -178,20 +248,22 @@ awaitable<void> run_robot(int index, const PreparedScene& scene, const RobotSett
       const auto now = Clock::now();
       while (next_yaw <= now) {
         yaw.set_t_ns(clock_ns(next_yaw));
-        out += encoded(proto::MessageType::kYaw, yaw);
+        append_message(proto::MessageType::kYaw, yaw, out);
         next_yaw += yaw_period;
       }
       bool frame_due = false;
       if (next_frame <= now) {
-        frame.set_frame_id(++frame_id);
-        frame.set_t_ns(clock_ns(next_frame - settings.frame_age));
-        out += encoded(proto::MessageType::kFrame, frame);
+        frames.append(++frame_id, clock_ns(next_frame - settings.frame_age), out);
         next_frame += frame_period;
         frame_due = true;
       }
+      if (out.empty()) continue;
       if (frame_due) {
         shared.sent[frame_id % kSendRing] = Clock::now();
         ++stats.frames_sent;
+        frame_awaits_yaw_after = next_frame - frame_period - settings.frame_age + settings.frame_exposure_span;
+      } else if (frame_awaits_yaw_after && next_yaw > *frame_awaits_yaw_after) {
+        frame_awaits_yaw_after.reset();  // the samples just written include one after it
       }
       auto [wec2, wn2] = co_await asio::async_write(socket, asio::buffer(out), kTuple);
       if (wec2) break;

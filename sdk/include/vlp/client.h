@@ -38,6 +38,7 @@ namespace vlp::sdk {
 inline constexpr std::size_t kMaxEndpoints = 16;
 inline constexpr std::uint32_t kMaxQueuedFramesLimit = 256;
 inline constexpr std::uint32_t kMaxBufferedSamplesLimit = 10'000;
+inline constexpr std::chrono::milliseconds kMaxSampleHoldLimit{1'000};
 inline constexpr std::size_t kMaxCropsPerFrame = 32;
 
 // The knobs of the on-board LED finder (core RoiExtractor). The defaults
@@ -75,6 +76,13 @@ struct ClientConfig {
   // older ones are dropped), sent after the next handshake so the server
   // can match the frames queued meanwhile. 0..kMaxBufferedSamplesLimit.
   std::uint32_t max_buffered_samples = 200;  // 2 s of yaw at 100 Hz
+  // Yaw, odometry and SLAM samples wait up to this long for the next frame
+  // and go out in the same write, ahead of it. The server uses samples only
+  // to match frames, and a frame leaves the robot a readout after its
+  // exposure, so the samples it needs are queued by then and lose nothing by
+  // waiting; a fleet's server reads about a third of the writes. 0: every
+  // sample is written at once. 0..kMaxSampleHoldLimit.
+  std::chrono::milliseconds sample_hold{50};
 
   // Reconnection: the wait doubles from min to max after every failed
   // attempt, each wait drawn uniformly from [wait/2, wait] so a fleet that
