@@ -38,6 +38,8 @@ class DropOldestQueue {
     return out;
   }
 
+  // The oldest element; the queue must not be empty.
+  const T& front() const { return items_.front(); }
   bool empty() const { return items_.empty(); }
   std::size_t size() const { return items_.size(); }
   std::size_t capacity() const { return capacity_; }

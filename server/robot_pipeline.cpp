@@ -72,7 +72,7 @@ void RobotPipeline::submit_frame(v1::Frame frame, Clock::time_point received) {
   {
     std::lock_guard lock(queue_mutex_);
     if (finishing_) return;
-    evicted = queue_.push(QueuedFrame{std::move(frame), received});
+    evicted = queue_.push(QueuedFrame{std::move(frame), received, next_sequence_++});
     if (!drain_scheduled_) drain_scheduled_ = schedule = true;
   }
   unanswered_.fetch_add(1, std::memory_order_relaxed);
@@ -89,61 +89,85 @@ void RobotPipeline::submit_frame(v1::Frame frame, Clock::time_point received) {
   if (schedule) asio::post(strand_, [self = shared_from_this()] { self->drain(); });
 }
 
-void RobotPipeline::submit_yaw(const v1::Yaw& yaw, Clock::time_point received) {
-  if (queued_samples_.fetch_add(1, std::memory_order_relaxed) >= kMaxQueuedSensorSamples) {
-    queued_samples_.fetch_sub(1, std::memory_order_relaxed);
-    metrics_.sensor_samples_dropped.fetch_add(1, std::memory_order_relaxed);
-    return;
+bool RobotPipeline::queue_sample(QueuedSample sample) {
+  bool schedule = false;
+  {
+    std::lock_guard lock(queue_mutex_);
+    if (finishing_) return true;
+    if (samples_.size() >= kMaxQueuedSensorSamples) return false;
+    sample.sequence = next_sequence_++;
+    samples_.push_back(std::move(sample));
+    if (!drain_scheduled_) drain_scheduled_ = schedule = true;
   }
-  asio::post(strand_, [self = shared_from_this(), sample = YawSample{yaw.t_ns(), yaw.yaw_rad()}, received] {
-    self->queued_samples_.fetch_sub(1, std::memory_order_relaxed);
-    self->note_robot_time(sample.t_ns, received);
-    if (Status s = self->localizer_.add_yaw(sample); !s.ok()) {
-      // The I/O thread checked order and finiteness; a refusal here means the
-      // localizer is stricter, which is worth a log line but not a reply.
-      spdlog::debug("robot {}: yaw refused by the localizer: {}", self->settings_.robot_id, s.error().message);
-      return;
-    }
-    self->emit(self->localizer_.take_outputs());
-    self->arm_expiry();
-  });
+  if (schedule) asio::post(strand_, [self = shared_from_this()] { self->drain(); });
+  return true;
+}
+
+void RobotPipeline::submit_yaw(const v1::Yaw& yaw, Clock::time_point received) {
+  if (!queue_sample(QueuedSample{YawSample{yaw.t_ns(), yaw.yaw_rad()}, received, 0})) {
+    metrics_.sensor_samples_dropped.fetch_add(1, std::memory_order_relaxed);
+  }
 }
 
 void RobotPipeline::submit_odometry(const v1::Odometry& odometry, Clock::time_point received) {
-  if (queued_samples_.fetch_add(1, std::memory_order_relaxed) >= kMaxQueuedSensorSamples) {
-    queued_samples_.fetch_sub(1, std::memory_order_relaxed);
-    metrics_.sensor_samples_dropped.fetch_add(1, std::memory_order_relaxed);
-    return;
-  }
   OdomSample sample;
   sample.t_ns = odometry.t_ns();
   sample.pose_odom = Pose2{odometry.x_m(), odometry.y_m(), 0.0, odometry.yaw_rad()};
   sample.forward_speed_mps = odometry.vx_mps();
   sample.yaw_rate_rad_per_s = odometry.wz_radps();
-  asio::post(strand_, [self = shared_from_this(), sample, received] {
-    self->queued_samples_.fetch_sub(1, std::memory_order_relaxed);
-    self->note_robot_time(sample.t_ns, received);
-    if (Status s = self->localizer_.add_odometry(sample); !s.ok()) {
-      spdlog::debug("robot {}: odometry refused by the localizer: {}", self->settings_.robot_id, s.error().message);
-      return;
-    }
-    self->emit(self->localizer_.take_outputs());
-  });
+  if (!queue_sample(QueuedSample{sample, received, 0})) {
+    metrics_.sensor_samples_dropped.fetch_add(1, std::memory_order_relaxed);
+  }
+}
+
+std::optional<std::variant<RobotPipeline::QueuedFrame, RobotPipeline::QueuedSample>> RobotPipeline::pop_next() {
+  const bool frame_first = !queue_.empty() && (samples_.empty() || queue_.front().sequence < samples_.front().sequence);
+  if (frame_first) return std::variant<QueuedFrame, QueuedSample>(std::move(*queue_.pop()));
+  if (samples_.empty()) return std::nullopt;
+  std::variant<QueuedFrame, QueuedSample> next(std::move(samples_.front()));
+  samples_.pop_front();
+  return next;
 }
 
 void RobotPipeline::drain() {
   for (;;) {
-    std::optional<QueuedFrame> next;
+    std::optional<std::variant<QueuedFrame, QueuedSample>> next;
     {
       std::lock_guard lock(queue_mutex_);
-      next = queue_.pop();
+      next = pop_next();
       if (!next) {
         drain_scheduled_ = false;
         return;
       }
     }
-    process(std::move(*next));
+    if (auto* frame = std::get_if<QueuedFrame>(&*next)) {
+      process(std::move(*frame));
+    } else {
+      process(std::get<QueuedSample>(*next));
+    }
   }
+}
+
+void RobotPipeline::process(const QueuedSample& queued) {
+  if (const auto* yaw = std::get_if<YawSample>(&queued.sample)) {
+    note_robot_time(yaw->t_ns, queued.received);
+    if (Status s = localizer_.add_yaw(*yaw); !s.ok()) {
+      // The I/O thread checked order and finiteness; a refusal here means the
+      // localizer is stricter, which is worth a log line but not a reply.
+      spdlog::debug("robot {}: yaw refused by the localizer: {}", settings_.robot_id, s.error().message);
+      return;
+    }
+    emit(localizer_.take_outputs());
+    arm_expiry();
+    return;
+  }
+  const OdomSample& odom = std::get<OdomSample>(queued.sample);
+  note_robot_time(odom.t_ns, queued.received);
+  if (Status s = localizer_.add_odometry(odom); !s.ok()) {
+    spdlog::debug("robot {}: odometry refused by the localizer: {}", settings_.robot_id, s.error().message);
+    return;
+  }
+  emit(localizer_.take_outputs());
 }
 
 void RobotPipeline::refresh_map() {
@@ -279,15 +303,20 @@ void RobotPipeline::finish(std::function<void()> done) {
     finishing_ = true;
   }
   asio::post(strand_, [self = shared_from_this(), done = std::move(done)] {
-    // Frames still queued are answered (not dropped): shutting down is not overload.
+    // Frames still queued are answered (not dropped): shutting down is not
+    // overload. Samples queued with them are used first, in order.
     for (;;) {
-      std::optional<QueuedFrame> next;
+      std::optional<std::variant<QueuedFrame, QueuedSample>> next;
       {
         std::lock_guard lock(self->queue_mutex_);
-        next = self->queue_.pop();
+        next = self->pop_next();
       }
       if (!next) break;
-      self->process(std::move(*next));
+      if (auto* frame = std::get_if<QueuedFrame>(&*next)) {
+        self->process(std::move(*frame));
+      } else {
+        self->process(std::get<QueuedSample>(*next));
+      }
     }
     if (self->localizer_.pending() > 0) {
       const TimeNs base = self->newest_robot_t_ns_.value_or(0);

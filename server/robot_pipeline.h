@@ -7,9 +7,13 @@
 // Frames in flight: frames received but not yet started wait in a
 // DropOldestQueue of max_frames_in_flight; when it is full the oldest is
 // dropped, counted and reported to the robot (Error FRAME_DROPPED with its
-// frame_id). Yaw and odometry go to the strand directly, bounded by
+// frame_id). Yaw and odometry wait in a queue of their own, bounded by
 // kMaxQueuedSensorSamples (beyond it a sample is dropped and counted: a
 // pipeline that far behind is overloaded and fresh samples matter more).
+// One drain on the strand takes both in arrival order (every input carries
+// a sequence number), so the localizer sees exactly what the robot sent, in
+// order, and a read that brought a frame and the samples riding with it
+// costs one hand-over to the pool, not one per message.
 //
 // Frames whose yaw has not arrived wait inside the localizer; an expiry
 // timer on the strand answers them once the sync policy's wait has run out
@@ -28,6 +32,7 @@
 #include <mutex>
 #include <optional>
 #include <string>
+#include <variant>
 
 #include <boost/asio/steady_timer.hpp>
 #include <boost/asio/strand.hpp>
@@ -84,6 +89,12 @@ class RobotPipeline : public std::enable_shared_from_this<RobotPipeline> {
   struct QueuedFrame {
     v1::Frame frame;
     Clock::time_point received;
+    std::uint64_t sequence = 0;  // arrival order among frames and samples
+  };
+  struct QueuedSample {
+    std::variant<YawSample, OdomSample> sample;
+    Clock::time_point received;
+    std::uint64_t sequence = 0;
   };
   // A frame inside the localizer, waiting for its output.
   struct WaitingFrame {
@@ -95,8 +106,13 @@ class RobotPipeline : public std::enable_shared_from_this<RobotPipeline> {
   RobotPipeline(Executor executor, Settings settings, RobotLocalizer localizer,
                 std::shared_ptr<BuildingMapSlot> map_slot, std::weak_ptr<ReplySink> sink, Metrics& metrics);
 
+  // Appends a sample; false when kMaxQueuedSensorSamples are waiting.
+  bool queue_sample(QueuedSample sample);
+  // The oldest queued input, frame or sample; empty when both queues are.
+  std::optional<std::variant<QueuedFrame, QueuedSample>> pop_next();  // under queue_mutex_
   void drain();  // strand
   void process(QueuedFrame queued);  // strand
+  void process(const QueuedSample& queued);  // strand
   std::optional<PositionHint> hint_for(TimeNs frame_t_ns) const;  // strand
   void refresh_map();  // strand
   void emit(std::vector<LocalizerOutput> outputs);  // strand
@@ -114,8 +130,10 @@ class RobotPipeline : public std::enable_shared_from_this<RobotPipeline> {
   std::weak_ptr<ReplySink> sink_;
   Metrics& metrics_;
 
-  std::mutex queue_mutex_;  // guards queue_, drain_scheduled_, finishing_
+  std::mutex queue_mutex_;  // guards queue_, samples_, next_sequence_, drain_scheduled_, finishing_
   DropOldestQueue<QueuedFrame> queue_;
+  std::deque<QueuedSample> samples_;
+  std::uint64_t next_sequence_ = 0;
   bool drain_scheduled_ = false;
   bool finishing_ = false;
 
@@ -128,7 +146,6 @@ class RobotPipeline : public std::enable_shared_from_this<RobotPipeline> {
   boost::asio::steady_timer expiry_timer_;
   bool expiry_armed_ = false;
 
-  std::atomic<std::uint32_t> queued_samples_{0};
   std::atomic<std::uint64_t> unanswered_{0};
   std::atomic<std::uint64_t> dropped_{0};
   std::atomic<std::uint64_t> positions_{0};
