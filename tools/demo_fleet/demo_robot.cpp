@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
+
+#include "core/pose.h"
 
 namespace vlp::demo {
 
@@ -82,6 +85,25 @@ void DemoRobot::stream() {
   std::size_t i = first;
   std::int64_t loops = 0;
   std::vector<sdk::Crop> crops;
+  // The recording ends somewhere else than it starts, so each loop moves the
+  // robot from its last pose back to its first in no time. The odometry of
+  // every loop is re-anchored so that it reports exactly that jump: then the
+  // server's odometry carries the robot across the wrap the way the truth
+  // goes, instead of by the recording's whole-run drift (tens of cm), and
+  // what the demo shows is the system, not the replay's seam.
+  Pose2 odom_anchor{};  // applied to the recording's odom poses: sent = anchor o recorded
+  std::optional<Pose2> last_sent_odom;
+  // The loop's first and last odometry rows (the events cover only the
+  // camera frames' span of the recording).
+  const OdomRow* first_odom = nullptr;
+  const OdomRow* last_odom = nullptr;
+  for (const DemoEvent& event : events) {
+    if (event.kind != DemoEvent::Kind::kOdometry) continue;
+    if (first_odom == nullptr) first_odom = &rec.odom[event.index];
+    last_odom = &rec.odom[event.index];
+  }
+  const std::optional<Pose2> truth_at_end = last_odom ? truth_.at(last_odom->t_ns, kTruthSlackNs) : std::nullopt;
+  const std::optional<Pose2> truth_at_start = first_odom ? truth_.at(first_odom->t_ns, kTruthSlackNs) : std::nullopt;
   while (!stopping_) {
     const DemoEvent& event = events[i];
     // Robot clock = recording clock shifted to start at the origin, plus one
@@ -98,9 +120,10 @@ void DemoRobot::stream() {
       }
       case DemoEvent::Kind::kOdometry: {
         const OdomRow& o = rec.odom[event.index];
-        // The odom frame restarts with each loop in the recording; the server
-        // only uses odometry increments, so the jump costs one carried fix.
-        (void)client_->send_odometry(sdk::Odometry{o.t_ns + shift_ns, o.x_m, o.y_m, o.yaw_rad, o.vx_mps, o.wz_radps});
+        const Pose2 sent = compose(odom_anchor, Pose2{o.x_m, o.y_m, 0.0, o.yaw_rad});
+        last_sent_odom = sent;
+        (void)client_->send_odometry(
+            sdk::Odometry{o.t_ns + shift_ns, sent.x_m, sent.y_m, wrap_angle_rad(sent.yaw_rad), o.vx_mps, o.wz_radps});
         break;
       }
       case DemoEvent::Kind::kFrame: {
@@ -123,6 +146,12 @@ void DemoRobot::stream() {
     if (++i == events.size()) {
       i = 0;
       ++loops;
+      if (last_sent_odom && truth_at_end && truth_at_start && first_odom != nullptr) {
+        // anchor o first_recorded = last_sent o (truth_end^-1 o truth_start)
+        const Pose2 jump = compose(inverse(*truth_at_end), *truth_at_start);
+        const Pose2 first_recorded{first_odom->x_m, first_odom->y_m, 0.0, first_odom->yaw_rad};
+        odom_anchor = compose(compose(*last_sent_odom, jump), inverse(first_recorded));
+      }
     }
   }
 }
