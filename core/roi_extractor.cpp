@@ -146,6 +146,18 @@ void RoiExtractor::reset() {
 }
 
 Roi RoiExtractor::roi_for(int x_min, int y_min, int x_max, int y_max, int width, int height) const {
+  // Rolling-shutter stripes run along rows, so a dark stripe across a disc's
+  // top or bottom makes its box shorter than it is wide while the width
+  // stays (nearly) the diameter. A disc is as tall as it is wide: the rows
+  // missing go on both sides (which one is dark is unknown), each side by at
+  // most a dark half-period (max_stripe_gap_rows), so a strip light's box
+  // does not balloon.
+  const int box_w = x_max - x_min + 1, box_h = y_max - y_min + 1;
+  if (box_h < box_w) {
+    const int grow = std::min(box_w - box_h, config_.max_stripe_gap_rows);
+    y_min -= grow;
+    y_max += grow;
+  }
   const int size = std::max(x_max - x_min + 1, y_max - y_min + 1);
   const int m = config_.margin_px + static_cast<int>(std::lround(config_.margin_fraction * size));
   const int x0 = std::max(0, x_min - m), y0 = std::max(0, y_min - m);

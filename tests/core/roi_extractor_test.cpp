@@ -97,6 +97,42 @@ TEST(RoiExtractor, CropsDecodeToTheDiscsFrequencies) {
   }
 }
 
+// A dark stripe across the top or bottom of a disc shortens its bright box
+// by up to half a period (17 rows at 1.5 kHz and 20 us); the crop must still
+// hold the whole disc with room for the decoder, whatever the stripes' phase.
+TEST(RoiExtractor, CropsHoldTheWholeDiscWhateverTheStripePhase) {
+  SyntheticScene s;
+  s.line_time_s = 20e-6;
+  s.exposure_s = 20e-6;
+  s.noise_sigma = 2.0;
+  const double frequency_hz = 1500.0, period_s = 1.0 / frequency_hz;
+  CameraModel camera;
+  camera.width_px = s.sensor_width_px;
+  camera.height_px = s.sensor_height_px;
+  camera.line_time_s = s.line_time_s;
+  camera.exposure_s = s.exposure_s;
+  constexpr int kPhases = 16;
+  for (int k = 0; k < kPhases; ++k) {
+    s.discs = {{1000.0, 700.0, 130.0, frequency_hz, k * period_s / kPhases, 180.0}};
+    const GrayImage frame = render_frame(s);
+    RoiExtractor extractor;
+    const std::vector<Roi> rois = extractor.extract(frame.view());
+    ASSERT_EQ(rois.size(), 1u) << "phase " << k;
+    const Roi& roi = rois.front();
+    // The decoder needs the edge's foot and some background around it.
+    constexpr double kClearancePx = 4.0;
+    const double r = 0.5 * s.discs[0].diameter_px + kClearancePx;
+    EXPECT_LE(roi.y_px, 700.0 - r) << "phase " << k << ": top cut";
+    EXPECT_GE(roi.y_px + roi.height_px - 1, 700.0 + r) << "phase " << k << ": bottom cut";
+    const GrayImageView crop = frame.view().crop(roi.x_px, roi.y_px, roi.width_px, roi.height_px);
+    const Expected<std::vector<Detection>> dets = decode_crop(crop, roi, camera);
+    ASSERT_TRUE(dets.ok()) << dets.error().message;
+    ASSERT_EQ(dets->size(), 1u);
+    EXPECT_EQ(dets->front().kind, LightKind::kModulated) << "phase " << k << ": " << to_string(dets->front().kind);
+    EXPECT_NEAR(dets->front().frequency_hz, frequency_hz, 5.0) << "phase " << k;
+  }
+}
+
 TEST(RoiExtractor, TracksMovingDiscs) {
   SyntheticScene s = ceiling_scene();
   RoiExtractorConfig config;
