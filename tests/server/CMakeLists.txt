@@ -2,3 +2,9 @@ set(vlp_server_test_sources server_config_test.cpp drop_oldest_queue_test.cpp ma
   survey_state_test.cpp frames_in_flight_test.cpp)
 vlp_add_test(server_unit_test SOURCES ${vlp_server_test_sources} LIBS vlp_server)
 set_property(SOURCE ${vlp_server_test_sources} APPEND PROPERTY COMPILE_OPTIONS -Wno-null-dereference)
+
+# The pipeline on a worker pool with the load generator's rendered crops.
+vlp_add_test(robot_pipeline_test
+  SOURCES robot_pipeline_test.cpp ${PROJECT_SOURCE_DIR}/tools/loadgen/prepared_scene.cpp
+  LIBS vlp_server vlp_sim)
+set_property(SOURCE robot_pipeline_test.cpp APPEND PROPERTY COMPILE_OPTIONS -Wno-null-dereference)
