@@ -1,6 +1,7 @@
 #include "tools/loadgen/prepared_scene.h"
 
 #include "codec/png_codec.h"
+#include "core/roi_extractor.h"
 #include "sim/scenario.h"
 #include "sim/simulation.h"
 
@@ -31,9 +32,8 @@ Expected<PreparedScene> prepare_scene(int stops, std::uint64_t seed) {
     const double t_s = static_cast<double>(simulation->frame_times_ns()[k] - spec->start_ns) * 1e-9;
     PreparedStop stop;
     stop.truth = spec->trajectory.pose_at(t_s);
-    for (const sim::RenderedLight& light : frame.lights) {
-      if (!light.fully_in_view) continue;
-      const Roi& box = light.box;
+    RoiExtractor extractor;  // what the SDK runs on board
+    for (const Roi& box : extractor.extract(frame.image.view())) {
       Expected<std::vector<std::uint8_t>> png =
           encode_png_gray8(frame.image.view().crop(box.x_px, box.y_px, box.width_px, box.height_px));
       if (!png) return png.error();

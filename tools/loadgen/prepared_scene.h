@@ -1,8 +1,10 @@
 #pragma once
 // The load generator's pre-rendered material: the simulator's `grid`
 // scenario (three LEDs, a robot standing at several stops with one LED fully
-// in view) rendered once at start, each LED crop cut out and PNG-encoded
-// once, then reused for every frame of every simulated robot. A robot stands
+// in view) rendered once at start, its lights cropped by the ROI extractor
+// with the defaults the SDK runs on board (so the crops are as large as a
+// robot's) and PNG-encoded once, then reused for every frame of every
+// simulated robot. A robot stands
 // at one stop, so its yaw stream is that stop's true yaw and the server
 // solves its crops into the stop's true position.
 //
