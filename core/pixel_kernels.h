@@ -28,15 +28,9 @@ inline Bytes16 load16(const std::uint8_t* p) {
   return v;
 }
 inline Bytes16 max16(Bytes16 a, Bytes16 b) { return a > b ? a : b; }
-inline Bytes16 min16(Bytes16 a, Bytes16 b) { return a < b ? a : b; }
 inline std::uint8_t hmax16(Bytes16 v) {
   std::uint8_t m = 0;
   for (int k = 0; k < kBlock; ++k) m = std::max(m, static_cast<std::uint8_t>(v[k]));
-  return m;
-}
-inline std::uint8_t hmin16(Bytes16 v) {
-  std::uint8_t m = 255;
-  for (int k = 0; k < kBlock; ++k) m = std::min(m, static_cast<std::uint8_t>(v[k]));
   return m;
 }
 #endif

@@ -120,18 +120,26 @@ void RobotPipeline::submit_odometry(const v1::Odometry& odometry, Clock::time_po
   }
 }
 
-std::optional<std::variant<RobotPipeline::QueuedFrame, RobotPipeline::QueuedSample>> RobotPipeline::pop_next() {
+std::optional<RobotPipeline::QueuedInput> RobotPipeline::pop_next() {
   const bool frame_first = !queue_.empty() && (samples_.empty() || queue_.front().sequence < samples_.front().sequence);
-  if (frame_first) return std::variant<QueuedFrame, QueuedSample>(std::move(*queue_.pop()));
+  if (frame_first) return QueuedInput(std::move(*queue_.pop()));
   if (samples_.empty()) return std::nullopt;
-  std::variant<QueuedFrame, QueuedSample> next(std::move(samples_.front()));
+  QueuedInput next(std::move(samples_.front()));
   samples_.pop_front();
   return next;
 }
 
+void RobotPipeline::process(QueuedInput input) {
+  if (auto* frame = std::get_if<QueuedFrame>(&input)) {
+    process(std::move(*frame));
+  } else {
+    process(std::get<QueuedSample>(input));
+  }
+}
+
 void RobotPipeline::drain() {
   for (;;) {
-    std::optional<std::variant<QueuedFrame, QueuedSample>> next;
+    std::optional<QueuedInput> next;
     {
       std::lock_guard lock(queue_mutex_);
       next = pop_next();
@@ -140,11 +148,7 @@ void RobotPipeline::drain() {
         return;
       }
     }
-    if (auto* frame = std::get_if<QueuedFrame>(&*next)) {
-      process(std::move(*frame));
-    } else {
-      process(std::get<QueuedSample>(*next));
-    }
+    process(std::move(*next));
   }
 }
 
@@ -306,17 +310,13 @@ void RobotPipeline::finish(std::function<void()> done) {
     // Frames still queued are answered (not dropped): shutting down is not
     // overload. Samples queued with them are used first, in order.
     for (;;) {
-      std::optional<std::variant<QueuedFrame, QueuedSample>> next;
+      std::optional<QueuedInput> next;
       {
         std::lock_guard lock(self->queue_mutex_);
         next = self->pop_next();
       }
       if (!next) break;
-      if (auto* frame = std::get_if<QueuedFrame>(&*next)) {
-        self->process(std::move(*frame));
-      } else {
-        self->process(std::get<QueuedSample>(*next));
-      }
+      self->process(std::move(*next));
     }
     if (self->localizer_.pending() > 0) {
       const TimeNs base = self->newest_robot_t_ns_.value_or(0);

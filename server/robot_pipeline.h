@@ -108,9 +108,11 @@ class RobotPipeline : public std::enable_shared_from_this<RobotPipeline> {
 
   // Appends a sample; false when kMaxQueuedSensorSamples are waiting.
   bool queue_sample(QueuedSample sample);
+  using QueuedInput = std::variant<QueuedFrame, QueuedSample>;
   // The oldest queued input, frame or sample; empty when both queues are.
-  std::optional<std::variant<QueuedFrame, QueuedSample>> pop_next();  // under queue_mutex_
+  std::optional<QueuedInput> pop_next();  // under queue_mutex_
   void drain();  // strand
+  void process(QueuedInput input);  // strand
   void process(QueuedFrame queued);  // strand
   void process(const QueuedSample& queued);  // strand
   std::optional<PositionHint> hint_for(TimeNs frame_t_ns) const;  // strand

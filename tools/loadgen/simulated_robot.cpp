@@ -28,14 +28,24 @@ constexpr std::size_t kSendRing = 1024;
 constexpr std::uint32_t kMaxReplyBytes = 1u << 20;
 constexpr auto kIdlePingPeriod = std::chrono::seconds(5);
 
+// Appends a frame header for a body of `body_bytes` (which the caller appends next).
+void append_header(proto::MessageType type, std::size_t body_bytes, std::string& out) {
+  const auto header = proto::encode_header(type, static_cast<std::uint32_t>(body_bytes));
+  out.append(reinterpret_cast<const char*>(header.data()), header.size());
+}
+
+// Appends `message` serialized in place; its ByteSizeLong() must have been called.
+void append_serialized(const google::protobuf::MessageLite& message, std::size_t bytes, std::string& out) {
+  const std::size_t at = out.size();
+  out.resize(at + bytes);
+  message.SerializeWithCachedSizesToArray(reinterpret_cast<std::uint8_t*>(out.data() + at));
+}
+
 // Appends one framed message to `out`: header, then the body serialized in place.
 void append_message(proto::MessageType type, const google::protobuf::MessageLite& message, std::string& out) {
   const std::size_t body_bytes = message.ByteSizeLong();
-  const auto header = proto::encode_header(type, static_cast<std::uint32_t>(body_bytes));
-  out.append(reinterpret_cast<const char*>(header.data()), header.size());
-  const std::size_t at = out.size();
-  out.resize(at + body_bytes);
-  message.SerializeWithCachedSizesToArray(reinterpret_cast<std::uint8_t*>(out.data() + at));
+  append_header(type, body_bytes, out);
+  append_serialized(message, body_bytes, out);
 }
 
 std::string encoded(proto::MessageType type, const google::protobuf::MessageLite& message) {
@@ -57,12 +67,8 @@ class FrameEncoder {
     changing_.set_frame_id(frame_id);
     changing_.set_t_ns(t_ns);
     const std::size_t changing_bytes = changing_.ByteSizeLong();
-    const auto header =
-        proto::encode_header(proto::MessageType::kFrame, static_cast<std::uint32_t>(changing_bytes + constant_.size()));
-    out.append(reinterpret_cast<const char*>(header.data()), header.size());
-    const std::size_t at = out.size();
-    out.resize(at + changing_bytes);
-    changing_.SerializeWithCachedSizesToArray(reinterpret_cast<std::uint8_t*>(out.data() + at));
+    append_header(proto::MessageType::kFrame, changing_bytes + constant_.size(), out);
+    append_serialized(changing_, changing_bytes, out);
     out += constant_;
   }
 
@@ -253,7 +259,9 @@ awaitable<void> run_robot(int index, const PreparedScene& scene, const RobotSett
       }
       bool frame_due = false;
       if (next_frame <= now) {
-        frames.append(++frame_id, clock_ns(next_frame - settings.frame_age), out);
+        const auto exposed_at = next_frame - settings.frame_age;
+        frames.append(++frame_id, clock_ns(exposed_at), out);
+        frame_awaits_yaw_after = exposed_at + settings.frame_exposure_span;
         next_frame += frame_period;
         frame_due = true;
       }
@@ -261,7 +269,6 @@ awaitable<void> run_robot(int index, const PreparedScene& scene, const RobotSett
       if (frame_due) {
         shared.sent[frame_id % kSendRing] = Clock::now();
         ++stats.frames_sent;
-        frame_awaits_yaw_after = next_frame - frame_period - settings.frame_age + settings.frame_exposure_span;
       } else if (frame_awaits_yaw_after && next_yaw > *frame_awaits_yaw_after) {
         frame_awaits_yaw_after.reset();  // the samples just written include one after it
       }
