@@ -39,6 +39,8 @@ struct CameraModel {
   // Time from the frame's t_ns (row 0 starts exposing) to the middle of
   // row `row`'s exposure window: the instant a feature on that row was seen.
   double row_mid_exposure_s(double row) const { return row * line_time_s + 0.5 * exposure_s; }
+  // ... and to the end of that row's exposure.
+  double row_exposure_end_s(double row) const { return row * line_time_s + exposure_s; }
 };
 
 // Camera frame in base_link: p_base = rotation * p_cam + translation_m.

@@ -167,6 +167,39 @@ Roi RoiExtractor::roi_for(int x_min, int y_min, int x_max, int y_max, int width,
 
 namespace {
 
+// A blob of the decimated image spans whole blocks, so its box can reach up
+// to decimation-1 px past the light on every side. The light's exact box:
+// its outermost pixels at or above `threshold` lie in the box's outer
+// `factor` rows and columns (that block held one), so only those are read.
+// Every pixel a crop carries is one the robot compresses and sends and the
+// server inflates: at ~170 px crops of a 130 px disc, this slack and a
+// generous margin were a third of the pixels.
+Box tighten(const GrayImageView& frame, const Box& box, std::uint8_t threshold, int factor) {
+  const int w = box.width();
+  const auto row_lit = [&](int y) { return pixel::row_max(frame.row(y) + box.x_min, w) >= threshold; };
+  Box tight = box;
+  while (tight.y_min < box.y_max && tight.y_min < box.y_min + factor - 1 && !row_lit(tight.y_min)) ++tight.y_min;
+  while (tight.y_max > tight.y_min && tight.y_max > box.y_max - factor + 1 && !row_lit(tight.y_max)) --tight.y_max;
+  const int left_end = std::min(box.x_min + factor, box.x_max + 1);   // columns [x_min, left_end)
+  const int right_end = std::max(box.x_max - factor, box.x_min - 1);  // columns (right_end, x_max]
+  int x_min = left_end, x_max = right_end;
+  for (int y = tight.y_min; y <= tight.y_max; ++y) {
+    const std::uint8_t* row = frame.row(y);
+    x_min = std::min(x_min, pixel::first_at_least(row, box.x_min, x_min, threshold));
+    for (int x = box.x_max; x > x_max; --x) {
+      if (row[x] >= threshold) {
+        x_max = x;
+        break;
+      }
+    }
+  }
+  // Nothing lit in the outer columns cannot happen for a blob's own box;
+  // keep the block edge rather than guess.
+  tight.x_min = x_min < left_end ? x_min : box.x_min;
+  tight.x_max = x_max > right_end ? x_max : box.x_max;
+  return tight;
+}
+
 // Lights of `region` (at (ox, oy) in the frame) as full-frame boxes that
 // pass the size and shape filters, largest first.
 std::vector<Box> find_lights(const GrayImageView& frame, int ox, int oy, int w, int h,
@@ -178,9 +211,10 @@ std::vector<Box> find_lights(const GrayImageView& frame, int ox, int oy, int w, 
   const std::vector<Blob> blobs = find_blobs(small, threshold, BlobMergeRule{0.3, gap});
   std::vector<Box> lights;
   for (const Blob& b : blobs) {
-    Box box{ox + b.x_min * c.decimation, oy + b.y_min * c.decimation,
-            std::min(ox + (b.x_max + 1) * c.decimation - 1, frame.width_px - 1),
-            std::min(oy + (b.y_max + 1) * c.decimation - 1, frame.height_px - 1)};
+    const Box blocks{ox + b.x_min * c.decimation, oy + b.y_min * c.decimation,
+                     std::min(ox + (b.x_max + 1) * c.decimation - 1, ox + w - 1),
+                     std::min(oy + (b.y_max + 1) * c.decimation - 1, oy + h - 1)};
+    const Box box = tighten(frame, blocks, threshold, c.decimation);
     const int large = std::max(box.width(), box.height());
     const int narrow = std::min(box.width(), box.height());
     if (large < c.min_blob_size_px || large > c.max_blob_size_px) continue;

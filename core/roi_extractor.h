@@ -45,7 +45,7 @@ struct RoiExtractorConfig {
   int max_stripe_gap_rows = 24;
   // Margin added on every side of a blob's box, px and fraction of its size.
   int margin_px = 6;
-  double margin_fraction = 0.1;
+  double margin_fraction = 0.02;
   int max_rois = 8;  // at most kMaxRois; largest blobs first
   // Tracking: a light is searched for within its last box shifted by its
   // last motion and grown by this many pixels on every side (1 rad/s at

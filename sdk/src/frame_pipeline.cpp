@@ -1,5 +1,7 @@
 #include "sdk/src/frame_pipeline.h"
 
+#include <algorithm>
+#include <cmath>
 #include <utility>
 
 #include "codec/png_codec.h"
@@ -164,8 +166,17 @@ void FramePipeline::process(FrameJob& job) {
     return;
   }
   if (record_sink_ && !encoded.empty()) record_sink_(job.t_ns, encoded);
-  frame_sink_(OutgoingMessage{OutboxLane::kFrames, proto::MessageType::kFrame, std::move(*bytes),
-                              static_cast<std::uint32_t>(frame.crops_size()), job.t_ns});
+  OutgoingMessage message{OutboxLane::kFrames, proto::MessageType::kFrame, std::move(*bytes),
+                          static_cast<std::uint32_t>(frame.crops_size()), job.t_ns};
+  // The server matches yaw at each light's exposure; a frame without crops
+  // needs no yaw at all.
+  message.lights_exposed_by_ns = job.t_ns;
+  if (frame.crops_size() > 0) {
+    std::uint32_t lowest_row = 0;
+    for (const auto& crop : frame.crops()) lowest_row = std::max(lowest_row, crop.roi_y() + crop.height_px() - 1);
+    message.lights_exposed_by_ns += std::llround((lowest_row * camera_.line_time_s + camera_.exposure_s) * 1e9);
+  }
+  frame_sink_(std::move(message));
 }
 
 }  // namespace vlp::sdk::internal

@@ -79,8 +79,6 @@ struct NetworkLink::Impl {
         ping_interval(config.ping_interval),
         receive_timeout(config.receive_timeout),
         sample_hold(config.sample_hold),
-        frame_exposure_span_ns(static_cast<std::int64_t>(
-            ((config.camera.height_px - 1) * config.camera.line_time_s + config.camera.exposure_s) * 1e9)),
         clock(config.clock_ns ? config.clock_ns : std::function<std::int64_t()>(steady_now_ns)),
         outbox(outbox_ref),
         limits(limits_ref),
@@ -101,8 +99,6 @@ struct NetworkLink::Impl {
   const std::chrono::milliseconds ping_interval;
   const std::chrono::milliseconds receive_timeout;
   const std::chrono::milliseconds sample_hold;
-  // From a frame's time stamp to the end of its last row's exposure.
-  const std::int64_t frame_exposure_span_ns;
   const std::function<std::int64_t()> clock;
   Outbox& outbox;
   ServerLimits& limits;
@@ -370,18 +366,19 @@ struct NetworkLink::Impl {
   // Writes everything that is due in one gather write: pings and pongs at
   // once; frames at once; samples with the next frame, or once the oldest
   // has waited sample_hold (see ClientConfig), or at once when a sent frame
-  // still waits for them: the first sample stamped after a frame's last row
-  // was exposed is what lets the server interpolate yaw across the whole
-  // frame, and holding it for the next frame would delay that frame's
-  // answer by a frame period.
+  // still waits for them: the first sample stamped after the lowest crop
+  // row of a frame was exposed is what lets the server interpolate yaw at
+  // every light of it, and holding that sample for the next frame would
+  // delay the frame's answer by a frame period. A frame leaves a readout
+  // after its exposure, so that sample usually goes in the frame's own write.
   asio::awaitable<void> writer() {
     // One write carries at most this many messages; the rest go in the next.
     constexpr std::size_t kMaxMessagesPerWrite = 64;
     std::vector<WireBytes> batch;
     std::vector<OutgoingMessage> sent;
     std::vector<asio::const_buffer> buffers;
-    // The end of the last sent frame's exposure while no sample stamped
-    // after it has been sent.
+    // When the lights of the sent frames were exposed, while no sample
+    // stamped after that has been sent.
     std::optional<std::int64_t> frame_awaits_sample_after_ns;
     while (!session_end) {
       batch.clear();
@@ -429,13 +426,20 @@ struct NetworkLink::Impl {
         co_return;
       }
       counters.bytes_sent.fetch_add(written, std::memory_order_relaxed);
+      std::optional<std::int64_t> newest_sample_ns;
       for (const OutgoingMessage& message : sent) {
         count_sent(message);
         if (message.lane == OutboxLane::kFrames) {
-          frame_awaits_sample_after_ns = message.t_ns + frame_exposure_span_ns;
-        } else if (frame_awaits_sample_after_ns && message.t_ns >= *frame_awaits_sample_after_ns) {
-          frame_awaits_sample_after_ns.reset();
+          frame_awaits_sample_after_ns =
+              std::max(frame_awaits_sample_after_ns.value_or(message.lights_exposed_by_ns), message.lights_exposed_by_ns);
+        } else {
+          newest_sample_ns = std::max(newest_sample_ns.value_or(message.t_ns), message.t_ns);
         }
+      }
+      // A write's samples go ahead of its frames: one stamped after the
+      // frames' lights is already on its way.
+      if (frame_awaits_sample_after_ns && newest_sample_ns && *newest_sample_ns >= *frame_awaits_sample_after_ns) {
+        frame_awaits_sample_after_ns.reset();
       }
     }
   }

@@ -25,6 +25,10 @@ struct OutgoingMessage {
   WireBytes bytes;
   std::uint32_t crops = 0;  // frames: how many crops it carries
   std::int64_t t_ns = 0;    // the frame's or sample's time stamp
+  // Frames: when the lowest row of its crops was exposed. The server
+  // matches yaw at each light's exposure, so this is the stamp the frame
+  // needs a sample after.
+  std::int64_t lights_exposed_by_ns = 0;
   std::chrono::steady_clock::time_point queued_at{};  // set by Outbox::push
 };
 

@@ -4,6 +4,7 @@
 
 #include "core/roi_extractor.h"
 
+#include <algorithm>
 #include <cmath>
 #include <optional>
 #include <vector>
@@ -66,6 +67,54 @@ TEST(RoiExtractor, SearchFindsEveryDiscAndSkipsTheStripLight) {
     // Crops stay small: the disc plus its margin, not half the frame.
     EXPECT_LT(roi.width_px, 200);
     EXPECT_LT(roi.height_px, 200);
+  }
+}
+
+// Bounding box of the pixels at or above `level`.
+Roi lit_box(const GrayImageView& frame, std::uint8_t level) {
+  int x0 = frame.width_px, y0 = frame.height_px, x1 = -1, y1 = -1;
+  for (int y = 0; y < frame.height_px; ++y) {
+    for (int x = 0; x < frame.width_px; ++x) {
+      if (frame.at(x, y) < level) continue;
+      x0 = std::min(x0, x);
+      x1 = std::max(x1, x);
+      y0 = std::min(y0, y);
+      y1 = std::max(y1, y);
+    }
+  }
+  return Roi{x0, y0, x1 - x0 + 1, y1 - y0 + 1};
+}
+
+bool inside(const Roi& inner, const Roi& outer) {
+  return outer.x_px <= inner.x_px && outer.y_px <= inner.y_px &&
+         outer.x_px + outer.width_px >= inner.x_px + inner.width_px &&
+         outer.y_px + outer.height_px >= inner.y_px + inner.height_px;
+}
+
+// The labelling runs on 4x block maxima; the box is then taken back to the
+// pixels, so a crop is the light plus the margin asked for wherever the
+// disc sits on the block grid (every pixel more is sent and inflated).
+TEST(RoiExtractor, BoxesFollowTheLitPixelsNotTheDecimationBlocks) {
+  RoiExtractorConfig config;
+  config.margin_px = 0;
+  config.margin_fraction = 0.0;
+  for (int dy = 0; dy < 4; ++dy) {
+    for (int dx = 0; dx < 4; ++dx) {
+      SyntheticScene s;
+      s.background = 20.0;
+      // Unmodulated, so every row of the disc is lit and no growth applies;
+      // the extractor's threshold lies between 60 and 100 here.
+      s.discs = {{600.0 + dx + 0.3, 500.0 + dy + 0.6, 90.0, 0.0, 0.0, 180.0}};
+      const GrayImage frame = render_frame(s);
+      RoiExtractor extractor(config);
+      const std::vector<Roi> rois = extractor.extract(frame.view());
+      ASSERT_EQ(rois.size(), 1u);
+      const Roi& roi = rois.front();
+      EXPECT_TRUE(inside(lit_box(frame.view(), 100), roi)) << "offset " << dx << ", " << dy << ": cuts the disc";
+      EXPECT_TRUE(inside(roi, lit_box(frame.view(), 60)))
+          << "offset " << dx << ", " << dy << ": " << roi.x_px << "," << roi.y_px << " " << roi.width_px << "x"
+          << roi.height_px << " reaches past the disc";
+    }
   }
 }
 

@@ -157,6 +157,29 @@ TEST(ClientLoopback, HeldSamplesGoOutAheadOfTheNextFrame) {
   EXPECT_EQ(client.stats().yaw_sent, 3u);
 }
 
+TEST(ClientLoopback, TheFirstSampleAfterAFramesLightsGoesAtOnce) {
+  FakeServer server;
+  ASSERT_TRUE(server.start());
+  ClientConfig config = config_for(server.port());
+  config.sample_hold = 1'000ms;
+  Client client(config);
+  ASSERT_EQ(client.start(), Result::kOk);
+  ASSERT_EQ(client.wait_connected(15s), Result::kOk);
+  // One 16 px crop at row 20: its lowest row (35) is exposed 35 * 20 us +
+  // 50 us = 0.75 ms after the frame's stamp, its last sensor row 9.63 ms.
+  constexpr std::int64_t kFrameNs = 1'000'000'000;
+  Crops crops = make_crops(1, 16);
+  ASSERT_EQ(client.send_crops(kFrameNs, crops.crops), Result::kOk);
+  ASSERT_TRUE(wait_until([&] { return server.frames() == 1; }));
+  ASSERT_EQ(client.send_yaw(kFrameNs + 500'000, 0.5, YawSource::kImu), Result::kOk);
+  std::this_thread::sleep_for(200ms);
+  EXPECT_EQ(server.yaws(), 0) << "a sample from before the light's exposure was not held";
+  // After the light, before the frame's last row: the server can match the
+  // frame with it, so it must not wait out the hold (1 s).
+  ASSERT_EQ(client.send_yaw(kFrameNs + 2'000'000, 0.5, YawSource::kImu), Result::kOk);
+  EXPECT_TRUE(wait_until([&] { return server.yaws() == 2; }, 700ms)) << "the sample the frame waits for was held";
+}
+
 TEST(ClientLoopback, HeldSamplesLeaveWhenTheHoldEndsWithoutAFrame) {
   for (const auto hold : {0ms, 100ms}) {
     FakeServer server;

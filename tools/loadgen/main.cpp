@@ -192,7 +192,6 @@ int main(int argc, char** argv) {
   constexpr double kOnRobotProcessingS = 0.002;
   const double readout_s = scene->camera.row_mid_exposure_s(scene->camera.height_px) + 0.5 * scene->camera.exposure_s;
   settings.frame_age = std::chrono::nanoseconds(static_cast<std::int64_t>((readout_s + kOnRobotProcessingS) * 1e9));
-  settings.frame_exposure_span = std::chrono::nanoseconds(static_cast<std::int64_t>(readout_s * 1e9));
   const auto start = Clock::now();
   settings.stop_at = start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(warmup_s + duration_s));
   RobotSettings idle_settings = settings;

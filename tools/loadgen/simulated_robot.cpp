@@ -227,6 +227,15 @@ awaitable<void> run_robot(int index, const PreparedScene& scene, const RobotSett
     frame.set_sensor_height_px(static_cast<std::uint32_t>(scene.camera.height_px));
     for (const v1::Crop& crop : stop.crops) *frame.add_crops() = crop;
     FrameEncoder frames(frame);
+    // As the SDK: the server matches yaw at each light's exposure, so a
+    // frame waits only for the first sample stamped after its lowest crop
+    // row was exposed; that one is written at once, not held.
+    int lowest_row = 0;
+    for (const v1::Crop& crop : stop.crops) {
+      lowest_row = std::max(lowest_row, static_cast<int>(crop.roi_y() + crop.height_px()) - 1);
+    }
+    const auto lights_exposed_after = std::chrono::nanoseconds(
+        static_cast<std::int64_t>(scene.camera.row_exposure_end_s(lowest_row) * 1e9));
     const auto yaw_period = std::chrono::nanoseconds(static_cast<std::int64_t>(1e9 / settings.yaw_hz));
     const auto frame_period = std::chrono::nanoseconds(static_cast<std::int64_t>(1e9 / settings.rate_hz));
     // Robots start spread over one frame period, as independent robots would.
@@ -261,7 +270,7 @@ awaitable<void> run_robot(int index, const PreparedScene& scene, const RobotSett
       if (next_frame <= now) {
         const auto exposed_at = next_frame - settings.frame_age;
         frames.append(++frame_id, clock_ns(exposed_at), out);
-        frame_awaits_yaw_after = exposed_at + settings.frame_exposure_span;
+        frame_awaits_yaw_after = exposed_at + lights_exposed_after;
         next_frame += frame_period;
         frame_due = true;
       }
@@ -269,9 +278,9 @@ awaitable<void> run_robot(int index, const PreparedScene& scene, const RobotSett
       if (frame_due) {
         shared.sent[frame_id % kSendRing] = Clock::now();
         ++stats.frames_sent;
-      } else if (frame_awaits_yaw_after && next_yaw > *frame_awaits_yaw_after) {
-        frame_awaits_yaw_after.reset();  // the samples just written include one after it
       }
+      // Every sample up to now is in this write (ahead of any frame in it).
+      if (frame_awaits_yaw_after && next_yaw - yaw_period >= *frame_awaits_yaw_after) frame_awaits_yaw_after.reset();
       auto [wec2, wn2] = co_await asio::async_write(socket, asio::buffer(out), kTuple);
       if (wec2) break;
     }

@@ -45,9 +45,6 @@ struct RobotSettings {
   // As the SDK's ClientConfig::sample_hold: yaw samples wait up to this long
   // for the next frame and go out in its write; 0 writes each at once.
   std::chrono::nanoseconds sample_hold{std::chrono::milliseconds(50)};
-  // A frame's time stamp to its last row's exposure end; as the SDK, the
-  // first yaw sample after that is written at once, not held.
-  std::chrono::nanoseconds frame_exposure_span{std::chrono::milliseconds(32)};
   std::chrono::steady_clock::time_point stop_at;
   bool idle = false;  // connect, Hello, then only Ping now and then
 };
