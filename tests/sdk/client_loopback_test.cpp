@@ -8,6 +8,7 @@
 #include <cmath>
 #include <filesystem>
 #include <functional>
+#include <memory>
 #include <mutex>
 #include <random>
 #include <thread>
@@ -139,13 +140,20 @@ TEST(ClientLoopback, CropsAreAnsweredWithAPositionForTheirFrame) {
   EXPECT_EQ(server.yaws(), 1);
 }
 
+// A started client that holds samples for `sample_hold`.
+std::unique_ptr<Client> holding_client(const FakeServer& server, std::chrono::milliseconds sample_hold) {
+  ClientConfig config = config_for(server.port());
+  config.sample_hold = sample_hold;
+  auto client = std::make_unique<Client>(config);
+  EXPECT_EQ(client->start(), Result::kOk);
+  return client;
+}
+
 TEST(ClientLoopback, HeldSamplesGoOutAheadOfTheNextFrame) {
   FakeServer server;
   ASSERT_TRUE(server.start());
-  ClientConfig config = config_for(server.port());
-  config.sample_hold = 1'000ms;  // far longer than the test's pause
-  Client client(config);
-  ASSERT_EQ(client.start(), Result::kOk);
+  const auto held = holding_client(server, 1'000ms);  // far longer than the test's pause
+  Client& client = *held;
   ASSERT_EQ(client.wait_connected(15s), Result::kOk);
   for (int i = 0; i < 3; ++i) ASSERT_EQ(client.send_yaw(1'000 + i, 0.5, YawSource::kImu), Result::kOk);
   std::this_thread::sleep_for(200ms);
@@ -160,10 +168,8 @@ TEST(ClientLoopback, HeldSamplesGoOutAheadOfTheNextFrame) {
 TEST(ClientLoopback, TheFirstSampleAfterAFramesLightsGoesAtOnce) {
   FakeServer server;
   ASSERT_TRUE(server.start());
-  ClientConfig config = config_for(server.port());
-  config.sample_hold = 1'000ms;
-  Client client(config);
-  ASSERT_EQ(client.start(), Result::kOk);
+  const auto held = holding_client(server, 1'000ms);
+  Client& client = *held;
   ASSERT_EQ(client.wait_connected(15s), Result::kOk);
   // One 16 px crop at row 20: its lowest row (35) is exposed 35 * 20 us +
   // 50 us = 0.75 ms after the frame's stamp, its last sensor row 9.63 ms.
@@ -184,10 +190,8 @@ TEST(ClientLoopback, HeldSamplesLeaveWhenTheHoldEndsWithoutAFrame) {
   for (const auto hold : {0ms, 100ms}) {
     FakeServer server;
     ASSERT_TRUE(server.start());
-    ClientConfig config = config_for(server.port());
-    config.sample_hold = hold;
-    Client client(config);
-    ASSERT_EQ(client.start(), Result::kOk);
+    const auto held = holding_client(server, hold);
+    Client& client = *held;
     ASSERT_EQ(client.wait_connected(15s), Result::kOk);
     for (int i = 0; i < 3; ++i) ASSERT_EQ(client.send_yaw(1'000 + i, 0.5, YawSource::kImu), Result::kOk);
     EXPECT_TRUE(wait_until([&] { return server.yaws() == 3; })) << "hold " << hold.count() << " ms";
@@ -197,10 +201,8 @@ TEST(ClientLoopback, HeldSamplesLeaveWhenTheHoldEndsWithoutAFrame) {
 TEST(ClientLoopback, StopWritesTheSamplesItHolds) {
   FakeServer server;
   ASSERT_TRUE(server.start());
-  ClientConfig config = config_for(server.port());
-  config.sample_hold = 1'000ms;
-  Client client(config);
-  ASSERT_EQ(client.start(), Result::kOk);
+  const auto held = holding_client(server, 1'000ms);
+  Client& client = *held;
   ASSERT_EQ(client.wait_connected(15s), Result::kOk);
   for (int i = 0; i < 3; ++i) ASSERT_EQ(client.send_yaw(1'000 + i, 0.5, YawSource::kImu), Result::kOk);
   client.stop();
