@@ -80,8 +80,9 @@ struct ClientConfig {
   // and go out in the same write, ahead of it. The server uses samples only
   // to match frames, and a frame leaves the robot a readout after its
   // exposure, so the samples it needs are queued by then and lose nothing by
-  // waiting; a fleet's server reads about a third of the writes. 0: every
-  // sample is written at once. 0..kMaxSampleHoldLimit.
+  // waiting; with 100 Hz yaw and 30 Hz frames a robot makes 30-40 writes a
+  // second instead of 130 (docs/sdk.md). 0: every sample is written at
+  // once. 0..kMaxSampleHoldLimit.
   std::chrono::milliseconds sample_hold{50};
 
   // Reconnection: the wait doubles from min to max after every failed
