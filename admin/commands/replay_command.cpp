@@ -34,6 +34,7 @@
 #include "core/pose.h"
 #include "core/yaw_synchronizer.h"
 #include "evaluation/recording_score.h"
+#include "tools/common/recording_to_sdk.h"
 #include "evaluation/score_table.h"
 #include "recording/recording_csv.h"
 #include "recording/recording_paths.h"
@@ -79,16 +80,6 @@ sdk::SyncPolicy to_sdk(SyncPolicy policy) {
   return sdk::SyncPolicy::kServerDefault;
 }
 
-sdk::YawSource to_sdk(YawSource source) {
-  switch (source) {
-    case YawSource::kImu: return sdk::YawSource::kImu;
-    case YawSource::kImuMag: return sdk::YawSource::kImuMag;
-    case YawSource::kOdom: return sdk::YawSource::kOdom;
-    case YawSource::kFused: return sdk::YawSource::kFused;
-  }
-  return sdk::YawSource::kImu;
-}
-
 PositionSource from_sdk(sdk::PositionSource source) {
   switch (source) {
     case sdk::PositionSource::kOdom: return PositionSource::kOdom;
@@ -106,15 +97,8 @@ sdk::ClientConfig client_config(const Recording& rec, const ReplayFlags& flags, 
   config.robot_id = flags.robot_id;
   config.building = rec.meta.building;
   config.credentials = flags.credentials;
-  const CameraModel& c = rec.meta.camera;
-  config.camera = {c.width_px, c.height_px, c.fx_px, c.fy_px, c.cx_px, c.cy_px, c.distortion, c.line_time_s,
-                   c.exposure_s};
-  for (int r = 0; r < 3; ++r) {
-    for (int k = 0; k < 3; ++k) {
-      config.mount.rotation[static_cast<std::size_t>(r * 3 + k)] = rec.meta.mount.rotation(r, k);
-    }
-    config.mount.translation_m[static_cast<std::size_t>(r)] = rec.meta.mount.translation_m(r);
-  }
+  config.camera = to_sdk(rec.meta.camera);
+  config.mount = to_sdk(rec.meta.mount);
   config.sync_policy = to_sdk(sync);
   config.mode = flags.survey ? sdk::SessionMode::kSurvey : sdk::SessionMode::kPositioning;
   config.max_queued_frames = kSdkQueuedFrames;

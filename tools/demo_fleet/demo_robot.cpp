@@ -5,6 +5,7 @@
 #include <optional>
 
 #include "core/pose.h"
+#include "tools/common/recording_to_sdk.h"
 
 namespace vlp::demo {
 
@@ -22,26 +23,11 @@ sdk::ClientConfig client_config(const Recording& recording, const DemoRobotOptio
   config.robot_id = options.robot_id;
   config.building = recording.meta.building;
   config.credentials = options.credentials;
-  const CameraModel& c = recording.meta.camera;
-  config.camera = sdk::CameraIntrinsics{c.width_px, c.height_px, c.fx_px, c.fy_px, c.cx_px, c.cy_px,
-                                        c.distortion, c.line_time_s, c.exposure_s};
-  for (int r = 0; r < 3; ++r) {
-    for (int k = 0; k < 3; ++k) config.mount.rotation[static_cast<std::size_t>(r * 3 + k)] = recording.meta.mount.rotation(r, k);
-    config.mount.translation_m[static_cast<std::size_t>(r)] = recording.meta.mount.translation_m(r);
-  }
+  config.camera = to_sdk(recording.meta.camera);
+  config.mount = to_sdk(recording.meta.mount);
   config.sync_policy = sdk::SyncPolicy::kInterpolate;
   config.max_queued_frames = 8;
   return config;
-}
-
-sdk::YawSource to_sdk(YawSource source) {
-  switch (source) {
-    case YawSource::kImu: return sdk::YawSource::kImu;
-    case YawSource::kImuMag: return sdk::YawSource::kImuMag;
-    case YawSource::kOdom: return sdk::YawSource::kOdom;
-    case YawSource::kFused: return sdk::YawSource::kFused;
-  }
-  return sdk::YawSource::kImu;
 }
 
 }  // namespace
