@@ -86,6 +86,7 @@ DiscEdges find_disc_edges(const GrayImageView& image, const Blob& blob, double b
   }
 
   const bool drop_clipped = unclipped >= options.min_unclipped_rows;
+  out.points.reserve(2 * rows.size());
   for (const RowEdges& e : rows) {
     if (e.clipped && drop_clipped) continue;
     out.saturated = out.saturated || e.clipped;

@@ -42,6 +42,14 @@ Samples valid_samples(const RowProfile& profile) {
   s.span = last - first + 1;
   const double centre = 0.5 * (first + last);
   const double half = std::max(0.5 * (last - first), 1.0);
+  // Sized once: grown row by row, the five vectors cost ~45 allocations a
+  // crop on the server's hot path.
+  const auto rows = static_cast<std::size_t>(s.span);
+  s.t.reserve(rows);
+  s.tau.reserve(rows);
+  s.y.reserve(rows);
+  s.w.reserve(rows);
+  s.index.reserve(rows);
   for (int i = first; i <= last; ++i) {
     const double w = profile.weight[static_cast<std::size_t>(i)];
     if (w <= 0.0) continue;
