@@ -20,7 +20,6 @@
 #include <limits>
 #include <memory>
 #include <optional>
-#include <random>
 #include <string>
 #include <thread>
 #include <vector>
@@ -37,10 +36,8 @@
 #include "recording/recording_reader.h"
 #include "server/server.h"
 #include "server/store_map_source.h"
-#include "sim/recording_output.h"
-#include "sim/scenario.h"
-#include "sim/simulation.h"
 #include "storage/map_store.h"
+#include "tests/system/simulated_run.h"
 
 namespace vlp {
 namespace {
@@ -53,12 +50,7 @@ constexpr int kFrames = 30;  // 1 s of the moving scenario at 30 Hz
 constexpr const char* kAdminToken = "system-test-admin";
 constexpr auto kReadTimeout = 10s;
 
-std::filesystem::path temp_dir(const std::string& name) {
-  auto dir = std::filesystem::temp_directory_path() /
-             ("vlp-server-system-" + name + "-" + std::to_string(std::random_device{}()));
-  std::filesystem::create_directories(dir);
-  return dir;
-}
+std::filesystem::path temp_dir(const std::string& name) { return testing::temp_dir("vlp-server-system-", name); }
 
 struct Received {
   MessageType type = MessageType::kError;
@@ -183,18 +175,7 @@ class ServerSystemTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     root_ = new std::filesystem::path(temp_dir("suite"));
-    sim::ScenarioOptions options;
-    options.size = kFrames;
-    auto spec = sim::make_scenario("moving", options);
-    ASSERT_TRUE(spec.ok()) << spec.error().message;
-    auto simulation = sim::Simulation::create(*spec, sim::SimulationOptions{});
-    ASSERT_TRUE(simulation.ok()) << simulation.error().message;
-    sim::OutputOptions out;
-    out.crops = true;
-    out.threads = 2;
-    auto written = sim::write_recording(*simulation, *root_ / "recording", out);
-    ASSERT_TRUE(written.ok()) << written.error().message;
-    auto recording = read_recording(*root_ / "recording");
+    auto recording = testing::simulated_moving_run(*root_ / "recording", kFrames);
     ASSERT_TRUE(recording.ok()) << recording.error().message;
     ASSERT_TRUE(recording->map);
     recording_ = new Recording(std::move(*recording));
