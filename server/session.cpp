@@ -1,7 +1,10 @@
 #include "server/session.h"
 
 #include <algorithm>
+#include <bit>
 #include <cstring>
+
+#include <sys/socket.h>
 
 #include <boost/asio/as_tuple.hpp>
 #include <boost/asio/bind_cancellation_slot.hpp>
@@ -68,6 +71,8 @@ void Session::start() {
   context_.metrics.connections_total.fetch_add(1, std::memory_order_relaxed);
   boost::system::error_code ec;
   socket_.set_option(asio::ip::tcp::no_delay(true), ec);  // answers are small and latency-bound
+  socket_.set_option(asio::socket_base::send_buffer_size(kSocketSendBufferBytes), ec);
+  native_socket_ = socket_.native_handle();
   spdlog::debug("{} connected", tag());
   auto self = shared_from_this();
   const auto log_exception = [self](const char* what) {
@@ -90,7 +95,7 @@ void Session::start() {
 
 awaitable<void> Session::read_loop() {
   auto self = shared_from_this();
-  std::vector<std::uint8_t> buffer(kReadBufferBytes);
+  std::vector<std::uint8_t> buffer(kInitialReadBufferBytes);
   std::size_t begin = 0;
   std::size_t end = 0;
   reading_ = true;
@@ -140,6 +145,10 @@ awaitable<void> Session::read_loop() {
     const std::size_t body_bytes = header.header.body_bytes;
     std::span<const std::uint8_t> body;
     std::vector<std::uint8_t> large_body;
+    if (body_bytes > buffer.size() && 2 * body_bytes <= kMaxReadBufferBytes) {
+      // Checked against the limits above; the bytes already read move along.
+      buffer.resize(std::bit_ceil(2 * body_bytes));
+    }
     if (body_bytes <= buffer.size()) {
       if (!co_await fill(body_bytes)) break;
       body = {buffer.data() + begin, body_bytes};
@@ -458,22 +467,58 @@ void Session::send_refusal(const Refusal& refusal) {
 }
 
 void Session::deliver(std::vector<std::uint8_t> encoded_frame) {
-  asio::post(strand_, [self = shared_from_this(), frame = std::move(encoded_frame)]() mutable {
-    self->enqueue(std::move(frame));
-  });
+  bool first_handed_off = false;
+  {
+    std::lock_guard lock(send_mutex_);
+    if (writer_idle_) {
+      const ssize_t sent = ::send(native_socket_, encoded_frame.data(), encoded_frame.size(), MSG_DONTWAIT | MSG_NOSIGNAL);
+      if (sent == static_cast<ssize_t>(encoded_frame.size())) return;
+      // The socket's buffer is full (or the send failed): the rest goes
+      // through the writer, which writes it before anything else (or meets
+      // the error itself and closes).
+      writer_idle_ = false;
+      if (sent > 0) encoded_frame.erase(encoded_frame.begin(), encoded_frame.begin() + sent);
+    }
+    first_handed_off = handed_off_.empty();
+    handed_off_.push_back(std::move(encoded_frame));
+  }
+  // One hand-over to the strand per batch; later answers join the batch.
+  if (first_handed_off) {
+    asio::post(strand_, [self = shared_from_this()] {
+      if (self->adopt_handed_off()) self->wake_writer();
+    });
+  }
 }
 
-void Session::enqueue(std::vector<std::uint8_t> encoded) {
-  if (closed_) return;
+bool Session::adopt_handed_off() {
+  std::vector<std::vector<std::uint8_t>> taken;
+  {
+    std::lock_guard lock(send_mutex_);
+    writer_idle_ = false;
+    taken.swap(handed_off_);
+  }
+  for (auto& encoded : taken) {
+    if (!push_outgoing(std::move(encoded))) return false;
+  }
+  return !closed_;
+}
+
+bool Session::push_outgoing(std::vector<std::uint8_t> encoded) {
+  if (closed_) return false;
   if (outgoing_.size() >= kMaxOutgoingMessages || outgoing_bytes_ + encoded.size() > kMaxOutgoingBytes) {
     spdlog::warn("{} is not reading its replies ({} messages, {} bytes queued); closing", tag(), outgoing_.size(),
                  outgoing_bytes_);
     close_now();
-    return;
+    return false;
   }
   outgoing_bytes_ += encoded.size();
   outgoing_.push_back(std::move(encoded));
-  wake_writer();
+  return true;
+}
+
+void Session::enqueue(std::vector<std::uint8_t> encoded) {
+  // Answers handed off before this message go out before it.
+  if (adopt_handed_off() && push_outgoing(std::move(encoded))) wake_writer();
 }
 
 void Session::wake_writer() { write_signal_.cancel(); }
@@ -500,6 +545,18 @@ awaitable<void> Session::write_loop() {
   while (!closed_) {
     if (outgoing_.empty()) {
       if (closing_) break;
+      bool idle = false;
+      {
+        std::lock_guard lock(send_mutex_);
+        // Direct sends may start only once every handed-off answer is out;
+        // some may be waiting here for a post that has not run yet.
+        idle = handed_off_.empty();
+        writer_idle_ = idle;
+      }
+      if (!idle) {
+        adopt_handed_off();
+        continue;
+      }
       write_signal_.expires_at(Clock::time_point::max());
       co_await write_signal_.async_wait(kTuple);
       continue;
@@ -528,6 +585,11 @@ awaitable<void> Session::write_loop() {
 void Session::close_now() {
   if (closed_) return;
   closed_ = true;
+  {
+    std::lock_guard lock(send_mutex_);  // waits out a direct send in progress
+    writer_idle_ = false;
+    handed_off_.clear();
+  }
   stop_reading();
   boost::system::error_code ec;
   socket_.shutdown(asio::ip::tcp::socket::shutdown_both, ec);

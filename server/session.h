@@ -49,8 +49,19 @@
 
 namespace vlp::server {
 
-// Bytes read from the socket at a time; bodies that fit are parsed in place.
-inline constexpr std::size_t kReadBufferBytes = 8192;
+// A session's read buffer starts at kInitialReadBufferBytes, so idle
+// connections stay cheap, and grows (once) to hold twice the largest message
+// its client has sent, up to kMaxReadBufferBytes: a robot's frame of crops
+// and the samples riding with it then come in one read and are parsed in
+// place. Larger bodies (map uploads) are read into a buffer of their own.
+inline constexpr std::size_t kInitialReadBufferBytes = 8192;
+inline constexpr std::size_t kMaxReadBufferBytes = 256 * 1024;
+// The kernel's send buffer per connection. Answers are a few hundred bytes
+// at the robot's frame rate, so this holds seconds of them; a client that
+// stops reading then fills it and the session's own bounded queue (below)
+// takes over, instead of the kernel growing the buffer to megabytes per
+// connection on its own.
+inline constexpr int kSocketSendBufferBytes = 64 * 1024;
 // Outgoing messages (and bytes) a session may have queued before its client
 // counts as not reading.
 inline constexpr std::size_t kMaxOutgoingMessages = 4096;
@@ -102,7 +113,12 @@ class Session : public SessionHandle, public ReplySink, public std::enable_share
   void refuse_hello(const Refusal& refusal);
 
   void send_refusal(const Refusal& refusal);
+  // Queues a message for the writer, after any answers handed off before it.
   void enqueue(std::vector<std::uint8_t> encoded);
+  // Moves handed_off_ into outgoing_; false if the session is (now) closed.
+  bool adopt_handed_off();
+  // Appends to outgoing_, or closes a client that is not reading; false if closed.
+  bool push_outgoing(std::vector<std::uint8_t> encoded);
   // Queues a last message, stops reading and closes once it is written.
   void close_after(std::vector<std::uint8_t> last);
   void stop_reading();
@@ -138,6 +154,20 @@ class Session : public SessionHandle, public ReplySink, public std::enable_share
   std::shared_ptr<RobotPipeline> pipeline_;          // positioning sessions
   std::shared_ptr<SurveyPipeline> survey_pipeline_;  // survey sessions
   bool pipeline_finished_ = false;
+
+  // Answers from the worker pool go straight to the socket (one non-blocking
+  // send on the worker) while the writer has nothing queued, in flight or
+  // handed off, instead of a hand-over to the I/O thread per answer. Anything
+  // else joins handed_off_ (in the order deliver() was called, a partly sent
+  // answer's rest first) and reaches outgoing_ on the strand. send_mutex_
+  // orders the two: enqueue() and close_now() clear writer_idle_ under it
+  // before queueing or closing, and the writer sets it only with nothing
+  // handed off, so answers leave whole and in order, and a direct send never
+  // touches a closed (and maybe reused) descriptor.
+  std::mutex send_mutex_;
+  bool writer_idle_ = false;                               // guarded by send_mutex_
+  std::vector<std::vector<std::uint8_t>> handed_off_;      // guarded by send_mutex_
+  int native_socket_ = -1;    // set in start(), before any answer can exist
 
   // Written once at the handshake (strand), read by describe() from any thread.
   mutable std::mutex info_mutex_;

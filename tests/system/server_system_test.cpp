@@ -61,9 +61,13 @@ struct Received {
 // read deadline. Not thread-safe.
 class RawClient {
  public:
-  explicit RawClient(std::uint16_t port) : socket_(io_) {
+  // receive_buffer_bytes > 0: a small socket receive buffer (set before
+  // connecting, so the window starts small), for a client slow to read.
+  explicit RawClient(std::uint16_t port, int receive_buffer_bytes = 0) : socket_(io_) {
     boost::system::error_code ec;
-    socket_.connect({asio::ip::address_v4::loopback(), port}, ec);
+    socket_.open(asio::ip::tcp::v4(), ec);
+    if (!ec && receive_buffer_bytes > 0) socket_.set_option(asio::socket_base::receive_buffer_size(receive_buffer_bytes), ec);
+    if (!ec) socket_.connect({asio::ip::address_v4::loopback(), port}, ec);
     connected_ = !ec;
   }
   bool connected() const { return connected_; }
@@ -230,8 +234,8 @@ class ServerSystemTest : public ::testing::Test {
 
   // Connects and handshakes; the HelloReply must be OK.
   static std::unique_ptr<RawClient> robot(std::uint16_t port, const std::string& robot_id,
-                                          v1::HelloReply* reply_out = nullptr) {
-    auto client = std::make_unique<RawClient>(port);
+                                          v1::HelloReply* reply_out = nullptr, int receive_buffer_bytes = 0) {
+    auto client = std::make_unique<RawClient>(port, receive_buffer_bytes);
     EXPECT_TRUE(client->connected());
     EXPECT_TRUE(client->send(MessageType::kHello, hello(robot_id, recording_->meta.building)));
     const auto r = client->read();
@@ -566,6 +570,53 @@ TEST_F(ServerSystemTest, SimulatedCropGivesTheRenderedPosition) {
     ++positions;
   }
   EXPECT_GE(positions, 1) << "at least one VLP fix from the simulated crops";
+}
+
+// Answers normally leave on the worker that made them; once the client's
+// socket is full they must queue behind the rest of a partly sent answer,
+// whole and in order, and go when the client reads again.
+TEST_F(ServerSystemTest, AnswersToASlowReaderArriveWholeAndInOrder) {
+  auto client = robot(server_->port(), "slow-reader", nullptr, 2048);
+  ASSERT_TRUE(client);
+  constexpr std::uint64_t kSent = 4000;  // answers far beyond both socket buffers
+  TimeNs t = 1'000'000'000;
+  for (std::uint64_t id = 1; id <= kSent; ++id, t += 10'000'000) {
+    ASSERT_TRUE(client->send(MessageType::kYaw, yaw(t - 1'000'000, 0.1)));
+    ASSERT_TRUE(client->send(MessageType::kFrame, empty_frame(id, t)));
+  }
+  ASSERT_TRUE(client->send(MessageType::kYaw, yaw(t, 0.1)));
+  std::this_thread::sleep_for(500ms);  // the server answers into a full socket meanwhile
+  // Every frame gets one answer: its NoFix (in frame order) or, where the
+  // robot outran the decoder, FRAME_DROPPED.
+  std::vector<int> answers(kSent + 1, 0);
+  std::uint64_t last_no_fix = 0, no_fixes = 0, received = 0;
+  while (received < kSent) {
+    const auto r = client->read();
+    ASSERT_TRUE(r) << "after " << received << " answers";
+    ++received;
+    std::uint64_t id = 0;
+    if (r->type == MessageType::kError) {
+      const auto e = parse_as<v1::Error>(*r);
+      ASSERT_TRUE(e && e->code() == v1::RESULT_CODE_FRAME_DROPPED) << describe(r);
+      id = e->frame_id();
+    } else {
+      ASSERT_EQ(r->type, MessageType::kNoFix) << describe(r);
+      const auto no_fix = parse_as<v1::NoFix>(*r);
+      ASSERT_TRUE(no_fix);
+      id = no_fix->frame_id();
+      EXPECT_GT(id, last_no_fix) << "answers out of frame order";
+      last_no_fix = id;
+      ++no_fixes;
+    }
+    ASSERT_TRUE(id >= 1 && id <= kSent) << describe(r);
+    EXPECT_EQ(++answers[id], 1) << "frame " << id << " answered twice";
+  }
+  EXPECT_GE(no_fixes, 100u);
+  // The session is still in step: the next frame is answered at once.
+  Streamer more;
+  more.next_id = kSent + 1;
+  more.t_ns = t + 100'000'000;
+  EXPECT_TRUE(served(*client, more));
 }
 
 TEST_F(ServerSystemTest, MapUploadWhileStreamingSwitchesTheSessionToTheNewVersion) {

@@ -247,6 +247,11 @@ int main(int argc, char** argv) {
   std::printf("latency frame->answer: p50 %.2f ms, p99 %.2f ms, max %.2f ms (%zu samples)\n",
               percentile_ms(sorted, 0.5), percentile_ms(sorted, 0.99), sorted.empty() ? 0.0 : sorted.back() * 1e-3,
               sorted.size());
+  std::vector<std::uint32_t> server_sorted = stats.server_latencies_us;
+  std::sort(server_sorted.begin(), server_sorted.end());
+  std::printf("  of which in the server (frame read -> answer queued): p50 %.2f ms, p99 %.2f ms, max %.2f ms\n",
+              percentile_ms(server_sorted, 0.5), percentile_ms(server_sorted, 0.99),
+              server_sorted.empty() ? 0.0 : server_sorted.back() * 1e-3);
   if (server_before && server_after) {
     std::printf("server pid %d: CPU %.0f%% of one core, RSS %.1f MB (peak %.1f MB)\n", server_pid,
                 100.0 * (server_after->cpu_s - server_before->cpu_s) / window_s, server_after->rss_kib / 1024.0,

@@ -131,6 +131,7 @@ awaitable<void> read_replies(tcp::socket& socket, Shared& shared, const Prepared
         v1::Position position;
         if (!position.ParseFromArray(body.data(), static_cast<int>(body.size()))) break;
         record(position.frame_id());
+        if (stats.recording) stats.server_latencies_us.push_back(static_cast<std::uint32_t>(position.processing_ns() / 1000));
         if (position.source() == v1::POSITION_SOURCE_VLP) {
           ++stats.positions_vlp;
           const double error = std::hypot(position.x_m() - stop.truth.x_m, position.y_m() - stop.truth.y_m);

@@ -31,6 +31,9 @@ struct LoadStats {
   std::uint64_t connect_failures = 0;
   double max_position_error_m = 0.0;
   std::vector<std::uint32_t> latencies_us;  // frame sent -> answer received, after warm-up
+  // The server's own part of it (Position.processing_ns: frame read ->
+  // answer queued), so a slow figure can be told apart from a slow generator.
+  std::vector<std::uint32_t> server_latencies_us;
   bool recording = false;                   // false during warm-up
 };
 
