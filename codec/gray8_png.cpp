@@ -8,9 +8,7 @@
 #include <memory>
 #include <string>
 
-#if defined(__SSE2__)
-#include <emmintrin.h>
-#endif
+#include "codec/sub_filter.h"
 
 namespace vlp::codec_detail {
 namespace {
@@ -140,39 +138,13 @@ std::uint8_t paeth_predictor(int a, int b, int c) {
   return static_cast<std::uint8_t>(pb <= pc ? b : c);
 }
 
-// Sub: each byte plus the one decoded before it, a running sum (mod 256)
-// along the row, what robots' encoders write. Serial byte by byte; with
-// SSE2 (every x86-64) 16 bytes at a time as a log-step prefix sum, several
-// times faster on a crop's short rows.
-void unfilter_sub(const std::uint8_t* in, std::uint8_t* out, std::size_t width) {
-  std::size_t x = 0;
-#if defined(__SSE2__)
-  __m128i carry = _mm_setzero_si128();  // the last decoded byte, in every lane
-  for (; x + 16 <= width; x += 16) {
-    __m128i v = _mm_loadu_si128(reinterpret_cast<const __m128i*>(in + x));
-    v = _mm_add_epi8(v, _mm_slli_si128(v, 1));
-    v = _mm_add_epi8(v, _mm_slli_si128(v, 2));
-    v = _mm_add_epi8(v, _mm_slli_si128(v, 4));
-    v = _mm_add_epi8(v, _mm_slli_si128(v, 8));
-    v = _mm_add_epi8(v, carry);
-    _mm_storeu_si128(reinterpret_cast<__m128i*>(out + x), v);
-    __m128i last = _mm_srli_si128(v, 15);
-    last = _mm_unpacklo_epi8(last, last);
-    last = _mm_unpacklo_epi16(last, last);
-    carry = _mm_shuffle_epi32(last, 0);
-  }
-#endif
-  std::uint8_t left = x > 0 ? out[x - 1] : 0;
-  for (; x < width; ++x) out[x] = left = static_cast<std::uint8_t>(in[x] + left);
-}
-
 // Undoes one row's filter (one byte per pixel): `up` is the row above,
 // already unfiltered, or null for the first row (the spec's row of zeros).
 void unfilter_row(std::uint8_t filter, const std::uint8_t* in, const std::uint8_t* up, std::uint8_t* out,
                   std::size_t width) {
   switch (filter) {
     case kNone: std::memcpy(out, in, width); return;
-    case kSub: unfilter_sub(in, out, width); return;
+    case kSub: undo_sub_filter(in, out, width); return;
     case kUp:
       if (up == nullptr) {
         std::memcpy(out, in, width);
@@ -270,8 +242,7 @@ Expected<std::vector<std::uint8_t>> encode_gray8_png(const GrayImageView& image,
     const std::uint8_t* in = image.row(static_cast<int>(y));
     std::uint8_t* out = &filtered[y * row_bytes];
     out[0] = kSub;
-    out[1] = in[0];
-    for (std::size_t x = 1; x < width; ++x) out[1 + x] = static_cast<std::uint8_t>(in[x] - in[x - 1]);
+    apply_sub_filter(in, out + 1, width);
   }
 
   libdeflate_compressor* compressor = thread_compressor(compression_level);

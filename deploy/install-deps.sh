@@ -7,7 +7,7 @@ packages=(
   build-essential cmake ninja-build pkg-config git
   libboost1.81-dev
   libprotobuf-dev protobuf-compiler
-  libopencv-dev libdeflate-dev libpng-dev
+  libopencv-dev libdeflate-dev libzstd-dev libpng-dev
   libeigen3-dev
   libsqlite3-dev sqlite3
   libcli11-dev libspdlog-dev nlohmann-json3-dev

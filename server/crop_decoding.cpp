@@ -4,6 +4,7 @@
 #include <string>
 
 #include "codec/png_codec.h"
+#include "codec/zstd_gray8.h"
 
 namespace vlp::server {
 
@@ -31,8 +32,11 @@ std::variant<DecodedCrops, Refusal> decode_crops(const v1::Frame& frame, std::ui
       GrayImage image(width, height);
       std::memcpy(image.pixels.data(), bytes, image.pixels.size());
       out.images.push_back(std::move(image));
-    } else if (crop.encoding() == v1::IMAGE_ENCODING_PNG) {
-      Expected<GrayImage> image = decode_png_gray8({bytes, crop.data().size()}, limits);
+    } else if (crop.encoding() == v1::IMAGE_ENCODING_PNG || crop.encoding() == v1::IMAGE_ENCODING_GRAY8_SUB_ZSTD) {
+      const std::span<const std::uint8_t> data{bytes, crop.data().size()};
+      Expected<GrayImage> image = crop.encoding() == v1::IMAGE_ENCODING_PNG
+                                      ? decode_png_gray8(data, limits)
+                                      : decode_zstd_gray8(data, width, height, limits);
       if (!image) {
         const bool too_large = image.error().code == ErrorCode::kLimitExceeded;
         return Refusal{too_large ? v1::RESULT_CODE_IMAGE_TOO_LARGE : v1::RESULT_CODE_BAD_IMAGE,

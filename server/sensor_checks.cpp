@@ -4,6 +4,7 @@
 #include <string>
 
 #include "codec/png_header.h"
+#include "codec/zstd_gray8.h"
 
 namespace vlp::server {
 namespace {
@@ -110,9 +111,22 @@ std::optional<Refusal> SensorStreamChecks::check_frame(const v1::Frame& frame) {
         }
         break;
       }
+      case v1::IMAGE_ENCODING_GRAY8_SUB_ZSTD: {
+        const auto* bytes = reinterpret_cast<const std::uint8_t*>(crop.data().data());
+        Expected<std::uint64_t> stated = zstd_gray8_stated_bytes({bytes, crop.data().size()});
+        if (!stated) return refuse(v1::RESULT_CODE_BAD_IMAGE, name + ": " + stated.error().message, id);
+        if (*stated != pixels) {
+          return refuse(*stated > pixels ? v1::RESULT_CODE_IMAGE_TOO_LARGE : v1::RESULT_CODE_BAD_IMAGE,
+                        name + " zstd frame holds " + std::to_string(*stated) + " bytes, declared " +
+                            std::to_string(crop.width_px()) + "x" + std::to_string(crop.height_px()),
+                        id);
+        }
+        break;
+      }
       default:
         return refuse(v1::RESULT_CODE_BAD_IMAGE,
-                      name + " has image encoding " + std::to_string(crop.encoding()) + ", expected PNG or RAW_GRAY8",
+                      name + " has image encoding " + std::to_string(crop.encoding()) +
+                          ", expected PNG, RAW_GRAY8 or GRAY8_SUB_ZSTD",
                       id);
     }
   }

@@ -89,6 +89,12 @@ Result validate(const ClientConfig& config, std::string* message) {
   if (roi.png_compression_level < 0 || roi.png_compression_level > 9) {
     return fail(Result::kInvalidArgument, "roi.png_compression_level: outside 0..9", message);
   }
+  if (roi.crop_encoding != CropEncoding::kPng && roi.crop_encoding != CropEncoding::kGray8SubZstd) {
+    return fail(Result::kInvalidArgument, "roi.crop_encoding: not a CropEncoding", message);
+  }
+  if (roi.zstd_compression_level < 1 || roi.zstd_compression_level > 19) {
+    return fail(Result::kInvalidArgument, "roi.zstd_compression_level: outside 1..19", message);
+  }
   return Result::kOk;
 }
 

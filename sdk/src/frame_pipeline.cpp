@@ -5,6 +5,7 @@
 #include <utility>
 
 #include "codec/png_codec.h"
+#include "codec/zstd_gray8.h"
 
 namespace vlp::sdk::internal {
 
@@ -27,7 +28,9 @@ RoiExtractorConfig extractor_config(const RoiExtractionOptions& options) {
 FramePipeline::FramePipeline(const ClientConfig& config, const ServerLimits& limits,
                              FramePipelineCounters& counters, FrameSink frame_sink, RecordSink record_sink)
     : camera_(config.camera),
+      encoding_(config.roi.crop_encoding),
       png_level_(config.roi.png_compression_level),
+      zstd_level_(config.roi.zstd_compression_level),
       limits_(limits),
       counters_(counters),
       frame_sink_(std::move(frame_sink)),
@@ -140,9 +143,10 @@ void FramePipeline::process(FrameJob& job) {
       counters_.crops_skipped.fetch_add(1, std::memory_order_relaxed);
       continue;
     }
-    auto png = encode_png_gray8(GrayImageView{crop.pixels.data(), crop.width_px, crop.height_px, crop.width_px},
-                                png_level_);
-    if (!png.ok()) {
+    const GrayImageView view{crop.pixels.data(), crop.width_px, crop.height_px, crop.width_px};
+    const bool zstd = encoding_ == CropEncoding::kGray8SubZstd;
+    auto wire = zstd ? encode_zstd_gray8(view, zstd_level_) : encode_png_gray8(view, png_level_);
+    if (!wire.ok()) {
       counters_.encode_errors.fetch_add(1, std::memory_order_relaxed);
       continue;
     }
@@ -151,10 +155,20 @@ void FramePipeline::process(FrameJob& job) {
     out->set_roi_y(crop.roi_y_px);
     out->set_width_px(static_cast<std::uint32_t>(crop.width_px));
     out->set_height_px(static_cast<std::uint32_t>(crop.height_px));
-    out->set_encoding(vlp::v1::IMAGE_ENCODING_PNG);
-    out->set_data(png->data(), png->size());
+    out->set_encoding(zstd ? vlp::v1::IMAGE_ENCODING_GRAY8_SUB_ZSTD : vlp::v1::IMAGE_ENCODING_PNG);
+    out->set_data(wire->data(), wire->size());
     if (record_sink_) {
-      encoded.push_back(EncodedCrop{crop.roi_x_px, crop.roi_y_px, crop.width_px, crop.height_px, std::move(*png)});
+      // The recording format stores PNG (../shared/recording-format.md).
+      std::vector<std::uint8_t> png;
+      if (!zstd) {
+        png = std::move(*wire);
+      } else if (auto encoded_png = encode_png_gray8(view, png_level_); encoded_png.ok()) {
+        png = std::move(*encoded_png);
+      } else {
+        counters_.encode_errors.fetch_add(1, std::memory_order_relaxed);
+        continue;
+      }
+      encoded.push_back(EncodedCrop{crop.roi_x_px, crop.roi_y_px, crop.width_px, crop.height_px, std::move(png)});
     }
   }
 

@@ -48,7 +48,7 @@ struct EncodedCrop {
   int roi_y_px = 0;
   int width_px = 0;
   int height_px = 0;
-  std::vector<std::uint8_t> png;
+  std::vector<std::uint8_t> png;  // recordings store PNG whatever the wire carries
 };
 
 // The session limits the server announced; the pipeline keeps frames
@@ -89,7 +89,9 @@ class FramePipeline {
   void recycle(std::vector<std::uint8_t>&& buffer);
 
   const CameraIntrinsics camera_;
+  const CropEncoding encoding_;
   const int png_level_;
+  const int zstd_level_;
   const ServerLimits& limits_;
   FramePipelineCounters& counters_;
   FrameSink frame_sink_;

@@ -8,3 +8,6 @@ vlp_add_test(gray8_png_test SOURCES gray8_png_test.cpp LIBS vlp_codec PNG::PNG)
 # GCC 12 sees a possible null data() in copies of a std::vector it inlines
 # into the byte patching of png_test_util.h (a false positive).
 set_property(SOURCE gray8_png_test.cpp APPEND PROPERTY COMPILE_OPTIONS -Wno-null-dereference)
+# libzstd is linked here only to write frames the product's encoder never
+# does (no content size, no checksum).
+vlp_add_test(zstd_gray8_test SOURCES zstd_gray8_test.cpp LIBS vlp_codec PkgConfig::libzstd)

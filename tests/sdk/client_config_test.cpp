@@ -49,6 +49,12 @@ TEST(ClientConfig, EachBadFieldIsNamed) {
       {"roi.decimation", [](ClientConfig& c) { c.roi.decimation = 0; }, Result::kInvalidArgument},
       {"roi.png_compression_level", [](ClientConfig& c) { c.roi.png_compression_level = 10; },
        Result::kInvalidArgument},
+      {"roi.zstd_compression_level", [](ClientConfig& c) { c.roi.zstd_compression_level = 0; },
+       Result::kInvalidArgument},
+      {"roi.zstd_compression_level", [](ClientConfig& c) { c.roi.zstd_compression_level = 20; },
+       Result::kInvalidArgument},
+      {"roi.crop_encoding", [](ClientConfig& c) { c.roi.crop_encoding = static_cast<CropEncoding>(7); },
+       Result::kInvalidArgument},
   };
   for (const Case& c : cases) {
     ClientConfig config = valid_config();

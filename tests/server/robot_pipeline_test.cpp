@@ -59,8 +59,11 @@ v1::Yaw yaw_at(TimeNs t_ns, double yaw_rad) {
   return yaw;
 }
 
-TEST(RobotPipeline, FramesAndSamplesAreUsedInArrivalOrder) {
-  const Expected<loadgen::PreparedScene> scene = loadgen::prepare_scene(1, 1);
+// Both crop encodings robots may send go through the same pipeline.
+class RobotPipelineEncodings : public ::testing::TestWithParam<v1::ImageEncoding> {};
+
+TEST_P(RobotPipelineEncodings, FramesAndSamplesAreUsedInArrivalOrder) {
+  const Expected<loadgen::PreparedScene> scene = loadgen::prepare_scene(1, 1, GetParam());
   ASSERT_TRUE(scene) << scene.error().message;
   const loadgen::PreparedStop& stop = scene->stops.front();
 
@@ -126,6 +129,12 @@ TEST(RobotPipeline, FramesAndSamplesAreUsedInArrivalOrder) {
   lock.unlock();
   pool.join();
 }
+
+INSTANTIATE_TEST_SUITE_P(Crops, RobotPipelineEncodings,
+                         ::testing::Values(v1::IMAGE_ENCODING_PNG, v1::IMAGE_ENCODING_GRAY8_SUB_ZSTD),
+                         [](const ::testing::TestParamInfo<v1::ImageEncoding>& param_info) {
+                           return param_info.param == v1::IMAGE_ENCODING_PNG ? std::string("Png") : std::string("Zstd");
+                         });
 
 }  // namespace
 }  // namespace vlp::server

@@ -30,6 +30,8 @@
 #include <boost/asio/write.hpp>
 #include <gtest/gtest.h>
 
+#include "codec/png_codec.h"
+#include "codec/zstd_gray8.h"
 #include "proto/conversions.h"
 #include "proto/framing.h"
 #include "proto/result_codes.h"
@@ -482,6 +484,55 @@ TEST_F(ServerSystemTest, PngWithDamagedImageDataIsBadImage) {
   stream.next_id = 10;
   stream.t_ns = f.t_ns() + 1'000'000'000;
   EXPECT_TRUE(served(*bad, stream));
+}
+
+// The recording's frame with its crops re-encoded as GRAY8_SUB_ZSTD.
+v1::Frame as_zstd(v1::Frame frame) {
+  for (v1::Crop& crop : *frame.mutable_crops()) {
+    const auto* bytes = reinterpret_cast<const std::uint8_t*>(crop.data().data());
+    auto image = decode_png_gray8({bytes, crop.data().size()});
+    EXPECT_TRUE(image) << image.error().message;
+    auto encoded = encode_zstd_gray8(image->view());
+    EXPECT_TRUE(encoded) << encoded.error().message;
+    crop.set_encoding(v1::IMAGE_ENCODING_GRAY8_SUB_ZSTD);
+    crop.set_data(encoded->data(), encoded->size());
+  }
+  return frame;
+}
+
+TEST_F(ServerSystemTest, ZstdCropsAreServedAndDamagedOnesAreBadImage) {
+  auto robot_client = robot(server_->port(), "zstd-robot");
+  ASSERT_TRUE(robot_client);
+  const v1::Frame good = as_zstd(recording_frame(frame_groups().front(), 11));
+  ASSERT_GT(good.crops_size(), 0);
+  ASSERT_TRUE(robot_client->send(MessageType::kFrame, good));
+  const auto answer = robot_client->read();
+  ASSERT_TRUE(answer) << describe(answer);
+  EXPECT_TRUE(answer->type == MessageType::kPosition || answer->type == MessageType::kNoFix) << describe(answer);
+
+  // Header intact (the I/O thread's check passes), pixels damaged: the
+  // checksum catches it on the worker.
+  v1::Frame damaged = as_zstd(recording_frame(frame_groups().front(), 12));
+  damaged.set_t_ns(good.t_ns() + 1);
+  std::string& data = *damaged.mutable_crops(0)->mutable_data();
+  ASSERT_GT(data.size(), 100u);
+  for (std::size_t i = 40; i < data.size() - 20; i += 7) data[i] = static_cast<char>(data[i] ^ 0x5A);
+  ASSERT_TRUE(robot_client->send(MessageType::kFrame, damaged));
+  EXPECT_TRUE(expect_error(*robot_client, v1::RESULT_CODE_BAD_IMAGE, false, 12));
+
+  // A crop whose frame states more bytes than declared is the oversized
+  // image attack, refused on the I/O thread before anything is decoded.
+  v1::Frame larger = as_zstd(recording_frame(frame_groups().front(), 13));
+  larger.set_t_ns(good.t_ns() + 2);
+  v1::Crop* crop = larger.mutable_crops(0);
+  crop->set_height_px(crop->height_px() - 1);
+  ASSERT_TRUE(robot_client->send(MessageType::kFrame, larger));
+  EXPECT_TRUE(expect_error(*robot_client, v1::RESULT_CODE_IMAGE_TOO_LARGE, false, 13));
+
+  Streamer stream;
+  stream.next_id = 14;
+  stream.t_ns = good.t_ns() + 1'000'000'000;
+  EXPECT_TRUE(served(*robot_client, stream)) << "not fatal";
 }
 
 TEST_F(ServerSystemTest, OversizedCropIsImageTooLarge) {

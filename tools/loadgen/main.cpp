@@ -111,6 +111,7 @@ int main(int argc, char** argv) {
   std::uint32_t worker_threads = 0;
   bool spawn = false;
   bool upload = true;
+  std::string encoding = "zstd";  // the SDK's default (RoiExtractionOptions::crop_encoding)
   app.add_option("--server", server, "HOST:PORT of a running server");
   app.add_flag("--spawn-server", spawn, "start vlp-server on port 0 with a temporary database");
   app.add_option("--server-binary", server_binary, "vlp-server to spawn");
@@ -129,6 +130,8 @@ int main(int argc, char** argv) {
   app.add_option("--stops", stops, "pre-rendered robot poses")->check(CLI::Range(1, 65));
   app.add_option("--worker-threads", worker_threads, "spawned server's worker threads (0: one per core)");
   app.add_flag("!--no-upload", upload, "do not upload the map (it is already on the server)");
+  app.add_option("--encoding", encoding, "crop encoding: png or zstd (GRAY8_SUB_ZSTD)")
+      ->check(CLI::IsMember({"png", "zstd"}));
   CLI11_PARSE(app, argc, argv);
 
   // 1000+ sockets need more than the usual 1024 descriptors (the child inherits it).
@@ -139,14 +142,15 @@ int main(int argc, char** argv) {
   }
 
   const auto prepare_start = Clock::now();
-  Expected<PreparedScene> scene = prepare_scene(stops, 1);
+  Expected<PreparedScene> scene = prepare_scene(
+      stops, 1, encoding == "png" ? v1::IMAGE_ENCODING_PNG : v1::IMAGE_ENCODING_GRAY8_SUB_ZSTD);
   if (!scene) {
     std::cerr << "vlp-loadgen: " << scene.error().message << "\n";
     return 1;
   }
-  std::printf("scene: %zu stops, %zu LEDs, %dx%d sensor, %zu PNG bytes per frame, rendered in %.1f s\n",
+  std::printf("scene: %zu stops, %zu LEDs, %dx%d sensor, %zu %s bytes per frame, rendered in %.1f s\n",
               scene->stops.size(), scene->map.leds.size(), scene->camera.width_px, scene->camera.height_px,
-              scene->crop_bytes, std::chrono::duration<double>(Clock::now() - prepare_start).count());
+              scene->crop_bytes, encoding.c_str(), std::chrono::duration<double>(Clock::now() - prepare_start).count());
 
   std::optional<SpawnedServer> spawned;
   if (spawn) {

@@ -1,13 +1,17 @@
 #include "tools/loadgen/prepared_scene.h"
 
 #include "codec/png_codec.h"
+#include "codec/zstd_gray8.h"
 #include "core/roi_extractor.h"
 #include "sim/scenario.h"
 #include "sim/simulation.h"
 
 namespace vlp::loadgen {
 
-Expected<PreparedScene> prepare_scene(int stops, std::uint64_t seed) {
+Expected<PreparedScene> prepare_scene(int stops, std::uint64_t seed, v1::ImageEncoding encoding) {
+  if (encoding != v1::IMAGE_ENCODING_PNG && encoding != v1::IMAGE_ENCODING_GRAY8_SUB_ZSTD) {
+    return make_error(ErrorCode::kInvalidArgument, "crops are encoded as PNG or GRAY8_SUB_ZSTD");
+  }
   sim::ScenarioOptions options;
   options.seed = seed;
   // Five frames per stop in the grid scenario; one frame per stop is enough.
@@ -34,17 +38,18 @@ Expected<PreparedScene> prepare_scene(int stops, std::uint64_t seed) {
     stop.truth = spec->trajectory.pose_at(t_s);
     RoiExtractor extractor;  // what the SDK runs on board
     for (const Roi& box : extractor.extract(frame.image.view())) {
-      Expected<std::vector<std::uint8_t>> png =
-          encode_png_gray8(frame.image.view().crop(box.x_px, box.y_px, box.width_px, box.height_px));
-      if (!png) return png.error();
+      const GrayImageView view = frame.image.view().crop(box.x_px, box.y_px, box.width_px, box.height_px);
+      Expected<std::vector<std::uint8_t>> bytes =
+          encoding == v1::IMAGE_ENCODING_PNG ? encode_png_gray8(view) : encode_zstd_gray8(view);
+      if (!bytes) return bytes.error();
       v1::Crop crop;
       crop.set_roi_x(box.x_px);
       crop.set_roi_y(box.y_px);
       crop.set_width_px(static_cast<std::uint32_t>(box.width_px));
       crop.set_height_px(static_cast<std::uint32_t>(box.height_px));
-      crop.set_encoding(v1::IMAGE_ENCODING_PNG);
-      crop.set_data(png->data(), png->size());
-      total_bytes += png->size();
+      crop.set_encoding(encoding);
+      crop.set_data(bytes->data(), bytes->size());
+      total_bytes += bytes->size();
       stop.crops.push_back(std::move(crop));
     }
     if (!stop.crops.empty()) scene.stops.push_back(std::move(stop));

@@ -41,6 +41,12 @@ inline constexpr std::uint32_t kMaxBufferedSamplesLimit = 10'000;
 inline constexpr std::chrono::milliseconds kMaxSampleHoldLimit{1'000};
 inline constexpr std::size_t kMaxCropsPerFrame = 32;
 
+// How crops travel to the server (Crop.encoding, docs/protocol.md).
+enum class CropEncoding {
+  kPng,          // 8-bit gray PNG: any image tool reads it
+  kGray8SubZstd  // PNG's Sub-filtered rows in one zstd frame: ~7 % smaller, ~1.7x faster for the server
+};
+
 // The knobs of the on-board LED finder (core RoiExtractor). The defaults
 // suit the reference camera (2048x1536, LEDs of 10-20 cm at 2.5-3 m).
 struct RoiExtractionOptions {
@@ -51,7 +57,9 @@ struct RoiExtractionOptions {
   int max_rois = 8;                  // largest first, 1..32
   int margin_px = 6;                 // added around each light
   int tracking_window_px = 96;       // search window around last frame's lights
-  int png_compression_level = 1;     // zlib 0..9; 1 is fast and ~3x on crops
+  CropEncoding crop_encoding = CropEncoding::kGray8SubZstd;  // recordings store PNG either way
+  int png_compression_level = 1;   // zlib 0..9; 1 is fast and ~3x on crops (also the recording's PNGs)
+  int zstd_compression_level = 1;  // 1..19, for kGray8SubZstd; 1 is fast, higher gains little on noise
 };
 
 struct ClientConfig {
