@@ -105,7 +105,11 @@ awaitable<void> Session::read_loop() {
   // Reads at least `need` bytes past `begin` into the buffer; false on EOF or error.
   const auto fill = [&](std::size_t need) -> awaitable<bool> {
     while (end - begin < need) {
-      if (begin + need > buffer.size()) {
+      // Each read offers at least half the buffer: reading into a short
+      // tail would split a robot's frame over two or more recv calls.
+      if (begin == end) {
+        begin = end = 0;
+      } else if (begin + need > buffer.size() || buffer.size() - end < buffer.size() / 2) {
         std::memmove(buffer.data(), buffer.data() + begin, end - begin);
         end -= begin;
         begin = 0;
