@@ -14,6 +14,14 @@ const char* to_string(SyncPolicy policy) {
   return "?";
 }
 
+const char* to_string(CropEncoding encoding) {
+  switch (encoding) {
+    case CropEncoding::kPng: return "png";
+    case CropEncoding::kGray8SubZstd: return "gray8_sub_zstd";
+  }
+  return "?";
+}
+
 // The strings of the recording format's yaw.csv and positions.csv.
 const char* to_string(YawSource source) {
   switch (source) {

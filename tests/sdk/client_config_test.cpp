@@ -94,5 +94,11 @@ TEST(Endpoint, ParsesHostPortAndBracketedV6) {
   EXPECT_FALSE(internal::parse_endpoint("host:7x"));
 }
 
+TEST(ClientConfig, CropEncodingsHaveNames) {
+  EXPECT_STREQ(to_string(CropEncoding::kPng), "png");
+  EXPECT_STREQ(to_string(CropEncoding::kGray8SubZstd), "gray8_sub_zstd");
+  EXPECT_STREQ(to_string(static_cast<CropEncoding>(7)), "?");
+}
+
 }  // namespace
 }  // namespace vlp::sdk

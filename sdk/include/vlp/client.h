@@ -41,12 +41,6 @@ inline constexpr std::uint32_t kMaxBufferedSamplesLimit = 10'000;
 inline constexpr std::chrono::milliseconds kMaxSampleHoldLimit{1'000};
 inline constexpr std::size_t kMaxCropsPerFrame = 32;
 
-// How crops travel to the server (Crop.encoding, docs/protocol.md).
-enum class CropEncoding {
-  kPng,          // 8-bit gray PNG: any image tool reads it
-  kGray8SubZstd  // PNG's Sub-filtered rows in one zstd frame: ~7 % smaller, ~1.7x faster for the server
-};
-
 // The knobs of the on-board LED finder (core RoiExtractor). The defaults
 // suit the reference camera (2048x1536, LEDs of 10-20 cm at 2.5-3 m).
 struct RoiExtractionOptions {

@@ -71,7 +71,14 @@ enum class NoFixReason {
   kSurvey,  // survey session: the frame went into the building's survey (no position)
 };
 
+// How crops travel to the server (Crop.encoding, docs/protocol.md).
+enum class CropEncoding {
+  kPng,          // 8-bit gray PNG: any image tool reads it
+  kGray8SubZstd  // PNG's Sub-filtered rows in one zstd frame: ~7 % smaller, ~1.7x faster for the server
+};
+
 VLP_SDK_EXPORT const char* to_string(SyncPolicy policy);
+VLP_SDK_EXPORT const char* to_string(CropEncoding encoding);
 VLP_SDK_EXPORT const char* to_string(YawSource source);
 VLP_SDK_EXPORT const char* to_string(PositionSource source);
 VLP_SDK_EXPORT const char* to_string(NoFixReason reason);
