@@ -13,6 +13,16 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 
 option(VLP_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(VLP_SANITIZE_THREAD "Build with ThreadSanitizer (every target, generated code too)" OFF)
+if(VLP_SANITIZE AND VLP_SANITIZE_THREAD)
+  message(FATAL_ERROR "VLP_SANITIZE and VLP_SANITIZE_THREAD cannot be combined (ASan and TSan exclude each other)")
+endif()
+if(VLP_SANITIZE_THREAD)
+  # Everything built here is instrumented, so the only uninstrumented code
+  # is in Debian's libraries (protobuf, spdlog, sqlite, ...).
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=thread)
+endif()
 option(VLP_WERROR "Treat warnings as errors (CI turns this on)" OFF)
 option(VLP_BUILD_TESTS "Build unit, system and fuzz-regression tests" ON)
 option(VLP_BUILD_BENCHMARKS "Build Google Benchmark programs" ON)

@@ -23,6 +23,8 @@ vlp_add_test(sdk_loopback_test
 set(vlp_example_flags "")
 if(VLP_SANITIZE)
   set(vlp_example_flags "-fsanitize=address,undefined")
+elseif(VLP_SANITIZE_THREAD)
+  set(vlp_example_flags "-fsanitize=thread")
 endif()
 add_test(NAME sdk_install_and_find_package
   COMMAND ${CMAKE_COMMAND}
