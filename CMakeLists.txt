@@ -20,7 +20,9 @@ endif()
 if(VLP_SANITIZE_THREAD)
   # Everything built here is instrumented, so the only uninstrumented code
   # is in Debian's libraries (protobuf, spdlog, sqlite, ...).
-  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
+  # -Wno-tsan: GCC warns that TSan does not model the fences in Asio's
+  # std_fenced_block (its handlers are ordered by mutexes TSan does see).
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer -Wno-tsan)
   add_link_options(-fsanitize=thread)
 endif()
 option(VLP_WERROR "Treat warnings as errors (CI turns this on)" OFF)
