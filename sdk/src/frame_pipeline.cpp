@@ -159,16 +159,12 @@ void FramePipeline::process(FrameJob& job) {
     out->set_data(wire->data(), wire->size());
     if (record_sink_) {
       // The recording format stores PNG (../shared/recording-format.md).
-      std::vector<std::uint8_t> png;
-      if (!zstd) {
-        png = std::move(*wire);
-      } else if (auto encoded_png = encode_png_gray8(view, png_level_); encoded_png.ok()) {
-        png = std::move(*encoded_png);
+      auto png = zstd ? encode_png_gray8(view, png_level_) : std::move(wire);
+      if (png.ok()) {
+        encoded.push_back(EncodedCrop{crop.roi_x_px, crop.roi_y_px, crop.width_px, crop.height_px, std::move(*png)});
       } else {
         counters_.encode_errors.fetch_add(1, std::memory_order_relaxed);
-        continue;
       }
-      encoded.push_back(EncodedCrop{crop.roi_x_px, crop.roi_y_px, crop.width_px, crop.height_px, std::move(png)});
     }
   }
 
