@@ -2,3 +2,5 @@
 vlp_add_test(replay_end_to_end_test SOURCES replay_end_to_end_test.cpp LIBS vlp_eval_runner)
 # The calibration-draw yardstick of vlp-eval against hand-worked geometry.
 vlp_add_test(calibration_draw_test SOURCES calibration_draw_test.cpp LIBS vlp_eval_runner)
+# vlp-loadgen's late-answer bursts (how a run's misses are placed in time).
+vlp_add_test(late_answers_test SOURCES late_answers_test.cpp ${PROJECT_SOURCE_DIR}/tools/loadgen/late_answers.cpp)

@@ -31,6 +31,7 @@
 
 #include "proto/conversions.h"
 #include "proto/framing.h"
+#include "tools/loadgen/late_answers.h"
 #include "tools/loadgen/prepared_scene.h"
 #include "tools/loadgen/server_process.h"
 #include "tools/loadgen/simulated_robot.h"
@@ -83,6 +84,35 @@ double percentile_ms(std::vector<std::uint32_t>& sorted_us, double q) {
   return sorted_us[i] * 1e-3;
 }
 
+// How many answers were late and when their frames were sent (see
+// late_answers.h): tells a freeze of the machine from a server short of CPU.
+void print_late_answers(const LoadStats& stats, double late_ms) {
+  constexpr std::size_t kMaxBurstsShown = 8;
+  const LateAnswers late =
+      find_late_answers(stats.latencies_us, stats.sent_ms, static_cast<std::uint32_t>(late_ms * 1e3));
+  // percentile_ms(0.99) reads sorted[floor(0.99 (n - 1))]: the answers above that index may be late.
+  const std::size_t allowed =
+      late.samples == 0 ? 0 : (late.samples - 1) - static_cast<std::size_t>(0.99 * static_cast<double>(late.samples - 1));
+  std::printf("answers over %g ms: %zu of %zu (%.2f %%; a p99 under %g ms allows %zu), in %zu bursts\n", late_ms,
+              late.late, late.samples,
+              late.samples ? 100.0 * static_cast<double>(late.late) / static_cast<double>(late.samples) : 0.0, late_ms,
+              allowed, late.bursts.size());
+  for (const LateBurst& b : largest_bursts(late.bursts, kMaxBurstsShown)) {
+    std::printf("  sent %.1f-%.1f s: %zu answers, worst %.1f ms\n", b.first_window_ms * 1e-3, b.end_ms * 1e-3,
+                b.answers, b.worst_us * 1e-3);
+  }
+}
+
+bool write_latency_csv(const LoadStats& stats, const std::string& path) {
+  std::FILE* out = std::fopen(path.c_str(), "w");
+  if (!out) return false;
+  std::fprintf(out, "sent_ms,latency_us\n");
+  for (std::size_t i = 0; i < stats.latencies_us.size(); ++i) {
+    std::fprintf(out, "%u,%u\n", stats.sent_ms[i], stats.latencies_us[i]);
+  }
+  return std::fclose(out) == 0;
+}
+
 std::string default_server_binary() {
   std::error_code ec;
   const auto self = std::filesystem::read_symlink("/proc/self/exe", ec);
@@ -112,6 +142,8 @@ int main(int argc, char** argv) {
   bool spawn = false;
   bool upload = true;
   std::string encoding = "zstd";  // the SDK's default (RoiExtractionOptions::crop_encoding)
+  double late_ms = 20.0;
+  std::string latency_csv;
   app.add_option("--server", server, "HOST:PORT of a running server");
   app.add_flag("--spawn-server", spawn, "start vlp-server on port 0 with a temporary database");
   app.add_option("--server-binary", server_binary, "vlp-server to spawn");
@@ -132,6 +164,9 @@ int main(int argc, char** argv) {
   app.add_flag("!--no-upload", upload, "do not upload the map (it is already on the server)");
   app.add_option("--encoding", encoding, "crop encoding: png or zstd (GRAY8_SUB_ZSTD)")
       ->check(CLI::IsMember({"png", "zstd"}));
+  app.add_option("--late-ms", late_ms, "answers slower than this are counted and placed in time (the p99 target)")
+      ->check(CLI::Range(0.1, 10000.0));
+  app.add_option("--latency-csv", latency_csv, "write sent_ms,latency_us of every measured answer to this file");
   CLI11_PARSE(app, argc, argv);
 
   // 1000+ sockets need more than the usual 1024 descriptors (the child inherits it).
@@ -217,6 +252,7 @@ int main(int argc, char** argv) {
   window.async_wait([&](const boost::system::error_code&) {
     stats.recording = true;
     window_start = Clock::now();
+    stats.epoch = window_start;
     answers_before = stats.positions_vlp + stats.positions_odom + stats.no_fixes;
     if (server_pid > 0) {
       if (auto s = sample_process(server_pid)) server_before = *s;
@@ -256,6 +292,12 @@ int main(int argc, char** argv) {
   std::printf("  of which in the server (frame read -> answer queued): p50 %.2f ms, p99 %.2f ms, max %.2f ms\n",
               percentile_ms(server_sorted, 0.5), percentile_ms(server_sorted, 0.99),
               server_sorted.empty() ? 0.0 : server_sorted.back() * 1e-3);
+  print_late_answers(stats, late_ms);
+  if (!latency_csv.empty() && !write_latency_csv(stats, latency_csv)) {
+    std::fprintf(stderr, "vlp-loadgen: cannot write %s\n", latency_csv.c_str());
+    if (spawned) spawned->stop();
+    return 1;
+  }
   if (server_before && server_after) {
     std::printf("server pid %d: CPU %.0f%% of one core, RSS %.1f MB (peak %.1f MB)\n", server_pid,
                 100.0 * (server_after->cpu_s - server_before->cpu_s) / window_s, server_after->rss_kib / 1024.0,

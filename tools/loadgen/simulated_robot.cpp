@@ -1,5 +1,6 @@
 #include "tools/loadgen/simulated_robot.h"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstring>
@@ -122,9 +123,11 @@ awaitable<void> read_replies(tcp::socket& socket, Shared& shared, const Prepared
     const auto now = Clock::now();
     const auto record = [&](std::uint64_t frame_id) {
       if (!stats.recording) return;
-      const auto latency = now - shared.sent[frame_id % kSendRing];
+      const auto sent = shared.sent[frame_id % kSendRing];
       stats.latencies_us.push_back(
-          static_cast<std::uint32_t>(std::chrono::duration_cast<std::chrono::microseconds>(latency).count()));
+          static_cast<std::uint32_t>(std::chrono::duration_cast<std::chrono::microseconds>(now - sent).count()));
+      stats.sent_ms.push_back(static_cast<std::uint32_t>(
+          std::max<std::int64_t>(0, std::chrono::duration_cast<std::chrono::milliseconds>(sent - stats.epoch).count())));
     };
     switch (header->header.type) {
       case proto::MessageType::kPosition: {

@@ -31,6 +31,11 @@ struct LoadStats {
   std::uint64_t connect_failures = 0;
   double max_position_error_m = 0.0;
   std::vector<std::uint32_t> latencies_us;  // frame sent -> answer received, after warm-up
+  // When each of those frames was sent, in ms after `epoch` (same order), so
+  // late answers can be placed in time (a freeze of the machine shows up as
+  // one burst of them).
+  std::vector<std::uint32_t> sent_ms;
+  std::chrono::steady_clock::time_point epoch;
   // The server's own part of it (Position.processing_ns: frame read ->
   // answer queued), so a slow figure can be told apart from a slow generator.
   std::vector<std::uint32_t> server_latencies_us;
