@@ -137,6 +137,9 @@ v1::AdminReply handle_admin_request(const v1::AdminRequest& request, ServerConte
     case v1::AdminRequest::kSurveyFinish:
       answer_survey_finish(request.survey_finish(), context, reply);
       return reply;
+    case v1::AdminRequest::kSurveyDiscard:
+      answer_survey_discard(request.survey_discard(), context, reply);
+      return reply;
     case v1::AdminRequest::REQUEST_NOT_SET: break;
   }
   return fail(std::move(reply), v1::RESULT_CODE_INVALID_VALUE, "AdminRequest names no request");

@@ -62,14 +62,9 @@ Expected<calibration::SurveyOptions> finish_options(const v1::SurveyFinish& requ
   return options;
 }
 
-}  // namespace
-
-void answer_survey_status(const v1::SurveyStatusGet& request, ServerContext& context, v1::AdminReply& reply) {
-  std::shared_ptr<SurveyState> survey = find_survey(request.building(), "SurveyStatusGet", context, reply);
-  if (!survey) return;
-  const SurveyProgress p = survey->progress();
-  v1::SurveyStatus* out = reply.mutable_survey_status();
-  out->set_building(survey->building());
+void fill_survey_status(const SurveyState& survey, v1::SurveyStatus* out) {
+  const SurveyProgress p = survey.progress();
+  out->set_building(survey.building());
   out->set_frames(p.status.frames);
   out->set_detections(p.status.detections);
   out->set_leds_found(static_cast<std::uint32_t>(p.status.frequencies_hz.size()));
@@ -88,6 +83,29 @@ void answer_survey_status(const v1::SurveyStatusGet& request, ServerContext& con
   out->set_last_pose_t_ns(p.status.last_pose_t_ns);
   out->set_robot_id(p.robot_id);
   out->set_robot_connected(p.robot_connected);
+}
+
+}  // namespace
+
+void answer_survey_status(const v1::SurveyStatusGet& request, ServerContext& context, v1::AdminReply& reply) {
+  std::shared_ptr<SurveyState> survey = find_survey(request.building(), "SurveyStatusGet", context, reply);
+  if (!survey) return;
+  fill_survey_status(*survey, reply.mutable_survey_status());
+  reply.set_result(v1::RESULT_CODE_OK);
+}
+
+void answer_survey_discard(const v1::SurveyDiscard& request, ServerContext& context, v1::AdminReply& reply) {
+  std::shared_ptr<SurveyState> survey = find_survey(request.building(), "SurveyDiscard", context, reply);
+  if (!survey) return;
+  // Removed first: from here a new survey session starts a new survey.
+  // The status is read before end() detaches the robot, so the reply says
+  // whether it was still connected; from end() on its input is refused.
+  context.surveys.remove(survey);
+  fill_survey_status(*survey, reply.mutable_survey_status());
+  survey->end(SurveyState::Ending::kDiscarded);
+  const v1::SurveyStatus& s = reply.survey_status();
+  spdlog::info("admin: survey of '{}' (robot '{}') discarded with {} frames and {} SLAM poses", survey->building(),
+               survey->robot_id(), s.frames(), s.slam_poses());
   reply.set_result(v1::RESULT_CODE_OK);
 }
 
@@ -124,7 +142,7 @@ void answer_survey_finish(const v1::SurveyFinish& request, ServerContext& contex
     // Uploaded: the survey is done. A robot that is still connected keeps
     // its session, but its further input is refused as superseded.
     context.surveys.remove(survey);
-    survey->end();
+    survey->end(SurveyState::Ending::kUploaded);
     spdlog::info("admin: survey of '{}' finished and uploaded as version {} ({} LEDs)", request.building(), version,
                  result->map.leds.size());
   }

@@ -1,6 +1,6 @@
 #pragma once
 // The admin side of a survey: SurveyStatusGet (what the building's survey
-// has so far) and SurveyFinish (the solver of calibration/ over it, the same
+// has so far), SurveyDiscard (ends it without a map) and SurveyFinish (the solver of calibration/ over it, the same
 // call `vlp-admin calibrate` makes, with the same report and map file;
 // with upload the map becomes the building's next version through
 // store_and_publish and the survey ends). Runs on the worker pool, like
@@ -17,5 +17,9 @@ namespace vlp::server {
 // Each sets reply's result (and message), and on success its payload.
 void answer_survey_status(const v1::SurveyStatusGet& request, ServerContext& context, v1::AdminReply& reply);
 void answer_survey_finish(const v1::SurveyFinish& request, ServerContext& context, v1::AdminReply& reply);
+// Ends the survey without a map; the reply holds its last status.
+void answer_survey_discard(const v1::SurveyDiscard& request, ServerContext& context, v1::AdminReply& reply);
+// Ends the survey without a map; the reply holds its last status.
+void answer_survey_discard(const v1::SurveyDiscard& request, ServerContext& context, v1::AdminReply& reply);
 
 }  // namespace vlp::server

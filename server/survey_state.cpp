@@ -33,17 +33,17 @@ void SurveyState::detach(std::uint64_t session_id) {
   if (attached_session_ == session_id) attached_session_.reset();
 }
 
-void SurveyState::end() {
+void SurveyState::end(Ending why) {
   std::lock_guard lock(mutex_);
-  ended_ = true;
+  ended_ = why;
   attached_session_.reset();
 }
 
 Status SurveyState::check_attached(std::uint64_t session_id) const {
   if (ended_) {
-    return make_error(ErrorCode::kInvalidArgument, "the survey of '" + building_ +
-                                                       "' was finished and uploaded; a new survey session starts "
-                                                       "a new survey");
+    const char* how = *ended_ == Ending::kUploaded ? "finished and uploaded" : "discarded by an operator";
+    return make_error(ErrorCode::kInvalidArgument, "the survey of '" + building_ + "' was " + how +
+                                                       "; a new survey session starts a new survey");
   }
   if (attached_session_ == session_id) return Status::Ok();
   return make_error(ErrorCode::kInvalidArgument, "session " + std::to_string(session_id) +

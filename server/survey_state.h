@@ -62,8 +62,10 @@ class SurveyState {
   void attach(std::uint64_t session_id);
   // The session ended; a no-op if a newer one has taken over.
   void detach(std::uint64_t session_id);
-  // Finished and uploaded: all further input is refused.
-  void end();
+  // Why a survey ended, for the refusal its robot gets afterwards.
+  enum class Ending { kUploaded, kDiscarded };
+  // All further input is refused.
+  void end(Ending why);
 
   // Errors: a superseded session (kInvalidArgument), a pose not after the
   // previous one of this survey (kOutOfOrder, naming both times), the
@@ -89,7 +91,7 @@ class SurveyState {
   mutable std::mutex mutex_;
   calibration::SurveyAccumulator accumulator_;
   std::optional<std::uint64_t> attached_session_;
-  bool ended_ = false;
+  std::optional<Ending> ended_;
   std::optional<Eigen::Vector2d> last_counted_xy_m_;
   double distance_driven_m_ = 0.0;
 };

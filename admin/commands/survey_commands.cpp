@@ -1,9 +1,10 @@
-// vlp-admin survey status | finish: a survey streamed to the server by a
-// robot in a survey session (docs/calibration.md, "Streamed survey"). The
-// server holds the detections and SLAM poses; `status` shows what it has so
-// far, `finish` runs the same solver as `vlp-admin calibrate` on the server
-// and prints the same report; with --upload the map becomes the building's
-// next version, with -o it is written in the map-file format.
+// vlp-admin survey status | finish | discard: a survey streamed to the
+// server by a robot in a survey session (docs/calibration.md, "Streamed
+// survey"). The server holds the detections and SLAM poses; `status` shows
+// what it has so far, `finish` runs the same solver as `vlp-admin calibrate`
+// on the server and prints the same report; with --upload the map becomes
+// the building's next version, with -o it is written in the map-file
+// format. `discard` ends a survey without a map.
 #include <algorithm>
 #include <memory>
 #include <optional>
@@ -86,6 +87,22 @@ int status(CommandContext& ctx, const std::string& building) {
   return kExitOk;
 }
 
+int discard(CommandContext& ctx, const std::string& building) {
+  v1::AdminRequest request;
+  request.mutable_survey_discard()->set_building(building);
+  v1::AdminReply reply;
+  if (int code = call_server(ctx, request, &reply); code != kExitOk) return code;
+  const v1::SurveyStatus& s = reply.survey_status();
+  ctx.out << "discarded the survey of '" << s.building() << "' fed by robot '" << s.robot_id() << "': " << s.frames()
+          << " frames, " << s.detections() << " detections, " << s.slam_poses() << " SLAM poses, " << s.leds_found()
+          << " LEDs found\n";
+  if (s.robot_connected()) {
+    ctx.err << "vlp-admin: survey discard: robot '" << s.robot_id()
+            << "' was still connected; its further survey input is refused\n";
+  }
+  return kExitOk;
+}
+
 int finish(CommandContext& ctx, const FinishFlags& f) {
   if (f.height_option->count() == f.diameter_option->count()) {
     ctx.err << "vlp-admin: survey finish: give exactly one of --ceiling-height-m and --led-diameter-m\n";
@@ -151,13 +168,19 @@ int finish(CommandContext& ctx, const FinishFlags& f) {
 }  // namespace
 
 void register_survey_commands(CLI::App& app, CommandContext& ctx) {
-  CLI::App* survey = app.add_subcommand("survey", "a survey streamed to the server by a robot: status, finish");
+  CLI::App* survey =
+      app.add_subcommand("survey", "a survey streamed to the server by a robot: status, finish, discard");
   survey->require_subcommand(1);
 
   auto building = std::make_shared<std::string>();
   CLI::App* st = survey->add_subcommand("status", "frames, detections, pose coverage and LEDs found so far");
   st->add_option("BUILDING", *building, "building name")->required();
   st->callback([&ctx, building] { ctx.action = [&ctx, building] { return status(ctx, *building); }; });
+
+  auto discarded = std::make_shared<std::string>();
+  CLI::App* dis = survey->add_subcommand("discard", "end the survey without a map (its detections are dropped)");
+  dis->add_option("BUILDING", *discarded, "building name")->required();
+  dis->callback([&ctx, discarded] { ctx.action = [&ctx, discarded] { return discard(ctx, *discarded); }; });
 
   auto f = std::make_shared<FinishFlags>();
   CLI::App* fin = survey->add_subcommand(

@@ -351,6 +351,27 @@ TEST(SurveyStatus, PrintsCountsCoverageAndProvisionalLeds) {
   EXPECT_THAT(r.out, ContainsRegex("1 +1567.40"));
 }
 
+TEST(SurveyDiscard, SendsTheBuildingAndSaysWhatWasDropped) {
+  FakeServer server;
+  server.answer = [](const v1::AdminRequest&) { return survey_status_reply(); };
+  CliRun r = run({"survey", "discard", "lab-a"}, &server);
+  ASSERT_EQ(r.code, kExitOk) << r.err;
+  ASSERT_EQ(server.requests.size(), 1u);
+  ASSERT_TRUE(server.requests[0].has_survey_discard());
+  EXPECT_EQ(server.requests[0].survey_discard().building(), "lab-a");
+  EXPECT_THAT(r.out, HasSubstr("discarded the survey of 'lab-a' fed by robot 'r7': 300 frames, 280 detections, "
+                               "150 SLAM poses, 1 LEDs found"));
+  EXPECT_THAT(r.err, HasSubstr("robot 'r7' was still connected"));
+
+  server.answer = [](const v1::AdminRequest&) {
+    return refused(v1::RESULT_CODE_INVALID_VALUE, "no survey of building 'lab-b' is running on this server");
+  };
+  r = run({"survey", "discard", "lab-b"}, &server);
+  EXPECT_EQ(r.code, kExitRefused);
+  EXPECT_THAT(r.err, HasSubstr("no survey of building 'lab-b'"));
+  EXPECT_EQ(run({"survey", "discard"}, &server).code, kExitUsage);
+}
+
 TEST(SurveyFinish, SendsThePlacementAndWritesTheServersMapFile) {
   FakeServer server;
   server.answer = [](const v1::AdminRequest&) {

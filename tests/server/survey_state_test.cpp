@@ -82,10 +82,24 @@ TEST(SurveyState, ASupersededSessionIsRefused) {
   EXPECT_TRUE(survey->progress().robot_connected);
   EXPECT_TRUE(survey->add_frame(2, FrameObservation{5, {}, {}}).ok());
   EXPECT_EQ(survey->progress().status.frames, 1u);
-  survey->end();
+  survey->end(SurveyState::Ending::kUploaded);
   const Status ended = survey->add_frame(2, FrameObservation{6, {}, {}});
   ASSERT_FALSE(ended.ok());
-  EXPECT_NE(ended.error().message.find("finished"), std::string::npos) << ended.error().message;
+  EXPECT_NE(ended.error().message.find("finished and uploaded"), std::string::npos) << ended.error().message;
+  survey->attach(3);  // an ended survey takes no new session either
+  EXPECT_FALSE(survey->progress().robot_connected);
+}
+
+TEST(SurveyState, ADiscardedSurveyRefusesItsRobotAndSaysWhy) {
+  auto survey = make_survey();
+  survey->attach(1);
+  ASSERT_TRUE(survey->add_slam_pose(1, 1, Pose2{}).ok());
+  survey->end(SurveyState::Ending::kDiscarded);
+  EXPECT_FALSE(survey->progress().robot_connected);
+  const Status refused = survey->add_slam_pose(1, 2, Pose2{});
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.error().message.find("discarded by an operator"), std::string::npos) << refused.error().message;
+  EXPECT_EQ(survey->progress().status.poses, 1u) << "what it held stays readable for the reply";
 }
 
 TEST(SurveyState, DistanceDrivenIgnoresJitterAndCountsTheDrive) {

@@ -264,6 +264,54 @@ TEST_F(SurveyStreamTest, StreamedSurveyBecomesTheMapThatPositioningUses) {
   EXPECT_LT(errors_m[errors_m.size() / 2], 0.05) << "median position error with the surveyed map";
 }
 
+TEST_F(SurveyStreamTest, DiscardEndsTheSurveyAndAnyRobotMayStartANewOne) {
+  ServerProcess server(scratch_.path(), kToken);
+  ASSERT_GT(server.port(), 0);
+  auto first = connect(server.port(), "raw", "lab", v1::SESSION_MODE_SURVEY);
+  ASSERT_TRUE(first->send(MessageType::kSlamPose, pose(1'000'000'000, 0.0)));
+  ASSERT_TRUE(first->send(MessageType::kSlamPose, pose(2'000'000'000, 1.0)));
+  std::string poses;
+  for (int i = 0; i < 100 && poses != "2"; ++i) {
+    poses = table_value(run(server, {"survey", "status", "lab"}).out, "SLAM poses");
+    if (poses != "2") ::usleep(50'000);
+  }
+  ASSERT_EQ(poses, "2");
+
+  const AdminRun discarded = run(server, {"survey", "discard", "lab"});
+  ASSERT_EQ(discarded.code, 0) << discarded.err;
+  EXPECT_NE(discarded.out.find("discarded the survey of 'lab' fed by robot 'raw': 0 frames, 0 detections, 2 SLAM poses"),
+            std::string::npos)
+      << discarded.out;
+  EXPECT_NE(discarded.err.find("robot 'raw' was still connected"), std::string::npos) << discarded.err;
+  const AdminRun gone = run(server, {"survey", "status", "lab"});
+  EXPECT_EQ(gone.code, 4) << gone.out;
+  const AdminRun again = run(server, {"survey", "discard", "lab"});
+  EXPECT_EQ(again.code, 4);
+  EXPECT_NE(again.err.find("no survey of building 'lab'"), std::string::npos) << again.err;
+
+  // The robot that fed it is told, and its session goes on.
+  ASSERT_TRUE(first->send(MessageType::kSlamPose, pose(3'000'000'000, 2.0)));
+  auto e = first->next<v1::Error>(MessageType::kError);
+  ASSERT_TRUE(e.has_value());
+  EXPECT_EQ(e->code(), v1::RESULT_CODE_INVALID_VALUE);
+  EXPECT_FALSE(e->fatal());
+  EXPECT_NE(e->message().find("discarded by an operator"), std::string::npos) << e->message();
+
+  // Another robot (refused while the first one's survey ran) starts afresh.
+  auto second = connect(server.port(), "other", "lab", v1::SESSION_MODE_SURVEY);
+  ASSERT_TRUE(second->send(MessageType::kSlamPose, pose(500'000'000, 0.0)));  // earlier than the old track: new survey
+  std::string robot_line;
+  for (int i = 0; i < 100; ++i) {
+    const AdminRun status = run(server, {"survey", "status", "lab"});
+    if (status.code == 0 && table_value(status.out, "SLAM poses") == "1") {
+      robot_line = status.out;
+      break;
+    }
+    ::usleep(50'000);
+  }
+  EXPECT_NE(robot_line.find("fed by robot 'other' (connected)"), std::string::npos) << robot_line;
+}
+
 TEST_F(SurveyStreamTest, BadInputIsRefusedWithClearMessages) {
   ServerProcess server(scratch_.path(), kToken);
   ASSERT_GT(server.port(), 0);
