@@ -44,8 +44,13 @@ std::vector<Blob> find_blobs(const GrayImageView& image, std::uint8_t threshold,
   if (image.empty() || image.stride_bytes < image.width_px) return {};
 
   // Runs of bright pixels, joined 8-connected to the runs of the row above.
+  // A lit disc has a run or two per row: reserving that up front saves the
+  // vectors' doublings (measurable on the server, which runs this per crop).
   std::vector<Run> runs;
   std::vector<int> parent;
+  const auto expected_runs = static_cast<std::size_t>(std::min(2 * image.height_px, kMaxBlobRuns));
+  runs.reserve(expected_runs);
+  parent.reserve(expected_runs);
   int previous_begin = 0, previous_end = 0;  // runs of the row above
   for (int y = 0; y < image.height_px && static_cast<int>(runs.size()) < kMaxBlobRuns; ++y) {
     const std::uint8_t* row = image.row(y);
