@@ -20,6 +20,7 @@ set(vlp_server_sources
   survey_admin.cpp
   admin_handler.cpp
   session.cpp
+  io_loop.cpp
   server.cpp
 )
 add_library(vlp_server ${vlp_server_sources})

@@ -48,6 +48,8 @@ int main(int argc, char** argv) {
                           ->envname("VLP_ADMIN_TOKEN");
   auto* max_connections = app.add_option("--max-connections", flags.max_connections, "connection cap");
   auto* workers = app.add_option("--worker-threads", flags.worker_threads, "decode/solve threads (0: one per core)");
+  auto* io_batch = app.add_option("--io-batch-window-us", flags.io_batch_window_us,
+                                  "I/O thread's wait after a busy pass, so one wake-up serves many writes (0: off)");
   auto* policy = app.add_option("--sync-policy", sync_policy, "default sync policy: filter, latest, interpolate");
   auto* idle = app.add_option("--idle-timeout-ms", flags.limits.idle_timeout_ms, "close silent connections after");
   auto* in_flight = app.add_option("--max-frames-in-flight", flags.limits.max_frames_in_flight,
@@ -87,6 +89,7 @@ int main(int argc, char** argv) {
   if (given(admin_token)) config.admin_token = flags.admin_token;
   if (given(max_connections)) config.max_connections = flags.max_connections;
   if (given(workers)) config.worker_threads = flags.worker_threads;
+  if (given(io_batch)) config.io_batch_window_us = flags.io_batch_window_us;
   if (given(idle)) config.limits.idle_timeout_ms = flags.limits.idle_timeout_ms;
   if (given(in_flight)) config.limits.max_frames_in_flight = flags.limits.max_frames_in_flight;
   if (given(message_bytes)) config.limits.max_message_bytes = flags.limits.max_message_bytes;

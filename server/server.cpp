@@ -8,6 +8,7 @@
 #include <boost/asio/write.hpp>
 #include <spdlog/spdlog.h>
 
+#include "server/io_loop.h"
 #include "server/metrics_http.h"
 #include "server/run_on_pool.h"
 #include "server/session.h"
@@ -85,7 +86,9 @@ Status Server::start() {
   }
   asio::co_spawn(io_, accept_loop(), log_failure("accept loop"));
   asio::co_spawn(io_, map_poll_loop(), log_failure("map poll"));
-  io_thread_ = std::thread([this] { io_.run(); });
+  io_thread_ = std::thread([this] {
+    run_io_loop(io_, std::chrono::microseconds(context_->config.io_batch_window_us));
+  });
   return Status::Ok();
 }
 

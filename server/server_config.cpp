@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "proto/framing.h"
+#include "server/io_loop.h"
 
 namespace vlp::server {
 namespace {
@@ -90,6 +91,7 @@ Status validate(const ServerConfig& config) {
   if (Status s = check_range("limits.idle_timeout_ms", l.idle_timeout_ms, 100, 3'600'000); !s) return s;
   if (Status s = check_range("max_connections", config.max_connections, 1, kMaxConfigurableConnections); !s) return s;
   if (Status s = check_range("worker_threads", config.worker_threads, 0, kMaxWorkerThreads); !s) return s;
+  if (Status s = check_range("io_batch_window_us", config.io_batch_window_us, 0, kMaxIoBatchWindow.count()); !s) return s;
   if (Status s = check_range("hint_radius_mm", config.hint_radius_mm, 0, 100'000); !s) return s;
   if (Status s = check_range("hint_max_age_ms", config.hint_max_age_ms, 0, 60'000); !s) return s;
   if (Status s = check_range("map_poll_interval_ms", config.map_poll_interval_ms, 50, 3'600'000); !s) return s;
@@ -108,7 +110,7 @@ Expected<ServerConfig> parse_server_config_json(std::string_view json_text, Serv
   VLP_RETURN_IF_ERROR(reject_unknown_keys(
       root,
       {"listen_address", "port", "data_dir", "database_path", "metrics_address", "metrics_port",
-       "robot_token", "admin_token", "limits", "max_connections", "worker_threads", "default_sync_policy",
+       "robot_token", "admin_token", "limits", "max_connections", "worker_threads", "io_batch_window_us", "default_sync_policy",
        "hint_radius_mm", "hint_max_age_ms", "map_poll_interval_ms", "shutdown_grace_ms", "body_timeout_ms", "log_level"},
       ""));
   ServerConfig c = std::move(base);
@@ -125,6 +127,7 @@ Expected<ServerConfig> parse_server_config_json(std::string_view json_text, Serv
   VLP_RETURN_IF_ERROR(read_string(root, "admin_token", "", c.admin_token));
   VLP_RETURN_IF_ERROR(read_unsigned(root, "max_connections", "", c.max_connections));
   VLP_RETURN_IF_ERROR(read_unsigned(root, "worker_threads", "", c.worker_threads));
+  VLP_RETURN_IF_ERROR(read_unsigned(root, "io_batch_window_us", "", c.io_batch_window_us));
   VLP_RETURN_IF_ERROR(read_unsigned(root, "hint_radius_mm", "", c.hint_radius_mm));
   VLP_RETURN_IF_ERROR(read_unsigned(root, "hint_max_age_ms", "", c.hint_max_age_ms));
   VLP_RETURN_IF_ERROR(read_unsigned(root, "map_poll_interval_ms", "", c.map_poll_interval_ms));

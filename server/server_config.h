@@ -52,6 +52,10 @@ struct ServerConfig {
   std::uint32_t max_connections = 2000;
   // 0 = one per core.
   std::uint32_t worker_threads = 0;
+  // After a pass over ready I/O, the I/O thread waits this long before it
+  // looks again, so one wake-up serves many robots' writes (server/
+  // io_loop.h); 0 wakes it for every write. Adds up to this to an answer.
+  std::uint32_t io_batch_window_us = 1000;
   SyncPolicy default_sync_policy = SyncPolicy::kInterpolate;
   // Identification near the robot's last VLP fix: only LEDs within
   // hint_radius_mm of it are candidates, which tells apart LEDs that reuse a

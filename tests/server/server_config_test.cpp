@@ -1,5 +1,7 @@
 #include "server/server_config.h"
 
+#include "server/io_loop.h"
+
 #include <gtest/gtest.h>
 
 namespace vlp::server {
@@ -39,6 +41,20 @@ TEST(ServerConfig, ValidateRefusesOutOfRangeLimitsAndEmptyAdminToken) {
   EXPECT_FALSE(validate(c).ok());
   c.limits.max_frames_in_flight = kMaxConfigurableFramesInFlight + 1;
   EXPECT_FALSE(validate(c).ok());
+}
+
+TEST(ServerConfig, IoBatchWindowIsReadAndBounded) {
+  EXPECT_EQ(ServerConfig{}.io_batch_window_us, 1000u);
+  Expected<ServerConfig> c = parse_server_config_json(R"({"admin_token": "a", "io_batch_window_us": 0})");
+  ASSERT_TRUE(c.ok()) << c.error().message;
+  EXPECT_EQ(c->io_batch_window_us, 0u);
+  EXPECT_TRUE(validate(*c).ok());
+  c->io_batch_window_us = static_cast<std::uint32_t>(kMaxIoBatchWindow.count());
+  EXPECT_TRUE(validate(*c).ok());
+  c->io_batch_window_us += 1;
+  const Status over = validate(*c);
+  ASSERT_FALSE(over.ok());
+  EXPECT_NE(over.error().message.find("io_batch_window_us"), std::string::npos) << over.error().message;
 }
 
 }  // namespace

@@ -20,6 +20,7 @@
 #include <iostream>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 #include <boost/asio/co_spawn.hpp>
@@ -139,6 +140,7 @@ int main(int argc, char** argv) {
   int stops = 8;
   int server_pid = 0;
   std::uint32_t worker_threads = 0;
+  std::vector<std::string> server_args;
   bool spawn = false;
   bool upload = true;
   std::string encoding = "zstd";  // the SDK's default (RoiExtractionOptions::crop_encoding)
@@ -161,6 +163,8 @@ int main(int argc, char** argv) {
   app.add_option("--warmup-s", warmup_s, "seconds before measuring")->check(CLI::Range(0.0, 60.0));
   app.add_option("--stops", stops, "pre-rendered robot poses")->check(CLI::Range(1, 65));
   app.add_option("--worker-threads", worker_threads, "spawned server's worker threads (0: one per core)");
+  app.add_option("--server-arg", server_args, "extra flag for the spawned server (repeatable), e.g. --server-arg=--io-batch-window-us=0")
+      ->allow_extra_args(false);
   app.add_flag("!--no-upload", upload, "do not upload the map (it is already on the server)");
   app.add_option("--encoding", encoding, "crop encoding: png or zstd (GRAY8_SUB_ZSTD)")
       ->check(CLI::IsMember({"png", "zstd"}));
@@ -190,7 +194,7 @@ int main(int argc, char** argv) {
   std::optional<SpawnedServer> spawned;
   if (spawn) {
     const auto connections = static_cast<std::uint32_t>(robots + idle_connections + 100);
-    Expected<SpawnedServer> started = SpawnedServer::start(server_binary, admin_token, connections, worker_threads);
+    Expected<SpawnedServer> started = SpawnedServer::start(server_binary, admin_token, connections, worker_threads, server_args);
     if (!started) {
       std::cerr << "vlp-loadgen: " << started.error().message << "\n";
       return 1;

@@ -35,7 +35,8 @@ Expected<ProcessSample> sample_process(pid_t pid) {
 }
 
 Expected<SpawnedServer> SpawnedServer::start(const std::string& binary, const std::string& admin_token,
-                                             std::uint32_t max_connections, std::uint32_t worker_threads) {
+                                             std::uint32_t max_connections, std::uint32_t worker_threads,
+                                             const std::vector<std::string>& extra_args) {
   char pattern[] = "/tmp/vlp-loadgen-XXXXXX";
   if (mkdtemp(pattern) == nullptr) return make_error(ErrorCode::kIoError, "mkdtemp failed");
   SpawnedServer server;
@@ -45,15 +46,21 @@ Expected<SpawnedServer> SpawnedServer::start(const std::string& binary, const st
   const std::string database = server.temp_dir_ + "/maps.db";
   const std::string connections = std::to_string(max_connections);
   const std::string workers = std::to_string(worker_threads);
+  // argv built before fork(): the child only execs.
+  std::vector<const char*> argv = {binary.c_str(),  "--port",          "0",
+                                   "--listen",      "127.0.0.1",       "--database",
+                                   database.c_str(), "--admin-token",  admin_token.c_str(),
+                                   "--max-connections", connections.c_str(), "--worker-threads",
+                                   workers.c_str(), "--log-level",     "warn"};
+  for (const std::string& arg : extra_args) argv.push_back(arg.c_str());
+  argv.push_back(nullptr);
   const pid_t pid = fork();
   if (pid < 0) return make_error(ErrorCode::kIoError, "fork failed");
   if (pid == 0) {
     dup2(pipe_fds[1], STDOUT_FILENO);
     close(pipe_fds[0]);
     close(pipe_fds[1]);
-    execl(binary.c_str(), binary.c_str(), "--port", "0", "--listen", "127.0.0.1", "--database", database.c_str(),
-          "--admin-token", admin_token.c_str(), "--max-connections", connections.c_str(), "--worker-threads",
-          workers.c_str(), "--log-level", "warn", static_cast<char*>(nullptr));
+    execv(binary.c_str(), const_cast<char* const*>(argv.data()));
     std::perror("exec vlp-server");
     _exit(127);
   }

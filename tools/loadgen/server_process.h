@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "core/expected.h"
 
@@ -26,9 +27,11 @@ Expected<ProcessSample> sample_process(pid_t pid);
 class SpawnedServer {
  public:
   // Starts `binary` with --port 0 on a fresh temporary folder and waits for
-  // its "listening on HOST:PORT" line.
+  // its "listening on HOST:PORT" line. extra_args go after the others
+  // (later flags win), e.g. {"--io-batch-window-us=0"} for an A/B run.
   static Expected<SpawnedServer> start(const std::string& binary, const std::string& admin_token,
-                                       std::uint32_t max_connections, std::uint32_t worker_threads);
+                                       std::uint32_t max_connections, std::uint32_t worker_threads,
+                                       const std::vector<std::string>& extra_args = {});
   SpawnedServer(SpawnedServer&& other) noexcept;
   SpawnedServer& operator=(SpawnedServer&&) = delete;
   ~SpawnedServer();
