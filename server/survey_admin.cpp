@@ -97,12 +97,10 @@ void answer_survey_status(const v1::SurveyStatusGet& request, ServerContext& con
 void answer_survey_discard(const v1::SurveyDiscard& request, ServerContext& context, v1::AdminReply& reply) {
   std::shared_ptr<SurveyState> survey = find_survey(request.building(), "SurveyDiscard", context, reply);
   if (!survey) return;
-  // Removed first: from here a new survey session starts a new survey.
-  // The status is read before end() detaches the robot, so the reply says
-  // whether it was still connected; from end() on its input is refused.
-  context.surveys.remove(survey);
+  // The status is read before the end detaches the robot, so the reply
+  // says whether it was still connected.
   fill_survey_status(*survey, reply.mutable_survey_status());
-  survey->end(SurveyState::Ending::kDiscarded);
+  context.surveys.end(survey, SurveyState::Ending::kDiscarded);
   const v1::SurveyStatus& s = reply.survey_status();
   spdlog::info("admin: survey of '{}' (robot '{}') discarded with {} frames and {} SLAM poses", survey->building(),
                survey->robot_id(), s.frames(), s.slam_poses());
@@ -141,8 +139,7 @@ void answer_survey_finish(const v1::SurveyFinish& request, ServerContext& contex
     out->set_uploaded(true);
     // Uploaded: the survey is done. A robot that is still connected keeps
     // its session, but its further input is refused as superseded.
-    context.surveys.remove(survey);
-    survey->end(SurveyState::Ending::kUploaded);
+    context.surveys.end(survey, SurveyState::Ending::kUploaded);
     spdlog::info("admin: survey of '{}' finished and uploaded as version {} ({} LEDs)", request.building(), version,
                  result->map.leds.size());
   }

@@ -43,11 +43,14 @@ std::shared_ptr<SurveyState> SurveyRegistry::find(const std::string& building) c
   return it == surveys_.end() ? nullptr : it->second;
 }
 
-void SurveyRegistry::remove(const std::shared_ptr<SurveyState>& survey) {
-  std::lock_guard lock(mutex_);
-  auto it = surveys_.find(survey->building());
-  if (it != surveys_.end() && it->second == survey) surveys_.erase(it);
-  publish_size();
+void SurveyRegistry::end(const std::shared_ptr<SurveyState>& survey, SurveyState::Ending why) {
+  {
+    std::lock_guard lock(mutex_);
+    auto it = surveys_.find(survey->building());
+    if (it != surveys_.end() && it->second == survey) surveys_.erase(it);
+    publish_size();
+  }
+  survey->end(why);
 }
 
 void SurveyRegistry::publish_size() {

@@ -1,9 +1,9 @@
 #pragma once
 // The surveys the server holds: at most one per building, at most
 // kMaxSurveys at a time. A survey session's Hello joins (or starts) its
-// building's survey; `survey finish --upload` ends it. A survey outlives
-// the connections that feed it, so a robot that reconnects carries on where
-// it was (survey_state.h has the rules on who may feed it).
+// building's survey; `survey finish --upload` or `survey discard` ends it.
+// A survey outlives the connections that feed it, so a robot that
+// reconnects carries on where it was (survey_state.h has the rules on who may feed it).
 //
 // Thread safety: all members are safe to call concurrently.
 
@@ -46,8 +46,10 @@ class SurveyRegistry {
 
   // nullptr: no survey of that building.
   std::shared_ptr<SurveyState> find(const std::string& building) const;
-  // Ends the survey, if `survey` is still the building's (not a newer one).
-  void remove(const std::shared_ptr<SurveyState>& survey);
+  // Ends the survey (`survey finish --upload`, `survey discard`): drops it
+  // from the registry if it is still the building's (not a newer one), so
+  // a new survey session starts afresh, and refuses its robot from then on.
+  void end(const std::shared_ptr<SurveyState>& survey, SurveyState::Ending why);
   std::size_t size() const;
 
  private:

@@ -160,7 +160,7 @@ TEST(SurveyRegistry, OneRobotAndOneRigPerBuildingUpToTheLimit) {
   ASSERT_TRUE(std::holds_alternative<Refusal>(full));
   EXPECT_NE(std::get<Refusal>(full).message.find(std::to_string(kMaxSurveys)), std::string::npos);
 
-  registry.remove(std::get<0>(first));
+  registry.end(std::get<0>(first), SurveyState::Ending::kUploaded);
   EXPECT_EQ(registry.find("lab"), nullptr);
   EXPECT_EQ(open.load(), kMaxSurveys - 1);
   auto fresh = registry.join({"lab", "r2", camera(), Mount{}, 100});
