@@ -29,6 +29,9 @@ Status validate(const DeadReckoningConfig& c) {
   if (c.max_history < 2 || c.max_history > kMaxOdomHistory)
     return make_error(ErrorCode::kInvalidArgument, "dead reckoning max_history " + std::to_string(c.max_history) +
                                                        " is outside [2, " + std::to_string(kMaxOdomHistory) + "]");
+  if (c.max_interpolation_gap_ns <= 0)
+    return make_error(ErrorCode::kInvalidArgument, "dead reckoning max_interpolation_gap_ns " +
+                                                       std::to_string(c.max_interpolation_gap_ns) + " must be > 0");
   if (c.max_extrapolation_ns < 0)
     return make_error(ErrorCode::kInvalidArgument, "dead reckoning max_extrapolation_ns " +
                                                        std::to_string(c.max_extrapolation_ns) + " must be >= 0");
@@ -110,6 +113,11 @@ Expected<DeadReckoning::Cumulative> DeadReckoning::at(TimeNs t_ns) const {
                                       [](TimeNs v, const Entry& e) { return v < e.sample.t_ns; });
   const Entry& b = *after;
   const Entry& a = *(after - 1);
+  if (b.sample.t_ns - a.sample.t_ns > config_.max_interpolation_gap_ns)
+    return make_error(ErrorCode::kNotFound, "t_ns " + std::to_string(t_ns) + " lies in a gap of " +
+                                                std::to_string(b.sample.t_ns - a.sample.t_ns) +
+                                                " ns between odometry samples, beyond max_interpolation_gap_ns " +
+                                                std::to_string(config_.max_interpolation_gap_ns));
   const double alpha =
       static_cast<double>(t_ns - a.sample.t_ns) / static_cast<double>(b.sample.t_ns - a.sample.t_ns);
   const Pose2& pa = a.sample.pose_odom;

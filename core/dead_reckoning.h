@@ -45,6 +45,9 @@ struct DeadReckoningConfig {
   // rate for at most this long (a frame may hold for a time slightly after
   // the last odometry reading); beyond it the query fails.
   TimeNs max_extrapolation_ns = 200'000'000;
+  // Between two samples further apart than this the path is unknown (the
+  // stream had a gap): a pose there is not interpolated but refused.
+  TimeNs max_interpolation_gap_ns = 500'000'000;
   double translation_sigma_per_sqrt_m = 0.01;
   double rotation_sigma_per_sqrt_rad = 0.02;
   double yaw_sigma_per_sqrt_m = 0.005;
@@ -74,7 +77,7 @@ class DeadReckoning {
   std::optional<TimeNs> newest_t_ns() const;
 
   // base_link in odom at t_ns (interpolated, or extrapolated a little past
-  // the newest sample). kNotFound outside the history.
+  // the newest sample). kNotFound outside the history or inside a gap.
   Expected<Pose2> odom_pose_at(TimeNs t_ns) const;
 
   // base_link at to_t_ns expressed in base_link at from_t_ns:

@@ -32,9 +32,10 @@ bool same_light(const Detection& a, const Detection& b, double fraction) {
 
 }  // namespace
 
-FrameObservation assemble_frame(TimeNs t_ns, std::vector<DecodedLight> lights, const CameraModel& camera,
-                                const LedMap* map, const FrameDecoderConfig& config,
-                                const std::optional<PositionHint>& hint) {
+FrameObservation assemble_frame(FrameLights frame, const CameraModel& camera, const LedMap* map,
+                                const LightAssemblyConfig& config, const std::optional<PositionHint>& hint) {
+  const TimeNs t_ns = frame.t_ns;
+  std::vector<DecodedLight>& lights = frame.lights;
   // Best sightings first, so each light keeps its best one.
   std::stable_sort(lights.begin(), lights.end(), better);
   std::vector<DecodedLight> kept;
@@ -77,34 +78,39 @@ FrameObservation assemble_frame(TimeNs t_ns, std::vector<DecodedLight> lights, c
   // Row order: the order the sensor saw them in.
   std::sort(kept.begin(), kept.end(),
             [](const DecodedLight& a, const DecodedLight& b) { return a.detection.v_px < b.detection.v_px; });
-  return FrameObservation{t_ns, std::move(kept), {}};
+  return FrameObservation{t_ns, std::move(kept), std::move(frame.crop_errors)};
 }
 
-Expected<FrameObservation> decode_frame(const FrameCrops& frame, const CameraModel& camera, const LedMap* map,
-                                        const FrameDecoderConfig& config, const std::optional<PositionHint>& hint) {
+Expected<FrameLights> decode_lights(const FrameCrops& frame, const CameraModel& camera,
+                                    const StripeDecoderConfig& config) {
   if (frame.crops.size() > kMaxCropsPerFrame)
     return make_error(ErrorCode::kLimitExceeded, "frame at t_ns " + std::to_string(frame.t_ns) + " has " +
                                                      std::to_string(frame.crops.size()) + " crops, more than " +
                                                      std::to_string(kMaxCropsPerFrame));
   if (Status s = validate(camera); !s) return s.error();
 
-  std::vector<DecodedLight> lights;
-  std::vector<CropError> errors;
+  FrameLights out;
+  out.t_ns = frame.t_ns;
   for (std::size_t i = 0; i < frame.crops.size(); ++i) {
     const FrameCrop& crop = frame.crops[i];
-    auto found = decode_crop(crop.pixels, crop.roi, camera, config.decoder);
+    auto found = decode_crop(crop.pixels, crop.roi, camera, config);
     if (!found) {
-      errors.push_back(CropError{i, found.error()});
+      out.crop_errors.push_back(CropError{i, found.error()});
       continue;
     }
     for (Detection& d : *found) {
       // Bounded by kMaxCropsPerFrame * kMaxLightsPerCrop before merging.
-      lights.push_back(DecodedLight{std::move(d), IdOutcome::kNoMatch, 0, i});
+      out.lights.push_back(DecodedLight{std::move(d), IdOutcome::kNoMatch, 0, i});
     }
   }
-  FrameObservation out = assemble_frame(frame.t_ns, std::move(lights), camera, map, config, hint);
-  out.crop_errors = std::move(errors);
   return out;
+}
+
+Expected<FrameObservation> decode_frame(const FrameCrops& frame, const CameraModel& camera, const LedMap* map,
+                                        const FrameDecoderConfig& config, const std::optional<PositionHint>& hint) {
+  auto lights = decode_lights(frame, camera, config.decoder);
+  if (!lights) return lights.error();
+  return assemble_frame(std::move(*lights), camera, map, config.assembly, hint);
 }
 
 }  // namespace vlp

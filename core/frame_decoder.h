@@ -1,12 +1,21 @@
 #pragma once
 // Server side: every crop of one frame -> the lights in that frame, decoded,
 // identified against the map and time-stamped with the instant their rows
-// were exposed (rolling shutter, issue 2 item 6d). The server's worker pool
-// calls decode_frame for many robots at once; the robot's localizer then
-// takes the FrameObservation in order.
+// were exposed (rolling shutter, issue 2 item 6d). Two steps:
 //
-// Pure function of its arguments: safe to call concurrently, as long as the
-// crops' pixels and the map outlive the call.
+//   decode_lights   pixels -> lights (centre, size, frequency); the costly,
+//                   parallel part, which needs nothing of the robot's state.
+//   assemble_frame  lights -> one observation: duplicates of overlapping
+//                   crops merged, frequencies identified against the map
+//                   (near the robot's last fix), exposure instants stamped.
+//
+// Every positioning path (server, vlp-replay, the demo) runs decode_lights
+// wherever it likes and hands the lights to the robot's RobotLocalizer,
+// which assembles them in frame order with its own hint; decode_frame runs
+// both for callers without a robot (surveys, tests).
+//
+// Pure functions of their arguments: safe to call concurrently, as long as
+// the crops' pixels and the map outlive the call.
 
 #include <cstddef>
 #include <optional>
@@ -39,12 +48,16 @@ struct FrameCrops {
   std::vector<FrameCrop> crops;
 };
 
-struct FrameDecoderConfig {
-  StripeDecoderConfig decoder;
+struct LightAssemblyConfig {
   IdentifierConfig identifier;
   // Two detections whose centres are closer than this fraction of the larger
   // diameter are one light seen by two overlapping crops.
   double duplicate_distance_fraction = 0.5;
+};
+
+struct FrameDecoderConfig {
+  StripeDecoderConfig decoder;
+  LightAssemblyConfig assembly;
 };
 
 struct DecodedLight {
@@ -60,6 +73,14 @@ struct CropError {
   Error error;
 };
 
+// What decode_lights found in one frame: every light of every crop, not yet
+// merged or identified.
+struct FrameLights {
+  TimeNs t_ns = 0;
+  std::vector<DecodedLight> lights;  // at most kMaxCropsPerFrame * kMaxLightsPerCrop
+  std::vector<CropError> crop_errors;
+};
+
 struct FrameObservation {
   TimeNs t_ns = 0;
   std::vector<DecodedLight> lights;
@@ -68,19 +89,23 @@ struct FrameObservation {
   std::vector<CropError> crop_errors;
 };
 
-// Decodes every crop, merges duplicates (keeping the more complete, more
-// confident detection), identifies modulated lights against `map` (nullptr:
-// no map, no ids) and refuses an id that two different lights of the frame
-// claim. Errors: more than kMaxCropsPerFrame crops (kLimitExceeded) or an
-// invalid camera (kInvalidArgument).
+// Decodes every crop. A crop the decoder refuses is a CropError; the others
+// still count. Errors: more than kMaxCropsPerFrame crops (kLimitExceeded)
+// or an invalid camera (kInvalidArgument).
+Expected<FrameLights> decode_lights(const FrameCrops& frame, const CameraModel& camera,
+                                    const StripeDecoderConfig& config = {});
+
+// Merges duplicates (keeping the more complete, more confident detection),
+// identifies modulated lights against `map` (nullptr: no map, no ids),
+// refuses an id that two different lights of the frame claim, and stamps
+// each light's exposure instant. The crop errors pass through.
+FrameObservation assemble_frame(FrameLights lights, const CameraModel& camera, const LedMap* map,
+                                const LightAssemblyConfig& config = {},
+                                const std::optional<PositionHint>& hint = std::nullopt);
+
+// decode_lights then assemble_frame, for callers that hold no robot state.
 Expected<FrameObservation> decode_frame(const FrameCrops& frame, const CameraModel& camera, const LedMap* map,
                                         const FrameDecoderConfig& config = {},
                                         const std::optional<PositionHint>& hint = std::nullopt);
-
-// The part of decode_frame after the decoder, for callers that already hold
-// detections (tests, recordings of detections): merge, identify, time-stamp.
-FrameObservation assemble_frame(TimeNs t_ns, std::vector<DecodedLight> lights, const CameraModel& camera,
-                                const LedMap* map, const FrameDecoderConfig& config = {},
-                                const std::optional<PositionHint>& hint = std::nullopt);
 
 }  // namespace vlp

@@ -53,7 +53,7 @@ const char* to_string(NoFixReason reason) {
     case NoFixReason::kUnknownLed: return "unknown_led";
     case NoFixReason::kAmbiguous: return "ambiguous";
     case NoFixReason::kCutOff: return "cut_off";
-    case NoFixReason::kSyncTimeout: return "sync_timeout";
+    case NoFixReason::kNoYaw: return "no_yaw";
     case NoFixReason::kSolverFailed: return "solver_failed";
     case NoFixReason::kNoMap: return "no_map";
   }
@@ -89,6 +89,17 @@ Status validate(const LocalizerConfig& c) {
     return make_error(ErrorCode::kInvalidArgument, "yaw_bias limits must be finite and min_fixes >= 1");
   if (!std::isfinite(c.min_confidence))
     return make_error(ErrorCode::kInvalidArgument, "localizer min_confidence must be finite");
+  if (!std::isfinite(c.hint.radius_m) || c.hint.radius_m < 0.0)
+    return make_error(ErrorCode::kInvalidArgument,
+                      "localizer hint radius_m " + std::to_string(c.hint.radius_m) + " must be finite and >= 0");
+  if (c.hint.max_age_ns < 0 || c.hint.max_age_ns > kMaxHintAgeNs)
+    return make_error(ErrorCode::kInvalidArgument, "localizer hint max_age_ns " + std::to_string(c.hint.max_age_ns) +
+                                                       " is outside [0, " + std::to_string(kMaxHintAgeNs) + "]");
+  const LightAssemblyConfig& a = c.assembly;
+  if (!(a.duplicate_distance_fraction > 0.0 && a.duplicate_distance_fraction <= 1.0))
+    return make_error(ErrorCode::kInvalidArgument, "localizer duplicate_distance_fraction " +
+                                                       std::to_string(a.duplicate_distance_fraction) +
+                                                       " is outside (0, 1]");
   return Status::Ok();
 }
 
@@ -115,30 +126,58 @@ Status RobotLocalizer::add_yaw(const YawSample& sample) {
 
 Status RobotLocalizer::add_odometry(const OdomSample& sample) { return odometry_.add(sample); }
 
-Expected<FrameKey> RobotLocalizer::add_frame_observation(FrameObservation frame) {
+Expected<FrameKey> RobotLocalizer::add_frame(FrameLights frame) {
   if (last_frame_t_ns_ && frame.t_ns < *last_frame_t_ns_)
     return make_error(ErrorCode::kOutOfOrder, "frame t_ns " + std::to_string(frame.t_ns) +
                                                   " is before the previous frame's " +
                                                   std::to_string(*last_frame_t_ns_));
-  if (frame.lights.size() > kMaxLightsPerFrame)
+  constexpr std::size_t kMaxLights = kMaxCropsPerFrame * static_cast<std::size_t>(kMaxLightsPerCrop);
+  if (frame.lights.size() > kMaxLights || frame.crop_errors.size() > kMaxCropsPerFrame)
     return make_error(ErrorCode::kLimitExceeded, "frame at t_ns " + std::to_string(frame.t_ns) + " has " +
-                                                     std::to_string(frame.lights.size()) + " lights, more than " +
-                                                     std::to_string(kMaxLightsPerFrame));
+                                                     std::to_string(frame.lights.size()) + " lights and " +
+                                                     std::to_string(frame.crop_errors.size()) +
+                                                     " crop errors, more than " + std::to_string(kMaxLights) +
+                                                     " / " + std::to_string(kMaxCropsPerFrame));
   if (pending_.size() >= config_.max_pending) {
-    // Answer the oldest frames now rather than queue without bound: their
-    // yaw wait is cut short (fallback or sync failure, as the policy says).
-    const TimeNs force = pending_.front().frame.t_ns + config_.sync.interpolate_max_wait_ns +
-                         config_.sync.filter_max_interval_ns + s_to_ns(1.0);
-    absorb(sync_.expire(force));
+    // Answer the oldest frame now rather than queue without bound: its wait
+    // for yaw and odometry is cut short, as if max_wait_ns had passed.
+    const Pending& oldest = pending_.front();
+    const TimeNs last_row_ns = oldest.assembled ? oldest.odometry_needed_t_ns : oldest.lights.t_ns + readout_ns();
+    std::vector<LocalizerOutput> forced = drain(last_row_ns + config_.sync.max_wait_ns);
+    for (LocalizerOutput& o : forced) early_.push_back(std::move(o));
   }
   last_frame_t_ns_ = frame.t_ns;
   const FrameKey key = next_key_++;
-  const std::vector<std::size_t> lights = usable_lights(frame, map_.get(), config_.min_confidence);
-  Pending p{key, std::move(frame), !lights.empty(), std::nullopt};
-  const TimeNs exposure = p.needs_yaw ? p.frame.lights[lights.front()].exposure_t_ns : 0;
+  Pending p;
+  p.key = key;
+  p.lights = std::move(frame);
   pending_.push_back(std::move(p));
-  if (pending_.back().needs_yaw) absorb(sync_.request(key, exposure));
   return key;
+}
+
+TimeNs RobotLocalizer::readout_ns() const {
+  return s_to_ns(config_.camera.height_px * config_.camera.line_time_s + config_.camera.exposure_s);
+}
+
+std::optional<PositionHint> RobotLocalizer::hint_for(TimeNs frame_t_ns) const {
+  if (config_.hint.radius_m <= 0.0 || !last_vlp_fix_) return std::nullopt;
+  const TimeNs age = frame_t_ns - last_vlp_fix_->t_ns;
+  if (age < 0 || age > config_.hint.max_age_ns) return std::nullopt;
+  return PositionHint{Eigen::Vector2d(last_vlp_fix_->pose.x_m, last_vlp_fix_->pose.y_m), config_.hint.radius_m};
+}
+
+void RobotLocalizer::assemble(Pending& p) {
+  // Only now, with every earlier frame answered, is the hint this frame's
+  // own: the last fix before it in frame order, however inputs arrived.
+  const TimeNs t = p.lights.t_ns;
+  p.frame = assemble_frame(std::move(p.lights), config_.camera, map_.get(), config_.assembly, hint_for(t));
+  p.lights = FrameLights{};
+  p.assembled = true;
+  const std::vector<std::size_t> lights = usable_lights(p.frame, map_.get(), config_.min_confidence);
+  p.needs_yaw = !lights.empty();
+  p.odometry_needed_t_ns = p.frame.t_ns;
+  for (std::size_t i : lights) p.odometry_needed_t_ns = std::max(p.odometry_needed_t_ns, p.frame.lights[i].exposure_t_ns);
+  if (p.needs_yaw) absorb(sync_.request(p.key, p.frame.lights[lights.front()].exposure_t_ns));
 }
 
 void RobotLocalizer::absorb(std::vector<SyncResult> results) {
@@ -152,26 +191,38 @@ void RobotLocalizer::absorb(std::vector<SyncResult> results) {
   }
 }
 
-std::vector<LocalizerOutput> RobotLocalizer::take_outputs() { return drain(); }
-
-std::vector<LocalizerOutput> RobotLocalizer::expire(TimeNs now_ns) {
-  absorb(sync_.expire(now_ns));
-  return drain();
+bool RobotLocalizer::ready(const Pending& p) const {
+  if (!p.assembled || (p.needs_yaw && !p.sync)) return false;
+  // A robot without wheel odometry never makes a frame wait for it.
+  const std::optional<TimeNs> newest = odometry_.newest_t_ns();
+  return !newest || p.odometry_waited_out || *newest >= p.odometry_needed_t_ns;
 }
 
-std::vector<LocalizerOutput> RobotLocalizer::drain() {
-  std::vector<LocalizerOutput> out;
-  while (!pending_.empty() && (!pending_.front().needs_yaw || pending_.front().sync)) {
-    out.push_back(solve(pending_.front()));
+std::vector<LocalizerOutput> RobotLocalizer::take_outputs() { return drain(std::nullopt); }
+
+std::vector<LocalizerOutput> RobotLocalizer::expire(TimeNs now_ns) { return drain(now_ns); }
+
+std::vector<LocalizerOutput> RobotLocalizer::drain(std::optional<TimeNs> now_ns) {
+  std::vector<LocalizerOutput> out = std::move(early_);
+  early_.clear();
+  while (!pending_.empty()) {
+    Pending& front = pending_.front();
+    if (!front.assembled) assemble(front);
+    if (now_ns) {
+      if (front.needs_yaw && !front.sync) absorb(sync_.expire(*now_ns));
+      if (*now_ns - front.odometry_needed_t_ns >= config_.sync.max_wait_ns) front.odometry_waited_out = true;
+    }
+    if (!ready(front)) break;
+    out.push_back(solve(front));
     pending_.pop_front();
   }
   return out;
 }
 
-LocalizerOutput RobotLocalizer::solve(const Pending& frame) {
+LocalizerOutput RobotLocalizer::solve(Pending& frame) {
   std::variant<Fix, NoFix> vlp = solve_vlp(frame);
-  if (Fix* fix = std::get_if<Fix>(&vlp)) return LocalizerOutput{frame.frame.t_ns, frame.key, std::move(*fix)};
-  return carry_forward(frame, std::get<NoFix>(std::move(vlp)));
+  if (std::holds_alternative<NoFix>(vlp)) vlp = carry_forward(frame, std::get<NoFix>(std::move(vlp)));
+  return LocalizerOutput{frame.frame.t_ns, frame.key, std::move(vlp), std::move(frame.frame)};
 }
 
 Pose2 RobotLocalizer::frame_to(TimeNs frame_t_ns, TimeNs t_ns, double yaw_rate_rad_per_s) const {
@@ -254,7 +305,7 @@ std::variant<Fix, NoFix> RobotLocalizer::solve_vlp(const Pending& p) {
 
   if (!yaw_at_ref) {
     const std::string why = p.sync ? p.sync->message : std::string("no yaw was requested");
-    return NoFix{NoFixReason::kSyncTimeout,
+    return NoFix{NoFixReason::kNoYaw,
                  "one LED in view needs a yaw, and none was matched: " + why +
                      (multi_error.empty() ? "" : "; multi-LED solve failed: " + multi_error)};
   }
@@ -271,20 +322,20 @@ std::variant<Fix, NoFix> RobotLocalizer::solve_vlp(const Pending& p) {
   return make_fix(*solved);
 }
 
-LocalizerOutput RobotLocalizer::carry_forward(const Pending& p, NoFix why) {
+std::variant<Fix, NoFix> RobotLocalizer::carry_forward(const Pending& p, NoFix why) {
   const TimeNs t = p.frame.t_ns;
-  if (!odometry_.has_fix()) return LocalizerOutput{t, p.key, std::move(why)};
+  if (!odometry_.has_fix()) return why;
   auto predicted = odometry_.predict(t);
   if (!predicted) {
     why.message += "; no odometry to carry the last fix: " + predicted.error().message;
-    return LocalizerOutput{t, p.key, std::move(why)};
+    return why;
   }
   Fix fix;
   fix.pose = predicted->pose;
   fix.covariance = predicted->covariance;
   fix.source = FixSource::kOdom;
   fix.vlp_miss = std::move(why);
-  return LocalizerOutput{t, p.key, std::move(fix)};
+  return fix;
 }
 
 void RobotLocalizer::update_yaw_bias(double sensor_yaw_rad, const PoseFix& fix) {

@@ -1,10 +1,15 @@
 #pragma once
-// One robot's positioning pipeline: decoded frames + yaw + wheel odometry in,
-// positions out (issue 2 items 6-8).
+// One robot's positioning path: decoded lights + yaw + wheel odometry in,
+// positions out (issue 2 items 6-8). The server, vlp-replay and the demo
+// all run this class; they differ only in how inputs reach it (issue 12).
 //
-//   frame (FrameObservation, from decode_frame)
+//   frame (FrameLights, from decode_lights)
+//     -> assembled when every earlier frame is answered: duplicates merged,
+//        identified against the map near the last VLP fix (the hint, if it
+//        is at most hint_max_age_ns old), exposure instants stamped
 //     -> usable lights: modulated, identified, in the current map
 //     -> yaw matched at the reference light's exposure instant (YawSynchronizer)
+//     -> waits for odometry past the frame's rows, if the robot sends odometry
 //     -> one LED: solve_single_led with that yaw; two or more: solve_multi_led
 //        with the yaw as a prior (and the fix's yaw refines the yaw sensor's
 //        bias estimate)
@@ -12,6 +17,12 @@
 //   no usable light, no yaw, or no solution
 //     -> the last fix carried forward with odometry (source odom), so the robot
 //        always has a position once it has had one fix.
+//
+// Answers do not depend on arrival timing: a frame is assembled only once the
+// frames before it are answered (so its hint is the same however inputs were
+// batched), its yaw is decided by the samples alone (yaw_synchronizer.h), and
+// it waits for odometry that brackets its rows (or for max_wait_ns of robot
+// time) rather than extrapolating.
 //
 // Rolling shutter (item 6d): a light on sensor row v was exposed at
 // t_ns + camera.row_mid_exposure_s(v); yaw and odometry motion are taken at
@@ -37,6 +48,7 @@
 #include "core/dead_reckoning.h"
 #include "core/expected.h"
 #include "core/frame_decoder.h"
+#include "core/led_identifier.h"
 #include "core/led_map.h"
 #include "core/pose.h"
 #include "core/solver_common.h"
@@ -46,13 +58,15 @@ namespace vlp {
 
 // Frames accepted but not yet answered (waiting for yaw, or behind one that is).
 inline constexpr std::size_t kMaxPendingLocalizerFrames = kMaxPendingSyncFrames;
+// The oldest last fix that may still narrow identification (the hint).
+inline constexpr TimeNs kMaxHintAgeNs = 60'000'000'000;
 
 enum class NoFixReason {
   kNoLed,         // no light of the system in view
   kUnknownLed,    // a modulated light whose frequency (or id) is not in the map
   kAmbiguous,     // a frequency that matches two LEDs, or one LED claimed twice
   kCutOff,        // the only lights are cut off by the crop or sensor edge
-  kSyncTimeout,   // no yaw could be matched with the frame
+  kNoYaw,         // no yaw could be matched with the frame (yaw_synchronizer.h's rule)
   kSolverFailed,  // the solver found no pose
   kNoMap,         // no map has been set
 };
@@ -80,8 +94,11 @@ struct Fix {
 
 struct LocalizerOutput {
   TimeNs t_ns = 0;    // the frame's t_ns
-  FrameKey key = 0;   // returned by add_frame_observation
+  FrameKey key = 0;   // returned by add_frame
   std::variant<Fix, NoFix> result;
+  // The frame's lights as assembled (merged, identified, stamped), for
+  // callers that report detections.
+  FrameObservation observation;
 
   const Fix* fix() const { return std::get_if<Fix>(&result); }
   const NoFix* no_fix() const { return std::get_if<NoFix>(&result); }
@@ -102,9 +119,23 @@ struct YawBiasConfig {
   double max_bias_rad = 0.2;
 };
 
+// Identification near the robot's last VLP fix: LEDs farther than radius_m
+// are not candidates, which separates frequencies reused across a building
+// (map validation keeps those 6 m apart, core/led_map.h: a camera footprint
+// of ~2 m plus 1 m of travel stays inside 3 m and clear of the twin). The
+// defaults are the server's (ServerConfig::hint_radius_mm, hint_max_age_ms).
+inline constexpr double kDefaultHintRadiusM = 3.0;
+inline constexpr TimeNs kDefaultHintMaxAgeNs = 1'000'000'000;
+struct HintConfig {
+  double radius_m = kDefaultHintRadiusM;      // 0: no hint
+  TimeNs max_age_ns = kDefaultHintMaxAgeNs;   // <= kMaxHintAgeNs; an older fix gives no hint
+};
+
 struct LocalizerConfig {
   CameraModel camera;
   Mount mount;
+  LightAssemblyConfig assembly;
+  HintConfig hint;
   SyncConfig sync;
   DeadReckoningConfig odometry;
   // base_link's height on a flat floor; nullopt: depth from disc size only.
@@ -132,9 +163,10 @@ class RobotLocalizer {
   Status add_yaw(const YawSample& sample);
   Status add_odometry(const OdomSample& sample);
 
-  // Queues a frame; its output comes from take_outputs()/expire(). Frames
-  // must come in non-decreasing t_ns; too many lights is kLimitExceeded.
-  Expected<FrameKey> add_frame_observation(FrameObservation frame);
+  // Queues a frame's lights as decode_lights found them; its output comes
+  // from take_outputs()/expire(). Frames must come in non-decreasing t_ns;
+  // more than kMaxCropsPerFrame * kMaxLightsPerCrop lights is kLimitExceeded.
+  Expected<FrameKey> add_frame(FrameLights frame);
 
   // Outputs decided by the inputs so far, in frame order.
   std::vector<LocalizerOutput> take_outputs();
@@ -144,6 +176,8 @@ class RobotLocalizer {
   // sensor yaw - LED yaw, once min_fixes multi-LED fixes have been seen.
   std::optional<double> yaw_bias_rad() const;
   std::optional<PoseEstimate> last_vlp_fix() const { return last_vlp_fix_; }
+  // The hint a frame at frame_t_ns would be identified with now.
+  std::optional<PositionHint> hint_for(TimeNs frame_t_ns) const;
   std::size_t pending() const { return pending_.size(); }
   const LocalizerConfig& config() const { return config_; }
 
@@ -153,16 +187,25 @@ class RobotLocalizer {
 
   struct Pending {
     FrameKey key = 0;
-    FrameObservation frame;
+    FrameLights lights;           // until assembled
+    FrameObservation frame;       // once assembled
+    bool assembled = false;
     bool needs_yaw = false;
     std::optional<SyncResult> sync;
+    // Odometry must reach this instant (the frame's last usable row) before
+    // the frame is solved, unless the wait ran out.
+    TimeNs odometry_needed_t_ns = 0;
+    bool odometry_waited_out = false;
   };
 
+  void assemble(Pending& frame);
+  TimeNs readout_ns() const;  // row 0's start to the last row's end of exposure
   void absorb(std::vector<SyncResult> results);
-  std::vector<LocalizerOutput> drain();
-  LocalizerOutput solve(const Pending& frame);
+  bool ready(const Pending& frame) const;
+  std::vector<LocalizerOutput> drain(std::optional<TimeNs> now_ns);
+  LocalizerOutput solve(Pending& frame);
   std::variant<Fix, NoFix> solve_vlp(const Pending& frame);
-  LocalizerOutput carry_forward(const Pending& frame, NoFix why);
+  std::variant<Fix, NoFix> carry_forward(const Pending& frame, NoFix why);
   Pose2 frame_to(TimeNs frame_t_ns, TimeNs t_ns, double yaw_rate_rad_per_s) const;
   void update_yaw_bias(double sensor_yaw_rad, const PoseFix& fix);
 
@@ -172,6 +215,7 @@ class RobotLocalizer {
   std::shared_ptr<const LedMap> map_;
   std::deque<Pending> pending_;
   FrameKey next_key_ = 0;
+  std::vector<LocalizerOutput> early_;  // answered by add_frame's overflow, not yet taken
   std::optional<TimeNs> last_frame_t_ns_;
   std::optional<PoseEstimate> last_vlp_fix_;
   double yaw_bias_rad_ = 0.0;

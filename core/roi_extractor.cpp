@@ -281,7 +281,10 @@ std::vector<Roi> RoiExtractor::extract(const GrayImageView& frame) {
   }
   bool lost_one = false;
   std::vector<Roi> rois = track(frame, &lost_one);
-  if (lost_one) return search(frame);
+  // Tracking found nothing (the view jumped, e.g. between a survey's
+  // stops): search the same frame in full rather than lose it. The robot's
+  // SDK and vlp-replay both get this, so both crop the same lights.
+  if (lost_one || rois.empty()) return search(frame);
   return rois;
 }
 

@@ -89,7 +89,8 @@ class RoiExtractor {
 
   // ROIs (full-sensor pixels, inside the frame) of the lights in `frame`,
   // largest first. A frame that fails check_frame yields none and resets
-  // tracking; so does a change of frame size.
+  // tracking; so does a change of frame size. When tracking finds no light,
+  // the same frame is searched in full.
   std::vector<Roi> extract(const GrayImageView& frame);
   // The same for a frame taken at t_ns (robot clock): a gap over
   // max_tracking_gap_ns since the previous timed frame, or time going

@@ -50,7 +50,6 @@ const char* to_string(SyncMethod method) {
     case SyncMethod::kNearest: return "nearest";
     case SyncMethod::kLatest: return "latest";
     case SyncMethod::kInterpolated: return "interpolated";
-    case SyncMethod::kLatestFallback: return "latest_fallback";
   }
   return "unknown";
 }
@@ -58,6 +57,9 @@ const char* to_string(SyncMethod method) {
 const char* to_string(SyncFailure failure) {
   switch (failure) {
     case SyncFailure::kNoYaw: return "no_yaw";
+    case SyncFailure::kNoSampleBefore: return "no_sample_before";
+    case SyncFailure::kNoSampleAfter: return "no_sample_after";
+    case SyncFailure::kGapTooWide: return "gap_too_wide";
     case SyncFailure::kOutsideInterval: return "outside_interval";
     case SyncFailure::kQueueFull: return "queue_full";
   }
@@ -80,9 +82,12 @@ Status validate(const SyncConfig& c) {
   if (!(c.filter_narrow_margin >= 1.0) || !std::isfinite(c.filter_narrow_margin))
     return bad("sync filter_narrow_margin " + std::to_string(c.filter_narrow_margin) + " must be >= 1");
   if (c.filter_stall_ns <= 0) return bad("sync filter_stall_ns " + ns_text(c.filter_stall_ns) + " must be > 0");
-  if (c.interpolate_max_wait_ns < 0)
-    return bad("sync interpolate_max_wait_ns " + ns_text(c.interpolate_max_wait_ns) + " must be >= 0");
-  if (c.history_span_ns <= 0) return bad("sync history_span_ns " + ns_text(c.history_span_ns) + " must be > 0");
+  if (c.max_bracket_ns <= 0) return bad("sync max_bracket_ns " + ns_text(c.max_bracket_ns) + " must be > 0");
+  if (c.max_hold_ns <= 0) return bad("sync max_hold_ns " + ns_text(c.max_hold_ns) + " must be > 0");
+  const TimeNs widest = std::max({c.max_bracket_ns, c.max_hold_ns, c.filter_max_interval_ns});
+  if (c.max_wait_ns < widest || c.max_wait_ns > kMaxSyncWaitNs)
+    return bad("sync max_wait_ns " + ns_text(c.max_wait_ns) + " is outside [" + ns_text(widest) +
+               " (the widest of max_bracket_ns, max_hold_ns, filter_max_interval_ns), " + ns_text(kMaxSyncWaitNs) + "]");
   if (c.max_history < 2 || c.max_history > kMaxYawHistory)
     return bad("sync max_history " + std::to_string(c.max_history) + " is outside [2, " +
                std::to_string(kMaxYawHistory) + "]");
@@ -130,10 +135,10 @@ Status YawSynchronizer::push_yaw(const YawSample& sample) {
 }
 
 void YawSynchronizer::prune() {
-  while (history_.size() > config_.max_history) history_.pop_front();
-  // Keep two samples whatever their age, so rate and interpolation still work.
-  const TimeNs horizon = history_.back().t_ns - config_.history_span_ns;
-  while (history_.size() > 2 && history_[1].t_ns < horizon) history_.pop_front();
+  while (history_.size() > config_.max_history) {
+    history_.pop_front();
+    history_pruned_ = true;
+  }
 }
 
 std::vector<SyncResult> YawSynchronizer::request(FrameKey key, TimeNs exposure_t_ns) {
@@ -142,17 +147,13 @@ std::vector<SyncResult> YawSynchronizer::request(FrameKey key, TimeNs exposure_t
     // frames but no yaw must not make us buffer without bound.
     for (Pending& p : pending_) {
       if (p.result) continue;
-      SyncResult r{p.key, p.exposure_t_ns, std::nullopt, SyncFailure::kQueueFull,
-                   "released unmatched: " + std::to_string(config_.max_pending) +
-                       " frames were waiting for yaw (max_pending)"};
-      p.result = std::move(r);
+      p.result = failure(p, SyncFailure::kQueueFull,
+                         "released unmatched: " + std::to_string(config_.max_pending) +
+                             " frames were waiting for yaw (max_pending)");
       break;
     }
   }
-  Pending frame{key, exposure_t_ns, std::nullopt};
-  // `latest` is decided by what has arrived when the frame is processed.
-  if (config_.policy == SyncPolicy::kLatest) frame.result = decide(frame, std::nullopt);
-  pending_.push_back(std::move(frame));
+  pending_.push_back(Pending{key, exposure_t_ns, std::nullopt});
   return release(std::nullopt);
 }
 
@@ -161,33 +162,62 @@ std::vector<SyncResult> YawSynchronizer::take_ready() { return release(std::null
 std::vector<SyncResult> YawSynchronizer::expire(TimeNs now_ns) { return release(now_ns); }
 
 std::vector<SyncResult> YawSynchronizer::release(std::optional<TimeNs> now_ns) {
-  for (Pending& p : pending_) {
-    if (!p.result) p.result = decide(p, now_ns);
-  }
+  // Strictly in request order: the filter adapts with every decision, so the
+  // order of decisions must be the frames' order, not the order in which the
+  // samples that decide them happened to arrive.
   std::vector<SyncResult> out;
-  // Request order: a later frame waits for an earlier one still undecided.
-  while (!pending_.empty() && pending_.front().result) {
-    out.push_back(std::move(*pending_.front().result));
+  while (!pending_.empty()) {
+    Pending& front = pending_.front();
+    if (!front.result) front.result = decide(front, now_ns);
+    if (!front.result) break;
+    out.push_back(std::move(*front.result));
     pending_.pop_front();
   }
   return out;
 }
 
-std::optional<SyncResult> YawSynchronizer::decide(const Pending& frame, std::optional<TimeNs> now_ns) {
-  switch (config_.policy) {
-    case SyncPolicy::kLatest:
-      if (history_.empty()) return no_yaw(frame);
-      return match_single(frame, history_.back(), SyncMethod::kLatest);
-    case SyncPolicy::kFilter: return decide_filter(frame, now_ns);
-    case SyncPolicy::kInterpolate: return decide_interpolate(frame, now_ns);
+YawSynchronizer::Neighbours YawSynchronizer::neighbours(TimeNs t_ns) const {
+  Neighbours n;
+  const auto after = std::lower_bound(history_.begin(), history_.end(), t_ns,
+                                      [](const YawSample& s, TimeNs v) { return s.t_ns < v; });
+  if (after != history_.end()) n.after = &*after;
+  if (after != history_.end() && after->t_ns == t_ns) {
+    n.before = &*after;
+  } else if (after != history_.begin()) {
+    n.before = &*(after - 1);
   }
-  return no_yaw(frame);
+  return n;
 }
 
-SyncResult YawSynchronizer::no_yaw(const Pending& frame) const {
-  return SyncResult{frame.key, frame.exposure_t_ns, std::nullopt, SyncFailure::kNoYaw,
-                    "no yaw sample had arrived for the frame exposed at t_ns " +
-                        std::to_string(frame.exposure_t_ns)};
+std::optional<SyncResult> YawSynchronizer::decide(const Pending& frame, std::optional<TimeNs> now_ns) {
+  const Neighbours n = neighbours(frame.exposure_t_ns);
+  // The stream has not passed the exposure: a sample that bears on it may
+  // still come, until the wait runs out.
+  const bool waited_out = now_ns && *now_ns - frame.exposure_t_ns >= config_.max_wait_ns;
+  if (n.after == nullptr && !waited_out) return std::nullopt;
+  if (history_.empty()) {
+    return failure(frame, SyncFailure::kNoYaw,
+                   "no yaw sample had arrived for the frame exposed at t_ns " + std::to_string(frame.exposure_t_ns));
+  }
+  if (n.before == nullptr) {
+    const TimeNs first = history_.front().t_ns;
+    return failure(frame, SyncFailure::kNoSampleBefore,
+                   "no yaw sample at or before the exposure at t_ns " + std::to_string(frame.exposure_t_ns) +
+                       (history_pruned_ ? ": the history of " + std::to_string(config_.max_history) +
+                                              " samples reaches back only to t_ns " + std::to_string(first)
+                                        : ": the yaw stream starts " + ns_text(first - frame.exposure_t_ns) +
+                                              " after it"));
+  }
+  switch (config_.policy) {
+    case SyncPolicy::kInterpolate: return decide_interpolate(frame, n);
+    case SyncPolicy::kFilter: return decide_filter(frame, n);
+    case SyncPolicy::kLatest: return decide_latest(frame, n);
+  }
+  return failure(frame, SyncFailure::kNoYaw, "unknown sync policy");
+}
+
+SyncResult YawSynchronizer::failure(const Pending& frame, SyncFailure why, std::string message) const {
+  return SyncResult{frame.key, frame.exposure_t_ns, std::nullopt, why, std::move(message)};
 }
 
 SyncResult YawSynchronizer::match_single(const Pending& frame, const YawSample& sample,
@@ -203,8 +233,17 @@ SyncResult YawSynchronizer::match_single(const Pending& frame, const YawSample& 
   return SyncResult{frame.key, frame.exposure_t_ns, m, SyncFailure::kNoYaw, {}};
 }
 
-std::optional<SyncResult> YawSynchronizer::decide_filter(const Pending& frame,
-                                                         std::optional<TimeNs> now_ns) {
+SyncResult YawSynchronizer::decide_latest(const Pending& frame, const Neighbours& n) const {
+  const TimeNs age = frame.exposure_t_ns - n.before->t_ns;
+  if (age > config_.max_hold_ns) {
+    return failure(frame, SyncFailure::kOutsideInterval,
+                   "newest yaw sample at or before the exposure at t_ns " + std::to_string(frame.exposure_t_ns) +
+                       " is " + ns_text(age) + " old, more than max_hold_ns " + ns_text(config_.max_hold_ns));
+  }
+  return match_single(frame, *n.before, SyncMethod::kLatest);
+}
+
+SyncResult YawSynchronizer::decide_filter(const Pending& frame, const Neighbours& n) {
   const TimeNs t = frame.exposure_t_ns;
   if (last_filter_match_t_ns_ && t - *last_filter_match_t_ns_ > config_.filter_stall_ns &&
       filter_interval_ns_ < config_.filter_max_interval_ns) {
@@ -212,27 +251,14 @@ std::optional<SyncResult> YawSynchronizer::decide_filter(const Pending& frame,
     // continuity (the paper's adaptive relaxation).
     adapt_filter(false, 0, t);
   }
-  const auto after = std::lower_bound(history_.begin(), history_.end(), t,
-                                      [](const YawSample& s, TimeNs v) { return s.t_ns < v; });
-  const YawSample* nearest = nullptr;
-  if (after != history_.end()) {
-    nearest = &*after;
-    if (after != history_.begin()) {
-      const YawSample& before = *(after - 1);
-      if (t - before.t_ns <= after->t_ns - t) nearest = &before;
-    }
-  } else {
-    // Every sample is older than the exposure: a closer one may still come,
-    // until the interval has passed.
-    if (!now_ns || *now_ns - t < filter_interval_ns_) return std::nullopt;
-    if (history_.empty()) return no_yaw(frame);
-    nearest = &history_.back();
-  }
+  const YawSample* nearest = n.before;
+  if (n.after != nullptr && n.after->t_ns - t < t - n.before->t_ns) nearest = n.after;
   const TimeNs gap = abs_ns(nearest->t_ns - t);
   if (gap > filter_interval_ns_) {
-    SyncResult miss{frame.key, t, std::nullopt, SyncFailure::kOutsideInterval,
-                    "nearest yaw sample is " + ns_text(gap) + " from the exposure at t_ns " +
-                        std::to_string(t) + ", beyond the filter interval " + ns_text(filter_interval_ns_)};
+    SyncResult miss = failure(frame, SyncFailure::kOutsideInterval,
+                              "nearest yaw sample is " + ns_text(gap) + " from the exposure at t_ns " +
+                                  std::to_string(t) + ", beyond the filter interval " +
+                                  ns_text(filter_interval_ns_));
     adapt_filter(false, gap, t);
     return miss;
   }
@@ -259,22 +285,24 @@ void YawSynchronizer::adapt_filter(bool matched, TimeNs gap_ns, TimeNs exposure_
   }
 }
 
-std::optional<SyncResult> YawSynchronizer::decide_interpolate(const Pending& frame,
-                                                              std::optional<TimeNs> now_ns) {
+SyncResult YawSynchronizer::decide_interpolate(const Pending& frame, const Neighbours& n) const {
   const TimeNs t = frame.exposure_t_ns;
-  const auto after = std::lower_bound(history_.begin(), history_.end(), t,
-                                      [](const YawSample& s, TimeNs v) { return s.t_ns < v; });
-  if (after == history_.end()) {
-    if (!now_ns || *now_ns - t < config_.interpolate_max_wait_ns) return std::nullopt;
-    if (history_.empty()) return no_yaw(frame);
-    return match_single(frame, history_.back(), SyncMethod::kLatestFallback);
+  if (n.before == n.after) return match_single(frame, *n.before, SyncMethod::kInterpolated);
+  if (n.after == nullptr) {
+    return failure(frame, SyncFailure::kNoSampleAfter,
+                   "no yaw sample after the exposure at t_ns " + std::to_string(t) + " within max_wait_ns " +
+                       ns_text(config_.max_wait_ns) + " (the newest is " + ns_text(t - n.before->t_ns) +
+                       " before it): interpolation would be extrapolation");
   }
-  if (after->t_ns == t || after == history_.begin()) {
-    // An exact sample, or an exposure older than the whole history.
-    return match_single(frame, *after, after->t_ns == t ? SyncMethod::kInterpolated : SyncMethod::kNearest);
+  const YawSample& a = *n.before;
+  const YawSample& b = *n.after;
+  if (b.t_ns - a.t_ns > config_.max_bracket_ns) {
+    return failure(frame, SyncFailure::kGapTooWide,
+                   "the yaw samples around the exposure at t_ns " + std::to_string(t) + " are " +
+                       ns_text(t - a.t_ns) + " before and " + ns_text(b.t_ns - t) + " after it, " +
+                       ns_text(b.t_ns - a.t_ns) + " apart, more than max_bracket_ns " +
+                       ns_text(config_.max_bracket_ns) + ": the robot may have turned in between");
   }
-  const YawSample& a = *(after - 1);
-  const YawSample& b = *after;
   YawMatch m;
   m.yaw_rad = interpolate_yaw(a, b, t);
   m.gap_ns = b.t_ns - a.t_ns;

@@ -8,6 +8,7 @@ add_library(vlp_evaluation
   score_table.cpp
   recording_score.cpp
   imaging_truth.cpp
+  answer_comparison.cpp
 )
 vlp_target_defaults(vlp_evaluation)
 target_link_libraries(vlp_evaluation PUBLIC vlp_core vlp_recording)

@@ -83,6 +83,10 @@ Status write_yaw_csv(const std::filesystem::path& path, std::span<const YawRow> 
 Status write_odom_csv(const std::filesystem::path& path, std::span<const OdomRow> rows);
 Status write_pose_csv(const std::filesystem::path& path, std::span<const PoseRow> rows);
 Status write_positions_csv(const std::filesystem::path& path, std::span<const PositionRow> rows);
+// Why the writer would refuse this row (a value out of its range, naming the
+// field), or Ok: tools drop and count such a row instead of losing the file.
+Status check_output_row(const PositionRow& row);
+Status check_output_row(const DetectionRow& row);
 Status write_detections_csv(const std::filesystem::path& path, std::span<const DetectionRow> rows);
 
 }  // namespace vlp

@@ -168,4 +168,18 @@ Status write_detections_csv(const std::filesystem::path& path, std::span<const D
   return write_all(path, rows);
 }
 
+namespace {
+
+template <typename Row>
+Status check_output(const Row& row) {
+  if (std::optional<RowProblem> p = check_row(row))
+    return make_error(ErrorCode::kInvalidArgument, "field " + std::string(p->field) + ": " + p->what);
+  return Status::Ok();
+}
+
+}  // namespace
+
+Status check_output_row(const PositionRow& row) { return check_output(row); }
+Status check_output_row(const DetectionRow& row) { return check_output(row); }
+
 }  // namespace vlp

@@ -9,6 +9,8 @@ set(vlp_server_sources
   sensor_checks.cpp
   handshake.cpp
   wire_replies.cpp
+  wire_inputs.cpp
+  wire_answers.cpp
   crop_decoding.cpp
   robot_pipeline.cpp
   session_registry.cpp

@@ -1,19 +1,22 @@
 #pragma once
-// A Frame's crops -> 8-bit pixels for the frame decoder. Runs on the worker
-// pool. sensor_checks.h has already checked the declared sizes and the PNG
-// headers on the I/O thread; this decodes with the same pixel limit again
-// (the PNG decoder checks its own header before allocating) and insists the
-// decoded size is the declared one.
+// A frame's encoded crops -> 8-bit pixels for the frame decoder. Runs on the
+// worker pool. SensorStreamChecks has already checked the declared sizes and
+// the PNG headers on the I/O thread; this decodes with the same pixel limit
+// again (the decoders check their own headers before allocating) and
+// insists the decoded size is the declared one.
+//
+// Errors name the crop: kLimitExceeded for a crop over max_crop_pixels,
+// kParseError for bytes that are no image of the declared size or encoding.
 //
 // Thread safety: pure functions.
 
 #include <cstdint>
-#include <variant>
 #include <vector>
 
+#include "core/expected.h"
 #include "core/frame_decoder.h"
 #include "core/image.h"
-#include "server/client_message.h"
+#include "server/robot_inputs.h"
 
 namespace vlp::server {
 
@@ -22,6 +25,6 @@ struct DecodedCrops {
   FrameCrops frame;
 };
 
-std::variant<DecodedCrops, Refusal> decode_crops(const v1::Frame& frame, std::uint32_t max_crop_pixels);
+Expected<DecodedCrops> decode_crops(const EncodedFrame& frame, std::uint32_t max_crop_pixels);
 
 }  // namespace vlp::server

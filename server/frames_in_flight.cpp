@@ -29,11 +29,4 @@ void FramesInFlight::stop() {
   stopped_ = true;
 }
 
-Refusal frame_dropped(std::uint64_t frame_id, std::size_t max_frames, const std::string& advice) {
-  return Refusal{v1::RESULT_CODE_FRAME_DROPPED,
-                 "frame " + std::to_string(frame_id) + " dropped: more than " + std::to_string(max_frames) +
-                     " frames were waiting" + (advice.empty() ? "" : "; " + advice),
-                 frame_id, false};
-}
-
 }  // namespace vlp::server

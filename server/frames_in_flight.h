@@ -3,7 +3,7 @@
 // works through them on a strand of the worker pool: at most
 // max_frames_in_flight wait; a new one past that evicts the oldest (its
 // pose is the most out of date), which the pipeline reports as
-// FRAME_DROPPED. Also tracks whether a drain of the queue is scheduled, so
+// dropped (pipeline_answers.h frame_dropped). Also tracks whether a drain of the queue is scheduled, so
 // a burst of frames posts one drain, and stops taking frames at shutdown.
 //
 // Thread safety: all members are safe to call concurrently (one mutex).
@@ -14,13 +14,13 @@
 #include <optional>
 #include <string>
 
-#include "server/client_message.h"
 #include "server/drop_oldest_queue.h"
+#include "server/robot_inputs.h"
 
 namespace vlp::server {
 
 struct QueuedFrame {
-  v1::Frame frame;
+  EncodedFrame frame;
   std::chrono::steady_clock::time_point received;
 };
 
@@ -50,8 +50,5 @@ class FramesInFlight {
   bool drain_scheduled_ = false;
   bool stopped_ = false;
 };
-
-// The Error an evicted frame is reported with.
-Refusal frame_dropped(std::uint64_t frame_id, std::size_t max_frames, const std::string& advice);
 
 }  // namespace vlp::server

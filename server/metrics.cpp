@@ -149,6 +149,9 @@ std::string Metrics::render_prometheus(
   counter("vlp_odometry_samples_total", "Odometry samples accepted.", load(odometry_samples));
   counter("vlp_sensor_samples_dropped_total", "Yaw/odometry samples dropped because a pipeline was backed up.",
           load(sensor_samples_dropped));
+  counter("vlp_sample_backlog_pauses_total",
+          "Times a robot's socket was not read until its pipeline caught up with its samples.",
+          load(sample_backlog_pauses));
   counter("vlp_admin_requests_total", "Admin requests handled.", load(admin_requests));
   counter("vlp_map_updates_total", "Map versions published to sessions.", load(map_updates));
   gauge("vlp_surveys_open", "Surveys held by the server (one per building).", load(surveys_open));

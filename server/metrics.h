@@ -56,6 +56,7 @@ struct Metrics {
   std::atomic<std::uint64_t> yaw_samples{0};
   std::atomic<std::uint64_t> odometry_samples{0};
   std::atomic<std::uint64_t> sensor_samples_dropped{0};
+  std::atomic<std::uint64_t> sample_backlog_pauses{0};
   std::atomic<std::uint64_t> admin_requests{0};
   std::atomic<std::uint64_t> map_updates{0};
   // Survey sessions (server/survey_*.h).

@@ -5,28 +5,12 @@
 #include <boost/asio/post.hpp>
 #include <spdlog/spdlog.h>
 
-#include "proto/conversions.h"
-#include "proto/result_codes.h"
 #include "server/crop_decoding.h"
-#include "server/wire_replies.h"
 
 namespace vlp::server {
 namespace {
 
 namespace asio = boost::asio;
-
-v1::NoFixReason to_wire(NoFixReason reason) {
-  switch (reason) {
-    case NoFixReason::kNoLed: return v1::NO_FIX_REASON_NO_LIGHT;
-    case NoFixReason::kUnknownLed: return v1::NO_FIX_REASON_UNKNOWN_LED;
-    case NoFixReason::kAmbiguous: return v1::NO_FIX_REASON_AMBIGUOUS_LED;
-    case NoFixReason::kCutOff: return v1::NO_FIX_REASON_LED_CUT_OFF;
-    case NoFixReason::kSyncTimeout: return v1::NO_FIX_REASON_NO_YAW;
-    case NoFixReason::kSolverFailed: return v1::NO_FIX_REASON_SOLVER_FAILED;
-    case NoFixReason::kNoMap: return v1::NO_FIX_REASON_NO_MAP;
-  }
-  return v1::NO_FIX_REASON_UNSPECIFIED;
-}
 
 // How long past the sync policy's own wait the expiry timer fires: the
 // robot-clock estimate lags a little behind (frames are stamped at exposure).
@@ -38,35 +22,28 @@ constexpr TimeNs kFinishHorizonNs = 3'600'000'000'000;
 
 Expected<std::shared_ptr<RobotPipeline>> RobotPipeline::create(Executor executor, Settings settings,
                                                                std::shared_ptr<BuildingMapSlot> map_slot,
-                                                               std::weak_ptr<ReplySink> sink, Metrics& metrics) {
+                                                               std::shared_ptr<AnswerSink> answers, Metrics& metrics) {
   Expected<RobotLocalizer> localizer = RobotLocalizer::create(settings.localizer);
   if (!localizer) return localizer.error();
   return std::shared_ptr<RobotPipeline>(new RobotPipeline(executor, std::move(settings), std::move(*localizer),
-                                                          std::move(map_slot), std::move(sink), metrics));
+                                                          std::move(map_slot), std::move(answers), metrics));
 }
 
 RobotPipeline::RobotPipeline(Executor executor, Settings settings, RobotLocalizer localizer,
-                             std::shared_ptr<BuildingMapSlot> map_slot, std::weak_ptr<ReplySink> sink,
+                             std::shared_ptr<BuildingMapSlot> map_slot, std::shared_ptr<AnswerSink> answers,
                              Metrics& metrics)
     : strand_(asio::make_strand(executor)),
       settings_(std::move(settings)),
       localizer_(std::move(localizer)),
       map_slot_(std::move(map_slot)),
-      sink_(std::move(sink)),
+      answers_(std::move(answers)),
       metrics_(metrics),
       queue_(settings_.limits.max_frames_in_flight),
       expiry_timer_(strand_) {}
 
-void RobotPipeline::send(std::vector<std::uint8_t> encoded) {
-  if (auto sink = sink_.lock()) sink->deliver(std::move(encoded));
-}
+void RobotPipeline::refuse(const InputRefusal& refusal) { answers_->refuse(refusal); }
 
-void RobotPipeline::refuse(const Refusal& refusal) {
-  metrics_.count_error(refusal.code);
-  send(encode_error(refusal));
-}
-
-void RobotPipeline::submit_frame(v1::Frame frame, Clock::time_point received) {
+void RobotPipeline::submit_frame(EncodedFrame frame, Clock::time_point received) {
   std::optional<QueuedFrame> evicted;
   bool schedule = false;
   {
@@ -80,13 +57,14 @@ void RobotPipeline::submit_frame(v1::Frame frame, Clock::time_point received) {
     unanswered_.fetch_sub(1, std::memory_order_relaxed);
     dropped_.fetch_add(1, std::memory_order_relaxed);
     metrics_.frames_dropped.fetch_add(1, std::memory_order_relaxed);
-    const std::uint64_t id = evicted->frame.frame_id();
-    refuse(Refusal{v1::RESULT_CODE_FRAME_DROPPED,
-                   "frame " + std::to_string(id) + " dropped: more than " +
-                       std::to_string(settings_.limits.max_frames_in_flight) + " frames were waiting",
-                   id, false});
+    refuse(frame_dropped(evicted->frame.frame_id, settings_.limits.max_frames_in_flight, ""));
   }
   if (schedule) asio::post(strand_, [self = shared_from_this()] { self->drain(); });
+}
+
+std::size_t RobotPipeline::queued_samples() {
+  std::lock_guard lock(queue_mutex_);
+  return samples_.size();
 }
 
 bool RobotPipeline::queue_sample(QueuedSample sample) {
@@ -103,19 +81,14 @@ bool RobotPipeline::queue_sample(QueuedSample sample) {
   return true;
 }
 
-void RobotPipeline::submit_yaw(const v1::Yaw& yaw, Clock::time_point received) {
-  if (!queue_sample(QueuedSample{YawSample{yaw.t_ns(), yaw.yaw_rad()}, received, 0})) {
+void RobotPipeline::submit_yaw(const YawSample& yaw, Clock::time_point received) {
+  if (!queue_sample(QueuedSample{yaw, received, 0})) {
     metrics_.sensor_samples_dropped.fetch_add(1, std::memory_order_relaxed);
   }
 }
 
-void RobotPipeline::submit_odometry(const v1::Odometry& odometry, Clock::time_point received) {
-  OdomSample sample;
-  sample.t_ns = odometry.t_ns();
-  sample.pose_odom = Pose2{odometry.x_m(), odometry.y_m(), 0.0, odometry.yaw_rad()};
-  sample.forward_speed_mps = odometry.vx_mps();
-  sample.yaw_rate_rad_per_s = odometry.wz_radps();
-  if (!queue_sample(QueuedSample{sample, received, 0})) {
+void RobotPipeline::submit_odometry(const OdomSample& odometry, Clock::time_point received) {
+  if (!queue_sample(QueuedSample{odometry, received, 0})) {
     metrics_.sensor_samples_dropped.fetch_add(1, std::memory_order_relaxed);
   }
 }
@@ -190,38 +163,24 @@ void RobotPipeline::refresh_map() {
 
 void RobotPipeline::process(QueuedFrame queued) {
   refresh_map();
-  const v1::Frame& frame = queued.frame;
-  note_robot_time(frame.t_ns(), queued.received);
-  std::variant<DecodedCrops, Refusal> crops = decode_crops(frame, settings_.limits.max_crop_pixels);
-  if (auto* refusal = std::get_if<Refusal>(&crops)) {
+  const EncodedFrame& frame = queued.frame;
+  note_robot_time(frame.t_ns, queued.received);
+  auto refused = [&](const Error& error) {
     unanswered_.fetch_sub(1, std::memory_order_relaxed);
     metrics_.frames_refused.fetch_add(1, std::memory_order_relaxed);
-    refuse(*refusal);
-    return;
-  }
-  const DecodedCrops& decoded = std::get<DecodedCrops>(crops);
-  Expected<FrameObservation> observation = decode_frame(decoded.frame, settings_.localizer.camera,
-                                                       localizer_.map().get(), settings_.decoder, hint_for(frame.t_ns()));
-  Expected<FrameKey> key = observation ? localizer_.add_frame_observation(std::move(*observation))
-                                       : Expected<FrameKey>(observation.error());
-  if (!key) {
-    unanswered_.fetch_sub(1, std::memory_order_relaxed);
-    metrics_.frames_refused.fetch_add(1, std::memory_order_relaxed);
-    refuse(Refusal{proto::to_result_code(key.error().code, proto::ResultContext::kSensorData),
-                   "frame " + std::to_string(frame.frame_id()) + ": " + key.error().message, frame.frame_id(), false});
-    return;
-  }
-  waiting_.push_back(WaitingFrame{*key, frame.frame_id(), queued.received});
+    refuse(InputRefusal{InputRefusal::Kind::kFrameRefused,
+                        Error{error.code, "frame " + std::to_string(frame.frame_id) + ": " + error.message},
+                        frame.frame_id});
+  };
+  Expected<DecodedCrops> crops = decode_crops(frame, settings_.limits.max_crop_pixels);
+  if (!crops) return refused(crops.error());
+  Expected<FrameLights> lights = decode_lights(crops->frame, settings_.localizer.camera, settings_.decoder);
+  Expected<FrameKey> key = lights ? localizer_.add_frame(std::move(*lights)) : Expected<FrameKey>(lights.error());
+  if (!key) return refused(key.error());
+  waiting_.push_back(WaitingFrame{*key, frame.frame_id, queued.received});
   emit(localizer_.take_outputs());
   expire_now();
   arm_expiry();
-}
-
-std::optional<PositionHint> RobotPipeline::hint_for(TimeNs frame_t_ns) const {
-  if (settings_.hint_radius_m <= 0.0) return std::nullopt;
-  const std::optional<PoseEstimate> last = localizer_.last_vlp_fix();
-  if (!last || frame_t_ns < last->t_ns || frame_t_ns - last->t_ns > settings_.hint_max_age_ns) return std::nullopt;
-  return PositionHint{Eigen::Vector2d(last->pose.x_m, last->pose.y_m), settings_.hint_radius_m};
 }
 
 void RobotPipeline::note_robot_time(TimeNs t_ns, Clock::time_point received) {
@@ -245,9 +204,7 @@ void RobotPipeline::expire_now() {
 void RobotPipeline::arm_expiry() {
   if (expiry_armed_ || localizer_.pending() == 0) return;
   expiry_armed_ = true;
-  const SyncConfig& sync = settings_.localizer.sync;
-  const TimeNs wait_ns = sync.policy == SyncPolicy::kFilter ? sync.filter_max_interval_ns : sync.interpolate_max_wait_ns;
-  expiry_timer_.expires_after(std::chrono::nanoseconds(wait_ns) + kExpiryMargin);
+  expiry_timer_.expires_after(std::chrono::nanoseconds(settings_.localizer.sync.max_wait_ns) + kExpiryMargin);
   expiry_timer_.async_wait([self = shared_from_this()](const boost::system::error_code& ec) {
     self->expiry_armed_ = false;
     if (ec) return;
@@ -270,30 +227,11 @@ void RobotPipeline::emit(std::vector<LocalizerOutput> outputs) {
     const auto latency = Clock::now() - waiting.received;
     const std::int64_t processing_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(latency).count();
     if (const Fix* fix = output.fix()) {
-      v1::Position position;
-      position.set_frame_id(waiting.frame_id);
-      proto::PositionPayload payload;
-      payload.t_ns = output.t_ns;
-      payload.pose = fix->pose;
-      payload.covariance = fix->covariance;
-      payload.source = fix->source == FixSource::kVlp ? proto::PositionSource::kVlp : proto::PositionSource::kOdom;
-      payload.led_ids = fix->led_ids;
-      proto::ToProto(payload, &position);
-      position.set_sync_gap_ns(fix->sync_gap_ns);
-      position.set_map_version(applied_map_version_);
-      position.set_processing_ns(processing_ns);
-      metrics_.count_position(position.source());
+      answers_->position(PositionAnswer{waiting.frame_id, output.t_ns, *fix, applied_map_version_, processing_ns});
       positions_.fetch_add(1, std::memory_order_relaxed);
-      send(encode_message(proto::MessageType::kPosition, position));
     } else {
       const NoFix& miss = *output.no_fix();
-      v1::NoFix no_fix;
-      no_fix.set_frame_id(waiting.frame_id);
-      no_fix.set_t_ns(output.t_ns);
-      no_fix.set_reason(to_wire(miss.reason));
-      no_fix.set_message(miss.message);
-      metrics_.count_no_fix(no_fix.reason());
-      send(encode_message(proto::MessageType::kNoFix, no_fix));
+      answers_->no_fix(NoFixAnswer{waiting.frame_id, output.t_ns, miss.reason, miss.message});
     }
     metrics_.frames_answered.fetch_add(1, std::memory_order_relaxed);
     metrics_.frame_latency.observe(latency);

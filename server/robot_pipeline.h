@@ -1,8 +1,10 @@
 #pragma once
-// One robot's positioning on the worker pool: its frames are decoded (PNG +
-// decode_frame) and solved there, and its RobotLocalizer is touched only from
-// one strand of the pool, so it sees its inputs in order while different
-// robots run in parallel. The I/O thread only submits.
+// One robot's positioning on the worker pool: its frames' crops are decoded
+// there (PNG / zstd, then decode_lights) and handed to its RobotLocalizer,
+// the positioning path vlp-replay runs too, which is touched only from one
+// strand of the pool, so it sees its inputs in order while different robots
+// run in parallel. The I/O thread only converts (server/wire_inputs.h) and
+// submits; answers leave as values through an AnswerSink.
 //
 // Frames in flight: frames received but not yet started wait in a
 // DropOldestQueue of max_frames_in_flight; when it is full the oldest is
@@ -16,9 +18,10 @@
 // costs one hand-over to the pool, not one per message.
 //
 // Frames whose yaw has not arrived wait inside the localizer; an expiry
-// timer on the strand answers them once the sync policy's wait has run out
+// timer on the strand answers them once SyncConfig::max_wait_ns has run out
 // in the robot's clock (estimated from the newest robot time stamp and when
-// it arrived).
+// it arrived). That wait only decides frames whose yaw stream stopped; every
+// other answer is fixed by the samples themselves (robot_localizer.h).
 //
 // Thread safety: submit_*, finish and the counters are safe from any thread;
 // everything else runs on the strand.
@@ -38,18 +41,24 @@
 #include <boost/asio/strand.hpp>
 #include <boost/asio/thread_pool.hpp>
 
-#include "core/frame_decoder.h"
 #include "core/robot_localizer.h"
-#include "server/client_message.h"
+#include "core/stripe_decoder.h"
 #include "server/drop_oldest_queue.h"
 #include "server/map_registry.h"
 #include "server/metrics.h"
-#include "server/reply_sink.h"
+#include "server/pipeline_answers.h"
+#include "server/robot_inputs.h"
 #include "server/server_config.h"
 
 namespace vlp::server {
 
 inline constexpr std::uint32_t kMaxQueuedSensorSamples = 1024;
+// The robot's session stops reading its socket while this many samples
+// wait, and reads on once they are down to the resume mark (checked every
+// kSampleBacklogPoll): bursts are absorbed by TCP instead of dropped.
+inline constexpr std::uint32_t kPauseReadingAtQueuedSamples = kMaxQueuedSensorSamples / 2;
+inline constexpr std::uint32_t kResumeReadingAtQueuedSamples = kMaxQueuedSensorSamples / 8;
+inline constexpr std::chrono::milliseconds kSampleBacklogPoll{1};
 
 class RobotPipeline : public std::enable_shared_from_this<RobotPipeline> {
  public:
@@ -57,28 +66,27 @@ class RobotPipeline : public std::enable_shared_from_this<RobotPipeline> {
   using Executor = boost::asio::thread_pool::executor_type;
 
   struct Settings {
-    LocalizerConfig localizer;
-    FrameDecoderConfig decoder;
+    LocalizerConfig localizer;  // with the hint (ServerConfig::hint_radius_mm, hint_max_age_ms)
+    StripeDecoderConfig decoder;
     SessionLimits limits;
     std::string robot_id;  // for logs
-    // Identification near the last VLP fix (ServerConfig::hint_radius_mm).
-    double hint_radius_m = 0.0;  // 0: no hint
-    TimeNs hint_max_age_ns = 0;
   };
 
   static Expected<std::shared_ptr<RobotPipeline>> create(Executor executor, Settings settings,
                                                          std::shared_ptr<BuildingMapSlot> map_slot,
-                                                         std::weak_ptr<ReplySink> sink, Metrics& metrics);
+                                                         std::shared_ptr<AnswerSink> answers, Metrics& metrics);
 
-  // The Frame has passed SensorStreamChecks. May drop the oldest queued frame.
-  void submit_frame(v1::Frame frame, Clock::time_point received);
-  void submit_yaw(const v1::Yaw& yaw, Clock::time_point received);
-  void submit_odometry(const v1::Odometry& odometry, Clock::time_point received);
+  // The frame has passed SensorStreamChecks. May drop the oldest queued frame.
+  void submit_frame(EncodedFrame frame, Clock::time_point received);
+  void submit_yaw(const YawSample& yaw, Clock::time_point received);
+  void submit_odometry(const OdomSample& odometry, Clock::time_point received);
 
   // Stops taking input, answers every queued frame and every frame waiting
   // for yaw (the wait is cut short), then calls done on the pool.
   void finish(std::function<void()> done);
 
+  // Samples submitted and not yet given to the localizer.
+  std::size_t queued_samples();
   // Frames submitted and not answered yet (queued, running or waiting for yaw).
   std::uint64_t unanswered_frames() const { return unanswered_.load(std::memory_order_relaxed); }
   std::uint64_t frames_dropped() const { return dropped_.load(std::memory_order_relaxed); }
@@ -87,7 +95,7 @@ class RobotPipeline : public std::enable_shared_from_this<RobotPipeline> {
 
  private:
   struct QueuedFrame {
-    v1::Frame frame;
+    EncodedFrame frame;
     Clock::time_point received;
     std::uint64_t sequence = 0;  // arrival order among frames and samples
   };
@@ -104,7 +112,7 @@ class RobotPipeline : public std::enable_shared_from_this<RobotPipeline> {
   };
 
   RobotPipeline(Executor executor, Settings settings, RobotLocalizer localizer,
-                std::shared_ptr<BuildingMapSlot> map_slot, std::weak_ptr<ReplySink> sink, Metrics& metrics);
+                std::shared_ptr<BuildingMapSlot> map_slot, std::shared_ptr<AnswerSink> answers, Metrics& metrics);
 
   // Appends a sample; false when kMaxQueuedSensorSamples are waiting.
   bool queue_sample(QueuedSample sample);
@@ -115,21 +123,19 @@ class RobotPipeline : public std::enable_shared_from_this<RobotPipeline> {
   void process(QueuedInput input);  // strand
   void process(QueuedFrame queued);  // strand
   void process(const QueuedSample& queued);  // strand
-  std::optional<PositionHint> hint_for(TimeNs frame_t_ns) const;  // strand
   void refresh_map();  // strand
   void emit(std::vector<LocalizerOutput> outputs);  // strand
   void expire_now();  // strand
   void arm_expiry();  // strand
   void note_robot_time(TimeNs t_ns, Clock::time_point received);  // strand
   TimeNs robot_now() const;  // strand
-  void send(std::vector<std::uint8_t> encoded);
-  void refuse(const Refusal& refusal);
+  void refuse(const InputRefusal& refusal);
 
   boost::asio::strand<Executor> strand_;
   Settings settings_;
   RobotLocalizer localizer_;  // strand only
   std::shared_ptr<BuildingMapSlot> map_slot_;
-  std::weak_ptr<ReplySink> sink_;
+  std::shared_ptr<AnswerSink> answers_;
   Metrics& metrics_;
 
   std::mutex queue_mutex_;  // guards queue_, samples_, next_sequence_, drain_scheduled_, finishing_

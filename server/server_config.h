@@ -11,6 +11,7 @@
 #include <string_view>
 
 #include "core/expected.h"
+#include "core/robot_localizer.h"
 #include "core/yaw_synchronizer.h"
 
 namespace vlp::server {
@@ -63,8 +64,8 @@ struct ServerConfig {
   // camera footprint of ~2 m plus 1 m of travel stays inside 3 m and clear
   // of the twin). A fix older than hint_max_age_ms gives no hint; 0 mm
   // turns the hint off.
-  std::uint32_t hint_radius_mm = 3000;
-  std::uint32_t hint_max_age_ms = 1000;
+  std::uint32_t hint_radius_mm = static_cast<std::uint32_t>(kDefaultHintRadiusM * 1000.0);
+  std::uint32_t hint_max_age_ms = static_cast<std::uint32_t>(kDefaultHintMaxAgeNs / 1'000'000);
   // How often the map store is checked for changes written by other processes.
   std::uint32_t map_poll_interval_ms = 1000;
   // At shutdown, how long in-flight frames get to be answered.

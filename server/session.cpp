@@ -11,6 +11,8 @@
 #include <boost/asio/co_spawn.hpp>
 #include <boost/asio/post.hpp>
 #include <boost/asio/read.hpp>
+#include <boost/asio/steady_timer.hpp>
+#include <boost/asio/this_coro.hpp>
 #include <boost/asio/use_awaitable.hpp>
 #include <boost/asio/write.hpp>
 #include <spdlog/spdlog.h>
@@ -20,6 +22,8 @@
 #include "server/handshake.h"
 #include "server/run_on_pool.h"
 #include "server/survey_checks.h"
+#include "server/wire_answers.h"
+#include "server/wire_inputs.h"
 #include "server/wire_replies.h"
 
 namespace vlp::server {
@@ -267,8 +271,24 @@ awaitable<void> Session::handle(proto::MessageType type, std::span<const std::ui
         handle_survey_message(message, received);
       } else {
         handle_robot_message(message, received);
+        co_await wait_for_sample_backlog();
       }
       break;
+  }
+}
+
+awaitable<void> Session::wait_for_sample_backlog() {
+  // A robot whose samples arrive faster than its pipeline uses them (a
+  // burst after a stall, a replay at full speed) is not read from until
+  // the pipeline catches up: TCP holds the rest on the robot's side, and
+  // no sample an answer depends on is dropped. Only this session waits.
+  if (!pipeline_ || pipeline_->queued_samples() < kPauseReadingAtQueuedSamples) co_return;
+  context_.metrics.sample_backlog_pauses.fetch_add(1, std::memory_order_relaxed);
+  asio::steady_timer timer(co_await asio::this_coro::executor);
+  while (!closed_ && pipeline_->queued_samples() >= kResumeReadingAtQueuedSamples) {
+    timer.expires_after(kSampleBacklogPoll);
+    co_await timer.async_wait(kTuple);
+    read_deadline_ = Clock::now() + std::chrono::milliseconds(context_.config.limits.idle_timeout_ms);
   }
 }
 
@@ -295,21 +315,21 @@ bool Session::accept_frame(const v1::Frame& frame) {
 
 void Session::handle_robot_message(ClientMessage& message, Clock::time_point received) {
   if (auto* frame = std::get_if<v1::Frame>(&message)) {
-    if (accept_frame(*frame)) pipeline_->submit_frame(std::move(*frame), received);
+    if (accept_frame(*frame)) pipeline_->submit_frame(from_wire(std::move(*frame)), received);
   } else if (auto* yaw = std::get_if<v1::Yaw>(&message)) {
     if (std::optional<Refusal> refusal = checks_->check_yaw(*yaw)) {
       send_refusal(*refusal);
       return;
     }
     context_.metrics.yaw_samples.fetch_add(1, std::memory_order_relaxed);
-    pipeline_->submit_yaw(*yaw, received);
+    pipeline_->submit_yaw(from_wire(*yaw), received);
   } else if (auto* odometry = std::get_if<v1::Odometry>(&message)) {
     if (std::optional<Refusal> refusal = checks_->check_odometry(*odometry)) {
       send_refusal(*refusal);
       return;
     }
     context_.metrics.odometry_samples.fetch_add(1, std::memory_order_relaxed);
-    pipeline_->submit_odometry(*odometry, received);
+    pipeline_->submit_odometry(from_wire(*odometry), received);
   } else if (std::holds_alternative<v1::SlamPose>(message)) {
     send_refusal(slam_pose_outside_survey());
   } else if (std::holds_alternative<v1::Hello>(message)) {
@@ -325,13 +345,13 @@ void Session::handle_robot_message(ClientMessage& message, Clock::time_point rec
 // well-formed whatever the mode) but are not used: the SLAM pose has the yaw.
 void Session::handle_survey_message(ClientMessage& message, Clock::time_point received) {
   if (auto* frame = std::get_if<v1::Frame>(&message)) {
-    if (accept_frame(*frame)) survey_pipeline_->submit_frame(std::move(*frame), received);
+    if (accept_frame(*frame)) survey_pipeline_->submit_frame(from_wire(std::move(*frame)), received);
   } else if (auto* pose = std::get_if<v1::SlamPose>(&message)) {
     if (std::optional<Refusal> refusal = check_slam_pose(*pose)) {
       send_refusal(*refusal);
       return;
     }
-    survey_pipeline_->submit_slam_pose(*pose);
+    survey_pipeline_->submit_slam_pose(from_wire(*pose));
   } else if (auto* yaw = std::get_if<v1::Yaw>(&message)) {
     if (std::optional<Refusal> refusal = checks_->check_yaw(*yaw)) send_refusal(*refusal);
   } else if (auto* odometry = std::get_if<v1::Odometry>(&message)) {
@@ -342,6 +362,12 @@ void Session::handle_survey_message(ClientMessage& message, Clock::time_point re
 }
 
 // ---- handshake and admin ---------------------------------------------------------
+
+std::shared_ptr<AnswerSink> Session::answer_sink() {
+  // The pipelines' answers reach the socket through the session, which they
+  // must not keep alive: the sink holds it weakly.
+  return std::make_shared<WireAnswers>(std::static_pointer_cast<ReplySink>(shared_from_this()), context_.metrics);
+}
 
 bool Session::start_survey(const AcceptedHello& accepted) {
   std::variant<std::shared_ptr<SurveyState>, Refusal> joined =
@@ -357,7 +383,7 @@ bool Session::start_survey(const AcceptedHello& accepted) {
   settings.robot_id = accepted.robot_id;
   auto pipeline = SurveyPipeline::create(context_.workers.get_executor(), std::move(settings),
                                          std::move(std::get<std::shared_ptr<SurveyState>>(joined)),
-                                         std::static_pointer_cast<ReplySink>(shared_from_this()), context_.metrics);
+                                         answer_sink(), context_.metrics);
   std::lock_guard lock(info_mutex_);
   survey_pipeline_ = std::move(pipeline);
   return true;
@@ -435,11 +461,10 @@ bool Session::start_positioning(const AcceptedHello& accepted, std::shared_ptr<B
   settings.localizer.floor = accepted.floor;
   settings.limits = context_.config.limits;
   settings.robot_id = accepted.robot_id;
-  settings.hint_radius_m = context_.config.hint_radius_mm * 1e-3;
-  settings.hint_max_age_ns = TimeNs{context_.config.hint_max_age_ms} * 1'000'000;
+  settings.localizer.hint.radius_m = context_.config.hint_radius_mm * 1e-3;
+  settings.localizer.hint.max_age_ns = TimeNs{context_.config.hint_max_age_ms} * 1'000'000;
   Expected<std::shared_ptr<RobotPipeline>> pipeline = RobotPipeline::create(
-      context_.workers.get_executor(), std::move(settings), slot,
-      std::static_pointer_cast<ReplySink>(shared_from_this()), context_.metrics);
+      context_.workers.get_executor(), std::move(settings), slot, answer_sink(), context_.metrics);
   if (!pipeline) {
     refuse_hello(Refusal{v1::RESULT_CODE_INVALID_CAMERA, "Hello: " + pipeline.error().message, 0, true});
     return false;

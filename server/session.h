@@ -105,6 +105,8 @@ class Session : public SessionHandle, public ReplySink, public std::enable_share
   void handle_survey_message(ClientMessage& message, Clock::time_point received);
   // Counts a Frame and checks it (sensor_checks.h); false: refused, answered.
   bool accept_frame(const v1::Frame& frame);
+  std::shared_ptr<AnswerSink> answer_sink();
+  boost::asio::awaitable<void> wait_for_sample_backlog();
   // Joins the building's survey; false if refused (the HelloReply is sent).
   bool start_survey(const AcceptedHello& accepted);
   // Creates the robot's RobotPipeline; false if refused (the HelloReply is sent).

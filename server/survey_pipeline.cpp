@@ -6,9 +6,7 @@
 #include <boost/asio/post.hpp>
 #include <spdlog/spdlog.h>
 
-#include "proto/result_codes.h"
 #include "server/crop_decoding.h"
-#include "server/wire_replies.h"
 
 namespace vlp::server {
 namespace {
@@ -19,36 +17,29 @@ namespace asio = boost::asio;
 
 std::shared_ptr<SurveyPipeline> SurveyPipeline::create(Executor executor, Settings settings,
                                                        std::shared_ptr<SurveyState> survey,
-                                                       std::weak_ptr<ReplySink> sink, Metrics& metrics) {
+                                                       std::shared_ptr<AnswerSink> answers, Metrics& metrics) {
   return std::shared_ptr<SurveyPipeline>(
-      new SurveyPipeline(executor, std::move(settings), std::move(survey), std::move(sink), metrics));
+      new SurveyPipeline(executor, std::move(settings), std::move(survey), std::move(answers), metrics));
 }
 
 SurveyPipeline::SurveyPipeline(Executor executor, Settings settings, std::shared_ptr<SurveyState> survey,
-                               std::weak_ptr<ReplySink> sink, Metrics& metrics)
+                               std::shared_ptr<AnswerSink> answers, Metrics& metrics)
     : strand_(asio::make_strand(executor)),
       settings_(std::move(settings)),
       survey_(std::move(survey)),
-      sink_(std::move(sink)),
+      answers_(std::move(answers)),
       metrics_(metrics),
       frames_(settings_.limits.max_frames_in_flight) {}
 
-void SurveyPipeline::send(std::vector<std::uint8_t> encoded) {
-  if (auto sink = sink_.lock()) sink->deliver(std::move(encoded));
-}
+void SurveyPipeline::refuse(const InputRefusal& refusal) { answers_->refuse(refusal); }
 
-void SurveyPipeline::refuse(const Refusal& refusal) {
-  metrics_.count_error(refusal.code);
-  send(encode_error(refusal));
-}
-
-void SurveyPipeline::submit_frame(v1::Frame frame, Clock::time_point received) {
+void SurveyPipeline::submit_frame(EncodedFrame frame, Clock::time_point received) {
   FramesInFlight::Pushed pushed = frames_.push(QueuedFrame{std::move(frame), received});
   if (!pushed.accepted) return;
   if (pushed.evicted) {
     dropped_.fetch_add(1, std::memory_order_relaxed);
     metrics_.frames_dropped.fetch_add(1, std::memory_order_relaxed);
-    refuse(frame_dropped(pushed.evicted->frame.frame_id(), frames_.capacity(),
+    refuse(frame_dropped(pushed.evicted->frame.frame_id, frames_.capacity(),
                          "a survey loses it: pace frames by their answers"));
   } else {
     unanswered_.fetch_add(1, std::memory_order_relaxed);
@@ -56,23 +47,23 @@ void SurveyPipeline::submit_frame(v1::Frame frame, Clock::time_point received) {
   if (pushed.schedule_drain) asio::post(strand_, [self = shared_from_this()] { self->drain(); });
 }
 
-void SurveyPipeline::submit_slam_pose(const v1::SlamPose& pose) {
+void SurveyPipeline::submit_slam_pose(const SlamSample& pose) {
   if (queued_poses_.fetch_add(1, std::memory_order_relaxed) >= kMaxQueuedSlamPoses) {
     queued_poses_.fetch_sub(1, std::memory_order_relaxed);
     metrics_.sensor_samples_dropped.fetch_add(1, std::memory_order_relaxed);
-    refuse(Refusal{v1::RESULT_CODE_INVALID_VALUE,
-                   "SlamPose at t_ns " + std::to_string(pose.t_ns()) + " refused: more than " +
-                       std::to_string(kMaxQueuedSlamPoses) + " poses are waiting to be added",
-                   0, false});
+    refuse(InputRefusal{InputRefusal::Kind::kSampleRefused,
+                        make_error(ErrorCode::kInvalidArgument,
+                                   "SlamPose at t_ns " + std::to_string(pose.t_ns) + " refused: more than " +
+                                       std::to_string(kMaxQueuedSlamPoses) + " poses are waiting to be added"),
+                        0});
     return;
   }
-  const TimeNs t_ns = pose.t_ns();
-  const Pose2 base_link_in_map{pose.x_m(), pose.y_m(), pose.z_m(), pose.yaw_rad()};
+  const TimeNs t_ns = pose.t_ns;
+  const Pose2 base_link_in_map = pose.base_link_in_map;
   asio::post(strand_, [self = shared_from_this(), t_ns, base_link_in_map] {
     self->queued_poses_.fetch_sub(1, std::memory_order_relaxed);
     if (Status s = self->survey_->add_slam_pose(self->settings_.session_id, t_ns, base_link_in_map); !s) {
-      self->refuse(Refusal{proto::to_result_code(s.error().code, proto::ResultContext::kSensorData),
-                           s.error().message, 0, false});
+      self->refuse(InputRefusal{InputRefusal::Kind::kSampleRefused, s.error(), 0});
       return;
     }
     self->metrics_.slam_poses.fetch_add(1, std::memory_order_relaxed);
@@ -84,40 +75,29 @@ void SurveyPipeline::drain() {
 }
 
 void SurveyPipeline::process(const QueuedFrame& queued) {
-  const v1::Frame& frame = queued.frame;
+  const EncodedFrame& frame = queued.frame;
   unanswered_.fetch_sub(1, std::memory_order_relaxed);
-  std::variant<DecodedCrops, Refusal> crops = decode_crops(frame, settings_.limits.max_crop_pixels);
-  if (auto* refusal = std::get_if<Refusal>(&crops)) {
+  auto refused = [&](const Error& error) {
     metrics_.frames_refused.fetch_add(1, std::memory_order_relaxed);
-    refuse(*refusal);
-    return;
-  }
+    refuse(InputRefusal{InputRefusal::Kind::kFrameRefused,
+                        Error{error.code, "survey frame " + std::to_string(frame.frame_id) + ": " + error.message},
+                        frame.frame_id});
+  };
+  Expected<DecodedCrops> crops = decode_crops(frame, settings_.limits.max_crop_pixels);
+  if (!crops) return refused(crops.error());
   // No map: a survey is what makes the map. Same decoder and settings as
   // the offline survey (calibration/recording_survey.cpp) for stored crops.
-  Expected<FrameObservation> observation =
-      decode_frame(std::get<DecodedCrops>(crops).frame, settings_.camera, nullptr, settings_.decoder);
+  Expected<FrameObservation> observation = decode_frame(crops->frame, settings_.camera, nullptr, settings_.decoder);
   Status added = observation ? survey_->add_frame(settings_.session_id, *observation) : Status(observation.error());
-  if (!added) {
-    metrics_.frames_refused.fetch_add(1, std::memory_order_relaxed);
-    refuse(Refusal{proto::to_result_code(added.error().code, proto::ResultContext::kSensorData),
-                   "survey frame " + std::to_string(frame.frame_id()) + ": " + added.error().message,
-                   frame.frame_id(), false});
-    return;
-  }
+  if (!added) return refused(added.error());
   const std::size_t lights = observation->lights.size();
   added_.fetch_add(1, std::memory_order_relaxed);
   metrics_.survey_frames.fetch_add(1, std::memory_order_relaxed);
   metrics_.survey_detections.fetch_add(lights, std::memory_order_relaxed);
-
-  v1::NoFix answer;
-  answer.set_frame_id(frame.frame_id());
-  answer.set_t_ns(frame.t_ns());
-  answer.set_reason(v1::NO_FIX_REASON_SURVEY);
-  answer.set_message("added to the survey of '" + survey_->building() + "': " + std::to_string(lights) +
-                     (lights == 1 ? " light" : " lights"));
-  metrics_.count_no_fix(answer.reason());
   metrics_.frames_answered.fetch_add(1, std::memory_order_relaxed);
-  send(encode_message(proto::MessageType::kNoFix, answer));
+  answers_->no_fix(NoFixAnswer{frame.frame_id, frame.t_ns, std::nullopt,
+                               "added to the survey of '" + survey_->building() + "': " + std::to_string(lights) +
+                                   (lights == 1 ? " light" : " lights")});
 }
 
 void SurveyPipeline::finish(std::function<void()> done) {

@@ -7,7 +7,7 @@
 // never blocks it.
 //
 // Every Frame is answered once it is in the survey, with a NoFix of reason
-// SURVEY that says how many lights it held: the robot gets no positions
+// SURVEY (NoFixAnswer without a reason) that says how many lights it held: the robot gets no positions
 // from a survey session, but can pace its frames by the answers (as
 // `vlp-admin replay --survey` does) so none is dropped. Frames in flight
 // are bounded like a positioning session's (max_frames_in_flight; the
@@ -29,10 +29,10 @@
 
 #include "core/camera_model.h"
 #include "core/frame_decoder.h"
-#include "server/client_message.h"
 #include "server/frames_in_flight.h"
 #include "server/metrics.h"
-#include "server/reply_sink.h"
+#include "server/pipeline_answers.h"
+#include "server/robot_inputs.h"
 #include "server/server_config.h"
 #include "server/survey_state.h"
 
@@ -56,12 +56,12 @@ class SurveyPipeline : public std::enable_shared_from_this<SurveyPipeline> {
   };
 
   static std::shared_ptr<SurveyPipeline> create(Executor executor, Settings settings,
-                                                std::shared_ptr<SurveyState> survey, std::weak_ptr<ReplySink> sink,
+                                                std::shared_ptr<SurveyState> survey, std::shared_ptr<AnswerSink> answers,
                                                 Metrics& metrics);
 
-  // The Frame has passed SensorStreamChecks, the pose check_slam_pose.
-  void submit_frame(v1::Frame frame, Clock::time_point received);
-  void submit_slam_pose(const v1::SlamPose& pose);
+  // The frame has passed SensorStreamChecks, the pose check_slam_pose.
+  void submit_frame(EncodedFrame frame, Clock::time_point received);
+  void submit_slam_pose(const SlamSample& pose);
 
   // Stops taking input, adds every queued frame, then calls done on the pool.
   void finish(std::function<void()> done);
@@ -75,17 +75,16 @@ class SurveyPipeline : public std::enable_shared_from_this<SurveyPipeline> {
 
  private:
   SurveyPipeline(Executor executor, Settings settings, std::shared_ptr<SurveyState> survey,
-                 std::weak_ptr<ReplySink> sink, Metrics& metrics);
+                 std::shared_ptr<AnswerSink> answers, Metrics& metrics);
 
   void drain();                      // strand
   void process(const QueuedFrame& queued);  // strand
-  void send(std::vector<std::uint8_t> encoded);
-  void refuse(const Refusal& refusal);
+  void refuse(const InputRefusal& refusal);
 
   boost::asio::strand<Executor> strand_;
   Settings settings_;
   std::shared_ptr<SurveyState> survey_;
-  std::weak_ptr<ReplySink> sink_;
+  std::shared_ptr<AnswerSink> answers_;
   Metrics& metrics_;
 
   FramesInFlight frames_;

@@ -5,11 +5,14 @@
 // frames and slam.csv's SLAM poses go into the server's survey of the
 // building (docs/calibration.md), and the answers only pace the frames.
 //
-// The SDK drops the oldest frame when its queue is full, which is right for
-// a robot and wrong for a replay: every frame of the recording must reach
-// the server. So the replay never has more than kMaxFramesInFlight frames
-// sent and unanswered; at the real rate this only waits when the server is
-// slower than the recording.
+// The SDK drops the oldest frame or sample when its queue is full, which is
+// right for a robot and wrong for a replay: every frame and sample of the
+// recording must reach the server, or its answers would depend on the pace.
+// So the replay never has more than kMaxFramesInFlight frames sent and
+// unanswered, and never runs its samples more than kMaxSampleLeadNs of
+// recording time ahead of the oldest unanswered frame (the server queues a
+// robot's samples in a bounded queue too); at the real rate this only waits
+// when the server is slower than the recording.
 
 #include "admin/commands/replay_command.h"
 
@@ -18,7 +21,9 @@
 #include <cmath>
 #include <condition_variable>
 #include <cstdint>
+#include <deque>
 #include <filesystem>
+#include <map>
 #include <mutex>
 #include <optional>
 #include <set>
@@ -48,6 +53,12 @@ using Clock = std::chrono::steady_clock;
 // Frames sent and not yet answered; below the SDK queue so none is dropped.
 inline constexpr std::uint32_t kMaxFramesInFlight = 8;
 inline constexpr std::uint32_t kSdkQueuedFrames = 2 * kMaxFramesInFlight;
+// Samples ahead of the oldest unanswered frame, in recording time; the SDK's
+// sample buffer holds more than this many seconds of a 1 kHz stream.
+inline constexpr TimeNs kMaxSampleLeadNs = 1'000'000'000;
+inline constexpr std::uint32_t kSdkBufferedSamples = 4000;
+inline constexpr int kMaxSampleHoldMs = 1000;
+inline constexpr double kMaxFloorHeightM = 100.0;
 inline constexpr double kMaxRate = 1000.0;
 inline constexpr int kProgressSteps = 10;
 
@@ -59,6 +70,10 @@ struct ReplayFlags {
   std::string robot_id = "vlp-admin-replay";
   std::string credentials;
   std::string sync = "interpolate";
+  int sample_hold_ms = 50;  // the SDK's ClientConfig::sample_hold
+  // As vlp-replay: base_link on a flat floor at this height unless no_floor.
+  double floor_z_m = 0.0;
+  bool no_floor = false;
   bool survey = false;  // a survey session: frames and SLAM poses, no positions
 };
 
@@ -69,6 +84,10 @@ struct Answers {
   std::vector<sdk::Position> positions;
   std::set<std::uint64_t> answered;  // frame ids with a Position or a NoFix
   std::size_t no_fixes = 0;
+  // Per reason: how many, and the first message (what a user needs to see).
+  std::map<std::string, std::pair<std::size_t, std::string>> no_fix_reasons;
+  // Frames sent, oldest first, with their t_ns, until answered (front only).
+  std::deque<std::pair<std::uint64_t, TimeNs>> sent;
 };
 
 sdk::SyncPolicy to_sdk(SyncPolicy policy) {
@@ -102,6 +121,9 @@ sdk::ClientConfig client_config(const Recording& rec, const ReplayFlags& flags, 
   config.sync_policy = to_sdk(sync);
   config.mode = flags.survey ? sdk::SessionMode::kSurvey : sdk::SessionMode::kPositioning;
   config.max_queued_frames = kSdkQueuedFrames;
+  config.max_buffered_samples = kSdkBufferedSamples;
+  config.sample_hold = std::chrono::milliseconds(flags.sample_hold_ms);
+  if (!flags.no_floor) config.floor_z_m = flags.floor_z_m;
   const auto timeout = std::chrono::milliseconds(static_cast<std::int64_t>(global.timeout_s * 1000.0));
   config.connect_timeout = std::max(timeout, std::chrono::milliseconds(1));
   config.receive_timeout = std::max(config.receive_timeout, config.connect_timeout);
@@ -192,6 +214,8 @@ class Replayer {
     sdk::Subscription no_fixes = client.subscribe_no_fix([this](const sdk::NoFix& n) {
       std::lock_guard lock(answers_.mutex);
       ++answers_.no_fixes;
+      auto& [count, first] = answers_.no_fix_reasons[sdk::to_string(n.reason)];
+      if (count++ == 0) first = n.message;
       answers_.answered.insert(n.frame_id);
       answers_.changed.notify_all();
     });
@@ -230,6 +254,26 @@ class Replayer {
     return frames_sent_ > done ? frames_sent_ - done : 0;
   }
 
+  // Waits until the oldest unanswered frame is within kMaxSampleLeadNs of a
+  // sample stamped t_ns (or none is unanswered); false on timeout.
+  bool wait_sample_lead(const sdk::Client& client, TimeNs t_ns) {
+    const auto deadline = Clock::now() + timeout_;
+    for (;;) {
+      const sdk::ClientStats stats = client.stats();
+      std::unique_lock lock(answers_.mutex);
+      while (!answers_.sent.empty() && answers_.answered.count(answers_.sent.front().first) > 0) {
+        answers_.sent.pop_front();
+      }
+      // Dropped frames are never answered: they only count while unanswered
+      // frames remain in flight at all.
+      const bool lead_ok = answers_.sent.empty() || t_ns - answers_.sent.front().second <= kMaxSampleLeadNs ||
+                           in_flight(stats) == 0;
+      if (lead_ok && stats.queued_samples < kSdkBufferedSamples / 2) return true;
+      if (Clock::now() >= deadline) return false;
+      answers_.changed.wait_for(lock, std::chrono::milliseconds(20));
+    }
+  }
+
   // Waits until fewer than `limit` frames are in flight; false on timeout.
   bool wait_in_flight_below(const sdk::Client& client, std::size_t limit) {
     const auto deadline = Clock::now() + timeout_;
@@ -258,6 +302,11 @@ class Replayer {
         std::this_thread::sleep_until(wall_start + std::chrono::nanoseconds(static_cast<std::int64_t>(offset_ns)));
       }
       sdk::Result r = sdk::Result::kOk;
+      if (e.kind != Event::kFrame && !wait_sample_lead(client, e.send_t_ns)) {
+        ctx_.err << "vlp-admin: replay: the server answered no frame within " << ctx_.global.timeout_s
+                 << " s while samples waited\n";
+        return kExitConnection;
+      }
       if (e.kind == Event::kYaw) {
         const YawRow& y = rec_.yaw[e.index];
         r = client.send_yaw(y.t_ns, y.yaw_rad, to_sdk(y.source));
@@ -335,6 +384,7 @@ class Replayer {
     }
     std::lock_guard lock(answers_.mutex);
     ++frames_sent_;
+    answers_.sent.emplace_back(frame_id, t_ns);
     return kExitOk;
   }
 
@@ -346,9 +396,11 @@ class Replayer {
     if (flags_.survey) return finish_survey(stats, all_answered);
     std::vector<PositionRow> rows;
     std::size_t no_fixes = 0;
+    std::map<std::string, std::pair<std::size_t, std::string>> reasons;
     {
       std::lock_guard lock(answers_.mutex);
       no_fixes = answers_.no_fixes;
+      reasons = answers_.no_fix_reasons;
       for (const sdk::Position& p : answers_.positions) {
         PositionRow row;
         row.t_ns = p.t_ns;
@@ -382,6 +434,9 @@ class Replayer {
     const std::uint64_t dropped = stats.frames_dropped_server + stats.frames_dropped_queue;
     if (dropped > 0) ctx_.out << ", " << dropped << " dropped";
     ctx_.out << "\nwrote " << path.string() << "\n";
+    for (const auto& [reason, entry] : reasons) {
+      ctx_.out << "no fix (" << reason << "): " << entry.first << " frames, the first: " << entry.second << "\n";
+    }
     if (!rec_.truth.empty()) {
       const evaluation::RecordingScore score = evaluation::score_recording(rec_, rows, {});
       if (score.positions) ctx_.out << "\n" << evaluation::format_position_table(*score.positions);
@@ -455,6 +510,14 @@ void register_replay_command(CLI::App& app, CommandContext& ctx) {
   replay->add_option("-o,--out", flags->out_dir, "folder for positions.csv (default: the recording)");
   replay->add_option("--robot-id", flags->robot_id, "robot id in the handshake")->capture_default_str();
   replay->add_option("--credentials", flags->credentials, "the server's robot token")->envname("VLP_ROBOT_TOKEN");
+  replay->add_option("--sample-hold-ms", flags->sample_hold_ms,
+                     "how long the SDK holds samples to batch them with the next frame")
+      ->check(CLI::Range(0, kMaxSampleHoldMs))
+      ->capture_default_str();
+  replay->add_option("--floor-z", flags->floor_z_m, "base_link height of the flat floor in the map frame, m (as vlp-replay)")
+      ->check(CLI::Range(-kMaxFloorHeightM, kMaxFloorHeightM))
+      ->capture_default_str();
+  replay->add_flag("--no-floor", flags->no_floor, "do not assume a flat floor (depth from disc size only)");
   replay->add_option("--sync", flags->sync, "yaw synchronization policy")
       ->check(CLI::IsMember({"filter", "latest", "interpolate"}))
       ->capture_default_str();

@@ -294,8 +294,10 @@ struct Client::Impl {
     s.bytes_sent = load(link_counters.bytes_sent);
     s.bytes_received = load(link_counters.bytes_received);
     s.connects = load(link_counters.connects);
+    s.frames_resent = load(link_counters.frames_resent);
     s.recording_errors = rec != nullptr ? rec->errors() : 0;
     s.queued_frames = outbox_counts.frames_queued + (pipe != nullptr ? pipe->queued() : 0);
+    s.queued_samples = outbox_counts.samples_queued;
     if (net != nullptr) {
       if (auto clock = net->clock_offset()) {
         s.clock_offset_valid = true;

@@ -181,6 +181,7 @@ void FramePipeline::process(FrameJob& job) {
   // The server matches yaw at each light's exposure; a frame without crops
   // needs no yaw at all.
   message.lights_exposed_by_ns = job.t_ns;
+  message.frame_id = job.frame_id;
   if (frame.crops_size() > 0) {
     std::uint32_t lowest_row = 0;
     for (const auto& crop : frame.crops()) lowest_row = std::max(lowest_row, crop.roi_y() + crop.height_px() - 1);

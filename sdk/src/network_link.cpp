@@ -37,6 +37,14 @@ constexpr auto kUseTuple = asio::as_tuple(asio::use_awaitable);
 constexpr std::size_t kReadChunkBytes = 64 * 1024;
 // Control messages (Pong answers to server Pings) waiting for the writer.
 constexpr std::size_t kMaxQueuedControlMessages = 16;
+// Written again after a reconnect (positioning sessions): the frames written
+// and not yet answered, at most this many...
+constexpr std::size_t kMaxResentFrames = 64;
+// ...and the samples written in the last kResentSampleSpanNs before the
+// newest one, at most kMaxResentSamples: what the new session needs to
+// match those frames with yaw and odometry around their rows.
+constexpr std::int64_t kResentSampleSpanNs = 1'000'000'000;
+constexpr std::size_t kMaxResentSamples = 1024;
 constexpr const char* kClientVersion = "vlp-sdk/0.1.0";
 
 std::int64_t steady_now_ns() {
@@ -79,6 +87,7 @@ struct NetworkLink::Impl {
         ping_interval(config.ping_interval),
         receive_timeout(config.receive_timeout),
         sample_hold(config.sample_hold),
+        resend_after_reconnect(config.mode == SessionMode::kPositioning),
         clock(config.clock_ns ? config.clock_ns : std::function<std::int64_t()>(steady_now_ns)),
         outbox(outbox_ref),
         limits(limits_ref),
@@ -99,6 +108,8 @@ struct NetworkLink::Impl {
   const std::chrono::milliseconds ping_interval;
   const std::chrono::milliseconds receive_timeout;
   const std::chrono::milliseconds sample_hold;
+  // A survey keeps what it was sent; only positioning sessions start afresh.
+  const bool resend_after_reconnect;
   const std::function<std::int64_t()> clock;
   Outbox& outbox;
   ServerLimits& limits;
@@ -117,6 +128,13 @@ struct NetworkLink::Impl {
   proto::FrameSplitter splitter;
   std::vector<proto::FrameSplitter::Message> early_messages;  // arrived with the HelloReply
   std::deque<WireBytes> control;
+  // A session that ends loses the frames the server had not answered yet
+  // (and, if the server restarted, the yaw it had). The next session gets
+  // them again, ahead of the outbox, so every frame is answered with the
+  // yaw and odometry around it (issue 12: answers that do not depend on a
+  // reconnect). Both in the order they were first written.
+  std::deque<OutgoingMessage> unanswered_frames;
+  std::deque<OutgoingMessage> recent_samples;
   bool ping_due = false;
   std::uint64_t ping_nonce = 0;
   std::chrono::steady_clock::time_point last_receive;
@@ -317,17 +335,22 @@ struct NetworkLink::Impl {
     switch (raw.type) {
       case proto::MessageType::kPosition: {
         vlp::v1::Position message;
-        if (parse(raw, message) && callbacks.on_position) callbacks.on_position(from_proto(message));
+        if (!parse(raw, message)) return;
+        answered(message.frame_id());
+        if (callbacks.on_position) callbacks.on_position(from_proto(message));
         return;
       }
       case proto::MessageType::kNoFix: {
         vlp::v1::NoFix message;
-        if (parse(raw, message) && callbacks.on_no_fix) callbacks.on_no_fix(from_proto(message));
+        if (!parse(raw, message)) return;
+        answered(message.frame_id());
+        if (callbacks.on_no_fix) callbacks.on_no_fix(from_proto(message));
         return;
       }
       case proto::MessageType::kError: {
         vlp::v1::Error message;
         if (!parse(raw, message)) return;
+        if (message.frame_id() != 0) answered(message.frame_id());  // refused or dropped: it will not be answered
         counters.errors_received.fetch_add(1, std::memory_order_relaxed);
         if (message.code() == vlp::v1::RESULT_CODE_FRAME_DROPPED) {
           counters.frames_dropped_server.fetch_add(1, std::memory_order_relaxed);
@@ -363,6 +386,50 @@ struct NetworkLink::Impl {
     }
   }
 
+  void answered(std::uint64_t frame_id) {
+    // Answers come in frame order, so the frame is at (or near) the front.
+    for (auto it = unanswered_frames.begin(); it != unanswered_frames.end(); ++it) {
+      if (it->frame_id == frame_id) {
+        unanswered_frames.erase(it);
+        return;
+      }
+    }
+  }
+
+  // What a write carried stays at hand for the next session (see above).
+  void remember_written(std::vector<OutgoingMessage>& sent) {
+    if (!resend_after_reconnect) return;
+    for (OutgoingMessage& message : sent) {
+      if (message.lane == OutboxLane::kFrames) {
+        unanswered_frames.push_back(std::move(message));
+        if (unanswered_frames.size() > kMaxResentFrames) unanswered_frames.pop_front();
+      } else {
+        recent_samples.push_back(std::move(message));
+      }
+    }
+    while (!recent_samples.empty() && (recent_samples.size() > kMaxResentSamples ||
+                                       recent_samples.front().t_ns < recent_samples.back().t_ns - kResentSampleSpanNs)) {
+      recent_samples.pop_front();
+    }
+  }
+
+  // Writes again what the previous session left unanswered: the recent
+  // samples first (older than anything in the outbox), then the frames.
+  asio::awaitable<bool> resend_unanswered() {
+    if (unanswered_frames.empty()) co_return true;
+    std::vector<asio::const_buffer> buffers;
+    for (const OutgoingMessage& m : recent_samples) buffers.emplace_back(asio::buffer(m.bytes));
+    for (const OutgoingMessage& m : unanswered_frames) buffers.emplace_back(asio::buffer(m.bytes));
+    auto [error, written] = co_await asio::async_write(socket, buffers, kUseTuple);
+    if (error) {
+      end_session(Result::kConnectionFailed, "write: " + error.message());
+      co_return false;
+    }
+    counters.bytes_sent.fetch_add(written, std::memory_order_relaxed);
+    counters.frames_resent.fetch_add(unanswered_frames.size(), std::memory_order_relaxed);
+    co_return true;
+  }
+
   // Writes everything that is due in one gather write: pings and pongs at
   // once; frames at once; samples with the next frame, or once the oldest
   // has waited sample_hold (see ClientConfig), or at once when a sent frame
@@ -380,6 +447,7 @@ struct NetworkLink::Impl {
     // When the lights of the sent frames were exposed, while no sample
     // stamped after that has been sent.
     std::optional<std::int64_t> frame_awaits_sample_after_ns;
+    if (!co_await resend_unanswered()) co_return;
     while (!session_end) {
       batch.clear();
       sent.clear();
@@ -441,6 +509,7 @@ struct NetworkLink::Impl {
       if (frame_awaits_sample_after_ns && newest_sample_ns && *newest_sample_ns >= *frame_awaits_sample_after_ns) {
         frame_awaits_sample_after_ns.reset();
       }
+      remember_written(sent);
     }
   }
 

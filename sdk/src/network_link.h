@@ -32,6 +32,7 @@ struct LinkCounters {
   std::atomic<std::uint64_t> frames_dropped_server{0};
   std::atomic<std::uint64_t> errors_received{0};
   std::atomic<std::uint64_t> connects{0};
+  std::atomic<std::uint64_t> frames_resent{0};  // written again after a reconnect
 };
 
 struct LinkCallbacks {

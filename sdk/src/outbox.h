@@ -29,6 +29,7 @@ struct OutgoingMessage {
   // matches yaw at each light's exposure, so this is the stamp the frame
   // needs a sample after.
   std::int64_t lights_exposed_by_ns = 0;
+  std::uint64_t frame_id = 0;  // frames: the id its answer will name
   std::chrono::steady_clock::time_point queued_at{};  // set by Outbox::push
 };
 

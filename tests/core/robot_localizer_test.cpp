@@ -2,7 +2,10 @@
 
 #include <cmath>
 #include <memory>
+#include <algorithm>
 #include <numbers>
+#include <variant>
+#include <string>
 
 #include <gtest/gtest.h>
 
@@ -77,11 +80,12 @@ DecodedLight observe(const Led& led, const Motion& motion, TimeNs t_ns) {
   return l;
 }
 
-FrameObservation frame_with(const std::vector<std::uint32_t>& ids, const Motion& motion, TimeNs t_ns,
-                            const LedMap& map) {
-  std::vector<DecodedLight> lights;
-  for (std::uint32_t id : ids) lights.push_back(observe(*map.find(id), motion, t_ns));
-  return assemble_frame(t_ns, std::move(lights), test_camera(), &map);
+// The frame's lights as decode_lights would give them: not yet identified.
+FrameLights frame_with(const std::vector<std::uint32_t>& ids, const Motion& motion, TimeNs t_ns, const LedMap& map) {
+  FrameLights f;
+  f.t_ns = t_ns;
+  for (std::uint32_t id : ids) f.lights.push_back(observe(*map.find(id), motion, t_ns));
+  return f;
 }
 
 class RobotLocalizerTest : public ::testing::Test {
@@ -108,7 +112,7 @@ class RobotLocalizerTest : public ::testing::Test {
     }
   }
   std::vector<LocalizerOutput> frame(const std::vector<std::uint32_t>& ids, const Motion& motion, TimeNs t_ns) {
-    auto key = localizer_->add_frame_observation(frame_with(ids, motion, t_ns, *map_));
+    auto key = localizer_->add_frame(frame_with(ids, motion, t_ns, *map_));
     EXPECT_TRUE(key.ok());
     return localizer_->take_outputs();
   }
@@ -204,38 +208,171 @@ TEST_F(RobotLocalizerTest, OdometryCarriesThroughOutageAndFixReturns) {
 TEST_F(RobotLocalizerTest, ReasonsWhenThereIsNoFix) {
   make(SyncPolicy::kLatest);
   const Motion still;
-  // No yaw yet: a single LED cannot be solved, and there is nothing to carry.
-  auto no_yaw = frame({1}, still, 10 * kMs);
+  // No yaw at all: once the wait has run out a single LED cannot be solved,
+  // and there is nothing to carry.
+  EXPECT_TRUE(frame({1}, still, 10 * kMs).empty());
+  auto no_yaw = localizer_->expire(10 * kMs + 1000 * kMs);
+  ASSERT_EQ(no_yaw.size(), 1u);
   ASSERT_TRUE(no_yaw[0].no_fix());
-  EXPECT_EQ(no_yaw[0].no_fix()->reason, NoFixReason::kSyncTimeout);
+  EXPECT_EQ(no_yaw[0].no_fix()->reason, NoFixReason::kNoYaw);
 
-  sensors(still, 20 * kMs, 100 * kMs);
+  sensors(still, 1100 * kMs, 1300 * kMs);
   // A modulated light at a frequency the map does not have.
-  FrameObservation unknown = frame_with({1}, still, 100 * kMs, *map_);
-  unknown.lights[0].detection.led_id.reset();
-  unknown.lights[0].id_outcome = IdOutcome::kNoMatch;
-  ASSERT_TRUE(localizer_->add_frame_observation(unknown));
+  FrameLights unknown = frame_with({1}, still, 1200 * kMs, *map_);
+  unknown.lights[0].detection.frequency_hz = 9000.0;
+  ASSERT_TRUE(localizer_->add_frame(unknown));
   auto out = localizer_->take_outputs();
   ASSERT_EQ(out.size(), 1u);
   ASSERT_TRUE(out[0].no_fix());
   EXPECT_EQ(out[0].no_fix()->reason, NoFixReason::kUnknownLed);
 
   localizer_->set_map(nullptr);
-  auto no_map = frame({}, still, 110 * kMs);
+  auto no_map = frame({}, still, 1210 * kMs);
+  ASSERT_EQ(no_map.size(), 1u);
   ASSERT_TRUE(no_map[0].no_fix());
   EXPECT_EQ(no_map[0].no_fix()->reason, NoFixReason::kNoMap);
 }
 
-TEST_F(RobotLocalizerTest, InterpolateWaitsForYawThenExpires) {
+TEST_F(RobotLocalizerTest, InterpolateWaitsForYawThenRefusesToExtrapolate) {
   make(SyncPolicy::kInterpolate);
   const Motion still;
   sensors(still, 0, 30 * kMs);
   EXPECT_TRUE(frame({1}, still, 40 * kMs).empty());  // waits for a later sample
   EXPECT_EQ(localizer_->pending(), 1u);
-  auto out = localizer_->expire(40 * kMs + 200 * kMs);
+  EXPECT_TRUE(localizer_->expire(40 * kMs + 200 * kMs).empty());  // within max_wait_ns of its rows
+  auto out = localizer_->expire(40 * kMs + 400 * kMs);
   ASSERT_EQ(out.size(), 1u);
-  ASSERT_TRUE(out[0].fix());
-  EXPECT_GE(out[0].fix()->sync_gap_ns, 10 * kMs);  // matched with the newest, older sample
+  ASSERT_TRUE(std::holds_alternative<NoFix>(out[0].result));
+  const NoFix& miss = std::get<NoFix>(out[0].result);
+  EXPECT_EQ(miss.reason, NoFixReason::kNoYaw);
+  EXPECT_NE(miss.message.find("extrapolation"), std::string::npos) << miss.message;
+}
+
+TEST_F(RobotLocalizerTest, AFrameWaitsForOdometryPastItsRows) {
+  make();
+  const Motion line{0.5, 0.0};
+  // Yaw to 200 ms, odometry only to 30 ms: the frame at 40 ms (rows exposed
+  // until ~60 ms) must not be solved with odometry extrapolated past 30 ms.
+  for (TimeNs t = 0; t <= 200 * kMs; t += 5 * kMs) ASSERT_TRUE(localizer_->add_yaw({t, 0.0}));
+  for (TimeNs t = 0; t <= 30 * kMs; t += 10 * kMs)
+    ASSERT_TRUE(localizer_->add_odometry({t, line.at(t), line.v_mps, 0.0}));
+  EXPECT_TRUE(frame({1}, line, 40 * kMs).empty());
+  for (TimeNs t = 40 * kMs; t <= 100 * kMs; t += 10 * kMs)
+    ASSERT_TRUE(localizer_->add_odometry({t, line.at(t), line.v_mps, 0.0}));
+  auto out = localizer_->take_outputs();
+  ASSERT_EQ(out.size(), 1u);
+  ASSERT_TRUE(std::holds_alternative<Fix>(out[0].result));
+  EXPECT_NEAR(std::get<Fix>(out[0].result).pose.x_m, line.at(40 * kMs).x_m, 5e-4);
+}
+
+// Issue 12: one recording, fed with its inputs in different orders and
+// batches, gives the same answers to the last bit.
+TEST_F(RobotLocalizerTest, AnswersDoNotDependOnArrivalOrder) {
+  const Motion arc{0.6, 0.8};
+  struct Input {
+    TimeNs t_ns;
+    int kind;  // 0 yaw, 1 odometry, 2 frame
+    std::vector<std::uint32_t> ids;
+  };
+  std::vector<Input> inputs;
+  for (TimeNs t = 0; t <= 1200 * kMs; t += 5 * kMs) inputs.push_back({t, 0, {}});
+  for (TimeNs t = 0; t <= 1200 * kMs; t += 20 * kMs) inputs.push_back({t + 1 * kMs, 1, {}});
+  const std::vector<std::vector<std::uint32_t>> views = {{1}, {1, 2}, {2}, {}, {1}};
+  for (int k = 0; k < 30; ++k) inputs.push_back({(30 + 33 * k) * kMs, 2, views[static_cast<std::size_t>(k) % views.size()]});
+  // Frames reach the localizer after their readout, samples at their stamp.
+  auto arrival = [](const Input& in) { return in.kind == 2 ? in.t_ns + 32 * kMs : in.t_ns; };
+  std::stable_sort(inputs.begin(), inputs.end(), [&](const Input& a, const Input& b) { return arrival(a) < arrival(b); });
+
+  auto run = [&](int order) {
+    make();
+    std::vector<Input> frames, samples;
+    for (const Input& in : inputs) (in.kind == 2 ? frames : samples).push_back(in);
+    std::vector<Input> fed;
+    if (order == 0) fed = inputs;                      // as a live robot sends them
+    if (order == 1) {                                  // samples run ahead (a fast replay)
+      fed = samples;
+      fed.insert(fed.end(), frames.begin(), frames.end());
+      std::stable_sort(fed.begin(), fed.end(), [&](const Input& a, const Input& b) {
+        const TimeNs ka = a.kind == 2 ? a.t_ns + 32 * kMs : a.t_ns - 400 * kMs;
+        const TimeNs kb = b.kind == 2 ? b.t_ns + 32 * kMs : b.t_ns - 400 * kMs;
+        return ka < kb;
+      });
+    }
+    if (order == 2) {                                  // samples held back (batched on board)
+      fed = samples;
+      fed.insert(fed.end(), frames.begin(), frames.end());
+      std::stable_sort(fed.begin(), fed.end(), [&](const Input& a, const Input& b) {
+        const TimeNs ka = a.kind == 2 ? a.t_ns : (a.t_ns / (50 * kMs) + 1) * 50 * kMs + 40 * kMs;
+        const TimeNs kb = b.kind == 2 ? b.t_ns : (b.t_ns / (50 * kMs) + 1) * 50 * kMs + 40 * kMs;
+        return ka < kb;
+      });
+    }
+    std::vector<LocalizerOutput> out;
+    auto take = [&](std::vector<LocalizerOutput> o) {
+      for (LocalizerOutput& x : o) out.push_back(std::move(x));
+    };
+    for (const Input& in : fed) {
+      const Pose2 p = arc.at(in.t_ns);
+      if (in.kind == 0) {
+        EXPECT_TRUE(localizer_->add_yaw({in.t_ns, p.yaw_rad}));
+      } else if (in.kind == 1) {
+        EXPECT_TRUE(localizer_->add_odometry({in.t_ns, p, arc.v_mps, arc.w_rad_per_s}));
+      } else {
+        EXPECT_TRUE(localizer_->add_frame(frame_with(in.ids, arc, in.t_ns, *map_)));
+      }
+      take(localizer_->take_outputs());
+    }
+    take(localizer_->expire(100'000 * kMs));
+    return out;
+  };
+  const std::vector<LocalizerOutput> a = run(0);
+  ASSERT_EQ(a.size(), 30u);
+  int vlp = 0;
+  for (const LocalizerOutput& o : a) {
+    vlp += std::holds_alternative<Fix>(o.result) && std::get<Fix>(o.result).source == FixSource::kVlp ? 1 : 0;
+  }
+  EXPECT_EQ(vlp, 24);
+  for (int order : {1, 2}) {
+    const std::vector<LocalizerOutput> b = run(order);
+    ASSERT_EQ(b.size(), a.size());
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      SCOPED_TRACE("order " + std::to_string(order) + " frame " + std::to_string(i));
+      ASSERT_EQ(a[i].result.index(), b[i].result.index());
+      if (!std::holds_alternative<Fix>(a[i].result)) continue;
+      const Fix& fa = std::get<Fix>(a[i].result);
+      const Fix& fb = std::get<Fix>(b[i].result);
+      EXPECT_EQ(fa.source, fb.source);
+      EXPECT_EQ(fa.pose.x_m, fb.pose.x_m);
+      EXPECT_EQ(fa.pose.y_m, fb.pose.y_m);
+      EXPECT_EQ(fa.pose.yaw_rad, fb.pose.yaw_rad);
+      EXPECT_EQ(fa.led_ids, fb.led_ids);
+    }
+  }
+}
+
+TEST_F(RobotLocalizerTest, TheHintIsTheLastFixBeforeTheFrameWithinItsAge) {
+  // LED 4 reuses LED 1's frequency 6 m away: only the hint tells them apart.
+  auto twins = std::make_shared<LedMap>(*map_);
+  twins->leds.push_back(Led{4, 1565.4, Eigen::Vector3d(7.40, 1.35, 2.73), 0.15});
+  map_ = twins;
+  make();
+  const Motion still;
+  // Frame A (LED 2) is added and waits for yaw; frame B (LED 1) comes after
+  // it, before A is answered. B must still be identified with A's fix.
+  for (TimeNs t = 0; t <= 40 * kMs; t += 5 * kMs) ASSERT_TRUE(localizer_->add_yaw({t, 0.0}));
+  ASSERT_TRUE(localizer_->add_frame(frame_with({2}, still, 40 * kMs, *map_)));
+  ASSERT_TRUE(localizer_->add_frame(frame_with({1}, still, 140 * kMs, *map_)));
+  EXPECT_TRUE(localizer_->take_outputs().empty());
+  for (TimeNs t = 45 * kMs; t <= 3000 * kMs; t += 5 * kMs) ASSERT_TRUE(localizer_->add_yaw({t, 0.0}));
+  auto out = localizer_->take_outputs();
+  ASSERT_EQ(out.size(), 2u);
+  ASSERT_TRUE(std::holds_alternative<Fix>(out[1].result)) << std::get<NoFix>(out[1].result).message;
+  EXPECT_EQ(std::get<Fix>(out[1].result).led_ids, std::vector<std::uint32_t>{1});
+  // Past the hint's age (1 s by default) the twin frequency is ambiguous again.
+  auto late = frame({1}, still, 2500 * kMs);
+  ASSERT_EQ(late.size(), 1u);
+  ASSERT_TRUE(std::holds_alternative<NoFix>(late[0].result));
+  EXPECT_EQ(std::get<NoFix>(late[0].result).reason, NoFixReason::kAmbiguous);
 }
 
 TEST_F(RobotLocalizerTest, HotMapReloadMovesTheFix) {
@@ -255,8 +392,8 @@ TEST_F(RobotLocalizerTest, HotMapReloadMovesTheFix) {
 TEST_F(RobotLocalizerTest, RejectsFramesOutOfOrder) {
   make();
   const Motion still;
-  ASSERT_TRUE(localizer_->add_frame_observation(frame_with({}, still, 100 * kMs, *map_)));
-  auto late = localizer_->add_frame_observation(frame_with({}, still, 50 * kMs, *map_));
+  ASSERT_TRUE(localizer_->add_frame(frame_with({}, still, 100 * kMs, *map_)));
+  auto late = localizer_->add_frame(frame_with({}, still, 50 * kMs, *map_));
   ASSERT_FALSE(late.ok());
   EXPECT_EQ(late.error().code, ErrorCode::kOutOfOrder);
 }
@@ -275,7 +412,7 @@ TEST(FrameDecoderTest, MergesDuplicateSightingsAndStampsExposure) {
   b.detection.frequency_hz = 2505.0;
   b.detection.confidence = 0.9;
   b.crop_index = 1;
-  const FrameObservation f = assemble_frame(1'000 * kMs, {a, b}, camera, map.get());
+  const FrameObservation f = assemble_frame(FrameLights{1'000 * kMs, {a, b}, {}}, camera, map.get());
   ASSERT_EQ(f.lights.size(), 1u);
   EXPECT_EQ(f.lights[0].crop_index, 1u);
   EXPECT_EQ(f.lights[0].detection.led_id, std::optional<std::uint32_t>(2));
@@ -296,7 +433,7 @@ TEST(FrameDecoderTest, TwoLightsClaimingOneLedBothLoseIt) {
   DecodedLight lamp = a;
   lamp.detection.kind = LightKind::kUnmodulated;
   lamp.detection.u_px = 1800.0;
-  const FrameObservation f = assemble_frame(0, {a, b, lamp}, test_camera(), map.get());
+  const FrameObservation f = assemble_frame(FrameLights{0, {a, b, lamp}, {}}, test_camera(), map.get());
   ASSERT_EQ(f.lights.size(), 3u);
   int ambiguous = 0;
   for (const DecodedLight& l : f.lights) {

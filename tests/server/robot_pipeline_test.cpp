@@ -1,6 +1,6 @@
-// RobotPipeline on a real worker pool with a rendered LED crop: the
-// localizer must see a robot's frames and samples in the order they arrived,
-// whatever the drain finds queued when it runs.
+// RobotPipeline on a real worker pool with a rendered LED crop: every frame
+// is solved with the yaw of its own rows, whether the samples came before
+// the frames or interleaved with them, and whatever the drain finds queued.
 
 #include "server/robot_pipeline.h"
 
@@ -15,7 +15,11 @@
 #include <boost/asio/thread_pool.hpp>
 #include <gtest/gtest.h>
 
-#include "proto/framing.h"
+#include <algorithm>
+#include <string>
+
+#include "server/pipeline_answers.h"
+#include "server/robot_inputs.h"
 #include "tools/loadgen/prepared_scene.h"
 #include "vlp/v1/robot.pb.h"
 
@@ -24,46 +28,49 @@ namespace {
 
 using namespace std::chrono_literals;
 
-class CollectingSink : public ReplySink {
+class CollectingAnswers : public AnswerSink {
  public:
-  void deliver(std::vector<std::uint8_t> encoded_frame) override {
+  void position(const PositionAnswer& answer) override {
     std::lock_guard lock(mutex_);
-    messages_.push_back(std::move(encoded_frame));
+    positions_.push_back(answer);
     changed_.notify_all();
   }
-  // The Positions received, once `count` replies have come (or the wait ran out).
-  std::vector<v1::Position> positions(std::size_t count) {
+  void no_fix(const NoFixAnswer& answer) override {
+    std::lock_guard lock(mutex_);
+    no_fixes_.push_back(answer);
+    changed_.notify_all();
+  }
+  void refuse(const InputRefusal& refusal) override {
+    std::lock_guard lock(mutex_);
+    refusals_.push_back(refusal);
+    changed_.notify_all();
+  }
+  // The positions received, once `count` answers have come (or the wait ran out).
+  std::vector<PositionAnswer> positions(std::size_t count) {
     std::unique_lock lock(mutex_);
-    changed_.wait_for(lock, 30s, [&] { return messages_.size() >= count; });
-    std::vector<v1::Position> out;
-    for (const auto& m : messages_) {
-      const std::span<const std::uint8_t, proto::kHeaderBytes> header_bytes(m.data(), proto::kHeaderBytes);
-      const proto::HeaderResult header = proto::parse_header(header_bytes, proto::kDefaultMaxBodyBytes);
-      if (!header.ok || header.header.type != proto::MessageType::kPosition) continue;
-      v1::Position p;
-      if (p.ParseFromArray(m.data() + proto::kHeaderBytes, static_cast<int>(header.header.body_bytes))) out.push_back(p);
-    }
-    return out;
+    changed_.wait_for(lock, 30s, [&] { return positions_.size() + no_fixes_.size() + refusals_.size() >= count; });
+    return positions_;
   }
 
  private:
   std::mutex mutex_;
   std::condition_variable changed_;
-  std::vector<std::vector<std::uint8_t>> messages_;
+  std::vector<PositionAnswer> positions_;
+  std::vector<NoFixAnswer> no_fixes_;
+  std::vector<InputRefusal> refusals_;
 };
 
-v1::Yaw yaw_at(TimeNs t_ns, double yaw_rad) {
-  v1::Yaw yaw;
-  yaw.set_t_ns(t_ns);
-  yaw.set_yaw_rad(yaw_rad);
-  return yaw;
-}
+struct Param {
+  v1::ImageEncoding encoding;
+  bool samples_first;  // every sample before any frame (a fast replay), or interleaved (a live robot)
+};
 
-// Both crop encodings robots may send go through the same pipeline.
-class RobotPipelineEncodings : public ::testing::TestWithParam<v1::ImageEncoding> {};
+// Both crop encodings robots may send go through the same pipeline, and the
+// answers come from the samples' stamps, not from when they arrived.
+class RobotPipelineEncodings : public ::testing::TestWithParam<Param> {};
 
-TEST_P(RobotPipelineEncodings, FramesAndSamplesAreUsedInArrivalOrder) {
-  const Expected<loadgen::PreparedScene> scene = loadgen::prepare_scene(1, 1, GetParam());
+TEST_P(RobotPipelineEncodings, FramesAreSolvedWithTheYawOfTheirOwnRows) {
+  const Expected<loadgen::PreparedScene> scene = loadgen::prepare_scene(1, 1, GetParam().encoding);
   ASSERT_TRUE(scene) << scene.error().message;
   const loadgen::PreparedStop& stop = scene->stops.front();
 
@@ -71,49 +78,70 @@ TEST_P(RobotPipelineEncodings, FramesAndSamplesAreUsedInArrivalOrder) {
   Metrics metrics;
   auto slot = std::make_shared<BuildingMapSlot>();
   slot->set(MapSnapshot{std::make_shared<const LedMap>(scene->map), 1});
-  auto sink = std::make_shared<CollectingSink>();
+  auto answers = std::make_shared<CollectingAnswers>();
   RobotPipeline::Settings settings;
   settings.localizer.camera = scene->camera;
   settings.localizer.mount = scene->mount;
-  settings.localizer.sync.policy = SyncPolicy::kLatest;  // the newest yaw when the frame is processed
+  settings.localizer.sync.policy = SyncPolicy::kInterpolate;
   settings.localizer.floor = FlatFloor{stop.truth.z_m, 0.01};
   settings.robot_id = "order-test";
-  auto pipeline = RobotPipeline::create(pool.get_executor(), settings, slot, sink, metrics);
+  auto pipeline = RobotPipeline::create(pool.get_executor(), settings, slot, answers, metrics);
   ASSERT_TRUE(pipeline) << pipeline.error().message;
 
-  // Each frame comes between a yaw sample before it and one after it; the
-  // yaw it must be solved with is the one before. The samples step 0.4 rad
-  // at every frame (0.2 rad off the truth in alternating directions) and
-  // hold still in between, so the yaw rate across a frame's own samples is
-  // zero and a mix-up shows in the answer's yaw.
+  // Yaw every 5 ms, held at the truth +-0.2 rad (alternating) over each
+  // frame's 32 ms of rows and switching between frames, so a frame solved
+  // with another frame's samples shows in the answer's yaw.
   constexpr int kFrames = 6;
   constexpr double kOffsetRad = 0.2;
-  const auto yaw_before = [&](int i) { return stop.truth.yaw_rad + (i % 2 == 0 ? kOffsetRad : -kOffsetRad); };
-  const auto now = RobotPipeline::Clock::now();
-  TimeNs t_ns = 1'000'000'000;
-  std::vector<double> expected_yaw;
+  constexpr TimeNs kFramePeriodNs = 40'000'000;
+  constexpr TimeNs kStart = 1'000'000'000;
+  const auto yaw_of = [&](int i) { return stop.truth.yaw_rad + (i % 2 == 0 ? kOffsetRad : -kOffsetRad); };
+  struct Input {
+    TimeNs t_ns;
+    int frame = -1;  // -1: a yaw sample
+    double yaw_rad = 0.0;
+  };
+  std::vector<Input> samples, frames;
   for (int i = 0; i < kFrames; ++i) {
-    const double before = yaw_before(i);
-    (*pipeline)->submit_yaw(yaw_at(t_ns, before), now);
-    v1::Frame frame;
-    frame.set_frame_id(static_cast<std::uint64_t>(i + 1));
-    frame.set_t_ns(t_ns + 1'000'000);
-    frame.set_sensor_width_px(static_cast<std::uint32_t>(scene->camera.width_px));
-    frame.set_sensor_height_px(static_cast<std::uint32_t>(scene->camera.height_px));
-    for (const v1::Crop& crop : stop.crops) *frame.add_crops() = crop;
-    (*pipeline)->submit_frame(frame, now);
-    (*pipeline)->submit_yaw(yaw_at(t_ns + 2'000'000, yaw_before(i + 1)), now);
-    expected_yaw.push_back(before);
-    t_ns += 33'000'000;
+    const TimeNs t = kStart + i * kFramePeriodNs;
+    frames.push_back({t, i, 0.0});
+    for (TimeNs s = t - 2'000'000; s <= t + 33'000'000; s += 5'000'000) samples.push_back({s, -1, yaw_of(i)});
+  }
+  std::vector<Input> fed = samples;
+  fed.insert(fed.end(), frames.begin(), frames.end());
+  // Interleaved: a frame once its readout has ended; or every sample first.
+  const bool first = GetParam().samples_first;
+  std::stable_sort(fed.begin(), fed.end(), [&](const Input& a, const Input& b) {
+    const TimeNs ka = a.frame >= 0 ? a.t_ns + 32'000'000 : (first ? 0 : a.t_ns);
+    const TimeNs kb = b.frame >= 0 ? b.t_ns + 32'000'000 : (first ? 0 : b.t_ns);
+    return ka < kb;
+  });
+  const auto now = RobotPipeline::Clock::now();
+  for (const Input& in : fed) {
+    if (in.frame < 0) {
+      (*pipeline)->submit_yaw(YawSample{in.t_ns, in.yaw_rad}, now);
+      continue;
+    }
+    EncodedFrame frame;
+    frame.frame_id = static_cast<std::uint64_t>(in.frame + 1);
+    frame.t_ns = in.t_ns;
+    for (const v1::Crop& crop : stop.crops) {
+      frame.crops.push_back(EncodedCrop{Roi{crop.roi_x(), crop.roi_y(), static_cast<int>(crop.width_px()),
+                                            static_cast<int>(crop.height_px())},
+                                        crop.encoding() == v1::IMAGE_ENCODING_PNG ? CropEncoding::kPng
+                                                                                  : CropEncoding::kGray8SubZstd,
+                                        crop.data()});
+    }
+    (*pipeline)->submit_frame(std::move(frame), now);
   }
 
-  const std::vector<v1::Position> positions = sink->positions(kFrames);
+  const std::vector<PositionAnswer> positions = answers->positions(kFrames);
   ASSERT_EQ(positions.size(), static_cast<std::size_t>(kFrames));
-  for (const v1::Position& p : positions) {
-    ASSERT_GE(p.frame_id(), 1u);
-    ASSERT_LE(p.frame_id(), static_cast<std::uint64_t>(kFrames));
-    EXPECT_EQ(p.source(), v1::POSITION_SOURCE_VLP);
-    EXPECT_NEAR(p.yaw_rad(), expected_yaw[p.frame_id() - 1], 1e-6) << "frame " << p.frame_id();
+  for (const PositionAnswer& p : positions) {
+    ASSERT_GE(p.frame_id, 1u);
+    ASSERT_LE(p.frame_id, static_cast<std::uint64_t>(kFrames));
+    EXPECT_EQ(p.fix.source, FixSource::kVlp);
+    EXPECT_NEAR(p.fix.pose.yaw_rad, yaw_of(static_cast<int>(p.frame_id) - 1), 1e-6) << "frame " << p.frame_id;
   }
   EXPECT_EQ((*pipeline)->frames_dropped(), 0u);
   bool done = false;
@@ -131,9 +159,12 @@ TEST_P(RobotPipelineEncodings, FramesAndSamplesAreUsedInArrivalOrder) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Crops, RobotPipelineEncodings,
-                         ::testing::Values(v1::IMAGE_ENCODING_PNG, v1::IMAGE_ENCODING_GRAY8_SUB_ZSTD),
-                         [](const ::testing::TestParamInfo<v1::ImageEncoding>& param_info) {
-                           return param_info.param == v1::IMAGE_ENCODING_PNG ? std::string("Png") : std::string("Zstd");
+                         ::testing::Values(Param{v1::IMAGE_ENCODING_PNG, false}, Param{v1::IMAGE_ENCODING_PNG, true},
+                                           Param{v1::IMAGE_ENCODING_GRAY8_SUB_ZSTD, false},
+                                           Param{v1::IMAGE_ENCODING_GRAY8_SUB_ZSTD, true}),
+                         [](const ::testing::TestParamInfo<Param>& param_info) {
+                           return std::string(param_info.param.encoding == v1::IMAGE_ENCODING_PNG ? "Png" : "Zstd") +
+                                  (param_info.param.samples_first ? "SamplesFirst" : "Interleaved");
                          });
 
 }  // namespace

@@ -7,6 +7,7 @@
 #include <optional>
 #include <thread>
 
+#include "recording/recording_csv.h"
 #include "recording/recording_reader.h"
 
 namespace vlp::replay {
@@ -27,7 +28,7 @@ struct LoadedFrame {
   std::vector<GrayImage> images;
   FrameCrops crops;
   std::vector<std::size_t> crop_row;  // frames.csv row of each crop
-  std::optional<Expected<FrameObservation>> decoded;
+  std::optional<Expected<FrameLights>> decoded;
 };
 
 std::vector<FrameGroup> group_frames(const std::vector<FrameRow>& rows) {
@@ -65,6 +66,8 @@ LocalizerConfig localizer_config(const Recording& recording, const ReplayOptions
   c.floor = options.use_floor ? std::optional<FlatFloor>(FlatFloor{options.floor_z_m, options.floor_sigma_m})
                               : std::nullopt;
   c.yaw_bias.enabled = options.correct_yaw_bias;
+  c.assembly = options.decoder.assembly;
+  c.hint = options.hint;
   return c;
 }
 
@@ -90,14 +93,44 @@ Expected<ReplayResult> replay_recording(const Recording& recording, const Replay
   stats.frames = groups.size();
   stats.images = recording.frames.size();
 
+  // frames.csv rows of each frame's crops, until its output is collected.
+  std::map<FrameKey, std::vector<std::size_t>> crop_rows;
+  auto keep = [&](auto row) {
+    if (Status s = check_output_row(row); !s) {
+      ++stats.rows_dropped;
+      warn(stats, "t_ns " + std::to_string(row.t_ns) + ": row left out: " + s.error().message);
+      return false;
+    }
+    return true;
+  };
   auto collect = [&](std::vector<LocalizerOutput> outputs) {
     for (const LocalizerOutput& out : outputs) {
+      const auto rows = crop_rows.find(out.key);
+      if (rows == crop_rows.end()) continue;  // every key is recorded before its frame can be answered
+      for (const CropError& e : out.observation.crop_errors) {
+        ++stats.crop_errors;
+        warn(stats, recording.frames[rows->second[e.crop_index]].image + ": " + e.error.message);
+      }
+      for (const DecodedLight& l : out.observation.lights) {
+        ++stats.lights;
+        DetectionRow d;
+        d.t_ns = out.t_ns;
+        d.image = recording.frames[rows->second[l.crop_index]].image;
+        d.led_id = l.detection.led_id;
+        d.frequency_hz = l.detection.kind == LightKind::kModulated ? l.detection.frequency_hz : 0.0;
+        d.u_px = l.detection.u_px;
+        d.v_px = l.detection.v_px;
+        d.diameter_px = std::max(0.0, l.detection.diameter_px);
+        if (keep(d)) result.detections.push_back(std::move(d));
+      }
+      crop_rows.erase(rows);
       if (const Fix* fix = out.fix()) {
-        result.positions.push_back(to_row(out, *fix));
         ++(fix->source == FixSource::kVlp ? stats.vlp_fixes : stats.odom_positions);
         if (fix->vlp_miss) ++stats.no_fix_reasons[to_string(fix->vlp_miss->reason)];
+        PositionRow row = to_row(out, *fix);
+        if (keep(row)) result.positions.push_back(std::move(row));
       } else {
-        ++stats.no_fix_reasons[to_string(out.no_fix()->reason)];
+        ++stats.no_fix_reasons[to_string(std::get<NoFix>(out.result).reason)];
       }
     }
   };
@@ -149,16 +182,8 @@ Expected<ReplayResult> replay_recording(const Recording& recording, const Replay
           continue;
         }
         ++stats.full_frames;
-        const bool was_tracking = extractor.tracking();
-        std::vector<Roi> rois = extractor.extract(img.view(), f.crops.t_ns);
-        if (rois.empty() && was_tracking) {
-          // Tracking lost every light (the view jumped, e.g. between the
-          // grid's stops): search the same frame in full rather than lose it.
-          extractor.reset();
-          rois = extractor.extract(img.view());
-          ++stats.tracking_resets;
-        }
-        for (const Roi& roi : rois) {
+        // As the SDK does on board, with the frame's time.
+        for (const Roi& roi : extractor.extract(img.view(), f.crops.t_ns)) {
           f.crops.crops.push_back(
               FrameCrop{img.view().crop(roi.x_px, roi.y_px, roi.width_px, roi.height_px), roi});
           f.crop_row.push_back(r);
@@ -167,16 +192,12 @@ Expected<ReplayResult> replay_recording(const Recording& recording, const Replay
       stats.crops_decoded += f.crops.crops.size();
     }
 
-    std::optional<PositionHint> hint;
-    if (options.hint_radius_m > 0.0) {
-      if (auto last = localizer.last_vlp_fix())
-        hint = PositionHint{Eigen::Vector2d(last->pose.x_m, last->pose.y_m), options.hint_radius_m};
-    }
-    // Decode in parallel: decode_frame is pure.
+    // Decode in parallel: decode_lights is pure, and identification (which
+    // depends on the robot's last fix) happens in the localizer, in order.
     const std::size_t workers = std::min<std::size_t>(static_cast<std::size_t>(options.threads), batch.size());
     auto decode_range = [&](std::size_t worker) {
       for (std::size_t i = worker; i < batch.size(); i += workers)
-        batch[i].decoded = decode_frame(batch[i].crops, camera, map.get(), options.decoder, hint);
+        batch[i].decoded = decode_lights(batch[i].crops, camera, options.decoder.decoder);
     };
     if (workers <= 1) {
       decode_range(0);
@@ -193,30 +214,15 @@ Expected<ReplayResult> replay_recording(const Recording& recording, const Replay
       if (!sensor_error.ok()) return sensor_error.error();
       collect(localizer.expire(arrival));
 
-      FrameObservation observation{groups[g].t_ns, {}, {}};
+      FrameLights lights{groups[g].t_ns, {}, {}};
       if (f.decoded->ok()) {
-        observation = std::move(f.decoded->value());
+        lights = std::move(f.decoded->value());
       } else {
         warn(stats, "frame t_ns " + std::to_string(groups[g].t_ns) + ": " + f.decoded->error().message);
       }
-      for (const CropError& e : observation.crop_errors) {
-        ++stats.crop_errors;
-        warn(stats, recording.frames[f.crop_row[e.crop_index]].image + ": " + e.error.message);
-      }
-      for (const DecodedLight& l : observation.lights) {
-        ++stats.lights;
-        DetectionRow d;
-        d.t_ns = groups[g].t_ns;
-        d.image = recording.frames[f.crop_row[l.crop_index]].image;
-        d.led_id = l.detection.led_id;
-        d.frequency_hz = l.detection.kind == LightKind::kModulated ? l.detection.frequency_hz : 0.0;
-        d.u_px = l.detection.u_px;
-        d.v_px = l.detection.v_px;
-        d.diameter_px = std::max(0.0, l.detection.diameter_px);
-        result.detections.push_back(std::move(d));
-      }
-      auto key = localizer.add_frame_observation(std::move(observation));
+      auto key = localizer.add_frame(std::move(lights));
       if (!key) return key.error();
+      crop_rows[*key] = std::move(f.crop_row);
       collect(localizer.take_outputs());
     }
   }

@@ -3,10 +3,16 @@
 // decoding, synchronization and solving, in robot-time order, with no
 // network. vlp-replay and vlp-eval call this; it writes nothing itself.
 //
+// The positioning is the server's own: the same ROI extractor the SDK runs
+// on board, decode_lights, and one RobotLocalizer fed the recording's
+// frames, yaw and odometry (core/robot_localizer.h). Only the transport
+// differs, and the localizer's answers do not depend on it, so a recording
+// streamed to a server with `vlp-admin replay` gets the same answers.
+//
 // Robot-time order: frames, yaw and odometry are merged by the time each
 // becomes available. A frame "arrives" after its readout (t_ns + rows *
 // line_time + exposure), so the yaw and odometry logged up to then have
-// arrived before it, as on a live robot; "now" for the synchronizer's waits
+// arrived before it, as on a live robot; "now" for the localizer's waits
 // is the arrival time of the latest frame.
 
 #include <cstddef>
@@ -34,9 +40,8 @@ struct ReplayOptions {
   double floor_z_m = 0.0;
   double floor_sigma_m = 0.01;
   bool correct_yaw_bias = true;
-  // Identification hint: LEDs farther than this from the last fix are not
-  // candidates (separates reused frequencies); 0 disables the hint.
-  double hint_radius_m = 0.0;
+  // Identification near the last fix, as the server does by default.
+  HintConfig hint;
   FrameDecoderConfig decoder;
   RoiExtractorConfig roi;
 };
@@ -45,13 +50,15 @@ struct ReplayStats {
   std::size_t frames = 0;          // distinct frame times
   std::size_t images = 0;          // frames.csv rows
   std::size_t full_frames = 0;     // images searched for ROIs
-  std::size_t tracking_resets = 0; // full frames re-searched after tracking found nothing
   std::size_t crops_decoded = 0;
   std::size_t crop_errors = 0;
   std::size_t lights = 0;
   std::size_t vlp_fixes = 0;
   std::size_t odom_positions = 0;
   std::map<std::string, std::size_t> no_fix_reasons;  // by to_string(NoFixReason)
+  // Rows a writer would refuse (a value out of range), left out and counted
+  // so that one bad row never costs the file.
+  std::size_t rows_dropped = 0;
   std::vector<std::string> warnings;                  // e.g. first crop errors
   double elapsed_s = 0.0;
 };

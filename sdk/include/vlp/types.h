@@ -185,8 +185,13 @@ struct ClientStats {
   std::uint64_t bytes_sent = 0;
   std::uint64_t bytes_received = 0;
   std::uint64_t connects = 0;               // handshakes accepted
+  // Frames written again after a reconnect because the previous session
+  // had not answered them (positioning sessions; with the samples of the
+  // second before them, so the new session can match their yaw).
+  std::uint64_t frames_resent = 0;
   std::uint64_t recording_errors = 0;       // rows or images the recorder could not write
   std::uint32_t queued_frames = 0;          // waiting on board right now
+  std::uint32_t queued_samples = 0;         // yaw/odometry/slam waiting on board right now
   // Server clock minus robot clock (NTP-style, from the Ping/Pong with the
   // shortest round trip among the recent ones). Valid once clock_offset_valid.
   bool clock_offset_valid = false;

@@ -86,8 +86,7 @@ void BM_LocalizerStep(benchmark::State& state) {
   for (auto _ : state) {
     (void)localizer.add_yaw({t, 0.1});
     (void)localizer.add_odometry({t, pose, 0.0, 0.0});
-    FrameObservation frame = assemble_frame(t, lights, config.camera, map.get());
-    (void)localizer.add_frame_observation(std::move(frame));
+    (void)localizer.add_frame(FrameLights{t, lights, {}});
     auto out = localizer.take_outputs();
     benchmark::DoNotOptimize(out);
     t += 33 * kMs;

@@ -3,12 +3,13 @@
 // pre-rendered grid frames.
 #include <benchmark/benchmark.h>
 
-#include <variant>
+#include <utility>
 
 #include "codec/png_codec.h"
 #include "codec/zstd_gray8.h"
 #include "core/frame_decoder.h"
 #include "server/crop_decoding.h"
+#include "server/wire_inputs.h"
 #include "tools/loadgen/prepared_scene.h"
 
 namespace {
@@ -24,23 +25,24 @@ const vlp::loadgen::PreparedScene& zstd_scene() {
   return s;
 }
 
-vlp::v1::Frame frame_of(const vlp::loadgen::PreparedStop& stop) {
+// As the session hands a frame to its pipeline.
+vlp::server::EncodedFrame frame_of(const vlp::loadgen::PreparedStop& stop) {
   vlp::v1::Frame frame;
   frame.set_frame_id(1);
   frame.set_t_ns(1'000'000'000);
   for (const auto& crop : stop.crops) *frame.add_crops() = crop;
-  return frame;
+  return vlp::server::from_wire(std::move(frame));
 }
 
 void BM_DecodeCrops(benchmark::State& state) {
-  const vlp::v1::Frame frame = frame_of(scene().stops[0]);
+  const vlp::server::EncodedFrame frame = frame_of(scene().stops[0]);
   for (auto _ : state) benchmark::DoNotOptimize(vlp::server::decode_crops(frame, 1u << 20));
   state.counters["bytes"] = static_cast<double>(scene().crop_bytes);
 }
 BENCHMARK(BM_DecodeCrops);
 
 void BM_DecodeZstdCrops(benchmark::State& state) {
-  const vlp::v1::Frame frame = frame_of(zstd_scene().stops[0]);
+  const vlp::server::EncodedFrame frame = frame_of(zstd_scene().stops[0]);
   for (auto _ : state) benchmark::DoNotOptimize(vlp::server::decode_crops(frame, 1u << 20));
   state.counters["bytes"] = static_cast<double>(zstd_scene().crop_bytes);
 }
@@ -49,9 +51,9 @@ BENCHMARK(BM_DecodeZstdCrops);
 // What the robot pays on board per frame for either encoding (the same
 // crops, decoded back from the prepared PNGs).
 void encode_crops(benchmark::State& state, bool zstd) {
-  const vlp::v1::Frame frame = frame_of(scene().stops[0]);
+  const vlp::server::EncodedFrame frame = frame_of(scene().stops[0]);
   auto crops = vlp::server::decode_crops(frame, 1u << 20);
-  const auto& decoded = std::get<vlp::server::DecodedCrops>(crops);
+  const auto& decoded = crops.value();
   for (auto _ : state) {
     for (const vlp::GrayImage& image : decoded.images) {
       if (zstd) {
@@ -68,9 +70,9 @@ BENCHMARK(BM_EncodePngCrops);
 BENCHMARK(BM_EncodeZstdCrops);
 
 void BM_DecodeFrame(benchmark::State& state) {
-  const vlp::v1::Frame frame = frame_of(scene().stops[0]);
+  const vlp::server::EncodedFrame frame = frame_of(scene().stops[0]);
   auto crops = vlp::server::decode_crops(frame, 1u << 20);
-  const auto& decoded = std::get<vlp::server::DecodedCrops>(crops);
+  const auto& decoded = crops.value();
   for (auto _ : state) {
     benchmark::DoNotOptimize(vlp::decode_frame(decoded.frame, scene().camera, &scene().map));
   }

@@ -1,0 +1,119 @@
+#!/usr/bin/env bash
+# Answers that do not depend on arrival timing (issue 12; the rule is in
+# docs/server.md): each recording is replayed offline once with vlp-replay,
+# then streamed through the SDK to a fresh vlp-server with `vlp-admin replay`
+# N times at full speed (--fast), once at the real rate (--rate 1) and once
+# at full speed with samples not held on board (--sample-hold-ms 0); each
+# server run is compared with the offline answers by vlp-compare (same
+# source and LEDs, position within 1 mm, yaw within 0.01 deg). One more run
+# per recording goes at --rate 4 while the server is killed (-9) 5 s in and
+# restarted on the same port 1 s later (the SDK reconnects and writes the
+# unanswered frames again).
+#
+#   scripts/determinism.sh [-n N] [--no-rate-1] RECORDING...
+#   (no RECORDING: every folder of ../shared/regressions that has map.json)
+#
+# Prints one line per run and a summary; exit 0 when every run agrees.
+# Uses the build in $VLP_BUILD_DIR (default build/); builds nothing.
+set -euo pipefail
+root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+build=${VLP_BUILD_DIR:-"$root/build"}
+runs=20
+rate_1=1
+recordings=()
+while [ $# -gt 0 ]; do
+  case "$1" in
+    -n) runs=$2; shift 2 ;;
+    --no-rate-1) rate_1=0; shift ;;
+    -*) echo "determinism.sh: unknown option '$1'" >&2; exit 2 ;;
+    *) recordings+=("$1"); shift ;;
+  esac
+done
+if [ ${#recordings[@]} -eq 0 ]; then
+  for d in "$root"/../shared/regressions/*/; do [ -f "$d/map.json" ] && recordings+=("${d%/}"); done
+fi
+[ ${#recordings[@]} -gt 0 ] || { echo "determinism.sh: no recordings given or found" >&2; exit 2; }
+for b in server/vlp-server admin/vlp-admin tools/replay/vlp-replay tools/compare/vlp-compare; do
+  [ -x "$build/$b" ] || { echo "determinism.sh: $build/$b is not built" >&2; exit 2; }
+done
+
+work=$(mktemp -d)
+server_pid=""
+cleanup() {
+  [ -n "$server_pid" ] && kill "$server_pid" 2>/dev/null && wait "$server_pid" 2>/dev/null
+  rm -rf "$work"
+}
+trap cleanup EXIT
+
+admin_token=determinism-admin
+robot_token=determinism-robot
+# Starts vlp-server on port $1 (0: any) and sets server_pid and server.
+start_server() {
+  : >"$work/server.log"
+  "$build/server/vlp-server" --database "$work/maps.db" --port "$1" --metrics-port 0 \
+    --admin-token "$admin_token" --robot-token "$robot_token" --log-level warn >"$work/server.log" 2>&1 &
+  server_pid=$!
+  local endpoint=""
+  for _ in $(seq 1 100); do
+    endpoint=$(sed -n 's/^listening on \([^ ]*\).*/\1/p' "$work/server.log" | head -n 1)
+    [ -n "$endpoint" ] && break
+    sleep 0.1
+  done
+  [ -n "$endpoint" ] || { echo "determinism.sh: vlp-server did not start" >&2; cat "$work/server.log" >&2; exit 1; }
+  server="127.0.0.1:${endpoint##*:}"
+}
+start_server 0
+admin() { "$build/admin/vlp-admin" --server "$server" --token "$admin_token" --timeout-s 30 "$@"; }
+# Kills the server 5 s from now and starts it again on its port 1 s later.
+restart_server_soon() {
+  sleep 5
+  kill -9 "$server_pid" 2>/dev/null || true
+  wait "$server_pid" 2>/dev/null || true
+  sleep 1
+  start_server "${server##*:}"
+}
+
+total=0
+differ=0
+for rec in "${recordings[@]}"; do
+  name=$(basename "$rec")
+  out="$work/$name"
+  mkdir -p "$out/offline"
+  "$build/tools/replay/vlp-replay" "$rec" --out "$out/offline" >"$out/offline.log" 2>&1 ||
+    { echo "$name: vlp-replay failed:"; cat "$out/offline.log"; exit 1; }
+  admin map upload "$rec/map.json" >/dev/null
+  modes=()
+  for i in $(seq 1 "$runs"); do modes+=("fast-$i:--fast"); done
+  modes+=("fast-no-hold:--fast --sample-hold-ms 0")
+  [ "$rate_1" = 1 ] && modes+=("rate-1:--rate 1")
+  modes+=("rate-4-restart:--rate 4")
+  for mode in "${modes[@]}"; do
+    label=${mode%%:*}
+    restarter=""
+    if [ "$label" = rate-4-restart ]; then
+      restart_server_soon >"$work/restart.log" 2>&1 &
+      restarter=$!
+    fi
+    # shellcheck disable=SC2086
+    replayed=0
+    admin replay "$rec" --credentials "$robot_token" -o "$out/$label" ${mode#*:} >"$out/$label.log" 2>&1 || replayed=$?
+    if [ -n "$restarter" ]; then
+      wait "$restarter"
+      # the restarted server's pid and port, as the subshell found them
+      server_pid=$(pgrep -n -f "vlp-server --database $work/maps.db") || true
+    fi
+    if [ "$replayed" -ne 0 ]; then
+      echo "$name $label: vlp-admin replay failed:"; cat "$out/$label.log"; differ=$((differ + 1)); total=$((total + 1))
+      continue
+    fi
+    total=$((total + 1))
+    if result=$("$build/tools/compare/vlp-compare" "$out/offline/positions.csv" "$out/$label/positions.csv"); then
+      echo "$name $label: $result"
+    else
+      echo "$name $label: $result"
+      differ=$((differ + 1))
+    fi
+  done
+done
+echo "determinism: $((total - differ)) of $total server runs gave vlp-replay's answers"
+[ "$differ" -eq 0 ]
