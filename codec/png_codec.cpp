@@ -1,5 +1,6 @@
 #include "codec/png_codec.h"
 
+#include <algorithm>
 #include <climits>
 #include <cstring>
 #include <string>
@@ -71,6 +72,19 @@ Expected<GrayImage> to_gray8(const cv::Mat& decoded) {
 }
 
 }  // namespace
+
+PngLimits crop_png_limits(std::uint64_t max_pixels) {
+  PngLimits limits;
+  limits.max_pixels = std::min(max_pixels, kMaxCropPngPixels);
+  limits.max_width_px = kMaxCropPngSidePx;
+  limits.max_height_px = kMaxCropPngSidePx;
+  limits.max_decoded_bytes = limits.max_pixels * 8ull;
+  // Raw size plus zlib's and PNG's overheads (a filter byte per row, a few
+  // bytes per 16 KiB stored block, chunk headers): 1/8 more is ample.
+  constexpr std::uint64_t kMinCropPngBytes = 4096;
+  limits.max_bytes = static_cast<std::size_t>(std::max(limits.max_decoded_bytes + limits.max_decoded_bytes / 8, kMinCropPngBytes));
+  return limits;
+}
 
 Expected<GrayImage> decode_png_gray8(std::span<const std::uint8_t> bytes, const PngLimits& limits) {
   if (bytes.size() > limits.max_bytes || bytes.size() > static_cast<std::size_t>(INT_MAX)) {

@@ -10,18 +10,28 @@
 
 #include "core/expected.h"
 #include "core/image.h"
+#include "core/image_limits.h"
 
 namespace vlp {
 
-// Defaults sized for the largest camera the project supports (2048x1536)
-// with headroom for a sensor four times larger.
-inline constexpr std::size_t kMaxPngBytes = 64u << 20;
-inline constexpr int kMaxPngWidthPx = 16384;
-inline constexpr int kMaxPngHeightPx = 16384;
-inline constexpr std::uint64_t kMaxImagePixels = 2048ull * 1536ull * 4ull;
+// Two kinds of PNG, two sets of limits (core/image_limits.h): full frames
+// (recordings, replay; sensors up to 64 MP) and crops (one LED-ROI each, as
+// robots send them; the server passes its configured crop limit). The
+// defaults are the frame limits: a caller decoding crops from outside uses
+// crop_png_limits().
+inline constexpr std::uint64_t kMaxImagePixels = kMaxFramePixels;
+// A 64 MP frame of 8-bit gray noise does not compress: 64 MiB of pixels plus
+// PNG's per-row and chunk overhead, twice over for the colour a phone writes.
+inline constexpr std::size_t kMaxPngBytes = 128u << 20;
+inline constexpr int kMaxPngWidthPx = kMaxFrameSidePx;
+inline constexpr int kMaxPngHeightPx = kMaxFrameSidePx;
 // What the decoder may allocate before converting: 16-bit RGBA of the
 // largest allowed image fits.
 inline constexpr std::uint64_t kMaxPngDecodedBytes = kMaxImagePixels * 8ull;
+// Crops: the largest the decoder takes (core's kMaxCropPixels, 2048x2048
+// sides), far below a frame.
+inline constexpr std::uint64_t kMaxCropPngPixels = std::uint64_t{1} << 20;
+inline constexpr int kMaxCropPngSidePx = 2048;
 
 inline constexpr int kDefaultPngCompressionLevel = 1;  // fast; ~2x on noisy crops
 inline constexpr int kMinPngCompressionLevel = 0;
@@ -34,6 +44,12 @@ struct PngLimits {
   std::uint64_t max_pixels = kMaxImagePixels;
   std::uint64_t max_decoded_bytes = kMaxPngDecodedBytes;
 };
+
+// Limits for one crop of at most `max_pixels` (clamped to kMaxCropPngPixels):
+// sides at most kMaxCropPngSidePx, bytes and decoded bytes scaled to the
+// pixels (16-bit RGBA of the largest crop, and that again as compressed
+// bytes: a PNG never needs more than its raw size plus a little).
+PngLimits crop_png_limits(std::uint64_t max_pixels = kMaxCropPngPixels);
 
 // Decodes any PNG (gray, gray+alpha, RGB, RGBA, palette; 1 to 16 bits) to
 // 8-bit gray: 16-bit samples keep their high byte (v >> 8), colour becomes

@@ -15,7 +15,7 @@ namespace {
 
 // The decoder never needs a window larger than the largest image it may
 // decode; a frame asking for more is refused instead of allocated.
-constexpr int kMaxWindowLog = 26;  // 64 MiB >= kMaxImagePixels bytes
+constexpr int kMaxWindowLog = 26;  // 64 MiB >= kMaxImagePixels bytes (a 64 MP frame)
 static_assert((std::uint64_t{1} << kMaxWindowLog) >= kMaxImagePixels);
 
 Error parse_error(const std::string& what) { return make_error(ErrorCode::kParseError, "zstd crop: " + what); }

@@ -8,11 +8,13 @@ add_library(vlp_core
   frequency_planner.cpp
   # robot side: finding the lights
   light_blobs.cpp
+  light_bloom.cpp
   roi_extractor.cpp
   # server side: decoding and identifying them
   disc_fit.cpp
   stripe_period.cpp
   stripe_decoder.cpp
+  bloom_stripes.cpp
   led_identifier.cpp
   frame_decoder.cpp
   # solving and tracking

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "core/light_blobs.h"
+#include "core/light_bloom.h"
 #include "core/pixel_kernels.h"
 
 namespace vlp {
@@ -87,6 +88,8 @@ Status validate(const RoiExtractorConfig& c) {
   }
   if (c.entry_band_px < 0 || c.entry_band_px > kMaxFrameWidthPx) return field_error("entry_band_px", c.entry_band_px);
   if (c.max_tracking_gap_ns <= 0) return field_error("max_tracking_gap_ns", static_cast<double>(c.max_tracking_gap_ns));
+  if (c.bloom_level_dn < 0 || c.bloom_level_dn > 255) return field_error("bloom_level_dn", c.bloom_level_dn);
+  if (c.bloom_saturation_dn == 0) return field_error("bloom_saturation_dn", c.bloom_saturation_dn);
   return Status::Ok();
 }
 
@@ -97,6 +100,12 @@ Status check_frame(const GrayImageView& frame) {
                       "frame " + std::to_string(frame.width_px) + "x" + std::to_string(frame.height_px) +
                           " exceeds " + std::to_string(kMaxFrameWidthPx) + "x" +
                           std::to_string(kMaxFrameHeightPx));
+  }
+  const std::uint64_t pixels = static_cast<std::uint64_t>(frame.width_px) * static_cast<std::uint64_t>(frame.height_px);
+  if (pixels > kMaxFramePixels) {
+    return make_error(ErrorCode::kLimitExceeded, "frame " + std::to_string(frame.width_px) + "x" +
+                                                     std::to_string(frame.height_px) + " is " + std::to_string(pixels) +
+                                                     " pixels, over the limit " + std::to_string(kMaxFramePixels));
   }
   if (frame.stride_bytes < frame.width_px) {
     return make_error(ErrorCode::kInvalidArgument, "frame stride " + std::to_string(frame.stride_bytes) +
@@ -131,6 +140,8 @@ RoiExtractor::RoiExtractor(RoiExtractorConfig config) : config_(config) {
   fix(&RoiExtractorConfig::full_search_interval_frames);
   fix(&RoiExtractorConfig::entry_band_px);
   fix(&RoiExtractorConfig::max_tracking_gap_ns);
+  fix(&RoiExtractorConfig::bloom_level_dn);
+  fix(&RoiExtractorConfig::bloom_saturation_dn);
   if (!validate(c).ok()) {  // each blob size fine alone, not together
     c.min_blob_size_px = d.min_blob_size_px;
     c.max_blob_size_px = d.max_blob_size_px;
@@ -200,10 +211,25 @@ Box tighten(const GrayImageView& frame, const Box& box, std::uint8_t threshold, 
   return tight;
 }
 
+// A light's box grown to its bloom (core/light_bloom.h) at `bloom_level`,
+// within twice its size per side; the box itself when there is no bloom or
+// it would exceed max_blob_size_px.
+Box grow_to_bloom(const GrayImageView& frame, const Box& box, std::uint8_t bloom_level, const RoiExtractorConfig& c) {
+  const Blob core{box.x_min, box.y_min, box.x_max, box.y_max, 0};
+  constexpr int kMaxBloomGrowthPerSize = 2;
+  const int growth = kMaxBloomGrowthPerSize * std::max(box.width(), box.height());
+  const std::optional<Bloom> bloom = find_bloom(frame, core, BloomRule{bloom_level, c.max_stripe_gap_rows, growth});
+  if (!bloom) return box;
+  const Blob& b = bloom->box;
+  if (std::max(b.width(), b.height()) > c.max_blob_size_px) return box;
+  return Box{b.x_min, b.y_min, b.x_max, b.y_max};
+}
+
 // Lights of `region` (at (ox, oy) in the frame) as full-frame boxes that
-// pass the size and shape filters, largest first.
+// pass the size and shape filters, largest first; saturated ones grown to
+// their bloom at `bloom_level` (0: not grown).
 std::vector<Box> find_lights(const GrayImageView& frame, int ox, int oy, int w, int h,
-                             std::uint8_t threshold, const RoiExtractorConfig& c,
+                             std::uint8_t threshold, std::uint8_t bloom_level, const RoiExtractorConfig& c,
                              std::vector<std::uint8_t>& decimated, std::vector<std::uint8_t>& scratch) {
   const GrayImageView region = frame.crop(ox, oy, w, h);
   const GrayImageView small = decimate_max(region, c.decimation, decimated, scratch);
@@ -214,13 +240,23 @@ std::vector<Box> find_lights(const GrayImageView& frame, int ox, int oy, int w, 
     const Box blocks{ox + b.x_min * c.decimation, oy + b.y_min * c.decimation,
                      std::min(ox + (b.x_max + 1) * c.decimation - 1, ox + w - 1),
                      std::min(oy + (b.y_max + 1) * c.decimation - 1, oy + h - 1)};
-    const Box box = tighten(frame, blocks, threshold, c.decimation);
+    Box box = tighten(frame, blocks, threshold, c.decimation);
+    auto at_frame_edge = [&] {
+      return box.x_min == 0 || box.y_min == 0 || box.x_max == frame.width_px - 1 || box.y_max == frame.height_px - 1;
+    };
+    auto elongated = [&] {
+      return !at_frame_edge() && std::max(box.width(), box.height()) > c.max_aspect_ratio * std::min(box.width(), box.height());
+    };
+    // Two kinds of light are more than their bright pixels: a saturated
+    // core, whose dim bloom carries the stripes, and a dim LED of which one
+    // stripe band alone passes the threshold (it looks like a strip light
+    // until its bloom is seen). A strip light stays elongated at any level.
+    if (bloom_level > 0 &&
+        (elongated() || box_peak(frame, Blob{box.x_min, box.y_min, box.x_max, box.y_max, 0}) >= c.bloom_saturation_dn))
+      box = grow_to_bloom(frame, box, bloom_level, c);
     const int large = std::max(box.width(), box.height());
-    const int narrow = std::min(box.width(), box.height());
     if (large < c.min_blob_size_px || large > c.max_blob_size_px) continue;
-    const bool at_frame_edge = box.x_min == 0 || box.y_min == 0 ||
-                               box.x_max == frame.width_px - 1 || box.y_max == frame.height_px - 1;
-    if (!at_frame_edge && large > c.max_aspect_ratio * narrow) continue;
+    if (elongated()) continue;
     lights.push_back(box);
   }
   return lights;
@@ -234,7 +270,8 @@ bool overlaps(const Box& a, const Box& b) {
 // into the window's side, searched once more around what was found, so a
 // light larger than expected still gets its whole box.
 std::optional<Box> locate_light(const GrayImageView& frame, Box predicted, int reach, std::uint8_t threshold,
-                                const RoiExtractorConfig& c, std::vector<std::uint8_t>& decimated,
+                                std::uint8_t bloom_level, const RoiExtractorConfig& c,
+                                std::vector<std::uint8_t>& decimated,
                                 std::vector<std::uint8_t>& scratch) {
   std::optional<Box> found;
   for (int attempt = 0; attempt < 2; ++attempt) {
@@ -243,7 +280,7 @@ std::optional<Box> locate_light(const GrayImageView& frame, Box predicted, int r
     const int x1 = std::clamp(predicted.x_max + reach, x0, frame.width_px - 1);
     const int y1 = std::clamp(predicted.y_max + reach, y0, frame.height_px - 1);
     const std::vector<Box> lights =
-        find_lights(frame, x0, y0, x1 - x0 + 1, y1 - y0 + 1, threshold, c, decimated, scratch);
+        find_lights(frame, x0, y0, x1 - x0 + 1, y1 - y0 + 1, threshold, bloom_level, c, decimated, scratch);
     found.reset();
     double best = 0.0;
     for (const Box& b : lights) {
@@ -317,7 +354,11 @@ std::vector<Roi> RoiExtractor::search(const GrayImageView& frame) {
   threshold_ = static_cast<std::uint8_t>(
       std::clamp(std::max<double>(config_.min_threshold, std::ceil(level)), 1.0, 255.0));
 
-  std::vector<Box> lights = find_lights(frame, 0, 0, frame.width_px, frame.height_px, threshold_,
+  bloom_level_ = config_.bloom_level_dn == 0
+                     ? std::uint8_t{0}
+                     : static_cast<std::uint8_t>(std::clamp(median + config_.bloom_level_dn, 1, 255));
+  if (bloom_level_ >= threshold_) bloom_level_ = 0;  // a bright ceiling: no dim halo to tell from it
+  std::vector<Box> lights = find_lights(frame, 0, 0, frame.width_px, frame.height_px, threshold_, bloom_level_,
                                         config_, decimated_, scratch_);
   if (static_cast<int>(lights.size()) > config_.max_rois) lights.resize(static_cast<std::size_t>(config_.max_rois));
   std::vector<Roi> rois;
@@ -347,7 +388,8 @@ std::vector<Roi> RoiExtractor::track(const GrayImageView& frame, bool* lost_one)
     // the window's side, search once more around what was found.
     const Box predicted{t.x_min + t.dx_px, t.y_min + t.dy_px, t.x_max + t.dx_px, t.y_max + t.dy_px};
     const std::optional<Box> found =
-        locate_light(frame, predicted, config_.tracking_window_px, threshold_, config_, decimated_, scratch_);
+        locate_light(frame, predicted, config_.tracking_window_px, threshold_, bloom_level_, config_, decimated_,
+                     scratch_);
     if (!found) {
       Track missed = t;
       if (++missed.missed_frames >= config_.frames_before_lost) {
@@ -402,13 +444,14 @@ void RoiExtractor::add_entering(const GrayImageView& frame, std::vector<Track>& 
   };
   for (const Box& region : regions) {
     const std::vector<Box> lights = find_lights(frame, region.x_min, region.y_min, region.width(), region.height(),
-                                                threshold_, config_, decimated_, scratch_);
+                                                threshold_, bloom_level_, config_, decimated_, scratch_);
     for (const Box& piece : lights) {
       if (static_cast<int>(kept.size()) >= config_.max_rois) return;
       if (known(piece)) continue;
       // The band may cut the light: its whole box from a window around it.
       const std::optional<Box> whole =
-          locate_light(frame, piece, config_.tracking_window_px, threshold_, config_, decimated_, scratch_);
+          locate_light(frame, piece, config_.tracking_window_px, threshold_, bloom_level_, config_, decimated_,
+                       scratch_);
       if (!whole || known(*whole)) continue;
       kept.push_back(Track{whole->x_min, whole->y_min, whole->x_max, whole->y_max, 0, 0, 0});
       rois.push_back(roi_for(whole->x_min, whole->y_min, whole->x_max, whole->y_max, w, h));

@@ -13,6 +13,7 @@
 
 #include "core/expected.h"
 #include "core/image.h"
+#include "core/image_limits.h"
 #include "core/pose.h"
 #include "core/roi.h"
 
@@ -69,16 +70,24 @@ struct RoiExtractorConfig {
   // a full search: the old tracks may sit on other lights by then, and a
   // light now in the middle of the view would wait for the periodic search.
   TimeNs max_tracking_gap_ns = 150'000'000;
+  // A light that reaches bloom_saturation_dn is a saturated core whose dim
+  // bloom carries its stripes far beyond it (core/light_bloom.h): its box
+  // grows to where the light falls to the frame's median + bloom_level_dn,
+  // by at most twice the core's size per side (and never past
+  // max_blob_size_px), so that the crop holds the bloom. 0 disables.
+  int bloom_level_dn = 8;
+  std::uint8_t bloom_saturation_dn = 250;
 };
 
 // Checks every field against its range; the message names the field.
 Status validate(const RoiExtractorConfig& config);
 
-// Frames larger than this are refused (no ROIs).
-inline constexpr int kMaxFrameWidthPx = 16384;
-inline constexpr int kMaxFrameHeightPx = 16384;
+// Frames larger than this are refused (no ROIs); see core/image_limits.h.
+inline constexpr int kMaxFrameWidthPx = kMaxFrameSidePx;
+inline constexpr int kMaxFrameHeightPx = kMaxFrameSidePx;
 
-// Ok when `frame` is non-empty, within the limits above, stride >= width.
+// Ok when `frame` is non-empty, within the limits above and kMaxFramePixels,
+// stride >= width.
 Status check_frame(const GrayImageView& frame);
 
 class RoiExtractor {
@@ -124,6 +133,7 @@ class RoiExtractor {
   int frame_width_px_ = 0;
   int frame_height_px_ = 0;
   std::uint8_t threshold_ = 0;  // from the last full search
+  std::uint8_t bloom_level_ = 0;  // from the last full search; 0: no bloom growth
   int frames_since_search_ = 0;
   std::optional<TimeNs> last_t_ns_;  // of the last timed frame
 };

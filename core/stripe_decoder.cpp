@@ -3,8 +3,10 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <optional>
 #include <string>
 
+#include "core/bloom_stripes.h"
 #include "core/disc_fit.h"
 #include "core/light_blobs.h"
 #include "core/pixel_kernels.h"
@@ -272,7 +274,14 @@ Expected<std::vector<Detection>> decode_crop(const GrayImageView& crop, const Ro
     // Specks (noise, hot pixels) are not lights at all.
     constexpr int kMinLightPixels = 4;
     if (blob.pixel_count < kMinLightPixels) continue;
-    detections.push_back(decode_light(crop, blob, background, roi_in_sensor, camera, config));
+    Detection light = decode_light(crop, blob, background, roi_in_sensor, camera, config);
+    // A saturated core in a wide halo (a bare LED): read across the halo.
+    if (light.kind != LightKind::kModulated) {
+      if (std::optional<Detection> halo = decode_bloom(crop, blob, background, roi_in_sensor, camera, config);
+          halo && halo->kind == LightKind::kModulated)
+        light = *halo;
+    }
+    detections.push_back(light);
   }
   return detections;
 }

@@ -12,8 +12,8 @@ std::variant<DecodedCrops, Refusal> decode_crops(const v1::Frame& frame, std::ui
   DecodedCrops out;
   out.frame.t_ns = frame.t_ns();
   out.images.reserve(static_cast<std::size_t>(frame.crops_size()));
-  PngLimits limits;
-  limits.max_pixels = max_crop_pixels;
+  // Crop limits, not the codec's frame defaults: a robot sends LED-ROIs.
+  const PngLimits limits = crop_png_limits(max_crop_pixels);
   for (int i = 0; i < frame.crops_size(); ++i) {
     const v1::Crop& crop = frame.crops(i);
     const std::string name = "Frame.crops[" + std::to_string(i) + "]";

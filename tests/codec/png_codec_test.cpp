@@ -158,6 +158,36 @@ TEST(PngCodec, EachLimitIsEnforced) {
   EXPECT_TRUE(decode_png_gray8(*png, limits));
 }
 
+TEST(PngCodec, FrameLimitsTakeA64MegapixelSensorAndCropLimitsAreSeparate) {
+  // The frame defaults: a 33 MP phone frame (7712x4352, in colour) passes
+  // the header checks and fails only on its missing data; past 64 Mi pixels
+  // it is refused as too large.
+  auto phone = decode_png_gray8(test::png_header_bytes(7712, 4352, 8, 2));
+  ASSERT_FALSE(phone);
+  EXPECT_EQ(phone.error().code, ErrorCode::kParseError) << phone.error().message;
+  auto too_many = decode_png_gray8(test::png_header_bytes(8192, 8193, 8, 0));
+  ASSERT_FALSE(too_many);
+  EXPECT_EQ(too_many.error().code, ErrorCode::kLimitExceeded);
+  EXPECT_NE(too_many.error().message.find(std::to_string(kMaxFramePixels)), std::string::npos)
+      << too_many.error().message;
+
+  // Crops: the caller's pixel limit (never above kMaxCropPngPixels) and
+  // sides of at most kMaxCropPngSidePx, whatever the frame limits are.
+  const PngLimits crop = crop_png_limits(256 * 256);
+  EXPECT_EQ(crop.max_pixels, 256u * 256u);
+  EXPECT_EQ(crop.max_width_px, kMaxCropPngSidePx);
+  EXPECT_LT(crop.max_bytes, kMaxPngBytes);
+  EXPECT_EQ(crop_png_limits(kMaxFramePixels).max_pixels, kMaxCropPngPixels);
+  auto frame_as_crop = decode_png_gray8(test::png_header_bytes(7712, 4352, 8, 0), crop);
+  ASSERT_FALSE(frame_as_crop);
+  EXPECT_EQ(frame_as_crop.error().code, ErrorCode::kLimitExceeded);
+  const GrayImage image = gradient(256, 256);
+  auto png = encode_png_gray8(image.view());
+  ASSERT_TRUE(png);
+  EXPECT_TRUE(decode_png_gray8(*png, crop));
+  EXPECT_EQ(decode_png_gray8(*png, crop_png_limits(256 * 256 - 1)).error().code, ErrorCode::kLimitExceeded);
+}
+
 TEST(PngCodec, NonPngBytesAreRejected) {
   const std::vector<std::uint8_t> jpeg = {0xFF, 0xD8, 0xFF, 0xE0, 0, 0x10, 'J', 'F', 'I', 'F', 0};
   auto decoded = decode_png_gray8(jpeg);

@@ -358,6 +358,17 @@ TEST(RoiExtractor, BadFramesGiveNoRoisAndResetTracking) {
   EXPECT_EQ(check_frame(huge).error().code, ErrorCode::kLimitExceeded);
 }
 
+TEST(RoiExtractor, FramesUpTo64MegapixelsAreAccepted) {
+  // check_frame reads no pixel: views of any size over one byte suffice.
+  const std::uint8_t pixel = 0;
+  EXPECT_TRUE(check_frame(GrayImageView{&pixel, 7712, 4352, 7712}).ok());  // a 33 MP phone sensor
+  EXPECT_TRUE(check_frame(GrayImageView{&pixel, 8192, 8192, 8192}).ok());  // 64 Mi pixels exactly
+  const Status over = check_frame(GrayImageView{&pixel, 8192, 8193, 8192});
+  ASSERT_FALSE(over.ok());
+  EXPECT_EQ(over.error().code, ErrorCode::kLimitExceeded);
+  EXPECT_NE(over.error().message.find(std::to_string(kMaxFramePixels)), std::string::npos) << over.error().message;
+}
+
 TEST(RoiExtractor, InvalidConfigIsNamedAndReplacedByDefaults) {
   RoiExtractorConfig c;
   c.decimation = 0;
