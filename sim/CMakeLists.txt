@@ -17,6 +17,7 @@ set(vlp_sim_sources
   scenario_interference.cpp
   scenario_fast_id.cpp
   scenario_survey.cpp
+  scenario_real_leds.cpp
   simulation.cpp
   recording_output.cpp
 )

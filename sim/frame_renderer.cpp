@@ -165,6 +165,11 @@ void SceneRenderer::render(double frame_time_s, std::uint64_t frame_seed, Render
       }
     }
     if (!extent) continue;
+    const int halo = static_cast<int>(std::ceil(halo_reach_px(light, cam.fx_px)));
+    extent->min_u_px -= halo;
+    extent->min_v_px -= halo;
+    extent->max_u_px += halo;
+    extent->max_v_px += halo;
     // Far outside the sensor: skip before converting to int.
     if (extent->max_u_px < -margin || extent->max_v_px < -margin || extent->min_u_px > w + margin ||
         extent->min_v_px > h + margin)
@@ -176,7 +181,13 @@ void SceneRenderer::render(double frame_time_s, std::uint64_t frame_seed, Render
     if (x1 < x0 || y1 < y0) continue;
     const Roi box{x0, y0, x1 - x0 + 1, y1 - y0 + 1};
     render_light(i, box, frame_time_s, scratch);
-    out.lights.push_back(RenderedLight{i, box, fully_in_view(cam, *extent, 0.0)});
+    // The outline, not the halo, decides whether the light is in view.
+    PixelExtent outline = *extent;
+    outline.min_u_px += halo;
+    outline.min_v_px += halo;
+    outline.max_u_px -= halo;
+    outline.max_v_px -= halo;
+    out.lights.push_back(RenderedLight{i, box, fully_in_view(cam, outline, 0.0)});
   }
   for (std::size_t k = 0; k < out.lights.size(); ++k)
     finish_box(out.lights[k].box, frame_seed + kBoxSeedStride * (k + 1), scratch, out.image);
@@ -222,7 +233,13 @@ void SceneRenderer::render_light(std::size_t index, const Roi& box, double frame
       const double inv_ramp = 1.0 / (s * ramp_per_depth);
       double coverage;
       if (disc) {
-        coverage = std::clamp(0.5 - (std::sqrt(px * px + py * py) - radius_m) * inv_ramp, 0.0, 1.0);
+        const double beyond_m = std::sqrt(px * px + py * py) - radius_m;
+        coverage = std::clamp(0.5 - beyond_m * inv_ramp, 0.0, 1.0);
+        if (light.halo && beyond_m > 0.0) {
+          // The glow's angle from the outline: metres at depth s over s.
+          const double angle_rad = beyond_m / s;
+          coverage += (1.0 - coverage) * light.halo->fraction * std::exp(-angle_rad / light.halo->length_rad);
+        }
       } else {
         const double a = cos_yaw * px + sin_yaw * py, b = -sin_yaw * px + cos_yaw * py;
         coverage = std::clamp(0.5 - (std::abs(a) - half_l) * inv_ramp, 0.0, 1.0) *

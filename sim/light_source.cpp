@@ -23,6 +23,15 @@ Status validate(const LightSource& light) {
                  " m outside (0, " + std::to_string(kMaxLightSizeM) + "]");
     if (!std::isfinite(light.yaw_rad)) return bad("rectangle yaw is not finite");
   }
+  if (light.halo) {
+    if (light.shape != LightShape::kDisc) return bad("a halo needs a disc");
+    if (!(light.halo->fraction > 0.0 && light.halo->fraction <= kMaxHaloFraction))
+      return bad("halo fraction " + std::to_string(light.halo->fraction) + " outside (0, " +
+                 std::to_string(kMaxHaloFraction) + "]");
+    if (!(light.halo->length_rad > 0.0 && light.halo->length_rad <= kMaxHaloLengthRad))
+      return bad("halo length " + std::to_string(light.halo->length_rad) + " rad outside (0, " +
+                 std::to_string(kMaxHaloLengthRad) + "]");
+  }
   if (light.modulation) {
     if (!(light.modulation->frequency_hz > 0.0) || !std::isfinite(light.modulation->frequency_hz))
       return bad("modulation frequency " + std::to_string(light.modulation->frequency_hz) + " Hz is not positive");
@@ -60,6 +69,18 @@ double light_on_fraction(const LightSource& light, double start_s, double window
 double light_radius_m(const LightSource& light) {
   return light.shape == LightShape::kDisc ? 0.5 * light.diameter_m
                                           : 0.5 * std::hypot(light.length_m, light.width_m);
+}
+
+}  // namespace vlp::sim
+
+namespace vlp::sim {
+
+double halo_reach_px(const LightSource& light, double fx_px) {
+  if (!light.halo) return 0.0;
+  constexpr double kNegligibleDn = 0.5;
+  const double start_dn = light.halo->fraction * light.peak_dn;
+  if (!(start_dn > kNegligibleDn)) return 0.0;
+  return light.halo->length_rad * fx_px * std::log(start_dn / kNegligibleDn);
 }
 
 }  // namespace vlp::sim

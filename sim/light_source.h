@@ -22,6 +22,16 @@ struct OffInterval {
   double end_s = 0.0;
 };
 
+// A light's glow beyond its outline, falling off exponentially with the
+// angle from it: lens and sensor scatter around a bare LED (the bloom of a
+// saturated core, whose stripes it carries) or the faint glow around a
+// diffused bulb. Angles, not pixels, so that one measurement serves any
+// camera (sim/led_models.h).
+struct Halo {
+  double fraction = 1.0;      // of the light's own level at its outline
+  double length_rad = 1e-3;   // 1/e fall-off, as an angle from the outline
+};
+
 struct LightSource {
   LightShape shape = LightShape::kDisc;
   Eigen::Vector3d centre_m = Eigen::Vector3d::Zero();  // map frame; faces straight down
@@ -35,7 +45,15 @@ struct LightSource {
   std::optional<SquareWave> modulation;  // nullopt: constant (not an LED of the system)
   std::vector<OffInterval> off;          // sorted, non-overlapping
   std::optional<std::uint32_t> led_id;   // for LEDs of the map
+  std::optional<Halo> halo;              // kDisc only; nullopt: a sharp outline
 };
+
+inline constexpr double kMaxHaloFraction = 10.0;
+inline constexpr double kMaxHaloLengthRad = 0.05;
+
+// How many pixels beyond the outline a light's halo still reaches half a DN,
+// for a camera of focal length fx_px (0 without a halo).
+double halo_reach_px(const LightSource& light, double fx_px);
 
 inline constexpr std::size_t kMaxLightSources = 10000;
 inline constexpr double kMaxLightSizeM = 20.0;

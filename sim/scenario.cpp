@@ -28,6 +28,12 @@ Status validate(const ScenarioSpec& spec) {
                             " s is not increasing or not inside the trajectory (0.." +
                             std::to_string(spec.trajectory.duration_s()) + " s)");
   }
+  if (spec.led_halo) {
+    LightSource probe;
+    probe.diameter_m = 1.0;
+    probe.halo = spec.led_halo;
+    if (Status s = validate(probe); !s.ok()) return make_error(s.error().code, "led_halo: " + s.error().message);
+  }
   if (!(std::isfinite(spec.led_peak_dn) && spec.led_peak_dn > 0.0))
     return make_error(ErrorCode::kInvalidArgument, "led_peak_dn " + std::to_string(spec.led_peak_dn) + " is not positive");
   for (const auto& [id, outages] : spec.led_outages) {
@@ -41,7 +47,9 @@ Status validate(const ScenarioSpec& spec) {
   return Status::Ok();
 }
 
-std::vector<std::string> scenario_names() { return {"grid", "moving", "interference", "fast-id", "survey"}; }
+std::vector<std::string> scenario_names() {
+  return {"grid", "moving", "interference", "fast-id", "survey", "bloom", "bulb"};
+}
 
 Expected<ScenarioSpec> make_scenario(std::string_view name, const ScenarioOptions& options) {
   if (name == "grid") return make_grid_scenario(options);
@@ -49,6 +57,8 @@ Expected<ScenarioSpec> make_scenario(std::string_view name, const ScenarioOption
   if (name == "interference") return make_interference_scenario(options);
   if (name == "fast-id") return make_fast_id_scenario(options);
   if (name == "survey") return make_survey_scenario(options);
+  if (name == "bloom") return make_bloom_scenario(options);
+  if (name == "bulb") return make_bulb_scenario(options);
   std::string known;
   for (const auto& n : scenario_names()) known += (known.empty() ? "" : ", ") + n;
   return make_error(ErrorCode::kNotFound, "unknown scenario '" + std::string(name) + "' (known: " + known + ")");

@@ -33,6 +33,8 @@ struct ScenarioSpec {
   OpticsParams optics;
   LedMap map;          // as written to map.json
   double led_peak_dn = 190.0;
+  // The LEDs' glow beyond their outline (sim/led_models.h); nullopt: none.
+  std::optional<Halo> led_halo;
   std::map<std::uint32_t, std::vector<OffInterval>> led_outages;  // by LED id
   std::vector<LightSource> interference;  // non-modulated ceiling lights
   Trajectory trajectory;
@@ -56,7 +58,8 @@ struct ScenarioOptions {
   std::optional<double> yaw_noise_deg;  // 1-sigma white noise of yaw.csv
 };
 
-// Names accepted by make_scenario: grid, moving, interference, fast-id, survey.
+// Names accepted by make_scenario: grid, moving, interference, fast-id,
+// survey, bloom, bulb.
 std::vector<std::string> scenario_names();
 Expected<ScenarioSpec> make_scenario(std::string_view name, const ScenarioOptions& options);
 
@@ -75,5 +78,12 @@ Expected<ScenarioSpec> make_fast_id_scenario(const ScenarioOptions& options);
 // A calibration survey: 8 LEDs (1.5-5 kHz, 29 us line time), a lawn-mower
 // drive, slam.csv with 1.5 cm / 0.5 degree noise, no map.json. size = frames.
 Expected<ScenarioSpec> make_survey_scenario(const ScenarioOptions& options);
+// The grid's stops under bare LEDs (sim/led_models.h: a 5 mm emitter at
+// 2.4x full scale, a saturated core in a wide halo that carries the
+// stripes). size = frames.
+Expected<ScenarioSpec> make_bloom_scenario(const ScenarioOptions& options);
+// The grid's stops under diffused bulbs (15 cm, unsaturated plateau, a
+// soft edge and a faint glow). size = frames.
+Expected<ScenarioSpec> make_bulb_scenario(const ScenarioOptions& options);
 
 }  // namespace vlp::sim

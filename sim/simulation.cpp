@@ -48,6 +48,7 @@ Expected<Simulation> Simulation::create(const ScenarioSpec& spec, const Simulati
     light.centre_m = led.position_m;
     light.diameter_m = led.diameter_m;
     light.peak_dn = spec.led_peak_dn;
+    light.halo = spec.led_halo;
     const double phase_s = phases.uniform(0.0, 1.0 / led.frequency_hz);
     sim.led_phases_s_.push_back(phase_s);
     light.modulation = SquareWave{led.frequency_hz, phase_s};

@@ -1,7 +1,9 @@
 # vlp-eval: simulate, replay and score the standard scenarios.
-add_library(vlp_eval_runner eval_case.cpp calibration_draw.cpp calibration_draws.cpp)
+add_library(vlp_eval_runner eval_case.cpp calibration_draw.cpp calibration_draws.cpp photo_samples.cpp photo_eval.cpp)
 vlp_target_defaults(vlp_eval_runner)
-target_link_libraries(vlp_eval_runner PUBLIC vlp_replay vlp_evaluation vlp_sim)
+# OpenCV reads the photos' JPEGs (--photos); nothing of it crosses the API.
+target_link_libraries(vlp_eval_runner PUBLIC vlp_replay vlp_evaluation vlp_sim
+  PRIVATE opencv_core opencv_imgproc opencv_imgcodecs)
 
 add_executable(vlp-eval main.cpp)
 vlp_target_defaults(vlp-eval)

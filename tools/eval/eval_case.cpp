@@ -92,6 +92,9 @@ std::vector<EvalCase> standard_cases(bool quick) {
       EvalCase{"moving", "moving", false, false, sized(150), {}, {}, {}},
       EvalCase{"interference", "interference", false, false, sized(60), {}, {}, {}},
       EvalCase{"fast-id", "fast-id", false, false, sized(60), {}, {}, {}},
+      // Real LED kinds (sim/led_models.h), small: 10 grid stops each.
+      EvalCase{"bloom", "bloom", false, false, 50, {}, {}, {}},
+      EvalCase{"bulb", "bulb", false, false, 50, {}, {}, {}},
   };
 }
 

@@ -12,6 +12,7 @@
 #include "evaluation/score_table.h"
 #include "tools/eval/calibration_draws.h"
 #include "tools/eval/eval_case.h"
+#include "tools/eval/photo_eval.h"
 
 namespace {
 
@@ -47,7 +48,34 @@ int main(int argc, char** argv) {
                  "also print the error this many calibration draws alone explain (no rendering; the draws' "
                  "expected mean, which the rendered draws sample)")
       ->check(CLI::Range(0, kMaxExplainedDraws));
+  std::string photos;
+  app.add_option("--photos", photos,
+                 "instead of the simulated cases: the Luxapose photos under DIR (a fetched "
+                 "lab11/vlc-localization processing/ folder), as recordings in --workdir, replayed and scored");
   CLI11_PARSE(app, argc, argv);
+
+  if (!photos.empty()) {
+    vlp::eval::PhotoEvalOptions photo_options;
+    photo_options.photos_dir = photos;
+    photo_options.workdir = std::filesystem::path(workdir) / "photos";
+    photo_options.replay.sync = vlp::parse_sync_policy(sync).value();
+    photo_options.replay.threads = threads;
+    auto results = vlp::eval::run_photo_eval(photo_options);
+    if (!results) {
+      std::fprintf(stderr, "vlp-eval: %s\n", results.error().message.c_str());
+      return 2;
+    }
+    std::printf("== photos (%s; recordings in %s)\n%s\n", photos.c_str(), photo_options.workdir.string().c_str(),
+                vlp::eval::format_photo_table(*results).c_str());
+    const vlp::eval::PhotoTargets t = vlp::eval::check_photo_targets(*results);
+    std::printf("targets (photos)\n  every LED in view identified: %s\n  no wrong ids: %s\n", t.all_identified ? "PASS" : "FAIL",
+                t.no_wrong_ids ? "PASS" : "FAIL");
+    if (t.position_within_luxapose)
+      std::printf("  x_0_y_1.27.jpg position within Luxapose's 3.7 cm: %s\n", *t.position_within_luxapose ? "PASS" : "FAIL");
+    const bool pass = t.all_identified && t.no_wrong_ids && t.position_within_luxapose.value_or(false);
+    std::printf("%s\n", pass ? "ALL TARGETS PASS" : "SOME TARGETS FAIL");
+    return pass ? 0 : 1;
+  }
 
   vlp::eval::EvalRunOptions options;
   options.seed = seed;
