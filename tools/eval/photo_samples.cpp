@@ -16,7 +16,7 @@ Led led(std::uint32_t id, double frequency_hz, double x_m, double y_m, double z_
   Led l;
   l.id = id;
   l.frequency_hz = frequency_hz;
-  l.position_m = Eigen::Vector3d(x_m, y_m, z_m);
+  l.position_m = Eigen::Vector3d(x_m, kRoomMirrorY * y_m, z_m);
   l.diameter_m = diameter_m;
   return l;
 }
@@ -56,7 +56,7 @@ const PhotoRoom* find_photo_room(const std::vector<PhotoRoom>& rooms, const std:
 std::vector<PhotoSample> photo_samples() {
   return {
       // The file name is the phone's position in the rig, cm (run.py reads it so).
-      PhotoSample{"samples/x_0_y_1.27.jpg", "test_rig", Eigen::Vector2d(0.0, 0.0127),
+      PhotoSample{"samples/x_0_y_1.27.jpg", "test_rig", Eigen::Vector2d(0.0, kRoomMirrorY * 0.0127),
                   "phone at x 0, y 1.27 cm (file name)", 3.7},
       PhotoSample{"samples/small_blob.jpg", "test_rig", std::nullopt, "pose not given", std::nullopt},
       PhotoSample{"samples/2014-02-27--18-15-03-62.jpg", "test_rig", std::nullopt, "pose not given", std::nullopt},

@@ -37,6 +37,13 @@ struct PhotoRoom {
   std::optional<double> floor_z_m;
 };
 
+// The rooms' files give the LEDs in a frame that is the mirror image of a
+// right-handed one with z up: seen by the phone, the test rig's LEDs go
+// round 2500, 3000, 3500, 2000 Hz counter-clockwise, on the file's axes
+// 2500, 2000, 3500, 3000 (Luxapose's solver uses distances only, which a
+// mirror keeps). y is negated, for the LEDs and for the phone's position.
+inline constexpr double kRoomMirrorY = -1.0;
+
 struct PhotoSample {
   std::string file;  // relative to the fetched processing/ folder
   std::string room;
