@@ -26,6 +26,8 @@ constexpr TimeNs kYawAfterNs = 1'500'000'000;
 // (50-60 px measured on the test rig's photos): "fully in view" keeps it
 // that far inside the sensor.
 constexpr double kInViewMarginPx = 64.0;
+// The test rig's centre LED sits at the centroid of the others.
+constexpr double kRingMinRadiusM = 0.05;
 
 double deg(double rad) { return rad * 180.0 / std::numbers::pi; }
 
@@ -95,6 +97,45 @@ std::optional<YawFit> fit_yaw(const std::vector<PhotoLed>& leds, const LedMap& m
   for (std::size_t i = 0; i < a.size(); ++i) ss += ((r * (a[i] - ma)) * k - (b[i] - mb)).squaredNorm();
   fit.rms_px = std::sqrt(ss / static_cast<double>(a.size())) / k;
   return fit;
+}
+
+// How many identified LEDs sit out of the map's order: an upward view of
+// LEDs on one ceiling plane, tilted or not, keeps their order around their
+// centre (a perspective map of a plane seen from one side preserves its
+// orientation), so the ids sorted by angle in the image must go round as
+// in the map. 0 for fewer than three LEDs. Needs no pose.
+std::size_t out_of_order(const std::vector<PhotoLed>& leds, const LedMap& map) {
+  if (leds.size() < 3) return 0;
+  Eigen::Vector2d mi = Eigen::Vector2d::Zero(), mm = Eigen::Vector2d::Zero();
+  for (const PhotoLed& l : leds) {
+    mi += Eigen::Vector2d(l.u_px, l.v_px);
+    mm += map.find(l.led_id)->position_m.head<2>();
+  }
+  mi /= static_cast<double>(leds.size());
+  mm /= static_cast<double>(leds.size());
+  auto order = [&](bool image) {
+    std::vector<std::pair<double, std::uint32_t>> by_angle;
+    for (const PhotoLed& l : leds) {
+      const Eigen::Vector2d d = image ? Eigen::Vector2d(l.u_px, l.v_px) - mi
+                                      : Eigen::Vector2d(map.find(l.led_id)->position_m.head<2>() - mm);
+      by_angle.emplace_back(std::atan2(d.y(), d.x()), l.led_id);
+    }
+    std::sort(by_angle.begin(), by_angle.end());
+    std::vector<std::uint32_t> ids;
+    for (const auto& [angle, id] : by_angle) ids.push_back(id);
+    return ids;
+  };
+  const std::vector<std::uint32_t> in_image = order(true), in_map = order(false);
+  // Best cyclic alignment; an LED near the centroid has no reliable angle,
+  // so the count is of positions that disagree at the best shift.
+  std::size_t best = in_image.size();
+  for (std::size_t shift = 0; shift < in_map.size(); ++shift) {
+    std::size_t wrong = 0;
+    for (std::size_t i = 0; i < in_image.size(); ++i)
+      if (in_image[i] != in_map[(i + shift) % in_map.size()]) ++wrong;
+    best = std::min(best, wrong);
+  }
+  return best;
 }
 
 std::optional<PhotoLed> to_photo_led(const DetectionRow& d, const LedMap& map) {
@@ -214,9 +255,15 @@ Expected<std::vector<PhotoResult>> run_photo_eval(const PhotoEvalOptions& option
         const auto seen = predict_observation(camera, Mount{}, *reference, *m);
         if (!seen) continue;
         l.reprojection_px = (seen->centre_px - Eigen::Vector2d(l.u_px, l.v_px)).norm();
-        if (*l.reprojection_px > std::max(l.diameter_px, kInViewMarginPx)) ++r.wrong_ids;
       }
     }
+    // The LEDs away from the centroid (a centre LED has no angle to speak of).
+    std::vector<PhotoLed> ring;
+    for (const PhotoLed& l : r.identified) {
+      const Led* m = room->map.find(l.led_id);
+      if (m->position_m.head<2>().norm() > kRingMinRadiusM || room->name != "test_rig") ring.push_back(l);
+    }
+    r.wrong_ids = out_of_order(ring, room->map);
     if (sample.truth_xy_m && r.fix)
       r.position_error_cm = 100.0 * std::hypot(r.fix->x_m - sample.truth_xy_m->x(), r.fix->y_m - sample.truth_xy_m->y());
     results.push_back(std::move(r));

@@ -54,7 +54,9 @@ struct PhotoResult {
   std::size_t lights = 0;      // detections (every kind)
   std::size_t modulated = 0;   // detections with a frequency
   std::vector<PhotoLed> identified;
-  std::size_t wrong_ids = 0;   // identified LEDs far (> a diameter) from where the pose projects them
+  // Identified LEDs out of the map's order around their centre (a wrong id
+  // swaps two): needs no pose, so it holds for a tilted phone too.
+  std::size_t wrong_ids = 0;
   // Map LEDs whose halo lies fully on the sensor, from the truth pose (the
   // file name's position and the fitted yaw) or else the fix; nullopt when
   // neither is known.
