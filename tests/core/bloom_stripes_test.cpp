@@ -1,0 +1,120 @@
+// A bare LED as the photos show it (sim/led_models.h, drawn here by hand so
+// that the core's tests need no simulator): a saturated core in a wide
+// exponential halo, striped across the whole halo, JPEG-like noise. The
+// uniform-disc path cannot read it; the halo path must, with its centre on
+// the LED's and no depth claimed from its size.
+
+#include "core/bloom_stripes.h"
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "core/roi_extractor.h"
+#include "core/stripe_decoder.h"
+
+namespace vlp {
+namespace {
+
+constexpr double kLineTimeS = 1.0 / 47540.0;  // the Lumia 1020's
+
+CameraModel phone_camera(int width, int height) {
+  CameraModel c;
+  c.width_px = width;
+  c.height_px = height;
+  c.fx_px = c.fy_px = 5620.0;
+  c.cx_px = 0.5 * (width - 1);
+  c.cy_px = 0.5 * (height - 1);
+  c.line_time_s = kLineTimeS;
+  c.exposure_s = 1e-4;
+  return c;
+}
+
+// Level peak_dn * exp(-r / length_px) around (cx, cy) (r from a small
+// emitter's outline), on in the first half of each period of the LED
+// (square wave, short exposure), plus Gaussian noise; clipped to 0..255.
+GrayImage bloomed_led(int w, int h, double cx, double cy, double frequency_hz, double peak_dn, double length_px,
+                      double noise_dn, unsigned seed) {
+  GrayImage img(w, h);
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> noise(0.0, noise_dn);
+  const double period_rows = 1.0 / (frequency_hz * kLineTimeS);
+  constexpr double kEmitterRadiusPx = 5.0;
+  for (int y = 0; y < h; ++y) {
+    const double phase = std::fmod(y / period_rows, 1.0);
+    const double on = phase < 0.5 ? 1.0 : 0.0;
+    for (int x = 0; x < w; ++x) {
+      const double r = std::max(std::hypot(x - cx, y - cy) - kEmitterRadiusPx, 0.0);
+      const double v = 1.0 + on * peak_dn * std::exp(-r / length_px) + noise(rng);
+      img.at(x, y) = static_cast<std::uint8_t>(std::clamp(std::lround(v), 0L, 255L));
+    }
+  }
+  return img;
+}
+
+TEST(BloomStripes, SaturatedCoreInAHaloIsDecodedAcrossTheHalo) {
+  // 600 DN at the outline (2.4x full scale), 10 px fall-off: a ~28 px
+  // saturated core and a ~97 px halo at 8 DN, as on the phone's photos.
+  for (double f : {2000.0, 2500.0, 3000.0, 3500.0, 4000.0}) {
+    SCOPED_TRACE(f);
+    const double cx = 100.3, cy = 99.6;
+    const GrayImage img = bloomed_led(200, 200, cx, cy, f, 600.0, 10.0, 1.5, static_cast<unsigned>(f));
+    const CameraModel camera = phone_camera(7712, 4352);
+    const Roi roi{3000, 2000, 200, 200};
+    auto found = decode_crop(img.view(), roi, camera);
+    ASSERT_TRUE(found) << found.error().message;
+    const auto modulated = std::find_if(found->begin(), found->end(),
+                                        [](const Detection& d) { return d.kind == LightKind::kModulated; });
+    ASSERT_NE(modulated, found->end());
+    EXPECT_NEAR(modulated->frequency_hz, f, 0.01 * f);
+    // The halo is symmetric about the LED, so its centre is the LED's.
+    EXPECT_NEAR(modulated->u_px, roi.x_px + cx, 1.0);
+    EXPECT_NEAR(modulated->v_px, roi.y_px + cy, 1.5);
+    // The halo's size is the optics', not the LED's: no depth from it.
+    EXPECT_GE(modulated->diameter_sigma_px, modulated->diameter_px);
+  }
+}
+
+TEST(BloomStripes, NoHaloOrACutHaloIsLeftToTheDiscPath) {
+  // A core the crop cuts on every level gives no answer (nullopt): the
+  // decoder keeps what the disc path said.
+  const GrayImage img = bloomed_led(200, 200, 100.0, 100.0, 3000.0, 600.0, 10.0, 1.5, 7);
+  const GrayImageView cut = img.view().crop(60, 60, 80, 80);
+  const Blob core{30, 30, 50, 50, 400};
+  EXPECT_FALSE(decode_bloom(cut, core, 1.0, Roi{0, 0, 80, 80}, phone_camera(7712, 4352), StripeDecoderConfig{}));
+  // A flat, unmodulated glow is never called modulated.
+  GrayImage flat(200, 200, 1);
+  for (int y = 0; y < 200; ++y)
+    for (int x = 0; x < 200; ++x)
+      flat.at(x, y) = static_cast<std::uint8_t>(
+          std::clamp(1.0 + 600.0 * std::exp(-std::max(std::hypot(x - 100.0, y - 100.0) - 5.0, 0.0) / 10.0), 0.0, 255.0));
+  auto found = decode_crop(flat.view(), Roi{0, 0, 200, 200}, phone_camera(7712, 4352));
+  ASSERT_TRUE(found);
+  for (const Detection& d : *found) EXPECT_NE(d.kind, LightKind::kModulated);
+}
+
+TEST(BloomStripes, RoiExtractorCropHoldsTheHalo) {
+  // The extractor's bright box is the core; the crop must hold the halo
+  // the decoder reads, and the decoder must then read it.
+  GrayImage frame(800, 600, 1);
+  const GrayImage led = bloomed_led(200, 200, 100.0, 100.0, 2500.0, 600.0, 10.0, 1.5, 11);
+  for (int y = 0; y < 200; ++y)
+    for (int x = 0; x < 200; ++x) frame.at(300 + x, 200 + y) = led.view().at(x, y);
+  RoiExtractor extractor;
+  const std::vector<Roi> rois = extractor.extract(frame.view());
+  ASSERT_EQ(rois.size(), 1u);
+  EXPECT_GE(rois[0].width_px, 90);
+  const CameraModel camera = phone_camera(800, 600);
+  const Roi& r = rois[0];
+  auto found = decode_crop(frame.view().crop(r.x_px, r.y_px, r.width_px, r.height_px), r, camera);
+  ASSERT_TRUE(found);
+  const bool read = std::any_of(found->begin(), found->end(), [](const Detection& d) {
+    return d.kind == LightKind::kModulated && std::abs(d.frequency_hz - 2500.0) < 25.0;
+  });
+  EXPECT_TRUE(read);
+}
+
+}  // namespace
+}  // namespace vlp
