@@ -49,8 +49,8 @@ Expected<DecodedCrops> decode_crops(const EncodedFrame& frame, std::uint32_t max
   DecodedCrops out;
   out.frame.t_ns = frame.t_ns;
   out.images.reserve(frame.crops.size());
-  PngLimits limits;
-  limits.max_pixels = max_crop_pixels;
+  // Crop limits, not the codec's frame defaults: a robot sends LED-ROIs.
+  const PngLimits limits = crop_png_limits(max_crop_pixels);
   for (std::size_t i = 0; i < frame.crops.size(); ++i) {
     const EncodedCrop& crop = frame.crops[i];
     const std::string name = "Frame.crops[" + std::to_string(i) + "]";
