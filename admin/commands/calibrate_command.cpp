@@ -60,10 +60,6 @@ int calibrate(CommandContext& ctx, const CalibrateOptions& o) {
   if (o.height_option->count()) survey.ceiling_height_m = o.ceiling_height_m;
   if (o.diameter_option->count()) survey.led_diameter_m = o.led_diameter_m;
   if (o.led_count > 0) survey.led_count = o.led_count;
-  if (Status s = calibration::validate(survey); !s) {
-    ctx.err << "vlp-admin: calibrate: " << s.error().message << "\n";
-    return kExitUsage;
-  }
   std::optional<LedMap> reference;
   if (!o.compare.empty()) {
     // Read first: a typo in the reference path should not cost a decode.
@@ -77,7 +73,13 @@ int calibrate(CommandContext& ctx, const CalibrateOptions& o) {
   read_options.require_yaw = false;
   auto recording = read_recording(o.survey, read_options);
   if (!recording) return fail(ctx, recording.error());
+  // The building comes from --building or the recording, so the options are
+  // complete (and checked) only now.
   survey.building = o.building.empty() ? recording->meta.building : o.building;
+  if (Status s = calibration::validate(survey); !s) {
+    ctx.err << "vlp-admin: calibrate: " << s.error().message << "\n";
+    return kExitUsage;
+  }
   if (recording->map) {
     ctx.err << "vlp-admin: calibrate: note: " << o.survey << " has a map.json; it is not used\n";
   }

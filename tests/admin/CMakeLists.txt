@@ -18,10 +18,17 @@ endif()
 # vlp-admin replay (the binary) against vlp-server on port 0: a simulated
 # recording streamed through the SDK, positions.csv checked against truth.
 if(TARGET vlp-server)
-  vlp_add_test(admin_replay_test SOURCES replay_command_test.cpp LIBS vlp_sim vlp_recording vlp_evaluation)
+  vlp_add_test(admin_replay_test SOURCES replay_command_test.cpp LIBS vlp_sim vlp_recording vlp_evaluation vlp_replay)
   target_compile_definitions(admin_replay_test PRIVATE
     VLP_SERVER_BINARY="$<TARGET_FILE:vlp-server>" VLP_ADMIN_BINARY="$<TARGET_FILE:vlp-admin>")
   add_dependencies(admin_replay_test vlp-server vlp-admin)
+endif()
+# Every command of docs/admin-cli.md, the binary run as the doc shows it.
+if(TARGET vlp-server)
+  vlp_add_test(admin_documented_commands_test SOURCES documented_commands_test.cpp LIBS vlp_sim vlp_recording)
+  target_compile_definitions(admin_documented_commands_test PRIVATE
+    VLP_SERVER_BINARY="$<TARGET_FILE:vlp-server>" VLP_ADMIN_BINARY="$<TARGET_FILE:vlp-admin>")
+  add_dependencies(admin_documented_commands_test vlp-server vlp-admin)
 endif()
 if(VLP_SANITIZE)
   # Under the sanitizers GCC 12 reports uninitialised members inside

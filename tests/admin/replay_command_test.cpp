@@ -22,6 +22,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "evaluation/answer_comparison.h"
 #include "evaluation/position_score.h"
 #include "evaluation/truth_track.h"
 #include "recording/recording_csv.h"
@@ -30,6 +31,7 @@
 #include "sim/scenario.h"
 #include "sim/simulation.h"
 #include "tests/admin/admin_processes.h"
+#include "tools/replay/replay.h"
 
 namespace {
 
@@ -123,6 +125,35 @@ TEST_F(ReplayCommandTest, CropsOfAMovingRobotGivePositionsCloseToTruth) {
 
 TEST_F(ReplayCommandTest, FullFramesGoThroughOnBoardExtraction) {
   replay_and_check("grid", 2, /*crops=*/false, 5.0);
+}
+
+// Issue 12: the server's answers do not depend on how fast the robot's
+// messages arrive. A moving robot turning between frames, streamed at full
+// speed ten times (and once with samples not held on board), gets exactly
+// vlp-replay's answers each time.
+TEST_F(ReplayCommandTest, FullSpeedReplaysGiveTheOfflineAnswersEveryTime) {
+  const std::filesystem::path rec_dir = dir_.path() / "recording";
+  simulate("moving", 60, /*crops=*/false, rec_dir);
+  if (HasFatalFailure()) return;
+  auto recording = vlp::read_recording(rec_dir);
+  ASSERT_TRUE(recording.ok()) << recording.error().message;
+  auto offline = vlp::replay::replay_recording(*recording, vlp::replay::ReplayOptions{});
+  ASSERT_TRUE(offline.ok()) << offline.error().message;
+  ASSERT_GT(offline->stats.vlp_fixes, 20u);
+  AdminRun r = run({"map", "upload", (rec_dir / "map.json").string()});
+  ASSERT_EQ(r.code, 0) << r.err;
+  constexpr int kRuns = 10;
+  for (int i = 0; i <= kRuns; ++i) {
+    const std::filesystem::path out_dir = dir_.path() / ("out-" + std::to_string(i));
+    std::vector<std::string> args = {"replay", rec_dir.string(), "--fast", "-o", out_dir.string()};
+    if (i == kRuns) args.insert(args.end(), {"--sample-hold-ms", "0"});
+    r = run(args);
+    ASSERT_EQ(r.code, 0) << r.err << r.out;
+    auto online = vlp::read_positions_csv(out_dir / "positions.csv");
+    ASSERT_TRUE(online.ok()) << online.error().message;
+    const vlp::evaluation::AnswerComparison c = vlp::evaluation::compare_answers(offline->positions, *online);
+    EXPECT_TRUE(c.same()) << "run " << i << ": " << vlp::evaluation::format_comparison(c);
+  }
 }
 
 TEST_F(ReplayCommandTest, AFolderThatIsNotARecordingIsExitFive) {
