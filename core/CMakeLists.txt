@@ -23,6 +23,7 @@ add_library(vlp_core
   multi_led_solver.cpp
   yaw_synchronizer.cpp
   dead_reckoning.cpp
+  mount_calibration.cpp
   robot_localizer.cpp
 )
 vlp_target_defaults(vlp_core)

@@ -95,6 +95,7 @@ Status validate(const LocalizerConfig& c) {
   if (c.hint.max_age_ns < 0 || c.hint.max_age_ns > kMaxHintAgeNs)
     return make_error(ErrorCode::kInvalidArgument, "localizer hint max_age_ns " + std::to_string(c.hint.max_age_ns) +
                                                        " is outside [0, " + std::to_string(kMaxHintAgeNs) + "]");
+  if (Status s = validate(c.mount_calibration); !s) return s;
   const LightAssemblyConfig& a = c.assembly;
   if (!(a.duplicate_distance_fraction > 0.0 && a.duplicate_distance_fraction <= 1.0))
     return make_error(ErrorCode::kInvalidArgument, "localizer duplicate_distance_fraction " +
@@ -109,12 +110,19 @@ Expected<RobotLocalizer> RobotLocalizer::create(const LocalizerConfig& config, s
   if (!sync) return sync.error();
   auto odometry = DeadReckoning::create(config.odometry);
   if (!odometry) return odometry.error();
-  return RobotLocalizer(config, std::move(sync).value(), std::move(odometry).value(), std::move(map));
+  auto mount = MountCalibration::create(config.mount_calibration);
+  if (!mount) return mount.error();
+  return RobotLocalizer(config, std::move(sync).value(), std::move(odometry).value(), std::move(mount).value(),
+                        std::move(map));
 }
 
 RobotLocalizer::RobotLocalizer(const LocalizerConfig& config, YawSynchronizer sync, DeadReckoning odometry,
-                               std::shared_ptr<const LedMap> map)
-    : config_(config), sync_(std::move(sync)), odometry_(std::move(odometry)), map_(std::move(map)) {}
+                               MountCalibration mount_calibration, std::shared_ptr<const LedMap> map)
+    : config_(config),
+      sync_(std::move(sync)),
+      odometry_(std::move(odometry)),
+      mount_calibration_(std::move(mount_calibration)),
+      map_(std::move(map)) {}
 
 void RobotLocalizer::set_map(std::shared_ptr<const LedMap> map) { map_ = std::move(map); }
 
@@ -242,6 +250,10 @@ std::variant<Fix, NoFix> RobotLocalizer::solve_vlp(const Pending& p) {
   const TimeNs ref_exposure = frame.lights[lights.front()].exposure_t_ns;
   const double rate = match ? match->yaw_rate_rad_per_s : 0.0;
   const std::optional<double> bias = yaw_bias_rad();
+  // The mount as self-calibration has it so far, and disc sizes rescaled.
+  const MountCorrection correction = mount_calibration_.correction();
+  const Mount mount = corrected_mount(config_.mount, correction);
+  const double diameter_scale = 1.0 + correction.diameter_scale;
 
   std::vector<LedObservation> observations;
   observations.reserve(lights.size());
@@ -251,9 +263,9 @@ std::variant<Fix, NoFix> RobotLocalizer::solve_vlp(const Pending& p) {
     o.led = *map->find(*l.detection.led_id);
     o.u_px = l.detection.u_px;
     o.v_px = l.detection.v_px;
-    o.diameter_px = l.detection.diameter_px;
+    o.diameter_px = l.detection.diameter_px / diameter_scale;
     o.centre_sigma_px = l.detection.centre_sigma_px;
-    o.diameter_sigma_px = l.detection.diameter_sigma_px;
+    o.diameter_sigma_px = l.detection.diameter_sigma_px / diameter_scale;
     o.t_offset_ns = l.exposure_t_ns - frame.t_ns;
     o.frame_to_observation = frame_to(frame.t_ns, l.exposure_t_ns, rate);
     observations.push_back(o);
@@ -263,7 +275,20 @@ std::variant<Fix, NoFix> RobotLocalizer::solve_vlp(const Pending& p) {
   std::optional<YawMeasurement> yaw_at_ref;
   if (match) yaw_at_ref = YawMeasurement{wrap_angle_rad(match->yaw_rad - bias.value_or(0.0)), match->yaw_sigma_rad};
 
-  auto make_fix = [&](const PoseFix& solved) {
+  // `used`: how many of the observations (from the first) the fix used;
+  // `yaw_at_frame`: the yaw measurement it was solved with, at the frame's t_ns.
+  auto make_fix = [&](const PoseFix& solved, std::size_t used, std::optional<YawMeasurement> yaw_at_frame) {
+    FixEvidence evidence;
+    evidence.observations.assign(observations.begin(), observations.begin() + static_cast<std::ptrdiff_t>(used));
+    for (LedObservation& o : evidence.observations) {
+      o.diameter_px *= diameter_scale;  // as measured
+      o.diameter_sigma_px *= diameter_scale;
+    }
+    evidence.pose = solved.pose;
+    evidence.yaw = yaw_at_frame;
+    evidence.floor = config_.floor;
+    evidence.use_diameter = config_.use_diameter;
+    mount_calibration_.add(evidence, config_.camera, config_.mount);
     Fix fix;
     fix.pose = solved.pose;
     fix.covariance = solved.covariance;
@@ -292,13 +317,13 @@ std::variant<Fix, NoFix> RobotLocalizer::solve_vlp(const Pending& p) {
     MultiLedOptions options;
     options.floor = config_.floor;
     options.use_diameters = config_.use_diameter;
-    auto solved = solve_multi_led(observations, prior, config_.camera, config_.mount, options);
+    auto solved = solve_multi_led(observations, prior, config_.camera, mount, options);
     if (solved) {
       if (match && solved->yaw_estimated) {
         const Pose2 to_ref = frame_to(frame.t_ns, ref_exposure, rate);
         update_yaw_bias(wrap_angle_rad(match->yaw_rad - to_ref.yaw_rad), *solved);
       }
-      return make_fix(*solved);
+      return make_fix(*solved, observations.size(), prior);
     }
     multi_error = solved.error().message;
   }
@@ -314,12 +339,13 @@ std::variant<Fix, NoFix> RobotLocalizer::solve_vlp(const Pending& p) {
   SingleLedOptions options;
   options.floor = config_.floor;
   options.use_diameter = config_.use_diameter;
-  auto solved = solve_single_led(observations.front(), *yaw_at_ref, config_.camera, config_.mount, options);
+  auto solved = solve_single_led(observations.front(), *yaw_at_ref, config_.camera, mount, options);
   if (!solved) {
     return NoFix{NoFixReason::kSolverFailed,
                  solved.error().message + (multi_error.empty() ? "" : "; multi-LED solve failed: " + multi_error)};
   }
-  return make_fix(*solved);
+  const Pose2 to_ref = observations.front().frame_to_observation;
+  return make_fix(*solved, 1, YawMeasurement{wrap_angle_rad(yaw_at_ref->yaw_rad - to_ref.yaw_rad), yaw_at_ref->sigma_rad});
 }
 
 std::variant<Fix, NoFix> RobotLocalizer::carry_forward(const Pending& p, NoFix why) {

@@ -50,6 +50,7 @@
 #include "core/frame_decoder.h"
 #include "core/led_identifier.h"
 #include "core/led_map.h"
+#include "core/mount_calibration.h"
 #include "core/pose.h"
 #include "core/solver_common.h"
 #include "core/yaw_synchronizer.h"
@@ -142,6 +143,9 @@ struct LocalizerConfig {
   std::optional<FlatFloor> floor = FlatFloor{0.0, 0.01};
   bool use_diameter = true;
   YawBiasConfig yaw_bias;
+  // Online estimate of the mount's tilt and a disc-size scale from the fixes
+  // (core/mount_calibration.h), applied to the fixes that follow.
+  MountCalibrationConfig mount_calibration;
   // Lights below this decoder confidence are not used for positioning.
   double min_confidence = 0.0;
   std::size_t max_pending = kMaxPendingLocalizerFrames;  // <= kMaxPendingLocalizerFrames
@@ -175,6 +179,8 @@ class RobotLocalizer {
 
   // sensor yaw - LED yaw, once min_fixes multi-LED fixes have been seen.
   std::optional<double> yaw_bias_rad() const;
+  // The mount self-calibration so far (zero until fixes tell otherwise).
+  const MountCorrection& mount_correction() const { return mount_calibration_.correction(); }
   std::optional<PoseEstimate> last_vlp_fix() const { return last_vlp_fix_; }
   // The hint a frame at frame_t_ns would be identified with now.
   std::optional<PositionHint> hint_for(TimeNs frame_t_ns) const;
@@ -183,7 +189,7 @@ class RobotLocalizer {
 
  private:
   RobotLocalizer(const LocalizerConfig& config, YawSynchronizer sync, DeadReckoning odometry,
-                 std::shared_ptr<const LedMap> map);
+                 MountCalibration mount_calibration, std::shared_ptr<const LedMap> map);
 
   struct Pending {
     FrameKey key = 0;
@@ -212,6 +218,7 @@ class RobotLocalizer {
   LocalizerConfig config_;
   YawSynchronizer sync_;
   DeadReckoning odometry_;
+  MountCalibration mount_calibration_;
   std::shared_ptr<const LedMap> map_;
   std::deque<Pending> pending_;
   FrameKey next_key_ = 0;

@@ -43,6 +43,11 @@ RobotPipeline::RobotPipeline(Executor executor, Settings settings, RobotLocalize
 
 void RobotPipeline::refuse(const InputRefusal& refusal) { answers_->refuse(refusal); }
 
+RobotPipeline::Calibration RobotPipeline::calibration() const {
+  std::lock_guard lock(calibration_mutex_);
+  return calibration_;
+}
+
 void RobotPipeline::submit_frame(EncodedFrame frame, Clock::time_point received) {
   std::optional<QueuedFrame> evicted;
   bool schedule = false;
@@ -214,6 +219,10 @@ void RobotPipeline::arm_expiry() {
 }
 
 void RobotPipeline::emit(std::vector<LocalizerOutput> outputs) {
+  if (!outputs.empty()) {
+    std::lock_guard lock(calibration_mutex_);
+    calibration_ = Calibration{localizer_.mount_correction(), localizer_.yaw_bias_rad()};
+  }
   for (LocalizerOutput& output : outputs) {
     // Outputs come in frame order, so the match is at (or near) the front.
     auto it = waiting_.begin();

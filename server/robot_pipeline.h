@@ -92,6 +92,12 @@ class RobotPipeline : public std::enable_shared_from_this<RobotPipeline> {
   std::uint64_t frames_dropped() const { return dropped_.load(std::memory_order_relaxed); }
   std::uint64_t positions_sent() const { return positions_.load(std::memory_order_relaxed); }
   std::uint64_t map_version() const { return map_version_.load(std::memory_order_relaxed); }
+  // The localizer's self-calibration as of its last answer (any thread).
+  struct Calibration {
+    MountCorrection mount;
+    std::optional<double> yaw_bias_rad;
+  };
+  Calibration calibration() const;
 
  private:
   struct QueuedFrame {
@@ -158,6 +164,8 @@ class RobotPipeline : public std::enable_shared_from_this<RobotPipeline> {
   std::atomic<std::uint64_t> dropped_{0};
   std::atomic<std::uint64_t> positions_{0};
   std::atomic<std::uint64_t> map_version_{0};
+  mutable std::mutex calibration_mutex_;  // guards calibration_
+  Calibration calibration_;
 };
 
 }  // namespace vlp::server

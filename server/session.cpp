@@ -684,6 +684,12 @@ bool Session::describe(v1::SessionInfo& out) const {
     out.set_positions_sent(pipeline_->positions_sent());
     out.set_frames_dropped(pipeline_->frames_dropped());
     out.set_map_version(pipeline_->map_version());
+    const RobotPipeline::Calibration c = pipeline_->calibration();
+    out.set_mount_roll_rad(c.mount.roll_rad);
+    out.set_mount_pitch_rad(c.mount.pitch_rad);
+    out.set_disc_scale(c.mount.diameter_scale);
+    out.set_calibration_fixes(static_cast<std::uint64_t>(c.mount.fixes_used));
+    if (c.yaw_bias_rad) out.set_yaw_bias_rad(*c.yaw_bias_rad);
   } else {
     out.set_frames_dropped(survey_pipeline_->frames_dropped());  // a survey session sends no positions
   }

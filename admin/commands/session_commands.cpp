@@ -45,12 +45,22 @@ int sessions(CommandContext& ctx) {
                {"DROPPED", A::kRight},
                {"MAP", A::kRight},
                {"SYNC"},
-               {"MODE"}});
+               {"MODE"},
+               {"MOUNT ROLL/PITCH (deg)", A::kRight},
+               {"DISC SCALE %", A::kRight},
+               {"YAW BIAS (deg)", A::kRight}});
+  constexpr double kDeg = 180.0 / 3.14159265358979323846;
   for (const v1::SessionInfo& s : reply.sessions().sessions()) {
+    const bool learnt = s.calibration_fixes() > 0;
     table.add_row({s.session_id(), s.robot_id(), s.building(), s.peer(), format_utc(s.connected_unix_ns()),
                    std::to_string(s.frames_received()), std::to_string(s.positions_sent()),
                    std::to_string(s.frames_dropped()), std::to_string(s.map_version()), sync_name(s.sync_policy()),
-                   mode_name(s.mode())});
+                   mode_name(s.mode()),
+                   learnt ? format_fixed(s.mount_roll_rad() * kDeg, 3) + " / " +
+                                format_fixed(s.mount_pitch_rad() * kDeg, 3)
+                          : "-",
+                   learnt ? format_fixed(s.disc_scale() * 100.0, 2) : "-",
+                   s.has_yaw_bias_rad() ? format_fixed(s.yaw_bias_rad() * kDeg, 3) : "-"});
   }
   if (table.rows() == 0) {
     ctx.err << "vlp-admin: no robot sessions\n";

@@ -40,10 +40,10 @@ DrawsSummary summarize_draws(std::span<const EvalCaseResult> draws) {
   return s;
 }
 
-std::string format_draws(std::span<const EvalCaseResult> draws, double target_mean_cm) {
+std::string format_draws(std::span<const EvalCaseResult> draws, double target_mean_cm, double target_draw_cm) {
   std::string out =
       "draw  cal_seed  tilt_deg (x, y)        yaw_deg  mount_mm  led_mm  focal_%  pp_px |  fixes  mean_cm  p90_cm  "
-      "max_cm | explained_mean_cm  max_cm | mean <= target\n";
+      "max_cm | explained_mean_cm  max_cm | draw mean <= " + std::to_string(target_draw_cm).substr(0, 4) + "\n";
   char line[512];
   for (std::size_t k = 0; k < draws.size(); ++k) {
     const EvalCaseResult& r = draws[k];
@@ -58,16 +58,18 @@ std::string format_draws(std::span<const EvalCaseResult> draws, double target_me
                   k, static_cast<unsigned long long>(r.spec.calibration_seed.value_or(0)), size.mount_tilt_deg,
                   size.mount_tilt_x_deg, size.mount_tilt_y_deg, size.mount_yaw_deg, size.mount_shift_mm,
                   size.led_shift_mm, size.focal_length_percent, size.principal_point_px, e.count, e.mean, e.p90,
-                  e.max, x.mean, x.max, e.count > 0 && e.mean <= target_mean_cm ? "PASS" : "MISS");
+                  e.max, x.mean, x.max, e.count > 0 && e.mean <= target_draw_cm ? "PASS" : "MISS");
     out += line;
   }
   const DrawsSummary s = summarize_draws(draws);
   std::snprintf(line, sizeof(line),
                 "over %zu draws: mean of the draws' means %.3f cm (sd %.3f, min %.3f, median %.3f, p90 %.3f, max "
-                "%.3f); explained by the draws alone %.3f cm; target mean <= %.3f cm: %s\n",
+                "%.3f); explained by the draws alone %.3f cm; target mean <= %.3f cm: %s; worst draw <= %.3f cm: %s\n",
                 s.draws, s.draw_means_cm.mean, s.draw_means_sd_cm, s.min_draw_mean_cm, s.draw_means_cm.median,
                 s.draw_means_cm.p90, s.draw_means_cm.max, s.explained_mean_cm, target_mean_cm,
-                s.draw_means_cm.count == s.draws && s.draw_means_cm.mean <= target_mean_cm ? "PASS" : "MISS");
+                s.draw_means_cm.count == s.draws && s.draw_means_cm.mean <= target_mean_cm ? "PASS" : "MISS",
+                target_draw_cm,
+                s.draw_means_cm.count == s.draws && s.draw_means_cm.max <= target_draw_cm ? "PASS" : "MISS");
   out += line;
   return out;
 }

@@ -29,6 +29,6 @@ DrawsSummary summarize_draws(std::span<const EvalCaseResult> draws);
 
 // One line per draw (seed, error sizes, measured and explained error, PASS
 // or MISS against target_mean_cm) and the summary.
-std::string format_draws(std::span<const EvalCaseResult> draws, double target_mean_cm);
+std::string format_draws(std::span<const EvalCaseResult> draws, double target_mean_cm, double target_draw_cm);
 
 }  // namespace vlp::eval

@@ -148,6 +148,10 @@ std::vector<TargetCheck> check_targets(const std::vector<EvalCaseResult>& result
         checks.push_back(at_most(n, group.size() > 1 ? "vlp mean horizontal error over draws"
                                                      : "vlp mean horizontal error",
                                  mean, kGridCalibMeanTargetCm, "cm"));
+        const double worst = d.draw_means_cm.count == d.draws ? d.draw_means_cm.max : kNoValue;
+        checks.push_back(at_most(n, group.size() > 1 ? "vlp mean horizontal error of the worst draw"
+                                                     : "vlp mean horizontal error (one draw)",
+                                 worst, kGridCalibWorstDrawTargetCm, "cm"));
       } else if (r.spec.name == "moving") {
         checks.push_back(at_least(n, "coverage from the first fix (vlp + odom)",
                                   all ? 100.0 * all->coverage_after_first_fix : 0.0, 100.0, "%"));

@@ -71,7 +71,9 @@ struct TargetCheck {
 };
 
 // The issue's target for grid with calibration errors: mean horizontal error.
-inline constexpr double kGridCalibMeanTargetCm = 2.5;
+// Issue 12: mean over the draws at most 2.0 cm, and no draw's mean over 3.0 cm.
+inline constexpr double kGridCalibMeanTargetCm = 2.0;
+inline constexpr double kGridCalibWorstDrawTargetCm = 3.0;
 
 // Results with one case name (draws of one case) are checked together:
 // grid-calib by the mean over its draws, detection counts summed.

@@ -113,7 +113,9 @@ int main(int argc, char** argv) {
       std::printf("%s: calibration draws (error sizes rendered against written; explained = the draw alone, "
                   "exact projections, true yaw)\n%s\n",
                   standard.name.c_str(),
-                  vlp::eval::format_draws(case_draws, vlp::eval::kGridCalibMeanTargetCm).c_str());
+                  vlp::eval::format_draws(case_draws, vlp::eval::kGridCalibMeanTargetCm,
+                                           vlp::eval::kGridCalibWorstDrawTargetCm)
+                      .c_str());
       if (explained_draws > 0) {
         auto e = vlp::eval::explain_case_draws(standard, options, explained_draws);
         if (!e) {

@@ -76,6 +76,13 @@ int main(int argc, char** argv) {
   std::printf("replayed %zu frames (%zu images, %zu full frames searched, %zu crops decoded) in %.2f s, sync %s\n",
               st.frames, st.images, st.full_frames, st.crops_decoded, st.elapsed_s, sync.c_str());
   std::printf("positions: %zu vlp, %zu odom; lights found: %zu\n", st.vlp_fixes, st.odom_positions, st.lights);
+  constexpr double kDeg = 180.0 / 3.14159265358979323846;
+  std::printf("self-calibration from %d fixes: mount roll %+.3f deg (+-%.3f), pitch %+.3f deg (+-%.3f), "
+              "disc scale %+.3f %% (+-%.3f); yaw sensor bias %s\n",
+              st.mount.fixes_used, st.mount.roll_rad * kDeg, st.mount.roll_sigma_rad * kDeg,
+              st.mount.pitch_rad * kDeg, st.mount.pitch_sigma_rad * kDeg, st.mount.diameter_scale * 100.0,
+              st.mount.diameter_scale_sigma * 100.0,
+              st.yaw_bias_rad ? (std::to_string(*st.yaw_bias_rad * kDeg) + " deg").c_str() : "not estimated");
   for (const auto& [reason, count] : st.no_fix_reasons) std::printf("  frames without a VLP fix, %s: %zu\n", reason.c_str(), count);
   if (st.crop_errors > 0) std::printf("crops refused by the decoder: %zu\n", st.crop_errors);
   for (const std::string& w : st.warnings) std::fprintf(stderr, "vlp-replay: warning: %s\n", w.c_str());

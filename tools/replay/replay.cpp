@@ -232,6 +232,8 @@ Expected<ReplayResult> replay_recording(const Recording& recording, const Replay
   const TimeNs last = groups.empty() ? 0 : groups.back().t_ns;
   collect(localizer.expire(last + readout_ns + s_to_ns(10.0)));
 
+  stats.mount = localizer.mount_correction();
+  stats.yaw_bias_rad = localizer.yaw_bias_rad();
   stats.elapsed_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   return result;
 }

@@ -17,6 +17,7 @@
 
 #include <cstddef>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -60,6 +61,10 @@ struct ReplayStats {
   // so that one bad row never costs the file.
   std::size_t rows_dropped = 0;
   std::vector<std::string> warnings;                  // e.g. first crop errors
+  // The localizer's self-calibration at the end: mount tilt and disc scale,
+  // and the yaw sensor's bias if multi-LED fixes gave one.
+  MountCorrection mount;
+  std::optional<double> yaw_bias_rad;
   double elapsed_s = 0.0;
 };
 
