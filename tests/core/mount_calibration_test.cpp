@@ -14,29 +14,15 @@
 
 #include "core/multi_led_solver.h"
 #include "core/single_led_solver.h"
+#include "tests/core/paper_camera.h"
 
 namespace vlp {
 namespace {
 
 constexpr double kDeg = std::numbers::pi / 180.0;
 
-CameraModel camera() {
-  CameraModel c;
-  c.width_px = 2048;
-  c.height_px = 1536;
-  c.fx_px = c.fy_px = 2196.0;
-  c.cx_px = 1023.5;
-  c.cy_px = 767.5;
-  c.line_time_s = 2e-5;
-  c.exposure_s = 5e-5;
-  return c;
-}
-
-Mount configured() {
-  Mount m;
-  m.translation_m = Eigen::Vector3d(0.05, 0.0, 0.20);
-  return m;
-}
+CameraModel camera() { return test::paper_camera(); }
+Mount configured() { return test::paper_mount(); }
 
 std::vector<Led> leds() {
   return {Led{1, 1565.4, Eigen::Vector3d(1.20, 1.35, 2.73), 0.15}, Led{2, 2500.0, Eigen::Vector3d(2.20, 1.35, 2.73), 0.15}};

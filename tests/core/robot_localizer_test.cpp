@@ -9,6 +9,8 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/core/paper_camera.h"
+
 #include "core/solver_common.h"
 
 namespace vlp {
@@ -16,23 +18,8 @@ namespace {
 
 constexpr TimeNs kMs = 1'000'000;
 
-CameraModel test_camera() {
-  CameraModel c;
-  c.width_px = 2048;
-  c.height_px = 1536;
-  c.fx_px = c.fy_px = 2196.0;
-  c.cx_px = 1023.5;
-  c.cy_px = 767.5;
-  c.line_time_s = 2e-5;
-  c.exposure_s = 5e-5;
-  return c;
-}
-
-Mount test_mount() {
-  Mount m;
-  m.translation_m = Eigen::Vector3d(0.05, 0.0, 0.20);
-  return m;
-}
+CameraModel test_camera() { return test::paper_camera(); }
+Mount test_mount() { return test::paper_mount(); }
 
 std::shared_ptr<const LedMap> test_map() {
   auto map = std::make_shared<LedMap>();
