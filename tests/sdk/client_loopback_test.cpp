@@ -256,6 +256,52 @@ TEST(ClientLoopback, ReconnectsAfterTheServerRestartsAndSaysHello) {
   EXPECT_EQ(client.stats().connects, 2u);
 }
 
+// Issue 12: a server that dies with frames unanswered costs latency, not
+// answers. The next session gets those frames again, after the samples of
+// the second before them, so it can match their yaw.
+TEST(ClientLoopback, FramesLeftUnansweredAreWrittenAgainAfterAReconnect) {
+  FakeServerOptions silent;
+  silent.answer_frames = false;
+  FakeServer server(silent);
+  ASSERT_TRUE(server.start());
+  const std::uint16_t port = server.port();
+  ClientConfig config = config_for(port);
+  config.sample_hold = 0ms;
+  Client client(config);
+  std::atomic<int> positions{0};
+  Subscription sub = client.subscribe_positions([&](const Position&) { ++positions; });
+  ASSERT_EQ(client.start(), Result::kOk);
+  ASSERT_EQ(client.wait_connected(15s), Result::kOk);
+  const Crops crops = make_crops(1, 16);
+  ASSERT_EQ(client.send_yaw(1'000'000, 0.1, YawSource::kImu), Result::kOk);
+  std::vector<std::uint64_t> ids(3);
+  for (int i = 0; i < 3; ++i) {
+    ASSERT_EQ(client.send_crops(2'000'000 + i * 33'000'000, crops.crops, &ids[static_cast<std::size_t>(i)]),
+              Result::kOk);
+  }
+  ASSERT_EQ(client.send_yaw(200'000'000, 0.2, YawSource::kImu), Result::kOk);
+  ASSERT_TRUE(wait_until([&] { return server.frames() == 3 && server.yaws() == 2; }));
+  EXPECT_EQ(positions.load(), 0);
+
+  server.stop();
+  FakeServer restarted(FakeServerOptions{vlp::v1::RESULT_CODE_OK, false, port});
+  ASSERT_TRUE(restarted.start());
+  ASSERT_TRUE(wait_until([&] { return positions.load() == 3; })) << positions.load();
+  EXPECT_EQ(restarted.frame_ids(), ids);
+  // Both samples went ahead of the frames.
+  EXPECT_EQ(restarted.yaws_at_frames().front(), 2);
+  EXPECT_EQ(client.stats().frames_resent, 3u);
+
+  // Answered frames are not written again by a further reconnect.
+  restarted.stop();
+  FakeServer third(FakeServerOptions{vlp::v1::RESULT_CODE_OK, false, port});
+  ASSERT_TRUE(third.start());
+  ASSERT_TRUE(wait_until([&] { return client.stats().connects == 3; }));
+  std::this_thread::sleep_for(100ms);
+  EXPECT_EQ(third.frames(), 0);
+  EXPECT_EQ(client.stats().frames_resent, 3u);
+}
+
 TEST(ClientLoopback, RefusedHandshakeIsReportedAndRetried) {
   FakeServer server(FakeServerOptions{vlp::v1::RESULT_CODE_UNKNOWN_BUILDING, false, 0});
   ASSERT_TRUE(server.start());

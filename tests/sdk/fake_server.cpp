@@ -145,6 +145,7 @@ void FakeServer::serve(int fd) {
             frame_ids_.push_back(frame.frame_id());
             yaws_at_frames_.push_back(yaws_.load());
           }
+          if (!options_.answer_frames) break;
           vlp::v1::Position position;
           position.set_frame_id(frame.frame_id());
           position.set_t_ns(frame.t_ns());

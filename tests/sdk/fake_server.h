@@ -20,6 +20,7 @@ struct FakeServerOptions {
   vlp::v1::ResultCode hello_result = vlp::v1::RESULT_CODE_OK;
   bool stall_after_hello = false;  // never read again: the client's writes back up
   std::uint16_t port = 0;          // 0: any free port
+  bool answer_frames = true;       // false: frames are read and never answered (a server about to die)
 };
 
 class FakeServer {
