@@ -36,12 +36,14 @@ struct Mount {
   std::array<double, 3> translation_m{};
 };
 
-// How the server pairs each frame with a yaw sample.
+// How the server pairs each frame with a yaw sample, always at the instant
+// the frame's LED was exposed and never across a gap in the yaw stream
+// (docs/server.md, "Answers do not depend on arrival timing").
 enum class SyncPolicy {
   kServerDefault,  // the server's choice (interpolate)
-  kFilter,         // nearest yaw sample within an adaptive interval
-  kLatest,         // the newest yaw when the frame is processed
-  kInterpolate,    // yaw interpolated at the exposure time
+  kFilter,         // nearest yaw sample within an adaptive interval (<= 50 ms)
+  kLatest,         // the newest sample at or before the exposure (<= 50 ms old)
+  kInterpolate,    // interpolated between the samples around the exposure (<= 100 ms apart)
 };
 
 enum class SessionMode {
