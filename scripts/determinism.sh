@@ -8,7 +8,10 @@
 # source and LEDs, position within 1 mm, yaw within 0.01 deg). One more run
 # per recording goes at --rate 4 while the server is killed (-9) 5 s in and
 # restarted on the same port 1 s later (the SDK reconnects and writes the
-# unanswered frames again).
+# unanswered frames again); the new session starts without the robot's
+# self-calibration (mount tilt, yaw bias: docs/server.md), so that run is held
+# to every frame answered with the same source and LEDs and positions within
+# 10 mm, and counted apart.
 #
 #   scripts/determinism.sh [-n N] [--no-rate-1] RECORDING...
 #   (no RECORDING: every folder of ../shared/regressions that has map.json)
@@ -75,6 +78,8 @@ restart_server_soon() {
 
 total=0
 differ=0
+restart_total=0
+restart_differ=0
 for rec in "${recordings[@]}"; do
   name=$(basename "$rec")
   out="$work/$name"
@@ -102,18 +107,26 @@ for rec in "${recordings[@]}"; do
       # the restarted server's pid and port, as the subshell found them
       server_pid=$(pgrep -n -f "vlp-server --database $work/maps.db") || true
     fi
+    tolerance=()
+    if [ "$label" = rate-4-restart ]; then
+      tolerance=(--max-position-mm 10 --max-yaw-deg 0.5)
+      restart_total=$((restart_total + 1))
+    else
+      total=$((total + 1))
+    fi
     if [ "$replayed" -ne 0 ]; then
-      echo "$name $label: vlp-admin replay failed:"; cat "$out/$label.log"; differ=$((differ + 1)); total=$((total + 1))
+      echo "$name $label: vlp-admin replay failed:"; cat "$out/$label.log"
+      if [ "$label" = rate-4-restart ]; then restart_differ=$((restart_differ + 1)); else differ=$((differ + 1)); fi
       continue
     fi
-    total=$((total + 1))
-    if result=$("$build/tools/compare/vlp-compare" "$out/offline/positions.csv" "$out/$label/positions.csv"); then
+    if result=$("$build/tools/compare/vlp-compare" "${tolerance[@]}" "$out/offline/positions.csv" "$out/$label/positions.csv"); then
       echo "$name $label: $result"
     else
       echo "$name $label: $result"
-      differ=$((differ + 1))
+      if [ "$label" = rate-4-restart ]; then restart_differ=$((restart_differ + 1)); else differ=$((differ + 1)); fi
     fi
   done
 done
-echo "determinism: $((total - differ)) of $total server runs gave vlp-replay's answers"
-[ "$differ" -eq 0 ]
+echo "determinism: $((total - differ)) of $total server runs gave vlp-replay's answers (1 mm, 0.01 deg)"
+echo "restarts: $((restart_total - restart_differ)) of $restart_total runs across a server kill -9 answered every frame alike (10 mm, 0.5 deg)"
+[ "$differ" -eq 0 ] && [ "$restart_differ" -eq 0 ]
