@@ -5,6 +5,7 @@
 #include <string>
 
 #include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 
 namespace vlp {
@@ -58,6 +59,22 @@ Status validate(const MountCalibrationConfig& c) {
     return bad("mount calibration forgetting " + std::to_string(c.forgetting) + " is outside (0, 1]");
   if (!(c.max_fix_chi_square > 0.0) || !std::isfinite(c.max_fix_chi_square))
     return bad("mount calibration max_fix_chi_square must be finite and > 0");
+  return Status::Ok();
+}
+
+Status validate(const MountCalibrationState& state) {
+  if (!state.information.allFinite() || !state.information_vector.allFinite())
+    return make_error(ErrorCode::kInvalidArgument, "mount calibration state has non-finite values");
+  if (state.fixes_used < 0)
+    return make_error(ErrorCode::kInvalidArgument,
+                      "mount calibration state fixes_used " + std::to_string(state.fixes_used) + " is negative");
+  const double scale = std::max(1.0, state.information.cwiseAbs().maxCoeff());
+  if ((state.information - state.information.transpose()).cwiseAbs().maxCoeff() > 1e-9 * scale)
+    return make_error(ErrorCode::kInvalidArgument, "mount calibration state information is not symmetric");
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(state.information);
+  if (eigen.eigenvalues().minCoeff() < -1e-9 * scale)
+    return make_error(ErrorCode::kInvalidArgument,
+                      "mount calibration state information is not positive semi-definite");
   return Status::Ok();
 }
 
@@ -134,6 +151,19 @@ bool MountCalibration::add(const FixEvidence& fix, const CameraModel& camera, co
   ++correction_.fixes_used;
   update_estimate();
   return true;
+}
+
+MountCalibrationState MountCalibration::state() const {
+  return MountCalibrationState{information_, information_vector_, correction_.fixes_used};
+}
+
+Status MountCalibration::restore(const MountCalibrationState& state) {
+  if (Status s = validate(state); !s) return s;
+  information_ = state.information;
+  information_vector_ = state.information_vector;
+  correction_.fixes_used = state.fixes_used;
+  update_estimate();
+  return Status::Ok();
 }
 
 void MountCalibration::update_estimate() {

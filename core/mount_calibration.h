@@ -83,6 +83,17 @@ struct FixEvidence {
   bool use_diameter = true;
 };
 
+// The evidence gathered so far, to carry into a robot's next session.
+struct MountCalibrationState {
+  Eigen::Matrix3d information = Eigen::Matrix3d::Zero();  // symmetric, positive semi-definite
+  Eigen::Vector3d information_vector = Eigen::Vector3d::Zero();
+  int fixes_used = 0;
+};
+
+// Finite, symmetric, positive semi-definite information, fixes >= 0: a
+// stored state that is not is refused rather than trusted.
+Status validate(const MountCalibrationState& state);
+
 class MountCalibration {
  public:
   static Expected<MountCalibration> create(const MountCalibrationConfig& config);
@@ -93,6 +104,10 @@ class MountCalibration {
   bool add(const FixEvidence& fix, const CameraModel& camera, const Mount& mount);
 
   const MountCorrection& correction() const { return correction_; }
+
+  MountCalibrationState state() const;
+  // Continues from a saved state (validated first; refused, nothing changes).
+  Status restore(const MountCalibrationState& state);
 
  private:
   explicit MountCalibration(const MountCalibrationConfig& config);

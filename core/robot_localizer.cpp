@@ -104,6 +104,26 @@ Status validate(const LocalizerConfig& c) {
   return Status::Ok();
 }
 
+Status validate(const RobotLearning& l) {
+  if (Status s = validate(l.mount); !s) return s;
+  if (!std::isfinite(l.yaw_bias_rad) || std::abs(l.yaw_bias_rad) > 3.14159265358979323846 || l.yaw_bias_fixes < 0)
+    return make_error(ErrorCode::kInvalidArgument, "learnt yaw bias " + std::to_string(l.yaw_bias_rad) + " rad over " +
+                                                       std::to_string(l.yaw_bias_fixes) + " fixes is out of range");
+  return Status::Ok();
+}
+
+RobotLearning RobotLocalizer::learning() const {
+  return RobotLearning{mount_calibration_.state(), yaw_bias_rad_, yaw_bias_fixes_};
+}
+
+Status RobotLocalizer::restore(const RobotLearning& learning) {
+  if (Status s = validate(learning); !s) return s;
+  if (Status s = mount_calibration_.restore(learning.mount); !s) return s;
+  yaw_bias_rad_ = learning.yaw_bias_rad;
+  yaw_bias_fixes_ = learning.yaw_bias_fixes;
+  return Status::Ok();
+}
+
 Expected<RobotLocalizer> RobotLocalizer::create(const LocalizerConfig& config, std::shared_ptr<const LedMap> map) {
   if (Status s = validate(config); !s) return s.error();
   auto sync = YawSynchronizer::create(config.sync);

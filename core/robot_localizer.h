@@ -154,6 +154,18 @@ struct LocalizerConfig {
 // Checks camera, mount, sync and odometry configs and the limits.
 Status validate(const LocalizerConfig& config);
 
+// What a robot's localizer has learnt about the robot itself (its mount and
+// its yaw sensor), to carry into its next session: the server stores it per
+// robot, so a reconnect or a server restart does not start from zero.
+struct RobotLearning {
+  MountCalibrationState mount;
+  double yaw_bias_rad = 0.0;  // the running estimate (see YawBiasConfig)
+  int yaw_bias_fixes = 0;     // multi-LED fixes it was averaged over
+};
+
+// A stored state that is not finite, in range and consistent is refused.
+Status validate(const RobotLearning& learning);
+
 class RobotLocalizer {
  public:
   static Expected<RobotLocalizer> create(const LocalizerConfig& config,
@@ -179,6 +191,11 @@ class RobotLocalizer {
 
   // sensor yaw - LED yaw, once min_fixes multi-LED fixes have been seen.
   std::optional<double> yaw_bias_rad() const;
+  // What has been learnt so far, and a restart from what a previous session
+  // of the robot learnt (refused, nothing changes, if it fails validate()).
+  RobotLearning learning() const;
+  Status restore(const RobotLearning& learning);
+
   // The mount self-calibration so far (zero until fixes tell otherwise).
   const MountCorrection& mount_correction() const { return mount_calibration_.correction(); }
   std::optional<PoseEstimate> last_vlp_fix() const { return last_vlp_fix_; }

@@ -99,9 +99,14 @@ for rec in "${recordings[@]}"; do
       restart_server_soon >"$work/restart.log" 2>&1 &
       restarter=$!
     fi
-    # shellcheck disable=SC2086
     replayed=0
-    admin replay "$rec" --credentials "$robot_token" -o "$out/$label" ${mode#*:} >"$out/$label.log" 2>&1 || replayed=$?
+    # A robot id per run: the server remembers what it learnt about a robot
+    # (its mount's tilt, its yaw bias) from one session to the next, while
+    # vlp-replay starts from nothing. The restart run keeps its id across the
+    # restart, as a robot does.
+    # shellcheck disable=SC2086
+    admin replay "$rec" --credentials "$robot_token" -o "$out/$label" --robot-id "det-$name-$label" \
+      ${mode#*:} >"$out/$label.log" 2>&1 || replayed=$?
     if [ -n "$restarter" ]; then
       wait "$restarter"
       # the restarted server's pid and port, as the subshell found them

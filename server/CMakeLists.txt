@@ -12,6 +12,7 @@ set(vlp_server_sources
   wire_inputs.cpp
   wire_answers.cpp
   crop_decoding.cpp
+  learning_saver.cpp
   robot_pipeline.cpp
   session_registry.cpp
   frames_in_flight.cpp

@@ -112,4 +112,17 @@ Status MapRegistry::source_remove(const std::string& building) {
   return source_->remove(building);
 }
 
+Expected<std::optional<RobotLearning>> MapRegistry::source_load_learning(const std::string& building,
+                                                                        const std::string& robot_id) {
+  if (!source_) return std::optional<RobotLearning>();
+  std::lock_guard lock(source_mutex_);
+  return source_->load_learning(building, robot_id);
+}
+
+Status MapRegistry::source_save_learnings(std::span<const LearningRecord> records) {
+  if (!source_ || records.empty()) return Status::Ok();
+  std::lock_guard lock(source_mutex_);
+  return source_->save_learnings(records);
+}
+
 }  // namespace vlp::server

@@ -20,6 +20,7 @@
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <span>
 #include <string>
 #include <utility>
 #include <vector>
@@ -88,6 +89,9 @@ class MapRegistry {
   Expected<VersionedMap> source_get(const std::string& building);
   Expected<MapVersionInfo> source_put(const LedMap& map);
   Status source_remove(const std::string& building);
+  Expected<std::optional<RobotLearning>> source_load_learning(const std::string& building,
+                                                              const std::string& robot_id);
+  Status source_save_learnings(std::span<const LearningRecord> records);
 
  private:
   std::shared_ptr<BuildingMapSlot> slot_locked(const std::string& building);

@@ -10,11 +10,14 @@
 #include <cstdint>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
 #include "core/expected.h"
 #include "core/led_map.h"
+#include "core/robot_localizer.h"
+#include "server/learning_saver.h"
 
 namespace vlp::server {
 
@@ -44,6 +47,20 @@ class MapSource {
   // A number that moves whenever any process changed any map; nullopt if
   // the source cannot tell (the registry then compares every version).
   virtual std::optional<std::uint64_t> change_counter() { return std::nullopt; }
+  // What a robot's localizer learnt about it (its mount, its yaw sensor),
+  // kept across its sessions and server restarts where the source can store
+  // it. The defaults keep nothing: every session starts afresh.
+  virtual Expected<std::optional<RobotLearning>> load_learning(const std::string& building,
+                                                               const std::string& robot_id) {
+    (void)building;
+    (void)robot_id;
+    return std::optional<RobotLearning>();
+  }
+  // Stores the learnings of several robots at once (one transaction).
+  virtual Status save_learnings(std::span<const LearningRecord> records) {
+    (void)records;
+    return Status::Ok();
+  }
 };
 
 }  // namespace vlp::server

@@ -25,6 +25,18 @@ Expected<std::shared_ptr<RobotPipeline>> RobotPipeline::create(Executor executor
                                                                std::shared_ptr<AnswerSink> answers, Metrics& metrics) {
   Expected<RobotLocalizer> localizer = RobotLocalizer::create(settings.localizer);
   if (!localizer) return localizer.error();
+  if (settings.learning) {
+    if (Status s = localizer->restore(*settings.learning); !s) {
+      spdlog::warn("robot {}: stored learning not used: {}", settings.robot_id, s.error().message);
+    } else {
+      const MountCorrection& c = localizer->mount_correction();
+      spdlog::info("robot {}: goes on from what it learnt before: mount roll {:+.3f} deg, pitch {:+.3f} deg, "
+                   "disc scale {:+.2f} % ({} fixes), yaw bias over {} fixes",
+                   settings.robot_id, c.roll_rad * 180.0 / 3.14159265358979323846,
+                   c.pitch_rad * 180.0 / 3.14159265358979323846, c.diameter_scale * 100.0, c.fixes_used,
+                   settings.learning->yaw_bias_fixes);
+    }
+  }
   return std::shared_ptr<RobotPipeline>(new RobotPipeline(executor, std::move(settings), std::move(*localizer),
                                                           std::move(map_slot), std::move(answers), metrics));
 }
@@ -39,7 +51,11 @@ RobotPipeline::RobotPipeline(Executor executor, Settings settings, RobotLocalize
       answers_(std::move(answers)),
       metrics_(metrics),
       queue_(settings_.limits.max_frames_in_flight),
-      expiry_timer_(strand_) {}
+      expiry_timer_(strand_) {
+  const RobotLearning learnt = localizer_.learning();
+  learning_saved_fixes_ = learnt.mount.fixes_used + learnt.yaw_bias_fixes;  // what the store has already
+  calibration_ = Calibration{localizer_.mount_correction(), localizer_.yaw_bias_rad()};
+}
 
 void RobotPipeline::refuse(const InputRefusal& refusal) { answers_->refuse(refusal); }
 
@@ -218,10 +234,25 @@ void RobotPipeline::arm_expiry() {
   });
 }
 
+void RobotPipeline::save_learning(bool finishing) {
+  if (!settings_.save_learning) return;
+  const RobotLearning learnt = localizer_.learning();
+  const int fixes = learnt.mount.fixes_used + learnt.yaw_bias_fixes;
+  if (fixes == learning_saved_fixes_) return;
+  const auto now = Clock::now();
+  if (!finishing && now - learning_saved_at_ < kLearningOfferInterval) return;
+  learning_saved_at_ = now;
+  learning_saved_fixes_ = fixes;
+  settings_.save_learning(learnt);
+}
+
 void RobotPipeline::emit(std::vector<LocalizerOutput> outputs) {
   if (!outputs.empty()) {
-    std::lock_guard lock(calibration_mutex_);
-    calibration_ = Calibration{localizer_.mount_correction(), localizer_.yaw_bias_rad()};
+    {
+      std::lock_guard lock(calibration_mutex_);
+      calibration_ = Calibration{localizer_.mount_correction(), localizer_.yaw_bias_rad()};
+    }
+    save_learning(false);
   }
   for (LocalizerOutput& output : outputs) {
     // Outputs come in frame order, so the match is at (or near) the front.
@@ -270,6 +301,7 @@ void RobotPipeline::finish(std::function<void()> done) {
       self->emit(self->localizer_.expire(base + kFinishHorizonNs));
     }
     self->expiry_timer_.cancel();
+    self->save_learning(true);
     done();
   });
 }

@@ -59,6 +59,9 @@ inline constexpr std::uint32_t kMaxQueuedSensorSamples = 1024;
 inline constexpr std::uint32_t kPauseReadingAtQueuedSamples = kMaxQueuedSensorSamples / 2;
 inline constexpr std::uint32_t kResumeReadingAtQueuedSamples = kMaxQueuedSensorSamples / 8;
 inline constexpr std::chrono::milliseconds kSampleBacklogPoll{1};
+// How often a learning robot's self-calibration is offered for storing (the
+// saver writes every kLearningFlushInterval).
+inline constexpr std::chrono::milliseconds kLearningOfferInterval{250};
 
 class RobotPipeline : public std::enable_shared_from_this<RobotPipeline> {
  public:
@@ -70,6 +73,12 @@ class RobotPipeline : public std::enable_shared_from_this<RobotPipeline> {
     StripeDecoderConfig decoder;
     SessionLimits limits;
     std::string robot_id;  // for logs
+    // What an earlier session of this robot learnt (the store's), to go on from.
+    std::optional<RobotLearning> learning;
+    // Called on the strand with what the localizer has learnt, at most every
+    // kLearningOfferInterval while it learns and once when the pipeline
+    // finishes; it must not block (the session offers it to LearningSaver).
+    std::function<void(const RobotLearning&)> save_learning;
   };
 
   static Expected<std::shared_ptr<RobotPipeline>> create(Executor executor, Settings settings,
@@ -132,6 +141,7 @@ class RobotPipeline : public std::enable_shared_from_this<RobotPipeline> {
   void refresh_map();  // strand
   void emit(std::vector<LocalizerOutput> outputs);  // strand
   void expire_now();  // strand
+  void save_learning(bool finishing);  // strand
   void arm_expiry();  // strand
   void note_robot_time(TimeNs t_ns, Clock::time_point received);  // strand
   TimeNs robot_now() const;  // strand
@@ -159,6 +169,8 @@ class RobotPipeline : public std::enable_shared_from_this<RobotPipeline> {
   Clock::time_point newest_robot_t_received_;
   boost::asio::steady_timer expiry_timer_;
   bool expiry_armed_ = false;
+  Clock::time_point learning_saved_at_{};
+  int learning_saved_fixes_ = 0;  // mount + yaw-bias fixes at the last save
 
   std::atomic<std::uint64_t> unanswered_{0};
   std::atomic<std::uint64_t> dropped_{0};

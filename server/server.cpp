@@ -86,6 +86,7 @@ Status Server::start() {
   }
   asio::co_spawn(io_, accept_loop(), log_failure("accept loop"));
   asio::co_spawn(io_, map_poll_loop(), log_failure("map poll"));
+  asio::co_spawn(io_, learning_flush_loop(), log_failure("learning flush"));
   io_thread_ = std::thread([this] {
     run_io_loop(io_, std::chrono::microseconds(context_->config.io_batch_window_us));
   });
@@ -168,11 +169,31 @@ awaitable<void> Server::map_poll_loop() {
   }
 }
 
+void Server::flush_learnings() {
+  const std::vector<LearningRecord> records = context_->learnings.take();
+  if (Status s = context_->maps.source_save_learnings(records); !s) {
+    spdlog::warn("{} robots' learning was not stored: {}", records.size(), s.error().message);
+  }
+}
+
+awaitable<void> Server::learning_flush_loop() {
+  while (!stop_requested_) {
+    learning_timer_.expires_after(kLearningFlushInterval);
+    auto [ec] = co_await learning_timer_.async_wait(kTuple);
+    if (ec || stop_requested_) co_return;
+    co_await run_on(context_->workers, [this] {
+      flush_learnings();
+      return true;
+    });
+  }
+}
+
 awaitable<void> Server::shutdown_sequence() {
   spdlog::info("shutting down: {} sessions open", context_->sessions.size());
   boost::system::error_code ignored;
   acceptor_.close(ignored);
   poll_timer_.cancel();
+  learning_timer_.cancel();
   if (signals_) signals_->cancel(ignored);
   context_->sessions.shut_down_all();
   const auto deadline = std::chrono::steady_clock::now() +
@@ -189,6 +210,11 @@ awaitable<void> Server::shutdown_sequence() {
     co_return;
   }
   metrics_acceptor_.close(ignored);
+  // Every pipeline has finished and offered what its robot learnt.
+  co_await run_on(context_->workers, [this] {
+    flush_learnings();
+    return true;
+  });
   spdlog::info("shutdown complete");
   // With the acceptors closed and every session gone, run() returns.
   io_.stop();

@@ -57,6 +57,8 @@ class Server {
  private:
   boost::asio::awaitable<void> accept_loop();
   boost::asio::awaitable<void> map_poll_loop();
+  boost::asio::awaitable<void> learning_flush_loop();
+  void flush_learnings();  // on the calling thread: the store's I/O
   boost::asio::awaitable<void> shutdown_sequence();
   boost::asio::awaitable<void> reject(boost::asio::ip::tcp::socket socket);
 
@@ -66,6 +68,7 @@ class Server {
   boost::asio::ip::tcp::acceptor acceptor_{io_};
   boost::asio::ip::tcp::acceptor metrics_acceptor_{io_};
   boost::asio::steady_timer poll_timer_{io_};
+  boost::asio::steady_timer learning_timer_{io_};
   std::optional<boost::asio::signal_set> signals_;
   std::thread io_thread_;
   std::atomic<bool> stop_requested_{false};

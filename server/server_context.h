@@ -8,6 +8,7 @@
 
 #include <boost/asio/thread_pool.hpp>
 
+#include "server/learning_saver.h"
 #include "server/map_registry.h"
 #include "server/metrics.h"
 #include "server/server_config.h"
@@ -22,6 +23,7 @@ struct ServerContext {
   MapRegistry maps;
   SessionRegistry sessions;
   SurveyRegistry surveys;  // one survey per building (survey_registry.h)
+  LearningSaver learnings;  // robots' self-calibration on its way to the store
   boost::asio::thread_pool workers;
 
   ServerContext(ServerConfig c, std::shared_ptr<MapSource> source, std::size_t worker_threads)

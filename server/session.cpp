@@ -409,10 +409,23 @@ awaitable<void> Session::handle_hello(const v1::Hello& hello) {
   AcceptedHello accepted = std::move(std::get<AcceptedHello>(checked));
   // The registry may ask the store (disk I/O): on the pool, not here.
   const std::string building = accepted.building;
-  const auto find_building = [this, &building] { return context_.maps.find(building); };
+  const bool survey = accepted.mode == v1::SESSION_MODE_SURVEY;
+  // What this robot learnt in earlier sessions, read in the same trip.
+  std::optional<RobotLearning> learning;
+  const auto find_building = [this, &building, &accepted, &learning, survey] {
+    if (!survey) {
+      Expected<std::optional<RobotLearning>> stored = context_.maps.source_load_learning(building, accepted.robot_id);
+      if (stored) {
+        learning = std::move(*stored);
+      } else {
+        spdlog::warn("{} robot {}: its stored learning cannot be read, it starts afresh: {}", tag(),
+                     accepted.robot_id, stored.error().message);
+      }
+    }
+    return context_.maps.find(building);
+  };
   std::shared_ptr<BuildingMapSlot> slot = co_await run_on(context_.workers, find_building);
   if (closed_ || closing_) co_return;
-  const bool survey = accepted.mode == v1::SESSION_MODE_SURVEY;
   if (!slot && !survey) {
     refuse_hello(Refusal{v1::RESULT_CODE_UNKNOWN_BUILDING, "building '" + building + "' has no map on this server", 0,
                          true});
@@ -421,7 +434,7 @@ awaitable<void> Session::handle_hello(const v1::Hello& hello) {
   if (survey) {
     // A survey is how a building gets its first map: no map needed.
     if (!start_survey(accepted)) co_return;
-  } else if (!start_positioning(accepted, slot)) {
+  } else if (!start_positioning(accepted, slot, std::move(learning))) {
     co_return;
   }
   {
@@ -453,7 +466,8 @@ awaitable<void> Session::handle_hello(const v1::Hello& hello) {
                map_version, to_string(accepted.sync_policy), v1::SessionMode_Name(mode_), hello.client_version());
 }
 
-bool Session::start_positioning(const AcceptedHello& accepted, std::shared_ptr<BuildingMapSlot> slot) {
+bool Session::start_positioning(const AcceptedHello& accepted, std::shared_ptr<BuildingMapSlot> slot,
+                                std::optional<RobotLearning> learning) {
   RobotPipeline::Settings settings;
   settings.localizer.camera = accepted.camera;
   settings.localizer.mount = accepted.mount;
@@ -463,6 +477,13 @@ bool Session::start_positioning(const AcceptedHello& accepted, std::shared_ptr<B
   settings.robot_id = accepted.robot_id;
   settings.localizer.hint.radius_m = context_.config.hint_radius_mm * 1e-3;
   settings.localizer.hint.max_age_ns = TimeNs{context_.config.hint_max_age_ms} * 1'000'000;
+  settings.learning = std::move(learning);
+  // Offered to the server's saver, which writes every robot's in one
+  // transaction a second (server.cpp learning_flush_loop).
+  settings.save_learning = [context = &context_, building = accepted.building,
+                            robot = accepted.robot_id](const RobotLearning& learnt) {
+    context->learnings.offer(building, robot, learnt);
+  };
   Expected<std::shared_ptr<RobotPipeline>> pipeline = RobotPipeline::create(
       context_.workers.get_executor(), std::move(settings), slot, answer_sink(), context_.metrics);
   if (!pipeline) {

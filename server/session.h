@@ -110,7 +110,8 @@ class Session : public SessionHandle, public ReplySink, public std::enable_share
   // Joins the building's survey; false if refused (the HelloReply is sent).
   bool start_survey(const AcceptedHello& accepted);
   // Creates the robot's RobotPipeline; false if refused (the HelloReply is sent).
-  bool start_positioning(const AcceptedHello& accepted, std::shared_ptr<BuildingMapSlot> slot);
+  bool start_positioning(const AcceptedHello& accepted, std::shared_ptr<BuildingMapSlot> slot,
+                         std::optional<RobotLearning> learning);
   void handle_ping(const v1::Ping& ping, std::int64_t received_ns);
   void refuse_hello(const Refusal& refusal);
 

@@ -43,4 +43,16 @@ std::optional<std::uint64_t> StoreMapSource::change_counter() {
   return *counter;
 }
 
+Expected<std::optional<RobotLearning>> StoreMapSource::load_learning(const std::string& building,
+                                                                     const std::string& robot_id) {
+  return store_->get_robot_learning(building, robot_id);
+}
+
+Status StoreMapSource::save_learnings(std::span<const LearningRecord> records) {
+  std::vector<storage::RobotLearningRow> rows;
+  rows.reserve(records.size());
+  for (const LearningRecord& r : records) rows.push_back(storage::RobotLearningRow{r.building, r.robot_id, r.learning});
+  return store_->put_robot_learnings(rows);
+}
+
 }  // namespace vlp::server

@@ -19,6 +19,9 @@ class StoreMapSource final : public MapSource {
   Expected<MapVersionInfo> put(const LedMap& map) override;
   Status remove(const std::string& building) override;
   std::optional<std::uint64_t> change_counter() override;
+  Expected<std::optional<RobotLearning>> load_learning(const std::string& building,
+                                                       const std::string& robot_id) override;
+  Status save_learnings(std::span<const LearningRecord> records) override;
 
  private:
   std::unique_ptr<storage::MapStore> store_;

@@ -3,6 +3,7 @@ add_library(vlp_storage
   sqlite_statement.cpp
   schema_migrations.cpp
   map_store.cpp
+  robot_learning_rows.cpp
 )
 vlp_target_defaults(vlp_storage)
 target_link_libraries(vlp_storage PUBLIC vlp_core PRIVATE SQLite::SQLite3)

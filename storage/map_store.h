@@ -19,12 +19,15 @@
 #include <functional>
 #include <memory>
 #include <mutex>
+#include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
 
 #include "core/expected.h"
 #include "core/led_map.h"
+#include "core/robot_localizer.h"
 
 struct sqlite3;
 
@@ -33,6 +36,8 @@ namespace vlp::storage {
 // A building name: non-empty, at most this many bytes (the map-file
 // format's and the wire's bound).
 inline constexpr std::size_t kMaxBuildingNameBytes = 256;
+// A robot id: as the wire's Hello bounds it.
+inline constexpr std::size_t kMaxRobotIdBytes = 128;
 // How long a call waits for another process's write lock before kIoError.
 inline constexpr int kDefaultBusyTimeoutMs = 5000;
 inline constexpr int kMaxBusyTimeoutMs = 600000;
@@ -68,6 +73,13 @@ enum class PutStep {
   kHalfLedsWritten,
   kAllLedsWritten,
   kCommitted,
+};
+
+// One robot's row of the robot_learning table.
+struct RobotLearningRow {
+  std::string building;
+  std::string robot_id;
+  RobotLearning learning;
 };
 
 struct MapStoreOptions {
@@ -121,6 +133,18 @@ class MapStore {
   // this file by any connection or process. A server polls it and reloads
   // its maps only when it moved: one single-row read.
   Expected<std::uint64_t> change_counter();
+
+  // What a robot's localizer learnt about it (robot_learning table),
+  // replacing the robot's previous row in one statement. Errors:
+  // kInvalidArgument for a name out of bounds or a learning that fails
+  // validate() (nothing is written), kIoError from SQLite.
+  Status put_robot_learning(std::string_view building, std::string_view robot_id, const RobotLearning& learning);
+  // Several robots' rows in one transaction: all or none (the first row that
+  // fails its checks names itself, and nothing is written).
+  Status put_robot_learnings(std::span<const RobotLearningRow> rows);
+  // The robot's last stored learning, nullopt if none. A stored row that no
+  // longer passes validate() (written by hand, or by a bug) is kInvalidArgument.
+  Expected<std::optional<RobotLearning>> get_robot_learning(std::string_view building, std::string_view robot_id);
 
   // The schema version the file is at (after open, the newest this build
   // knows).

@@ -56,9 +56,29 @@ CREATE TABLE store_state (
 INSERT INTO store_state (id, change_counter) VALUES (1, 0);
 )sql";
 
-constexpr std::array<Migration, 2> kMigrations{{
+// What each robot's localizer learnt about the robot (core/robot_localizer.h
+// RobotLearning: the mount calibration's information matrix and vector, the
+// yaw sensor's bias), so that a reconnect or a server restart continues from
+// it. Not tied to a map version: it describes the robot, not the building.
+constexpr std::string_view kRobotLearning = R"sql(
+CREATE TABLE robot_learning (
+  building TEXT NOT NULL,
+  robot_id TEXT NOT NULL,
+  info_00 REAL NOT NULL, info_01 REAL NOT NULL, info_02 REAL NOT NULL,
+  info_11 REAL NOT NULL, info_12 REAL NOT NULL, info_22 REAL NOT NULL,
+  vector_0 REAL NOT NULL, vector_1 REAL NOT NULL, vector_2 REAL NOT NULL,
+  mount_fixes INTEGER NOT NULL CHECK (mount_fixes >= 0),
+  yaw_bias_rad REAL NOT NULL,
+  yaw_bias_fixes INTEGER NOT NULL CHECK (yaw_bias_fixes >= 0),
+  updated_unix_ns INTEGER NOT NULL,
+  PRIMARY KEY (building, robot_id)
+) WITHOUT ROWID;
+)sql";
+
+constexpr std::array<Migration, 3> kMigrations{{
     {1, "buildings, map versions and LEDs", kInitialSchema},
     {2, "change counter for hot reload", kChangeCounter},
+    {3, "what each robot's localizer learnt about it", kRobotLearning},
 }};
 
 Expected<int> read_version(sqlite3* db) {

@@ -40,9 +40,10 @@ constexpr std::size_t kMaxQueuedControlMessages = 16;
 // Written again after a reconnect (positioning sessions): the frames written
 // and not yet answered, at most this many...
 constexpr std::size_t kMaxResentFrames = 64;
-// ...and the samples written in the last kResentSampleSpanNs before the
-// newest one, at most kMaxResentSamples: what the new session needs to
-// match those frames with yaw and odometry around their rows.
+// ...and the samples written from kResentSampleSpanNs before the oldest of
+// those frames on (before the newest sample when none waits), at most
+// kMaxResentSamples: what the new session needs to match those frames with
+// yaw and odometry around their rows.
 constexpr std::int64_t kResentSampleSpanNs = 1'000'000'000;
 constexpr std::size_t kMaxResentSamples = 1024;
 constexpr const char* kClientVersion = "vlp-sdk/0.1.0";
@@ -407,8 +408,12 @@ struct NetworkLink::Impl {
         recent_samples.push_back(std::move(message));
       }
     }
+    if (recent_samples.empty()) return;
+    const std::int64_t oldest_needed =
+        unanswered_frames.empty() ? recent_samples.back().t_ns
+                                  : std::min(unanswered_frames.front().t_ns, recent_samples.back().t_ns);
     while (!recent_samples.empty() && (recent_samples.size() > kMaxResentSamples ||
-                                       recent_samples.front().t_ns < recent_samples.back().t_ns - kResentSampleSpanNs)) {
+                                       recent_samples.front().t_ns < oldest_needed - kResentSampleSpanNs)) {
       recent_samples.pop_front();
     }
   }

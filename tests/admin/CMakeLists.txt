@@ -18,7 +18,7 @@ endif()
 # vlp-admin replay (the binary) against vlp-server on port 0: a simulated
 # recording streamed through the SDK, positions.csv checked against truth.
 if(TARGET vlp-server)
-  vlp_add_test(admin_replay_test SOURCES replay_command_test.cpp LIBS vlp_sim vlp_recording vlp_evaluation vlp_replay)
+  vlp_add_test(admin_replay_test SOURCES replay_command_test.cpp LIBS vlp_sim vlp_recording vlp_evaluation vlp_replay vlp_storage)
   target_compile_definitions(admin_replay_test PRIVATE
     VLP_SERVER_BINARY="$<TARGET_FILE:vlp-server>" VLP_ADMIN_BINARY="$<TARGET_FILE:vlp-admin>")
   add_dependencies(admin_replay_test vlp-server vlp-admin)

@@ -17,6 +17,7 @@
 #include <sstream>
 #include <string>
 #include <system_error>
+#include <thread>
 #include <vector>
 
 #include <gmock/gmock.h>
@@ -30,6 +31,7 @@
 #include "sim/recording_output.h"
 #include "sim/scenario.h"
 #include "sim/simulation.h"
+#include "storage/map_store.h"
 #include "tests/admin/admin_processes.h"
 #include "tools/replay/replay.h"
 
@@ -130,7 +132,9 @@ TEST_F(ReplayCommandTest, FullFramesGoThroughOnBoardExtraction) {
 // Issue 12: the server's answers do not depend on how fast the robot's
 // messages arrive. A moving robot turning between frames, streamed at full
 // speed ten times (and once with samples not held on board), gets exactly
-// vlp-replay's answers each time.
+// vlp-replay's answers each time. Each run is a robot of its own: the server
+// remembers what it learnt about a robot id (its mount), and vlp-replay
+// starts from nothing.
 TEST_F(ReplayCommandTest, FullSpeedReplaysGiveTheOfflineAnswersEveryTime) {
   const std::filesystem::path rec_dir = dir_.path() / "recording";
   simulate("moving", 60, /*crops=*/false, rec_dir);
@@ -145,7 +149,8 @@ TEST_F(ReplayCommandTest, FullSpeedReplaysGiveTheOfflineAnswersEveryTime) {
   constexpr int kRuns = 10;
   for (int i = 0; i <= kRuns; ++i) {
     const std::filesystem::path out_dir = dir_.path() / ("out-" + std::to_string(i));
-    std::vector<std::string> args = {"replay", rec_dir.string(), "--fast", "-o", out_dir.string()};
+    std::vector<std::string> args = {"replay", rec_dir.string(), "--fast", "-o", out_dir.string(),
+                                     "--robot-id", "full-speed-" + std::to_string(i)};
     if (i == kRuns) args.insert(args.end(), {"--sample-hold-ms", "0"});
     r = run(args);
     ASSERT_EQ(r.code, 0) << r.err << r.out;
@@ -154,6 +159,47 @@ TEST_F(ReplayCommandTest, FullSpeedReplaysGiveTheOfflineAnswersEveryTime) {
     const vlp::evaluation::AnswerComparison c = vlp::evaluation::compare_answers(offline->positions, *online);
     EXPECT_TRUE(c.same()) << "run " << i << ": " << vlp::evaluation::format_comparison(c);
   }
+}
+
+// What the server learns about a robot (its mount's tilt, its yaw bias)
+// is kept in the store under its building and robot id, and the robot's
+// next session goes on from it rather than from zero.
+TEST_F(ReplayCommandTest, TheServerKeepsWhatItLearntAboutARobotForItsNextSession) {
+  const std::filesystem::path rec_dir = dir_.path() / "recording";
+  simulate("grid", 2, /*crops=*/true, rec_dir);
+  if (HasFatalFailure()) return;
+  auto recording = vlp::read_recording(rec_dir);
+  ASSERT_TRUE(recording.ok()) << recording.error().message;
+  ASSERT_TRUE(recording->map.has_value());
+  const std::string building = recording->map->building;
+  AdminRun r = run({"map", "upload", (rec_dir / "map.json").string()});
+  ASSERT_EQ(r.code, 0) << r.err;
+
+  // The store is written at most a second after a session ends.
+  const auto stored_fixes = [&]() -> int {
+    auto store = vlp::storage::MapStore::open(dir_.path() / "maps.db");
+    if (!store.ok()) return -1;
+    auto learning = (*store)->get_robot_learning(building, "learner");
+    if (!learning.ok() || !*learning) return 0;
+    return (*learning)->mount.fixes_used;
+  };
+  const auto wait_for_fixes_above = [&](int floor) {
+    int fixes = stored_fixes();
+    for (int i = 0; i < 50 && fixes <= floor; ++i) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      fixes = stored_fixes();
+    }
+    return fixes;
+  };
+  r = run({"replay", rec_dir.string(), "--fast", "-o", (dir_.path() / "first").string(), "--robot-id", "learner"});
+  ASSERT_EQ(r.code, 0) << r.err << r.out;
+  const int after_first = wait_for_fixes_above(0);
+  ASSERT_GT(after_first, 0);
+  r = run({"replay", rec_dir.string(), "--fast", "-o", (dir_.path() / "second").string(), "--robot-id", "learner"});
+  ASSERT_EQ(r.code, 0) << r.err << r.out;
+  const int after_second = wait_for_fixes_above(after_first);
+  // The second session started from the first one's fixes.
+  EXPECT_GT(after_second, after_first + after_first / 2);
 }
 
 TEST_F(ReplayCommandTest, AFolderThatIsNotARecordingIsExitFive) {

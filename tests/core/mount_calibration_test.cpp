@@ -158,6 +158,44 @@ TEST(MountCalibrationTest, TheEstimateIsBoundedAndForgetsAMountThatMoved) {
   EXPECT_LE(std::abs(cal.correction().roll_rad), kMaxMountTiltRad + 1e-12);
 }
 
+// A robot's next session starts where its last one stopped: the state
+// carried over gives the same estimate, and goes on learning from there.
+TEST(MountCalibrationTest, AStateCarriedIntoTheNextSessionContinuesTheEstimate) {
+  const World w{tilted(-0.8 * kDeg, 0.3 * kDeg), 1.0};
+  MountCalibration first = make();
+  drive(first, w, 60, 11);
+  if (HasFatalFailure()) return;
+  MountCalibration next = make();
+  ASSERT_TRUE(next.restore(first.state()));
+  EXPECT_EQ(next.correction().roll_rad, first.correction().roll_rad);
+  EXPECT_EQ(next.correction().pitch_rad, first.correction().pitch_rad);
+  EXPECT_EQ(next.correction().diameter_scale, first.correction().diameter_scale);
+  EXPECT_EQ(next.correction().fixes_used, first.correction().fixes_used);
+  drive(first, w, 20, 12);
+  drive(next, w, 20, 12);
+  if (HasFatalFailure()) return;
+  EXPECT_NEAR(next.correction().roll_rad, first.correction().roll_rad, 1e-12);
+  EXPECT_NEAR(next.correction().pitch_rad, first.correction().pitch_rad, 1e-12);
+}
+
+TEST(MountCalibrationTest, AStoredStateThatCannotBeTrueIsRefused) {
+  MountCalibration cal = make();
+  MountCalibrationState bad;
+  bad.information(0, 1) = 1.0;  // not symmetric
+  EXPECT_FALSE(cal.restore(bad));
+  bad = MountCalibrationState{};
+  bad.information(2, 2) = -1.0;  // not positive semi-definite
+  EXPECT_FALSE(cal.restore(bad));
+  bad = MountCalibrationState{};
+  bad.information_vector(0) = std::nan("");
+  EXPECT_FALSE(cal.restore(bad));
+  bad = MountCalibrationState{};
+  bad.fixes_used = -1;
+  EXPECT_FALSE(cal.restore(bad));
+  EXPECT_EQ(cal.correction().fixes_used, 0);  // nothing changed
+  EXPECT_EQ(cal.correction().roll_rad, 0.0);
+}
+
 TEST(MountCalibrationTest, AFixThatDoesNotFitIsNotUsed) {
   MountCalibration cal = make();
   const World w{configured(), 1.0};

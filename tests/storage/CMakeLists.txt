@@ -2,3 +2,4 @@
 vlp_add_test(map_store_test SOURCES map_store_test.cpp LIBS vlp_storage)
 vlp_add_test(map_store_migration_test SOURCES migration_test.cpp LIBS vlp_storage SQLite::SQLite3)
 vlp_add_test(map_store_crash_test SOURCES crash_test.cpp LIBS vlp_storage)
+vlp_add_test(robot_learning_test SOURCES robot_learning_test.cpp LIBS vlp_storage SQLite::SQLite3)
