@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 
 #include <Eigen/Cholesky>
@@ -111,6 +112,8 @@ Expected<CircleFit> fit_circle(std::span<const Eigen::Vector2d> points) {
     mean += p;
   }
   mean /= n;
+  double spread = 0.0;  // farthest point from the mean
+  for (const Eigen::Vector2d& p : points) spread = std::max(spread, (p - mean).norm());
 
   // Kasa: minimise sum (x^2 + y^2 + D x + E y + F)^2 about the mean, which
   // keeps the normal equations well conditioned.
@@ -150,7 +153,8 @@ Expected<CircleFit> fit_circle(std::span<const Eigen::Vector2d> points) {
   constexpr double kStepTolerancePx = 1e-6;
   Eigen::Matrix3d jtj = Eigen::Matrix3d::Zero();
   double sum_sq = 0.0;
-  for (int iter = 0; iter < kMaxIterations; ++iter) {
+  double last_step_px = std::numeric_limits<double>::infinity();
+  for (int iter = 0; iter < kMaxIterations && !(last_step_px < kStepTolerancePx); ++iter) {
     jtj.setZero();
     Eigen::Vector3d jtr = Eigen::Vector3d::Zero();
     sum_sq = 0.0;
@@ -183,10 +187,27 @@ Expected<CircleFit> fit_circle(std::span<const Eigen::Vector2d> points) {
     }
     c += step.head<2>();
     r += step.z();
-    if (step.norm() < kStepTolerancePx) break;
+    last_step_px = step.norm();
   }
   if (!(r > 0.0) || !c.allFinite()) {
     return make_error(ErrorCode::kNoSolution, "circle fit: no positive radius");
+  }
+  // Still stepping this far at the last iteration (or stopped by a singular
+  // system): the fit wandered, as on points that lie on no circle (the two
+  // sides of a strip light), and its centre means nothing.
+  constexpr double kMaxFinalStepPx = 1e-3;
+  if (!(last_step_px <= kMaxFinalStepPx)) {
+    return make_error(ErrorCode::kNoSolution, "circle fit: geometric refinement did not converge in " +
+                                                  std::to_string(kMaxIterations) + " steps (last step " +
+                                                  std::to_string(last_step_px) + " px)");
+  }
+  // Points on an arc this flat (or on two near-parallel lines) fix no
+  // circle: the radius runs off far beyond the points themselves. An arc of
+  // a few degrees is no disc edge either.
+  constexpr double kMaxRadiusPerSpread = 50.0;
+  if (r > kMaxRadiusPerSpread * std::max(spread, 1.0)) {
+    return make_error(ErrorCode::kNoSolution, "circle fit: radius " + std::to_string(r) + " px for points within " +
+                                                  std::to_string(spread) + " px (nearly collinear)");
   }
 
   CircleFit fit;

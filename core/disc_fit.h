@@ -63,7 +63,10 @@ struct CircleFit {
 // Algebraic then geometric least-squares circle through `points`. Fails
 // with kInvalidArgument for fewer than kMinCircleFitPoints or more than
 // kMaxCircleFitPoints points, non-finite values, and kNoSolution when the
-// points are collinear or the fit does not converge.
+// points are collinear, the geometric refinement does not converge, or the
+// radius exceeds 50 times the points' spread about their mean (an arc too
+// flat to fix a circle, or two near-parallel lines such as a strip light's
+// sides): whatever it returns is a circle the points really describe.
 Expected<CircleFit> fit_circle(std::span<const Eigen::Vector2d> points);
 
 }  // namespace vlp

@@ -124,6 +124,22 @@ bool strongly_striped(const RowProfile& profile, double min_modulation_depth) {
   return n > 0 && sum > 0.0 && (hi - lo) / (sum / n) >= kStrongFactor * min_modulation_depth;
 }
 
+// Whether a fitted circle can stand for a light of this crop: centred on
+// it and no wider than it.
+bool circle_within_crop(const CircleFit& fit, const GrayImageView& crop) {
+  return fit.cx_px >= 0.0 && fit.cx_px <= crop.width_px - 1 && fit.cy_px >= 0.0 && fit.cy_px <= crop.height_px - 1 &&
+         2.0 * fit.radius_px <= std::max(crop.width_px, crop.height_px);
+}
+
+// The decoder's promise to every consumer, checked last so that no path can
+// break it: a finite centre on the crop (so on the sensor) and a positive
+// diameter no larger than the crop.
+bool within_crop(const Detection& d, const Roi& roi) {
+  return std::isfinite(d.u_px) && std::isfinite(d.v_px) && d.u_px >= roi.x_px &&
+         d.u_px <= roi.x_px + roi.width_px - 1 && d.v_px >= roi.y_px && d.v_px <= roi.y_px + roi.height_px - 1 &&
+         d.diameter_px > 0.0 && d.diameter_px <= std::max(roi.width_px, roi.height_px);
+}
+
 Detection decode_light(const GrayImageView& crop, const Blob& blob, double background,
                        const Roi& roi, const CameraModel& camera, const StripeDecoderConfig& config) {
   Detection d;
@@ -139,16 +155,56 @@ Detection decode_light(const GrayImageView& crop, const Blob& blob, double backg
     return d;
   }
 
+  // A light that reaches the crop's side is cut by it (crops carry a margin
+  // around whole lights; a full frame's sides are the sensor's), whatever a
+  // circle through its edges says.
+  const bool box_cut = blob.x_min == 0 || blob.y_min == 0 || blob.x_max == crop.width_px - 1 ||
+                       blob.y_max == crop.height_px - 1;
   const double peak = robust_peak(crop, blob.x_min, blob.x_max, blob.y_min, blob.y_max);
   const DiscEdges edges = find_disc_edges(crop, blob, background, peak);
   const Expected<CircleFit> fitted = fit_circle(edges.points);
   if (!fitted) {
-    // Bright but no circle through its rows' edges: not one of our discs.
-    d.kind = LightKind::kUnmodulated;
+    // Bright but no circle through its rows' edges: not one of our discs,
+    // or too little of one. The box stands for it.
+    d.kind = box_cut ? LightKind::kCutOff : LightKind::kUnmodulated;
     return d;
   }
   const CircleFit& fit = *fitted;
   const double diameter = 2.0 * fit.radius_px;
+
+  // A light far from square that the crop does not cut is no disc of ours
+  // (a strip light). Dark stripes shorten a disc's box by at most one period,
+  // and a measurable disc spans two, so its box aspect stays under two. The
+  // box describes it better than a circle through its ends.
+  constexpr double kMaxDiscBoxAspect = 2.2;
+  const double box_aspect = static_cast<double>(std::max(blob.width(), blob.height())) /
+                            std::min(blob.width(), blob.height());
+  if (!box_cut && box_aspect > kMaxDiscBoxAspect) {
+    d.kind = LightKind::kUnmodulated;
+    return d;
+  }
+
+  // Cut off: the fitted edge must keep clear of the crop's outermost pixels.
+  const double clearance = config.cut_off_tolerance_px;
+  const bool cut_off = box_cut || edges.touches_border || fit.cx_px - fit.radius_px < clearance ||
+                       fit.cy_px - fit.radius_px < clearance ||
+                       fit.cx_px + fit.radius_px > crop.width_px - 1 - clearance ||
+                       fit.cy_px + fit.radius_px > crop.height_px - 1 - clearance;
+  if (cut_off) {
+    d.kind = LightKind::kCutOff;
+    d.confidence = 0.1;
+    // The circle of a partial arc may be centred beyond the crop or larger
+    // than it; a detection never is (its consumers place it on the sensor),
+    // so then the visible part's box stands for the light.
+    if (!circle_within_crop(fit, crop)) return d;
+    d.u_px = roi.x_px + fit.cx_px;
+    d.v_px = roi.y_px + fit.cy_px;
+    d.diameter_px = diameter;
+    d.centre_sigma_px = std::max(std::sqrt(std::max(fit.covariance(0, 0), fit.covariance(1, 1))), 0.25 * diameter);
+    d.diameter_sigma_px = std::max(2.0 * std::sqrt(std::max(fit.covariance(2, 2), 0.0)), 0.25 * diameter);
+    return d;
+  }
+
   d.u_px = roi.x_px + fit.cx_px;
   d.v_px = roi.y_px + fit.cy_px;
   d.diameter_px = diameter;
@@ -163,32 +219,6 @@ Detection decode_light(const GrayImageView& crop, const Blob& blob, double backg
     d.diameter_sigma_px = std::max(d.diameter_sigma_px, kSaturatedDiameterSigmaPx);
   }
 
-  // A light far from square that the crop does not cut is no disc of ours
-  // (a strip light). Dark stripes shorten a disc's box by at most one period,
-  // and a measurable disc spans two, so its box aspect stays under two.
-  constexpr double kMaxDiscBoxAspect = 2.2;
-  const bool box_cut = blob.x_min == 0 || blob.y_min == 0 || blob.x_max == crop.width_px - 1 ||
-                       blob.y_max == crop.height_px - 1;
-  const double box_aspect = static_cast<double>(std::max(blob.width(), blob.height())) /
-                            std::min(blob.width(), blob.height());
-  if (!box_cut && box_aspect > kMaxDiscBoxAspect) {
-    d.kind = LightKind::kUnmodulated;
-    return d;
-  }
-
-  // Cut off: the fitted edge must keep clear of the crop's outermost pixels.
-  const double clearance = config.cut_off_tolerance_px;
-  const bool cut_off = edges.touches_border || fit.cx_px - fit.radius_px < clearance ||
-                       fit.cy_px - fit.radius_px < clearance ||
-                       fit.cx_px + fit.radius_px > crop.width_px - 1 - clearance ||
-                       fit.cy_px + fit.radius_px > crop.height_px - 1 - clearance;
-  if (cut_off) {
-    d.kind = LightKind::kCutOff;
-    d.centre_sigma_px = std::max(d.centre_sigma_px, 0.25 * diameter);
-    d.diameter_sigma_px = std::max(d.diameter_sigma_px, 0.25 * diameter);
-    d.confidence = 0.1;
-    return d;
-  }
   if (diameter < config.min_diameter_px) {
     d.kind = LightKind::kTooSmall;
     return d;
@@ -272,7 +302,9 @@ Expected<std::vector<Detection>> decode_crop(const GrayImageView& crop, const Ro
     // Specks (noise, hot pixels) are not lights at all.
     constexpr int kMinLightPixels = 4;
     if (blob.pixel_count < kMinLightPixels) continue;
-    detections.push_back(decode_light(crop, blob, background, roi_in_sensor, camera, config));
+    Detection d = decode_light(crop, blob, background, roi_in_sensor, camera, config);
+    if (!within_crop(d, roi_in_sensor)) continue;  // unreachable by construction; never emitted
+    detections.push_back(d);
   }
   return detections;
 }

@@ -11,17 +11,23 @@
 //  - kTooSmall: diameter below min_diameter_px, fewer than min_periods
 //    stripe periods across the disc, or stripes plainly visible but too few
 //    rows to measure their period. Centre and diameter may be rough.
-//  - kCutOff: the fitted disc reaches past the crop by more than
-//    cut_off_tolerance_px (whether the crop side is the sensor's edge or
-//    not: either way part of the edge is missing). The centre and diameter
-//    come from a partial arc and must not be used for positioning; no
+//  - kCutOff: the light's pixels reach the crop's side, or the fitted disc
+//    reaches past the crop by more than cut_off_tolerance_px (whether the
+//    crop side is the sensor's edge or not: either way part of the edge is
+//    missing). The centre and diameter come from a partial arc (or, when
+//    that arc's circle is centred off the crop or is larger than it, from
+//    the visible part's box) and must not be used for positioning; no
 //    period or frequency is reported (Detection's contract), so such a
 //    light never gets an ID.
 //  - kUnmodulated: not periodic (periodicity < min_periodicity or
 //    modulation depth < min_modulation_depth), or not disc-shaped (a strip
-//    light: box aspect over 2.2, box and circle disagree, or circle
-//    residual too large).
+//    light: box aspect over 2.2, box and circle disagree, circle residual
+//    too large, or no circle fits its edges; then its box describes it).
 //  - kModulated: everything else, with period, frequency and sigmas.
+// Every detection lies on its crop, hence on the sensor: a finite centre
+// within the crop's pixels and a diameter in (0, the crop's larger side].
+// A light that cannot be described so is dropped alone; the crop's other
+// lights are still reported.
 // The decoder is a pure function; it is safe to call concurrently.
 
 #include <vector>

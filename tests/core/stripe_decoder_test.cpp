@@ -122,6 +122,42 @@ TEST(CircleFit, RejectsTooFewAndCollinearPoints) {
   EXPECT_FALSE(fit_circle(pts).ok());
 }
 
+// The rows' edges of a strip light cut by the image corner: two parallel,
+// slanted lines with sub-pixel noise. The circle through them runs off to
+// millions of pixels (issue 12: v = -4.79e6 px); that is no circle.
+TEST(CircleFit, TwoParallelLinesAreNoCircle) {
+  std::mt19937 rng(3);
+  std::normal_distribution<double> noise(0.0, 0.05);
+  std::vector<Eigen::Vector2d> pts;
+  for (int y = 0; y < 40; ++y) {
+    const double left = 220.0 - 4.4 * y;  // about 13 degrees from the rows
+    pts.emplace_back(left + noise(rng), y);
+    pts.emplace_back(left + 30.0 + noise(rng), y);
+  }
+  const Expected<CircleFit> f = fit_circle(pts);
+  ASSERT_FALSE(f.ok()) << "circle at (" << f->cx_px << ", " << f->cy_px << ") radius " << f->radius_px;
+  EXPECT_EQ(f.error().code, ErrorCode::kNoSolution);
+}
+
+// A 2-degree arc of a 5000 px circle: the points fix no radius to speak of.
+TEST(CircleFit, ArcTooFlatForItsRadiusIsRefused) {
+  std::vector<Eigen::Vector2d> pts;
+  for (int i = 0; i < 30; ++i) {
+    const double a = (-1.0 + 2.0 * i / 29.0) * std::numbers::pi / 180.0;
+    pts.emplace_back(5000.0 * std::sin(a), 5000.0 * (1.0 - std::cos(a)));
+  }
+  EXPECT_FALSE(fit_circle(pts).ok());
+  // A quarter of a 60 px disc's edge is still a circle.
+  pts.clear();
+  for (int i = 0; i < 30; ++i) {
+    const double a = 0.5 * std::numbers::pi * i / 29.0;
+    pts.emplace_back(30.0 * std::cos(a), 30.0 * std::sin(a));
+  }
+  const Expected<CircleFit> f = fit_circle(pts);
+  ASSERT_TRUE(f.ok()) << f.error().message;
+  EXPECT_NEAR(f->radius_px, 30.0, 1e-9);
+}
+
 // A 100-160 px disc with blur and noise: centre and diameter against truth,
 // over random sub-pixel positions, frequencies and phases.
 TEST(StripeDecoder, CentreAndDiameterAreUnbiasedUnderBlurAndNoise) {
@@ -264,6 +300,107 @@ TEST(StripeDecoder, DiscCutByTheCropIsCutOffWithoutFrequency) {
   EXPECT_GE(r.detections[0].diameter_sigma_px, 10.0);
 }
 
+// An unmodulated strip light at `angle_rad` to the rows through (x, y) of
+// the sensor, `width` px across and endless along, added to `img` (a
+// window at (x0, y0)) with a soft edge.
+void add_slanted_strip(GrayImage& img, int x0, int y0, double x, double y, double angle_rad, double width,
+                       double amplitude) {
+  const double nx = -std::sin(angle_rad), ny = std::cos(angle_rad);
+  for (int r = 0; r < img.height_px; ++r) {
+    for (int c = 0; c < img.width_px; ++c) {
+      const double across = std::abs((x0 + c - x) * nx + (y0 + r - y) * ny);
+      const double v = img.at(c, r) + amplitude * testing::soft_coverage(across - 0.5 * width, 0.8);
+      img.pixels[static_cast<std::size_t>(r) * static_cast<std::size_t>(img.width_px) + static_cast<std::size_t>(c)] =
+          static_cast<std::uint8_t>(std::clamp(std::lround(v), 0L, 255L));
+    }
+  }
+}
+
+// Every detection is a point of its crop (so of the sensor) with a diameter
+// no larger than the crop, whatever the pixels.
+void expect_within_crop(const std::vector<Detection>& detections, const Roi& roi) {
+  for (const Detection& d : detections) {
+    EXPECT_TRUE(std::isfinite(d.u_px) && std::isfinite(d.v_px)) << d.u_px << ", " << d.v_px;
+    EXPECT_GE(d.u_px, roi.x_px);
+    EXPECT_LE(d.u_px, roi.x_px + roi.width_px - 1);
+    EXPECT_GE(d.v_px, roi.y_px);
+    EXPECT_LE(d.v_px, roi.y_px + roi.height_px - 1);
+    EXPECT_GT(d.diameter_px, 0.0);
+    EXPECT_LE(d.diameter_px, std::max(roi.width_px, roi.height_px));
+  }
+}
+
+// Issue 12's edge-strip-moving frame: a strip across the sensor's top-left
+// corner and an LED fully in view in one full frame. The strip is a light
+// without an id inside the image; the LED is decoded as if alone.
+TEST(StripeDecoder, StripCutByTheSensorCornerIsNoLedAndCostsTheLedNothing) {
+  SyntheticScene s;
+  s.sensor_width_px = 640;
+  s.sensor_height_px = 512;
+  s.line_time_s = 20e-6;
+  s.exposure_s = 40e-6;
+  s.blur_sigma_px = 1.0;
+  s.noise_sigma = 1.0;
+  s.background = 5.0;
+  s.discs.push_back(SyntheticDisc{300.3, 320.6, 70.0, 2000.0, 0.1e-4, 180.0});
+  for (const double angle_deg : {-8.0, -13.0, -20.0, -35.0, -60.0}) {
+    GrayImage img = testing::render(s, 0, 0, s.sensor_width_px, s.sensor_height_px);
+    add_slanted_strip(img, 0, 0, 60.0, 12.0, angle_deg * std::numbers::pi / 180.0, 14.0, 150.0);
+    const Roi roi{0, 0, s.sensor_width_px, s.sensor_height_px};
+    const Expected<std::vector<Detection>> r = decode_crop(img.view(), roi, camera_for(s));
+    ASSERT_TRUE(r.ok()) << r.error().message;
+    expect_within_crop(*r, roi);
+    int leds = 0;
+    for (const Detection& d : *r) {
+      if (d.kind != LightKind::kModulated) continue;
+      ++leds;
+      EXPECT_NEAR(d.frequency_hz, 2000.0, 10.0) << angle_deg;
+      EXPECT_NEAR(d.u_px, 300.3, 0.2) << angle_deg;
+      EXPECT_NEAR(d.v_px, 320.6, 0.2) << angle_deg;
+      EXPECT_NEAR(d.diameter_px, 70.0, 0.4) << angle_deg;
+    }
+    EXPECT_EQ(leds, 1) << angle_deg;
+    EXPECT_EQ(r->size(), 2u) << angle_deg;  // the strip is reported, without a frequency
+  }
+}
+
+// Strips at any angle and place across a crop's sides, each with a disc cut
+// by the crop: never a detection outside the crop, never a frequency for a
+// light the crop cuts.
+TEST(StripeDecoder, LightsCutByTheCropStayInsideItWithoutFrequency) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> uni(0.0, 1.0);
+  for (int trial = 0; trial < 60; ++trial) {
+    SyntheticScene s;
+    s.blur_sigma_px = 1.0;
+    s.noise_sigma = 2.0;
+    const int x0 = 400, y0 = 300, w = 120 + trial % 80, h = 100 + (trial * 13) % 90;
+    // A disc centred anywhere within a radius of the crop's sides.
+    const double d = 40.0 + 100.0 * uni(rng);
+    const int side = trial % 4;
+    const double along = uni(rng);
+    const double depth = (uni(rng) - 0.5) * d;
+    const double cx = side == 0 ? x0 + depth : side == 1 ? x0 + w - 1 - depth : x0 + along * w;
+    const double cy = side == 2 ? y0 + depth : side == 3 ? y0 + h - 1 - depth : y0 + along * h;
+    s.discs.push_back(SyntheticDisc{cx, cy, d, 2025.8, 1e-4 * uni(rng), 180.0});
+    GrayImage img = testing::render(s, x0, y0, w, h);
+    add_slanted_strip(img, x0, y0, x0 + w * uni(rng), y0 + (uni(rng) < 0.5 ? 0.0 : h - 1.0),
+                      std::numbers::pi * uni(rng), 4.0 + 30.0 * uni(rng), 120.0 + 100.0 * uni(rng));
+    const Roi roi{x0, y0, w, h};
+    const Expected<std::vector<Detection>> r = decode_crop(img.view(), roi, camera_for(s));
+    ASSERT_TRUE(r.ok()) << r.error().message;
+    expect_within_crop(*r, roi);
+    for (const Detection& det : *r) {
+      // Only a whole disc may carry a frequency; the disc here is cut.
+      const bool whole = cx - 0.5 * d >= x0 + 2 && cx + 0.5 * d <= x0 + w - 3 && cy - 0.5 * d >= y0 + 2 &&
+                         cy + 0.5 * d <= y0 + h - 3;
+      if (!whole) {
+        EXPECT_NE(det.kind, LightKind::kModulated) << "trial " << trial << " at " << det.u_px << ", " << det.v_px;
+      }
+    }
+  }
+}
+
 TEST(StripeDecoder, DiscAtTheSensorEdgeIsCutOff) {
   const SyntheticScene s = one_disc(40.0, 1480.0, 120.0, 2869.9);  // also past the bottom
   const Decoded r = render_and_decode(s, 0, 1400, 120, 136);
@@ -384,6 +521,7 @@ TEST(StripeDecoder, AnyPixelsDecodeWithoutCrashing) {
     const Expected<std::vector<Detection>> r = decode_crop(img.view(), Roi{0, 0, w, h}, camera);
     ASSERT_TRUE(r.ok()) << r.error().message;
     EXPECT_LE(r->size(), static_cast<std::size_t>(kMaxLightsPerCrop));
+    expect_within_crop(*r, Roi{0, 0, w, h});
     for (const Detection& d : *r) {
       EXPECT_TRUE(std::isfinite(d.u_px) && std::isfinite(d.v_px) && std::isfinite(d.diameter_px));
       EXPECT_GE(d.confidence, 0.0);
