@@ -17,6 +17,11 @@ constexpr std::size_t kNoiseTileValues = std::size_t{1} << 20;
 // Standard normal draws for light pixels, indexed by 16 random bits.
 constexpr std::size_t kNormalTableSize = std::size_t{1} << 16;
 constexpr double kMaxDn = 255.0;
+// A gamma-encoded output is looked up from the linear signal in steps of
+// 1/kEncodeStepsPerDn DN: finer than the 8-bit steps of the output's dark
+// end, where gamma spreads one linear DN over several output values.
+constexpr int kEncodeStepsPerDn = 16;
+constexpr int kEncodeTableSize = 255 * kEncodeStepsPerDn + 1;
 // Per-light box seeds are derived from the frame seed with this stride.
 constexpr std::uint64_t kBoxSeedStride = 0x9E3779B97F4A7C15ull;
 
@@ -30,7 +35,21 @@ struct SceneRenderer::Tables {
   std::vector<std::uint8_t> background;  // rounded background level per pixel
   std::vector<std::int8_t> noise_tile;   // rounded background noise
   std::vector<float> normals;            // N(0, 1)
+  // Gamma-encoded output only (gamma != 1): the background and its noise in
+  // linear DN, and the encoding from linear DN to the output value.
+  std::vector<float> background_linear;
+  std::vector<float> noise_linear;
+  std::vector<std::uint8_t> encode;
+  bool encoded() const { return !encode.empty(); }
+  std::uint8_t encode_dn(double linear_dn) const {
+    const double i = std::clamp(linear_dn * kEncodeStepsPerDn, 0.0, static_cast<double>(kEncodeTableSize - 1));
+    return encode[static_cast<std::size_t>(std::lround(i))];
+  }
 };
+
+double background_level_dn(const OpticsParams& optics) {
+  return optics.background_dn + optics.ambient_fraction * kMaxDn;
+}
 
 Status validate(const OpticsParams& optics) {
   auto check = [](double v, double lo, double hi, const char* name) -> Status {
@@ -45,9 +64,15 @@ Status validate(const OpticsParams& optics) {
                           check(optics.vignetting_strength, 0.0, 4.0, "vignetting_strength"),
                           check(optics.background_dn, 0.0, 255.0, "background_dn"),
                           check(optics.gain_dn_per_electron, 0.0, 100.0, "gain_dn_per_electron"),
-                          check(optics.read_noise_dn, 0.0, 50.0, "read_noise_dn")}) {
+                          check(optics.read_noise_dn, 0.0, 50.0, "read_noise_dn"),
+                          check(optics.ambient_fraction, 0.0, 0.5, "ambient_fraction"),
+                          check(optics.gamma, 0.25, 4.0, "gamma")}) {
     if (!s.ok()) return s;
   }
+  if (background_level_dn(optics) > kMaxDn)
+    return make_error(ErrorCode::kInvalidArgument, "optics background_dn + ambient " +
+                                                       std::to_string(background_level_dn(optics)) + " DN over " +
+                                                       std::to_string(kMaxDn));
   return Status::Ok();
 }
 
@@ -72,6 +97,9 @@ Expected<std::shared_ptr<const SceneRenderer>> SceneRenderer::create(RenderScene
   tables->normalized.resize(2 * w * h);
   tables->vignette.resize(w * h);
   tables->background.resize(w * h);
+  const double background_dn = background_level_dn(scene.optics);
+  const bool encoded = scene.optics.gamma != 1.0;
+  if (encoded) tables->background_linear.resize(w * h);
   const bool distorted = std::any_of(cam.distortion.begin(), cam.distortion.end(), [](double d) { return d != 0.0; });
   for (std::size_t v = 0; v < h; ++v) {
     for (std::size_t u = 0; u < w; ++u) {
@@ -85,18 +113,30 @@ Expected<std::shared_ptr<const SceneRenderer>> SceneRenderer::create(RenderScene
       // cos^4 of the field angle is (1 + r^2)^-2 for normalized radius r.
       const double vig = std::pow(1.0 + n.squaredNorm(), -2.0 * scene.optics.vignetting_strength);
       tables->vignette[i] = static_cast<float>(vig);
-      tables->background[i] =
-          static_cast<std::uint8_t>(std::clamp(std::lround(scene.optics.background_dn * vig), 0L, 255L));
+      tables->background[i] = static_cast<std::uint8_t>(std::clamp(std::lround(background_dn * vig), 0L, 255L));
+      if (encoded) tables->background_linear[i] = static_cast<float>(background_dn * vig);
     }
   }
   RandomStream rng(noise_seed, RandomStreamId::kNoiseTables);
-  const double bg_sigma = std::sqrt(scene.optics.gain_dn_per_electron * scene.optics.background_dn +
+  const double bg_sigma = std::sqrt(scene.optics.gain_dn_per_electron * background_dn +
                                     scene.optics.read_noise_dn * scene.optics.read_noise_dn);
   tables->noise_tile.resize(kNoiseTileValues + w);
   for (auto& n : tables->noise_tile)
     n = static_cast<std::int8_t>(std::clamp(std::lround(rng.normal(0.0, bg_sigma)), -127L, 127L));
   tables->normals.resize(kNormalTableSize);
   for (auto& n : tables->normals) n = static_cast<float>(rng.normal());
+  if (encoded) {
+    // Drawn after the linear tables, so a linear output's noise is the same
+    // whether or not this code exists.
+    tables->noise_linear.resize(kNoiseTileValues + w);
+    for (auto& n : tables->noise_linear) n = static_cast<float>(rng.normal(0.0, bg_sigma));
+    tables->encode.resize(kEncodeTableSize);
+    for (int i = 0; i < kEncodeTableSize; ++i) {
+      const double linear = static_cast<double>(i) / kEncodeStepsPerDn;
+      tables->encode[static_cast<std::size_t>(i)] =
+          static_cast<std::uint8_t>(std::lround(kMaxDn * std::pow(linear / kMaxDn, 1.0 / scene.optics.gamma)));
+    }
+  }
 
   return std::shared_ptr<const SceneRenderer>(std::make_shared<SceneRenderer>(std::move(scene), std::move(tables)));
 }
@@ -137,9 +177,17 @@ void SceneRenderer::render(double frame_time_s, std::uint64_t frame_seed, Render
   FastRandom rng(frame_seed);
   const std::size_t max_offset = tables_->noise_tile.size() - static_cast<std::size_t>(w) + 1;
   for (int y = 0; y < h; ++y) {
-    const std::int8_t* noise = tables_->noise_tile.data() + rng.next_u64() % max_offset;
-    const std::uint8_t* base = tables_->background.data() + static_cast<std::size_t>(y) * static_cast<std::size_t>(w);
+    const std::size_t offset = rng.next_u64() % max_offset;
+    const std::size_t row_start = static_cast<std::size_t>(y) * static_cast<std::size_t>(w);
     std::uint8_t* o = out.image.row(y);
+    if (tables_->encoded()) {
+      const float* noise = tables_->noise_linear.data() + offset;
+      const float* base = tables_->background_linear.data() + row_start;
+      for (int x = 0; x < w; ++x) o[x] = tables_->encode_dn(static_cast<double>(base[x] + noise[x]));
+      continue;
+    }
+    const std::int8_t* noise = tables_->noise_tile.data() + offset;
+    const std::uint8_t* base = tables_->background.data() + row_start;
     for (int x = 0; x < w; ++x) {
       const int v = base[x] + noise[x];
       o[x] = static_cast<std::uint8_t>(v < 0 ? 0 : (v > 255 ? 255 : v));
@@ -245,6 +293,7 @@ void SceneRenderer::finish_box(const Roi& box, std::uint64_t seed, RenderScratch
   const OpticsParams& optics = scene_.optics;
   const auto stride = static_cast<std::size_t>(scene_.camera.width_px);
   const double read_var = optics.read_noise_dn * optics.read_noise_dn;
+  const double background_dn = background_level_dn(optics);
   FastRandom rng(seed);
   std::uint64_t bits = 0;
   int bits_left = 0;
@@ -257,7 +306,7 @@ void SceneRenderer::finish_box(const Roi& box, std::uint64_t seed, RenderScratch
       // Pixels no light reached keep the background pass's value; zero also
       // marks pixels an overlapping box has already finished.
       if (sig[bx] <= 0.0f) continue;
-      const double mean = static_cast<double>(vig[bx]) * (optics.background_dn + static_cast<double>(sig[bx]));
+      const double mean = static_cast<double>(vig[bx]) * (background_dn + static_cast<double>(sig[bx]));
       if (bits_left == 0) {
         bits = rng.next_u64();
         bits_left = 4;
@@ -266,7 +315,8 @@ void SceneRenderer::finish_box(const Roi& box, std::uint64_t seed, RenderScratch
       bits >>= 16;
       --bits_left;
       const double value = mean + std::sqrt(optics.gain_dn_per_electron * mean + read_var) * n;
-      o[bx] = static_cast<std::uint8_t>(std::clamp(std::round(value), 0.0, kMaxDn));
+      o[bx] = tables_->encoded() ? tables_->encode_dn(value)
+                                 : static_cast<std::uint8_t>(std::clamp(std::round(value), 0.0, kMaxDn));
       sig[bx] = 0.0f;
     }
   }

@@ -34,9 +34,19 @@ struct OpticsParams {
   double background_dn = 3.0;         // the dark ceiling's level at the image centre
   double gain_dn_per_electron = 0.1;  // shot noise: variance_dn = gain * mean_dn (2550 e- full well)
   double read_noise_dn = 0.5;         // 1 sigma
+  // Room light on the ceiling as a fraction of full scale (255 DN), added to
+  // background_dn before vignetting and noise: 0.02 is 5.1 DN.
+  double ambient_fraction = 0.0;
+  // The camera's output encoding: an 8-bit value is 255 (s / 255)^(1 / gamma)
+  // of the linear signal s after noise and saturation (an sRGB-like image
+  // pipeline: 2.2). 1 is a linear (raw) output.
+  double gamma = 1.0;
 };
 
 Status validate(const OpticsParams& optics);
+
+// Background level of `optics` at the image centre, ambient light included.
+double background_level_dn(const OpticsParams& optics);
 
 // Everything that shapes the picture. Immutable once a renderer holds it.
 struct RenderScene {

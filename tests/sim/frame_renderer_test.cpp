@@ -223,6 +223,58 @@ TEST(FrameRenderer, NoiseHasShotAndReadVariance) {
   EXPECT_NEAR(var, expected_var, 0.1 * expected_var);
 }
 
+// Gamma and ambient light against their definitions: the ambient adds
+// ambient_fraction * 255 DN to the background, and an 8-bit value is
+// 255 (s / 255)^(1 / gamma) of the linear signal s, noise included.
+TEST(FrameRenderer, AmbientLightAndGammaEncodeTheLinearSignal) {
+  OpticsParams optics = clean_optics(0.0);
+  optics.background_dn = 3.0;
+  optics.ambient_fraction = 0.02;
+  LightSource lamp;  // covers the image's left half
+  lamp.shape = LightShape::kRectangle;
+  lamp.centre_m = Eigen::Vector3d(0.0, 2.5, 2.73);
+  lamp.length_m = lamp.width_m = 5.0;
+  lamp.peak_dn = 100.0;
+  RenderScene scene{small_camera(), Mount{}, optics, {lamp}, standing(Pose2{})};
+  RenderScratch scratch;
+  RenderedFrame linear, encoded;
+  make_renderer(scene)->render(0.1, 1, scratch, linear);
+  scene.optics.gamma = 2.2;
+  make_renderer(scene)->render(0.1, 1, scratch, encoded);
+  const double background = 3.0 + 0.02 * 255.0;  // 8.1 DN
+  const double lit = background + 100.0;
+  auto encode = [](double s) { return 255.0 * std::pow(s / 255.0, 1.0 / 2.2); };
+  // The camera looks up: the lamp at the robot's left (+y) fills the
+  // image's bottom rows.
+  EXPECT_NEAR(linear.image.at(160, 230), lit, 0.51);
+  EXPECT_NEAR(linear.image.at(160, 10), background, 0.51);
+  EXPECT_NEAR(encoded.image.at(160, 230), encode(lit), 0.51);
+  EXPECT_NEAR(encoded.image.at(160, 10), encode(background), 0.51);
+
+  // Noise is added before the encoding: its spread shrinks by the curve's
+  // slope at bright levels (here 0.52) and grows at dark ones (2.4 at 8 DN).
+  scene.optics.read_noise_dn = 2.0;
+  make_renderer(scene)->render(0.1, 5, scratch, encoded);
+  double sum = 0.0, sum2 = 0.0;
+  int n = 0;
+  for (int v = 0; v < 40; ++v)
+    for (int u = 0; u < 320; ++u) {
+      const double x = encoded.image.at(u, v);
+      sum += x;
+      sum2 += x * x;
+      ++n;
+    }
+  const double sd = std::sqrt(sum2 / n - (sum / n) * (sum / n));
+  const double slope = encode(background) / (2.2 * background);
+  EXPECT_NEAR(sd, 2.0 * slope, 0.15 * 2.0 * slope);
+
+  scene.optics.gamma = 0.1;
+  EXPECT_FALSE(SceneRenderer::create(scene, 1).ok());
+  scene.optics.gamma = 2.2;
+  scene.optics.ambient_fraction = 1.5;
+  EXPECT_FALSE(SceneRenderer::create(scene, 1).ok());
+}
+
 TEST(FrameRenderer, SameSeedSameBytesOtherSeedOtherNoise) {
   RenderScene scene{small_camera(), robot_mount(), OpticsParams{}, {disc(0.3, 0.1, 0.2)}, standing(Pose2{})};
   auto renderer = make_renderer(scene, 11);
