@@ -19,6 +19,7 @@ struct Projected {
   const Led* led = nullptr;
   Eigen::Vector2d centre_px = Eigen::Vector2d::Zero();
   double diameter_px = 0.0;
+  double distance_m = 0.0;  // camera centre to the LED's centre
   bool fully_in_view = false;
 };
 
@@ -37,7 +38,7 @@ std::optional<Projected> project_led(const Led& led, const CameraModel& camera, 
     if (!p) return std::nullopt;
     t = t_ns + s_to_ns(camera.row_mid_exposure_s(std::clamp(p->centre_px.y(), 0.0, double(camera.height_px))));
   }
-  Projected out{&led, p->centre_px, p->diameter_px, false};
+  Projected out{&led, p->centre_px, p->diameter_px, p->p_cam.norm(), false};
   if (dark_at(led.id, t)) return std::nullopt;
   const double r = 0.5 * p->diameter_px + margin_px;
   out.fully_in_view = p->centre_px.x() - r >= 0.0 && p->centre_px.y() - r >= 0.0 &&
@@ -68,6 +69,8 @@ DetectionScore score_detections(std::span<const DetectionRow> detections, const 
 
   std::map<std::uint32_t, std::vector<double>> errors_by_led;
   std::vector<double> all_errors;
+  std::map<std::uint32_t, std::pair<std::size_t, std::size_t>> in_view_by_led;  // (in view, identified)
+  std::vector<double> depth_errors_cm;
   auto add_error = [&](const Led& led, double f_hz) {
     const double e = std::abs(f_hz - led.frequency_hz);
     errors_by_led[led.id].push_back(e);
@@ -78,6 +81,10 @@ DetectionScore score_detections(std::span<const DetectionRow> detections, const 
     for (const DetectionRow* d : rows) {
       if (d->frequency_hz > 0.0) ++score.modulated;
       if (d->led_id) ++score.with_id;
+      const bool on_sensor = std::isfinite(d->u_px) && std::isfinite(d->v_px) && d->u_px >= 0.0 &&
+                             d->v_px >= 0.0 && d->u_px <= camera.width_px - 1.0 && d->v_px <= camera.height_px - 1.0 &&
+                             d->diameter_px > 0.0 && d->diameter_px <= camera.width_px;
+      if (!on_sensor) ++score.outside_image;
     }
     std::optional<Pose2> pose = truth.at(t_ns, options.max_truth_outside_ns);
     if (!pose) {
@@ -113,22 +120,45 @@ DetectionScore score_detections(std::span<const DetectionRow> detections, const 
       } else if (*d->led_id == best->led->id) {
         ++score.correct_ids;
         identified.insert(best->led->id);
+        if (d->diameter_px > 0.0 && best->diameter_px > 0.0) {
+          const double distance_m = best->distance_m;
+          depth_errors_cm.push_back(100.0 * distance_m * (best->diameter_px / d->diameter_px - 1.0));
+        }
       } else {
         ++score.wrong_ids;
       }
     }
+    bool led_fully_in_view = false;
     for (const Projected& p : in_view) {
       if (!p.fully_in_view) continue;
+      led_fully_in_view = true;
       ++score.fully_in_view;
-      if (identified.count(p.led->id) != 0) ++score.fully_in_view_identified;
+      auto& per_led = in_view_by_led[p.led->id];
+      ++per_led.first;
+      if (identified.count(p.led->id) != 0) {
+        ++score.fully_in_view_identified;
+        ++per_led.second;
+      }
     }
+    if (led_fully_in_view) score.frames_with_led_fully_in_view.push_back(t_ns);
   }
 
   score.abs_frequency_error_hz = summarize(all_errors);
-  for (const auto& [id, errors] : errors_by_led) {
+  for (const auto& [id, errors] : errors_by_led) in_view_by_led[id];  // every LED seen or in view
+  for (const auto& [id, counts] : in_view_by_led) {
     const Led* led = map.find(id);
-    score.per_led.push_back(LedFrequencyScore{id, led ? led->frequency_hz : 0.0, summarize(errors)});
+    const auto errors = errors_by_led.find(id);
+    const ErrorStats stats = errors == errors_by_led.end() ? ErrorStats{} : summarize(errors->second);
+    score.per_led.push_back(LedFrequencyScore{id, led ? led->frequency_hz : 0.0, stats, counts.first, counts.second});
   }
+  double bias = 0.0;
+  std::vector<double> abs_depth;
+  for (double e : depth_errors_cm) {
+    bias += e;
+    abs_depth.push_back(std::abs(e));
+  }
+  score.abs_depth_error_cm = summarize(abs_depth);
+  score.depth_bias_cm = depth_errors_cm.empty() ? 0.0 : bias / static_cast<double>(depth_errors_cm.size());
   return score;
 }
 

@@ -28,6 +28,10 @@ struct LedFrequencyScore {
   std::uint32_t led_id = 0;
   double frequency_hz = 0.0;  // the map's
   ErrorStats abs_error_hz;    // |decoded - map| over this LED's detections
+  // Frames with this LED's disc fully on the sensor, and of those the ones
+  // with a detection carrying its id (with truth only).
+  std::size_t fully_in_view = 0;
+  std::size_t fully_in_view_identified = 0;
 };
 
 struct DetectionScore {
@@ -40,8 +44,22 @@ struct DetectionScore {
   std::size_t ids_on_non_leds = 0;    // id given to a light that is no map LED
   std::size_t fully_in_view = 0;      // (frame, LED) pairs with the disc fully on the sensor
   std::size_t fully_in_view_identified = 0;  // ... with a detection carrying its id
+  // Rows whose centre is not a finite point of the sensor (0..width-1,
+  // 0..height-1) or whose diameter is not in (0, sensor width]: a decoder
+  // that emits these emits garbage.
+  std::size_t outside_image = 0;
   ErrorStats abs_frequency_error_hz;  // all LEDs
+  // Depth error of the correctly identified detections: the camera-to-LED
+  // distance the detected diameter implies (the truth distance scaled by
+  // truth-projected diameter / detected diameter: an image diameter is
+  // inversely proportional to the distance along its ray) minus the truth
+  // distance, in cm. The bias is its signed mean.
+  ErrorStats abs_depth_error_cm;
+  double depth_bias_cm = 0.0;
   std::vector<LedFrequencyScore> per_led;
+  // Frame times (t_ns) at which at least one LED's disc was fully on the
+  // sensor, in increasing order (with truth only).
+  std::vector<TimeNs> frames_with_led_fully_in_view;
 };
 
 struct DetectionScoreOptions {

@@ -36,19 +36,27 @@ std::string format_position_table(const PositionScore& score) {
 std::string format_detection_table(const DetectionScore& score) {
   std::string out = format("detections: %zu rows, %zu modulated, %zu with an id\n", score.detections,
                            score.modulated, score.with_id);
+  out += format("detections outside the image (or with a diameter outside (0, sensor width]): %zu\n",
+                score.outside_image);
   if (score.truth_available) {
     out += format("ids: %zu correct, %zu wrong, %zu given to lights that are no LED; "
                   "LEDs fully in view identified: %zu of %zu\n",
                   score.correct_ids, score.wrong_ids, score.ids_on_non_leds, score.fully_in_view_identified,
                   score.fully_in_view);
+    const ErrorStats& d = score.abs_depth_error_cm;
+    out += format("depth from the diameter (%zu identified detections): |error| mean %.3f cm, median %.3f, "
+                  "p90 %.3f, max %.3f; bias %+.3f cm\n",
+                  d.count, d.mean, d.median, d.p90, d.max, score.depth_bias_cm);
   }
-  out += "led_id  frequency_hz   count  median_err_hz  p90_err_hz  max_err_hz\n";
+  out += "led_id  frequency_hz   count  median_err_hz  p90_err_hz  max_err_hz  in_view  identified\n";
   for (const LedFrequencyScore& l : score.per_led) {
-    out += format("%6u %13.1f %7zu %14.2f %11.2f %11.2f\n", l.led_id, l.frequency_hz, l.abs_error_hz.count,
-                  l.abs_error_hz.median, l.abs_error_hz.p90, l.abs_error_hz.max);
+    out += format("%6u %13.1f %7zu %14.2f %11.2f %11.2f %8zu %11zu\n", l.led_id, l.frequency_hz,
+                  l.abs_error_hz.count, l.abs_error_hz.median, l.abs_error_hz.p90, l.abs_error_hz.max,
+                  l.fully_in_view, l.fully_in_view_identified);
   }
   const ErrorStats& a = score.abs_frequency_error_hz;
-  out += format("%6s %13s %7zu %14.2f %11.2f %11.2f\n", "all", "", a.count, a.median, a.p90, a.max);
+  out += format("%6s %13s %7zu %14.2f %11.2f %11.2f %8zu %11zu\n", "all", "", a.count, a.median, a.p90, a.max,
+                score.fully_in_view, score.fully_in_view_identified);
   return out;
 }
 

@@ -94,7 +94,52 @@ TEST(DetectionScoreTest, FindsWrongIdsIdsOnLampsAndFrequencyErrors) {
   ASSERT_EQ(s.per_led.size(), 2u);
   EXPECT_NEAR(s.per_led[0].abs_error_hz.median, 3.0, 1e-9);
   EXPECT_NEAR(s.per_led[1].abs_error_hz.median, 2.0, 1e-9);
+  EXPECT_EQ(s.per_led[0].fully_in_view, 2u);
+  EXPECT_EQ(s.per_led[0].fully_in_view_identified, 1u);
+  EXPECT_EQ(s.per_led[1].fully_in_view_identified, 0u);
+  EXPECT_EQ(s.frames_with_led_fully_in_view, (std::vector<TimeNs>{100 * kMs, 200 * kMs}));
+  EXPECT_EQ(s.outside_image, 0u);
+  // The one correct detection has the truth diameter: no depth error.
+  EXPECT_EQ(s.abs_depth_error_cm.count, 1u);
+  EXPECT_NEAR(s.abs_depth_error_cm.mean, 0.0, 1e-9);
   EXPECT_NE(format_detection_table(s).find("1 wrong"), std::string::npos);
+}
+
+// Depth from the diameter: a diameter 1 % too large says the LED is 1 %
+// nearer, i.e. the truth distance times (1 / 1.01 - 1). Detections off the
+// sensor or with no size are counted as garbage.
+TEST(DetectionScoreTest, DepthErrorFromTheDiameterAndDetectionsOutsideTheImage) {
+  CameraModel camera;
+  camera.width_px = 2048;
+  camera.height_px = 1536;
+  camera.fx_px = camera.fy_px = 2196.0;
+  camera.cx_px = 1023.5;
+  camera.cy_px = 767.5;
+  camera.line_time_s = 2e-5;
+  camera.exposure_s = 5e-5;
+  const Mount mount;
+  LedMap map;
+  map.leds = {Led{1, 2000.0, Eigen::Vector3d(0.3, 0.2, 2.5), 0.15}};
+  const std::vector<PoseRow> truth_rows = {{0, 0.0, 0.0, 0.0, 0.0}, {1000 * kMs, 0.0, 0.0, 0.0, 0.0}};
+  const TruthTrack truth(truth_rows);
+  const auto p = predict_observation(camera, mount, Pose2{}, map.leds[0]);
+  ASSERT_TRUE(p);
+  const double distance_m = map.leds[0].position_m.norm();
+  std::vector<DetectionRow> rows;
+  rows.push_back({100 * kMs, "a.png", 1, 2000.0, p->centre_px.x(), p->centre_px.y(), 1.01 * p->diameter_px});
+  rows.push_back({200 * kMs, "b.png", 1, 2000.0, p->centre_px.x(), p->centre_px.y(), 0.98 * p->diameter_px});
+  rows.push_back({200 * kMs, "b.png", std::nullopt, 0.0, -4.79e6, 20.0, 30.0});
+  rows.push_back({200 * kMs, "b.png", std::nullopt, 0.0, 100.0, 1536.0, 30.0});
+  rows.push_back({200 * kMs, "b.png", std::nullopt, 0.0, 100.0, 100.0, 0.0});
+  const std::vector<TimeNs> frames = {100 * kMs, 200 * kMs};
+  const DetectionScore s = score_detections(rows, map, camera, mount, truth, frames);
+  EXPECT_EQ(s.outside_image, 3u);
+  EXPECT_EQ(s.correct_ids, 2u);
+  const double nearer_cm = 100.0 * distance_m * (1.0 / 1.01 - 1.0);
+  const double farther_cm = 100.0 * distance_m * (1.0 / 0.98 - 1.0);
+  EXPECT_NEAR(s.abs_depth_error_cm.mean, 0.5 * (std::abs(nearer_cm) + farther_cm), 1e-6);
+  EXPECT_NEAR(s.depth_bias_cm, 0.5 * (nearer_cm + farther_cm), 1e-6);
+  EXPECT_NE(format_detection_table(s).find("outside the image"), std::string::npos);
 }
 
 }  // namespace
