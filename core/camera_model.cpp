@@ -161,7 +161,12 @@ Eigen::Vector2d undistort_pixel(const CameraModel& camera, const Eigen::Vector2d
 std::optional<Eigen::Vector2d> project(const CameraModel& camera, const Eigen::Vector3d& p_cam) {
   if (!p_cam.allFinite() || p_cam.z() <= 0.0) return std::nullopt;
   const Eigen::Vector2d normalized(p_cam.x() / p_cam.z(), p_cam.y() / p_cam.z());
-  if (distortion_jacobian(camera, normalized).determinant() <= 0.0) return std::nullopt;
+  // Both stretches of the lens must be positive: one negative (det < 0) is
+  // past the first fold; both negative (det > 0 again, but trace < 0) is
+  // past the second, where the polynomial has turned the point through the
+  // centre and would image a light far outside the view inside it.
+  const Eigen::Matrix2d j = distortion_jacobian(camera, normalized);
+  if (j.determinant() <= 0.0 || j.trace() <= 0.0) return std::nullopt;
   return distort_to_pixel(camera, normalized);
 }
 

@@ -65,7 +65,8 @@ Eigen::Matrix2d distortion_jacobian(const CameraModel& camera, const Eigen::Vect
 Eigen::Vector2d undistort_pixel(const CameraModel& camera, const Eigen::Vector2d& pixel);
 // A point in the camera frame -> its distorted pixel; nullopt behind the
 // camera, or so far off-axis that the distortion polynomial folds back
-// (its Jacobian is no longer orientation-preserving) and the pixel would lie.
+// (its Jacobian is no longer a positive stretch in both directions) and the
+// pixel would lie.
 std::optional<Eigen::Vector2d> project(const CameraModel& camera, const Eigen::Vector3d& p_cam);
 
 }  // namespace vlp

@@ -108,6 +108,16 @@ TEST(CameraModel, ProjectRejectsPointsBehindOrBeyondTheFold) {
   // would be imaged nearer the centre than points inside it.
   EXPECT_TRUE(project(barrel, Eigen::Vector3d(0.8, 0.0, 1.0)).has_value());
   EXPECT_FALSE(project(barrel, Eigen::Vector3d(1.0, 0.0, 1.0)).has_value());
+  // Past the second fold (x > sqrt(2.5) ~ 1.58, where 1 - 0.4 x^2 < 0 too)
+  // both stretches are negative and the Jacobian's determinant is positive
+  // again: the polynomial sends x = 3 to -7.8, i.e. through the centre.
+  EXPECT_FALSE(project(barrel, Eigen::Vector3d(3.0, 0.0, 1.0)).has_value());
+  // Issue 12's held-out lens, an LED 67 degrees off the axis (6 m ahead
+  // under a 2.5 m ceiling): it was imaged near the middle, 13 px across.
+  CameraModel wide = c;
+  wide.distortion = {-0.118, 0.092, -0.00031, 0.00047, -0.021};
+  EXPECT_TRUE(project(wide, Eigen::Vector3d(0.5, 0.3, 1.0)).has_value());
+  EXPECT_FALSE(project(wide, Eigen::Vector3d(2.3, 0.1, 1.0)).has_value());
 }
 
 TEST(CameraModel, RowMidExposure) {
