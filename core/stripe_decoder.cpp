@@ -55,7 +55,7 @@ Status check_inputs(const GrayImageView& crop, const Roi& roi, const CameraModel
                       "camera line_time_s " + std::to_string(camera.line_time_s) + " outside [" +
                           std::to_string(kMinLineTimeS) + ", " + std::to_string(kMaxLineTimeS) + "]");
   }
-  if (!(config.min_diameter_px > 0.0) || !(config.min_periods >= 1.0) ||
+  if (!(config.min_diameter_px > 0.0) || !(config.min_periods >= 1.5) ||
       !(config.min_period_rows >= kMinStripePeriodRows) || !(config.segment_fraction > 0.0) ||
       !(config.segment_fraction < 0.5) || config.max_stripe_gap_rows < 0) {
     return make_error(ErrorCode::kInvalidArgument, "stripe decoder config out of range");
@@ -173,10 +173,11 @@ Detection decode_light(const GrayImageView& crop, const Blob& blob, double backg
   const double diameter = 2.0 * fit.radius_px;
 
   // A light far from square that the crop does not cut is no disc of ours
-  // (a strip light). Dark stripes shorten a disc's box by at most one period,
-  // and a measurable disc spans two, so its box aspect stays under two. The
-  // box describes it better than a circle through its ends.
-  constexpr double kMaxDiscBoxAspect = 2.2;
+  // (a strip light). Dark stripes shorten a disc's box by at most one period
+  // (half of one at each end), and a measurable disc spans 1.5, so a third
+  // of it remains: its box aspect stays under three. The box describes a
+  // light beyond that better than a circle through its ends.
+  constexpr double kMaxDiscBoxAspect = 3.2;
   const double box_aspect = static_cast<double>(std::max(blob.width(), blob.height())) /
                             std::min(blob.width(), blob.height());
   if (!box_cut && box_aspect > kMaxDiscBoxAspect) {
@@ -226,15 +227,15 @@ Detection decode_light(const GrayImageView& crop, const Blob& blob, double backg
 
   // Disc shape: the blob's box must match the circle (a strip light fits a
   // circle through its ends but is far shorter than that circle) and the
-  // edges must lie on it. Dark stripes may hide the disc's top and bottom.
+  // edges must lie on it. Dark stripes may hide the disc's top and bottom:
+  // by up to max_stripe_gap_rows each, and by a half period each once the
+  // period is known (below).
   const double width_ratio = blob.width() / diameter;
   const double height_floor = std::max(diameter - 2.0 * config.max_stripe_gap_rows,
                                        diameter / config.max_aspect_ratio);
   const double residual_limit = std::max(0.5, config.max_circle_residual_fraction * fit.radius_px);
-  const bool disc_shaped = width_ratio < config.max_aspect_ratio &&
-                           width_ratio > 1.0 / config.max_aspect_ratio &&
-                           blob.height() >= height_floor - 1.0 &&
-                           fit.rms_residual_px <= residual_limit;
+  const bool round = width_ratio < config.max_aspect_ratio && width_ratio > 1.0 / config.max_aspect_ratio &&
+                     fit.rms_residual_px <= residual_limit;
   const double shape_quality = std::clamp(1.0 - fit.rms_residual_px / (2.0 * residual_limit), 0.0, 1.0);
 
   // Stripe period from the chord-normalised row profile. The inner margin
@@ -251,9 +252,21 @@ Detection decode_light(const GrayImageView& crop, const Blob& blob, double backg
     return d;
   }
   const PeriodEstimate& p = *period;
-  const bool periodic = p.period_rows >= config.min_period_rows &&
-                        p.periodicity >= config.min_periodicity &&
-                        p.modulation_depth >= config.min_modulation_depth;
+  const bool fits_stripes = p.period_rows >= config.min_period_rows &&
+                            p.periodicity >= config.min_periodicity &&
+                            p.modulation_depth >= config.min_modulation_depth;
+  // Under two periods a shading or a single bright band can pass for
+  // stripes; an LED's stripes there still swing from dark to full (depth
+  // near 2) and explain nearly all of the profile.
+  constexpr double kMinFewPeriodsDepth = 0.5;
+  constexpr double kMinFewPeriodsPeriodicity = 0.8;
+  const bool few_periods = diameter < 2.0 * p.period_rows;
+  const bool periodic = fits_stripes && p.transitions_agree &&
+                        (!few_periods || (p.modulation_depth >= kMinFewPeriodsDepth &&
+                                          p.periodicity >= kMinFewPeriodsPeriodicity));
+  // Dark half periods at both ends leave diameter - period rows lit.
+  const double lit_floor = periodic ? std::min(height_floor, diameter - p.period_rows - 2.0) : height_floor;
+  const bool disc_shaped = round && blob.height() >= lit_floor - 1.0;
   if (disc_shaped && !periodic && strongly_striped(profile, config.min_modulation_depth)) {
     // Stripes plainly there, but too few rows to measure their period.
     d.kind = LightKind::kTooSmall;

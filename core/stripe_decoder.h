@@ -9,8 +9,9 @@
 //
 // Kinds (decided here, documented for the consumers):
 //  - kTooSmall: diameter below min_diameter_px, fewer than min_periods
-//    stripe periods across the disc, or stripes plainly visible but too few
-//    rows to measure their period. Centre and diameter may be rough.
+//    stripe periods across the disc, or stripes plainly visible but not
+//    measured (too few rows, or a period its own stripe edges contradict,
+//    PeriodEstimate::transitions_agree). Centre and diameter may be rough.
 //  - kCutOff: the light's pixels reach the crop's side, or the fitted disc
 //    reaches past the crop by more than cut_off_tolerance_px (whether the
 //    crop side is the sensor's edge or not: either way part of the edge is
@@ -47,7 +48,10 @@ inline constexpr int kMaxLightsPerCrop = 16;
 
 struct StripeDecoderConfig {
   double min_diameter_px = 12.0;
-  double min_periods = 2.0;          // stripe periods across the disc
+  // Stripe periods across the disc, at least 1.5: three stripe edges,
+  // against which the period is checked. Under two periods the stripes
+  // must also be deep and explain nearly all of the profile.
+  double min_periods = 1.5;
   double min_period_rows = 2.5;      // shorter stripes are not resolved
   double min_periodicity = 0.5;      // see PeriodEstimate::periodicity
   double min_modulation_depth = 0.1; // peak-to-peak / mean of the disc rows

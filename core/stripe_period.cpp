@@ -181,6 +181,65 @@ double coarse_period(const Samples& s, const std::vector<double>& e, double min_
   return 0.0;
 }
 
+// The stripes' edges: where the profile crosses half-way between its dark
+// and bright levels (10th and 90th percentiles), each crossing counted
+// once the profile has gone a fifth of the swing past the half-way level
+// (so noise on a plateau is no edge). A 50 %-duty wave crosses every half
+// period whatever its phase, exposure or tone curve (bright and dark runs
+// alternate, so a pair of them is a period), and a disc spanning 1.5
+// periods always shows three crossings; a baseline or a harmonic cannot
+// move them, which makes them the check on a fit over few periods.
+struct Transitions {
+  int count = 0;
+  double first_t = 0.0;
+  double last_t = 0.0;
+  double before_last_t = 0.0;
+  // Twice the mean spacing over an even number of runs (as many bright as
+  // dark ones, so that a tone curve's longer bright runs do not bias it);
+  // 0 with fewer than three crossings.
+  double period_rows() const {
+    if (count < 3) return 0.0;
+    const int runs = count % 2 == 1 ? count - 1 : count - 2;
+    return 2.0 * ((count % 2 == 1 ? last_t : before_last_t) - first_t) / runs;
+  }
+};
+
+Transitions find_transitions(const Samples& s) {
+  Transitions out;
+  const std::size_t n = s.y.size();
+  if (n < 4) return out;
+  std::vector<double> sorted = s.y;
+  const auto at = [&](double q) {
+    const auto k = static_cast<std::ptrdiff_t>(std::lround(q * static_cast<double>(n - 1)));
+    std::nth_element(sorted.begin(), sorted.begin() + k, sorted.end());
+    return sorted[static_cast<std::size_t>(k)];
+  };
+  const double lo = at(0.1), hi = at(0.9);
+  if (!(hi > lo)) return out;
+  const double mid = 0.5 * (lo + hi);
+  constexpr double kHysteresisFraction = 0.2;
+  const double band = kHysteresisFraction * (hi - lo);
+  int side = 0;  // +1 above the half-way level, -1 below, 0 not yet known
+  for (std::size_t i = 0; i < n; ++i) {
+    const double v = s.y[i] - mid;
+    const int now = v > band ? 1 : (v < -band ? -1 : 0);
+    if (now == 0 || now == side) continue;
+    if (side != 0) {
+      // The last sample still on the old side, and the crossing after it.
+      std::size_t j = i - 1;
+      while (j > 0 && (s.y[j] - mid) * side <= 0.0) --j;
+      const double a = s.y[j] - mid, b = s.y[j + 1] - mid;
+      const double t = s.t[j] + (s.t[j + 1] - s.t[j]) * (a == b ? 0.5 : a / (a - b));
+      if (out.count == 0) out.first_t = t;
+      out.before_last_t = out.last_t;
+      out.last_t = t;
+      ++out.count;
+    }
+    side = now;
+  }
+  return out;
+}
+
 // Energy of the best weighted sinusoid at `f` cycles/row in the detrended
 // profile (a weighted periodogram), via a rotation recurrence.
 double sinusoid_energy(const Samples& s, const std::vector<double>& e, double f) {
@@ -384,12 +443,26 @@ Expected<PeriodEstimate> estimate_period(const RowProfile& profile, const Period
   mean_level /= weight_sum;
   if (baseline_ss <= 0.0) return est;  // perfectly flat: no stripes
 
-  const double p0 = coarse_period(s, e, config.min_period_rows, max_lag);
+  const Transitions transitions = find_transitions(s);
+  est.transitions = transitions.count;
+  est.transition_period_rows = transitions.period_rows();
+  double p0 = coarse_period(s, e, config.min_period_rows, max_lag);
+  // Over two periods or less the detrended profile's autocorrelation is
+  // pulled by the baseline (a quadratic takes up much of 1.5 periods) and
+  // may peak at a harmonic; the crossings are not.
+  const bool crossings_disagree = est.transition_period_rows > 0.0 &&
+                                  !(std::abs(p0 / est.transition_period_rows - 1.0) <= kMaxTransitionMismatch);
+  if (crossings_disagree && est.transition_period_rows >= config.min_period_rows &&
+      est.transition_period_rows <= max_lag) {
+    p0 = est.transition_period_rows;
+  }
   if (p0 <= 0.0) return est;
 
-  // Refine on the periodogram within +-0.75 row of the coarse period, on a
+  // Refine on the periodogram within +-0.75 row (or 8 %, for the long
+  // periods a crossing estimate may start from) of the coarse period, on a
   // grid finer than the peak's width (1 / span), then a parabola.
-  const double f_lo = 1.0 / (p0 + 0.75), f_hi = 1.0 / std::max(p0 - 0.75, config.min_period_rows);
+  const double window = std::max(0.75, 0.08 * p0);
+  const double f_lo = 1.0 / (p0 + window), f_hi = 1.0 / std::max(p0 - window, config.min_period_rows);
   const double step = 1.0 / (4.0 * s.span);
   const int grid = std::clamp(static_cast<int>(std::ceil((f_hi - f_lo) / step)), 2, 256);
   const double df = (f_hi - f_lo) / grid;
@@ -490,6 +563,18 @@ Expected<PeriodEstimate> estimate_period(const RowProfile& profile, const Period
 
   est.period_rows = 1.0 / f;
   est.period_sigma_rows = std::sqrt(std::max(var_f, 0.0)) / (f * f);
+  // The fit must agree with the stripes' own edges (issue 12: over 1.5-2
+  // periods a fit can settle 30 % short of the period). Over few periods the
+  // harmonic model's truncation moves the fit by up to a few per cent while
+  // the edges of a clean profile give the period exactly, so agreement is
+  // asked to within 3 % there; over many, a harmonic lock is what to catch.
+  // Short periods have too few rows between edges to place them; there the
+  // disc spans many periods and the fit stands alone.
+  const double mismatch_limit = s.span < kFewPeriods * est.period_rows ? kMaxTransitionMismatchFewPeriods
+                                                                       : kMaxTransitionMismatch;
+  est.transitions_agree = est.period_rows < kMinTransitionCheckedPeriodRows ||
+                          (est.transition_period_rows > 0.0 &&
+                           std::abs(est.period_rows / est.transition_period_rows - 1.0) <= mismatch_limit);
   est.periodicity = std::clamp(1.0 - ss / baseline_ss, 0.0, 1.0);
   est.modulation_depth = mean_level > 0.0 ? (hi - lo) / mean_level : 0.0;
   est.harmonics = harmonics;

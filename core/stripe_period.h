@@ -36,9 +36,10 @@ RowProfile chord_row_profile(const GrayImageView& image, double cx_px, double cy
 
 struct PeriodConfig {
   double min_period_rows = 2.5;
-  // The disc must span at least this many periods (both for the estimate
-  // and to tell stripes from a brightness gradient).
-  double min_periods = 2.0;
+  // The disc must span at least this many periods (the longest period
+  // searched is the span over this). 1.5 periods always show three stripe
+  // edges, which the fit is checked against (transitions_agree).
+  double min_periods = 1.5;
   int max_harmonics = 3;  // at most kMaxStripeHarmonics; none above Nyquist
   int max_iterations = 8;
 };
@@ -53,7 +54,26 @@ struct PeriodEstimate {
   double modulation_depth = 0.0;
   int harmonics = 0;
   int rows_used = 0;
+  // The stripes' edges: crossings of the half-way level between the
+  // profile's dark and bright rows, and twice their mean spacing (0 with
+  // fewer than three crossings).
+  int transitions = 0;
+  double transition_period_rows = 0.0;
+  // Whether period_rows agrees with transition_period_rows (within
+  // kMaxTransitionMismatchFewPeriods over fewer than kFewPeriods periods,
+  // kMaxTransitionMismatch over more; always true for periods under
+  // kMinTransitionCheckedPeriodRows). A fit that disagrees with the edges
+  // it fitted is not to be trusted with an identity.
+  bool transitions_agree = false;
 };
+
+// Relative difference allowed between the fitted period and the one its
+// edges give (over fewer than kFewPeriods periods, and over more), and the
+// shortest period for which the edges are checked.
+inline constexpr double kFewPeriods = 2.5;
+inline constexpr double kMaxTransitionMismatchFewPeriods = 0.03;
+inline constexpr double kMaxTransitionMismatch = 0.10;
+inline constexpr double kMinTransitionCheckedPeriodRows = 6.0;
 
 // Fails with kInvalidArgument for a malformed profile (sizes differ, over
 // kMaxProfileRows, non-finite), kNoSolution when too few rows or no

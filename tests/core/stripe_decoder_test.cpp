@@ -77,6 +77,49 @@ TEST(StripePeriod, PureSinusoidProfileGivesItsPeriod) {
   }
 }
 
+// A 50 %-duty LED's rows (exact partial exposure, 40 us at 20 us a row)
+// over `span` rows of a `period`-row wave starting at `phase` of it.
+RowProfile square_wave_profile(double period, int span, double phase) {
+  RowProfile p;
+  const double line_s = 20e-6, f = 1.0 / (period * line_s);
+  for (int i = 0; i < span; ++i) {
+    p.value.push_back(180.0 * testing::on_fraction((i + phase * period) * line_s, 40e-6, f));
+    p.weight.push_back(50.0);
+  }
+  return p;
+}
+
+// Issue 12's low frequencies: over 1.6-2.2 periods the edges give the
+// period exactly and the fit agrees with them to within a few per cent,
+// whatever the phase.
+TEST(StripePeriod, FewPeriodsAgreeWithTheStripesEdges) {
+  const double period = 33.3;
+  for (const double periods : {1.65, 1.8, 2.0, 2.2}) {
+    for (int k = 0; k < 16; ++k) {
+      const RowProfile p = square_wave_profile(period, static_cast<int>(periods * period), k / 16.0);
+      const Expected<PeriodEstimate> e = estimate_period(p);
+      ASSERT_TRUE(e.ok()) << e.error().message;
+      ASSERT_GE(e->transitions, 3) << periods << " periods, phase " << k;
+      EXPECT_NEAR(e->transition_period_rows, period, 0.005 * period) << periods << " periods, phase " << k;
+      EXPECT_TRUE(e->transitions_agree) << periods << " periods, phase " << k << ": " << e->period_rows;
+      EXPECT_NEAR(e->period_rows, period, kMaxTransitionMismatchFewPeriods * period) << periods << ", " << k;
+    }
+  }
+}
+
+// Over 1.35 periods the fit settles up to 25 % short of the period: that
+// must never come out as an agreed period.
+TEST(StripePeriod, UnderOneAndAHalfPeriodsNoPeriodIsAgreed) {
+  const double period = 33.3;
+  for (int k = 0; k < 32; ++k) {
+    const Expected<PeriodEstimate> e = estimate_period(square_wave_profile(period, 45, k / 32.0));
+    if (!e.ok()) continue;
+    if (e->transitions_agree) {
+      EXPECT_NEAR(e->period_rows, period, kMaxTransitionMismatchFewPeriods * period) << "phase " << k;
+    }
+  }
+}
+
 TEST(StripePeriod, FlatProfileIsNotPeriodic) {
   RowProfile p;
   std::mt19937 rng(3);
@@ -422,6 +465,51 @@ TEST(StripeDecoder, DiscWithTooFewStripesIsTooSmall) {
   const Decoded r = render_and_decode(s, 270, 270, 60, 60);
   ASSERT_EQ(r.detections.size(), 1u);
   EXPECT_EQ(r.detections[0].kind, LightKind::kTooSmall);
+}
+
+// A disc spanning 1.7-2 periods (issue 12: 1665 Hz and 2000 Hz LEDs were
+// missed; the decoder asked for two periods) is read within 1 %; a disc
+// spanning 1.2 periods is not read at all rather than misread.
+TEST(StripeDecoder, DiscsOfFewPeriodsAreReadOrRefusedNeverMisread) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> uni(0.0, 1.0);
+  int read = 0;
+  for (int trial = 0; trial < 24; ++trial) {
+    SyntheticScene s;
+    s.line_time_s = 25e-6;
+    s.exposure_s = 40e-6;
+    s.blur_sigma_px = 0.8;
+    s.noise_sigma = 1.0;
+    const double f = trial % 2 == 0 ? 1665.0 : 2000.0;  // 24 and 20 rows
+    const double period_rows = 1.0 / (f * s.line_time_s);
+    const double periods = 1.7 + 0.3 * uni(rng);
+    const double d = periods * period_rows + 5.0;  // the profile spans d - 5 rows
+    s.discs.push_back(SyntheticDisc{300.0 + uni(rng), 300.0 + uni(rng), d, f, uni(rng) / f, 180.0});
+    const int side = static_cast<int>(d) + 30;
+    const Decoded r = render_and_decode(s, 300 - side / 2, 300 - side / 2, side, side);
+    ASSERT_EQ(r.detections.size(), 1u) << "trial " << trial;
+    const Detection& det = r.detections[0];
+    EXPECT_EQ(det.kind, LightKind::kModulated) << "trial " << trial << ": " << periods << " periods";
+    if (det.kind == LightKind::kModulated) {
+      ++read;
+      EXPECT_NEAR(det.frequency_hz, f, 0.01 * f) << "trial " << trial;
+    }
+  }
+  EXPECT_EQ(read, 24);
+  for (int trial = 0; trial < 16; ++trial) {
+    SyntheticScene s;
+    s.line_time_s = 20e-6;
+    s.exposure_s = 40e-6;
+    s.noise_sigma = 1.0;
+    const double f = 1500.0;  // 33.3 rows: a 45 px disc spans 1.2 periods
+    s.discs.push_back(SyntheticDisc{300.0 + uni(rng), 300.0 + uni(rng), 45.0, f, uni(rng) / f, 180.0});
+    const Decoded r = render_and_decode(s, 260, 260, 80, 80);
+    for (const Detection& det : r.detections) {
+      if (det.kind == LightKind::kModulated) {
+        EXPECT_NEAR(det.frequency_hz, f, 0.03 * f) << "trial " << trial;
+      }
+    }
+  }
 }
 
 TEST(StripeDecoder, TwoLightsInOneCropAreBothDecoded) {
