@@ -13,9 +13,11 @@ set(vlp_sim_sources
   scenario.cpp
   scenario_common.cpp
   scenario_grid.cpp
+  scenario_grid_harsh.cpp
   scenario_moving.cpp
   scenario_interference.cpp
   scenario_fast_id.cpp
+  scenario_moving_lowfreq.cpp
   scenario_survey.cpp
   simulation.cpp
   recording_output.cpp

@@ -41,7 +41,9 @@ Status validate(const ScenarioSpec& spec) {
   return Status::Ok();
 }
 
-std::vector<std::string> scenario_names() { return {"grid", "moving", "interference", "fast-id", "survey"}; }
+std::vector<std::string> scenario_names() {
+  return {"grid", "moving", "interference", "fast-id", "survey", "moving-lowfreq", "grid-harsh"};
+}
 
 Expected<ScenarioSpec> make_scenario(std::string_view name, const ScenarioOptions& options) {
   if (name == "grid") return make_grid_scenario(options);
@@ -49,6 +51,8 @@ Expected<ScenarioSpec> make_scenario(std::string_view name, const ScenarioOption
   if (name == "interference") return make_interference_scenario(options);
   if (name == "fast-id") return make_fast_id_scenario(options);
   if (name == "survey") return make_survey_scenario(options);
+  if (name == "moving-lowfreq") return make_moving_lowfreq_scenario(options);
+  if (name == "grid-harsh") return make_grid_harsh_scenario(options);
   std::string known;
   for (const auto& n : scenario_names()) known += (known.empty() ? "" : ", ") + n;
   return make_error(ErrorCode::kNotFound, "unknown scenario '" + std::string(name) + "' (known: " + known + ")");

@@ -56,7 +56,8 @@ struct ScenarioOptions {
   std::optional<double> yaw_noise_deg;  // 1-sigma white noise of yaw.csv
 };
 
-// Names accepted by make_scenario: grid, moving, interference, fast-id, survey.
+// Names accepted by make_scenario: grid, moving, interference, fast-id, survey,
+// moving-lowfreq, grid-harsh.
 std::vector<std::string> scenario_names();
 Expected<ScenarioSpec> make_scenario(std::string_view name, const ScenarioOptions& options);
 
@@ -75,5 +76,12 @@ Expected<ScenarioSpec> make_fast_id_scenario(const ScenarioOptions& options);
 // A calibration survey: 8 LEDs (1.5-5 kHz, 29 us line time), a lawn-mower
 // drive, slam.csv with 1.5 cm / 0.5 degree noise, no map.json. size = frames.
 Expected<ScenarioSpec> make_survey_scenario(const ScenarioOptions& options);
+// Issue 12's held-out drive: 1280x1024 (wide lens, distortion) at 25 us, a
+// mount turned by 90 degrees, laps at 0.5 m/s beside 6 LEDs at 1500-4545 Hz
+// of 0.1-0.15 m. size = frames; width/height scale the sensor (and focal).
+Expected<ScenarioSpec> make_moving_lowfreq_scenario(const ScenarioOptions& options);
+// The grid under harsh imaging: 3x read noise, PSF 1.8 px, 4x exposure,
+// gamma 2.2, 2 % ambient; LED periods of 27, 19 and 13 rows. size = frames.
+Expected<ScenarioSpec> make_grid_harsh_scenario(const ScenarioOptions& options);
 
 }  // namespace vlp::sim

@@ -1,5 +1,8 @@
 #include "sim/scenario.h"
 
+#include <algorithm>
+#include <cmath>
+
 #include <gtest/gtest.h>
 
 #include "sim/simulation.h"
@@ -73,6 +76,45 @@ TEST(Scenarios, MovingStaysWithinSpeedAndTurnLimits) {
   EXPECT_LE(max_w, 1.0 + 0.01);
   EXPECT_GT(max_w, 0.9);
   EXPECT_FALSE(spec->led_outages.empty());
+}
+
+// Issue 12's held-out drive as asked: 1280x1024 at 25 us, at most 0.5 m/s,
+// LEDs over 1.5-5 kHz with 1665 Hz and 2000 Hz among them.
+TEST(Scenarios, MovingLowfreqIsTheHeldOutDrive) {
+  auto spec = make_moving_lowfreq_scenario(ScenarioOptions{});
+  ASSERT_TRUE(spec.ok()) << spec.error().message;
+  EXPECT_EQ(spec->camera.width_px, 1280);
+  EXPECT_EQ(spec->camera.height_px, 1024);
+  EXPECT_DOUBLE_EQ(spec->camera.line_time_s, 25e-6);
+  bool has_1665 = false, has_2000 = false;
+  for (const auto& led : spec->map.leds) {
+    EXPECT_GE(led.frequency_hz, 1500.0);
+    EXPECT_LE(led.frequency_hz, 5000.0);
+    has_1665 |= led.frequency_hz == 1665.0;
+    has_2000 |= led.frequency_hz == 2000.0;
+  }
+  EXPECT_TRUE(has_1665 && has_2000);
+  double max_v = 0.0;
+  for (double t = 0.0; t < spec->trajectory.duration_s(); t += 0.01)
+    max_v = std::max(max_v, std::abs(spec->trajectory.twist_at(t).v_mps));
+  EXPECT_NEAR(max_v, 0.5, 1e-6);
+}
+
+TEST(Scenarios, GridHarshIsTheGridUnderHarshImaging) {
+  auto grid = make_grid_scenario(tiny(10));
+  auto harsh = make_grid_harsh_scenario(tiny(10));
+  ASSERT_TRUE(grid.ok() && harsh.ok());
+  EXPECT_DOUBLE_EQ(harsh->optics.read_noise_dn, 3.0 * grid->optics.read_noise_dn);
+  EXPECT_DOUBLE_EQ(harsh->optics.blur_sigma_px, 1.8);
+  EXPECT_DOUBLE_EQ(harsh->camera.exposure_s, 4.0 * grid->camera.exposure_s);
+  EXPECT_DOUBLE_EQ(harsh->optics.gamma, 2.2);
+  EXPECT_DOUBLE_EQ(harsh->optics.ambient_fraction, 0.02);
+  EXPECT_EQ(harsh->frame_times_s, grid->frame_times_s);
+  // No LED's period is a multiple of the exposure (it would show no stripes).
+  for (const auto& led : harsh->map.leds) {
+    const double periods_per_exposure = harsh->camera.exposure_s * led.frequency_hz;
+    EXPECT_GT(std::abs(periods_per_exposure - std::round(periods_per_exposure)), 0.2) << led.frequency_hz;
+  }
 }
 
 TEST(Scenarios, SizeIsValidated) {

@@ -92,6 +92,8 @@ std::vector<EvalCase> standard_cases(bool quick) {
       EvalCase{"moving", "moving", false, false, sized(150), {}, {}, {}},
       EvalCase{"interference", "interference", false, false, sized(60), {}, {}, {}},
       EvalCase{"fast-id", "fast-id", false, false, sized(60), {}, {}, {}},
+      EvalCase{"moving-lowfreq", "moving-lowfreq", false, false, sized(300), {}, {}, {}},
+      EvalCase{"grid-harsh", "grid-harsh", false, false, sized(13), {}, {}, {}},
   };
 }
 
@@ -149,11 +151,15 @@ std::vector<TargetCheck> check_targets(const std::vector<EvalCaseResult>& result
         checks.push_back(at_most(n, "vlp mean horizontal error", v.mean, 1.0, "cm"));
         checks.push_back(at_most(n, "all rows mean horizontal error", all ? all->horizontal_error_cm.mean : 0.0,
                                  2.0, "cm"));
+      } else if (r.spec.name == "moving-lowfreq") {
+        checks.push_back(at_most(n, "vlp mean horizontal error", v.mean, kMovingLowfreqMeanTargetCm, "cm"));
+      } else if (r.spec.name == "grid-harsh") {
+        checks.push_back(at_most(n, "vlp mean horizontal error", v.mean, kGridHarshMeanTargetCm, "cm"));
       }
     }
     if (r.score.detections) {
       // Counts summed over the draws; frequency errors: the worst draw.
-      std::size_t wrong = 0, non_leds = 0, in_view = 0, identified = 0;
+      std::size_t wrong = 0, non_leds = 0, in_view = 0, identified = 0, outside = 0;
       double median_hz = 0.0, p90_hz = 0.0;
       for (const EvalCaseResult& g : group) {
         if (!g.score.detections) continue;
@@ -162,15 +168,37 @@ std::vector<TargetCheck> check_targets(const std::vector<EvalCaseResult>& result
         non_leds += d.ids_on_non_leds;
         in_view += d.fully_in_view;
         identified += d.fully_in_view_identified;
+        outside += d.outside_image;
         median_hz = std::max(median_hz, d.abs_frequency_error_hz.median);
         p90_hz = std::max(p90_hz, d.abs_frequency_error_hz.p90);
       }
       checks.push_back(at_most(n, "wrong ids", static_cast<double>(wrong), 0.0, ""));
       checks.push_back(at_most(n, "ids on lights that are no LED", static_cast<double>(non_leds), 0.0, ""));
+      checks.push_back(at_most(n, "detections outside the image", static_cast<double>(outside), 0.0, ""));
+      // Issue 12 asks 99.5 % of the moving low-frequency drive; every other
+      // case has identified every LED fully in view and keeps doing so.
+      const double identified_target = r.spec.name == "moving-lowfreq" ? kMovingLowfreqIdentifiedTargetPercent : 100.0;
       if (in_view > 0) {
         checks.push_back(at_least(n, "LEDs fully in view identified",
-                                  100.0 * static_cast<double>(identified) / static_cast<double>(in_view), 100.0,
-                                  "%"));
+                                  100.0 * static_cast<double>(identified) / static_cast<double>(in_view),
+                                  identified_target, "%"));
+      }
+      if (r.spec.name == "moving-lowfreq") {
+        // "The lowest frequencies included": each LED by itself.
+        for (const evaluation::LedFrequencyScore& l : r.score.detections->per_led) {
+          if (l.fully_in_view == 0) continue;
+          char what[96];
+          std::snprintf(what, sizeof(what), "LED %u (%.0f Hz) fully in view identified", l.led_id, l.frequency_hz);
+          checks.push_back(at_least(n, what,
+                                    100.0 * static_cast<double>(l.fully_in_view_identified) /
+                                        static_cast<double>(l.fully_in_view),
+                                    kMovingLowfreqIdentifiedTargetPercent, "%"));
+        }
+      }
+      if (r.spec.name == "grid-harsh") {
+        const evaluation::ErrorStats& depth = r.score.detections->abs_depth_error_cm;
+        checks.push_back(at_most(n, "mean depth error (from the diameter)", depth.count > 0 ? depth.mean : kNoValue,
+                                 kGridHarshDepthTargetCm, "cm"));
       }
       checks.push_back(at_most(n, "frequency error median", median_hz, 5.0, "Hz"));
       checks.push_back(at_most(n, "frequency error p90", p90_hz, 10.0, "Hz"));
@@ -185,10 +213,10 @@ std::vector<TargetCheck> check_targets(const std::vector<EvalCaseResult>& result
 }
 
 std::string format_targets(const std::vector<TargetCheck>& checks) {
-  std::string out = "case          target                                      value        limit  result\n";
+  std::string out = "case            target                                          value        limit  result\n";
   char line[256];
   for (const TargetCheck& c : checks) {
-    std::snprintf(line, sizeof(line), "%-13s %-40s %10.3f %s %7.3f %-3s %s\n", c.case_name.c_str(), c.what.c_str(),
+    std::snprintf(line, sizeof(line), "%-15s %-44s %10.3f %s %7.3f %-3s %s\n", c.case_name.c_str(), c.what.c_str(),
                   c.value, c.comparison.c_str(), c.limit, c.unit.c_str(), c.pass ? "PASS" : "FAIL");
     out += line;
   }

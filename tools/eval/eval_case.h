@@ -56,7 +56,8 @@ Expected<EvalCaseResult> run_case(const EvalCase& spec, const EvalRunOptions& op
 Expected<evaluation::ErrorStats> explain_case_draws(const EvalCase& spec, const EvalRunOptions& options, int draws);
 
 // The standard set: grid (exact), grid with calibration errors, moving,
-// interference and fast-id; --quick makes each a fraction of the size.
+// interference, fast-id, moving-lowfreq and grid-harsh; --quick makes each a
+// fraction of the size.
 std::vector<EvalCase> standard_cases(bool quick);
 
 // A target of the issue, checked against one case's figures.
@@ -72,6 +73,14 @@ struct TargetCheck {
 
 // The issue's target for grid with calibration errors: mean horizontal error.
 inline constexpr double kGridCalibMeanTargetCm = 2.5;
+// Issue 12: moving at 0.5 m/s, 1.5-5 kHz (moving-lowfreq): every LED fully
+// in view identified in at least 99.5 % of frames, fixes mean at most 0.7 cm.
+inline constexpr double kMovingLowfreqIdentifiedTargetPercent = 99.5;
+inline constexpr double kMovingLowfreqMeanTargetCm = 0.7;
+// Issue 12: harsh imaging (grid-harsh): mean at most 1.0 cm horizontally and
+// at most 1 cm in depth (evaluation::DetectionScore::abs_depth_error_cm).
+inline constexpr double kGridHarshMeanTargetCm = 1.0;
+inline constexpr double kGridHarshDepthTargetCm = 1.0;
 
 // Results with one case name (draws of one case) are checked together:
 // grid-calib by the mean over its draws, detection counts summed.
