@@ -10,6 +10,7 @@ add_library(vlp_core
   light_blobs.cpp
   roi_extractor.cpp
   # server side: decoding and identifying them
+  tone_curve.cpp
   disc_fit.cpp
   stripe_period.cpp
   stripe_decoder.cpp

@@ -28,10 +28,18 @@ double crossing(const std::uint8_t* row, int below, int above, double level) {
   return below + t * (above - below);
 }
 
+// The same in light through `tone`.
+double light_crossing(const ToneCurve& tone, const std::uint8_t* row, int below, int above, double level) {
+  const double a = tone.at(row[below]), b = tone.at(row[above]);
+  const double t = (b == a) ? 0.5 : std::clamp((level - a) / (b - a), 0.0, 1.0);
+  return below + t * (above - below);
+}
+
 }  // namespace
 
 DiscEdges find_disc_edges(const GrayImageView& image, const Blob& blob, double background,
-                          double peak, const DiscEdgeOptions& options) {
+                          double peak, const DiscEdgeOptions& options, const ToneCurve* tone) {
+  if (tone != nullptr && tone->linear()) tone = nullptr;
   DiscEdges out;
   if (image.empty() || peak <= background) return out;
   const int y0 = std::max(blob.y_min, 0), y1 = std::min(blob.y_max, image.height_px - 1);
@@ -65,18 +73,28 @@ DiscEdges find_disc_edges(const GrayImageView& image, const Blob& blob, double b
     RowEdges e;
     e.y_px = y;
     e.clipped = plateau >= options.saturation_level;
-    int i = first;
-    while (i <= last && row[i] < half) ++i;
+    int i = first, j = last;
+    if (tone == nullptr) {
+      while (i <= last && row[i] < half) ++i;
+      while (j >= first && row[j] < half) --j;
+    } else {
+      double plateau_light = 0.0;
+      for (int x = p0; x <= p1; ++x) plateau_light += tone->at(row[x]);
+      plateau_light /= (p1 - p0 + 1);
+      const double half_light = 0.5 * (tone->at(background) + plateau_light);
+      while (i <= last && tone->at(row[i]) < half_light) ++i;
+      while (j >= first && tone->at(row[j]) < half_light) --j;
+      if (i > x_lo && i <= last) e.left_px = light_crossing(*tone, row, i - 1, i, half_light);
+      if (j < x_hi && j >= first) e.right_px = light_crossing(*tone, row, j + 1, j, half_light);
+    }
     if (i > x_lo && i <= last) {
-      e.left_px = crossing(row, i - 1, i, half);
+      if (tone == nullptr) e.left_px = crossing(row, i - 1, i, half);
       e.has_left = true;
     } else if (i == x_lo && x_lo == 0) {
       out.touches_border = true;
     }
-    int j = last;
-    while (j >= first && row[j] < half) --j;
     if (j < x_hi && j >= first) {
-      e.right_px = crossing(row, j + 1, j, half);
+      if (tone == nullptr) e.right_px = crossing(row, j + 1, j, half);
       e.has_right = true;
     } else if (j == x_hi && x_hi == image.width_px - 1) {
       out.touches_border = true;

@@ -18,6 +18,7 @@
 #include "core/expected.h"
 #include "core/image.h"
 #include "core/light_blobs.h"
+#include "core/tone_curve.h"
 
 namespace vlp {
 
@@ -47,8 +48,12 @@ struct DiscEdges {
 
 // Left/right half-plateau crossings of the rows of `blob` in `image`.
 // `background` is the level outside the disc, `peak` the brightest plateau.
+// With a non-linear `tone`, half-way is taken in light, not in values: the
+// crossing of the light half-way between background and plateau, which for
+// a symmetric blur is the true edge (tone_curve.h). Rows are chosen by
+// their values either way.
 DiscEdges find_disc_edges(const GrayImageView& image, const Blob& blob, double background,
-                          double peak, const DiscEdgeOptions& options = {});
+                          double peak, const DiscEdgeOptions& options = {}, const ToneCurve* tone = nullptr);
 
 struct CircleFit {
   double cx_px = 0.0;

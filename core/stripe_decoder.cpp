@@ -9,6 +9,7 @@
 #include "core/light_blobs.h"
 #include "core/pixel_kernels.h"
 #include "core/stripe_period.h"
+#include "core/tone_curve.h"
 
 namespace vlp {
 namespace {
@@ -138,6 +139,40 @@ bool within_crop(const Detection& d, const Roi& roi) {
   return std::isfinite(d.u_px) && std::isfinite(d.v_px) && d.u_px >= roi.x_px &&
          d.u_px <= roi.x_px + roi.width_px - 1 && d.v_px >= roi.y_px && d.v_px <= roi.y_px + roi.height_px - 1 &&
          d.diameter_px > 0.0 && d.diameter_px <= std::max(roi.width_px, roi.height_px);
+}
+
+// Harsh imaging: through a gamma-encoded output the half-plateau crossings
+// lie outside the true edges and the disc looks too large (2 % at gamma
+// 2.2 and a 1.8 px PSF: the LED 5 cm too near at 2.5 m). Measure the curve
+// on the stripes and, if it is not linear, fit the edges again half-way in
+// light (tone_curve.h). Leaves `d` as it is when the curve cannot be seen
+// or the refit fails.
+void correct_for_tone(const GrayImageView& crop, const Blob& blob, double background, double peak,
+                      const CircleFit& fit, double period_rows, const Roi& roi, const StripeDecoderConfig& config,
+                      Detection& d) {
+  if (!config.correct_tone) return;
+  // Chords kept clear of the edge's blur (3 sigma of a 2 px PSF), whose
+  // dimming is no part of the stripes.
+  constexpr double kToneMarginPx = 6.0;
+  const RowProfile profile = chord_row_profile(crop, fit.cx_px, fit.cy_px, fit.radius_px, kToneMarginPx);
+  const Expected<ToneEstimate> tone = estimate_tone_gamma(profile, period_rows);
+  if (!tone || std::abs(tone->gamma - 1.0) < config.min_tone_gamma_departure) return;
+  const ToneCurve curve(tone->gamma);
+  const DiscEdges edges = find_disc_edges(crop, blob, background, peak, {}, &curve);
+  const Expected<CircleFit> refit = fit_circle(edges.points);
+  if (!refit || !circle_within_crop(*refit, crop)) return;
+  const CircleFit& f = *refit;
+  const double clearance = config.cut_off_tolerance_px;
+  if (f.cx_px - f.radius_px < clearance || f.cy_px - f.radius_px < clearance ||
+      f.cx_px + f.radius_px > crop.width_px - 1 - clearance || f.cy_px + f.radius_px > crop.height_px - 1 - clearance)
+    return;
+  d.u_px = roi.x_px + f.cx_px;
+  d.v_px = roi.y_px + f.cy_px;
+  d.diameter_px = 2.0 * f.radius_px;
+  d.centre_sigma_px =
+      std::max(config.min_centre_sigma_px, std::sqrt(std::max(f.covariance(0, 0), f.covariance(1, 1))));
+  d.diameter_sigma_px = std::max({d.diameter_sigma_px, config.min_diameter_sigma_px,
+                                  2.0 * std::sqrt(std::max(f.covariance(2, 2), 0.0))});
 }
 
 Detection decode_light(const GrayImageView& crop, const Blob& blob, double background,
@@ -282,6 +317,7 @@ Detection decode_light(const GrayImageView& crop, const Blob& blob, double backg
     return d;
   }
 
+  correct_for_tone(crop, blob, background, peak, fit, p.period_rows, roi, config, d);
   d.kind = LightKind::kModulated;
   d.period_rows = p.period_rows;
   const double period_sigma =

@@ -5,7 +5,9 @@
 // Pipeline per crop: background (median of the crop's border) and peak;
 // bright blobs with the stripe bands of one disc merged (light_blobs.h);
 // per blob the sub-pixel disc fit (disc_fit.h), the chord-normalised row
-// profile and its period (stripe_period.h); classification.
+// profile and its period (stripe_period.h); classification; for a
+// modulated disc, the tone curve measured on its stripes and, when the
+// output is not linear, the edges fitted again in light (tone_curve.h).
 //
 // Kinds (decided here, documented for the consumers):
 //  - kTooSmall: diameter below min_diameter_px, fewer than min_periods
@@ -65,6 +67,11 @@ struct StripeDecoderConfig {
   double max_aspect_ratio = 1.6;              // blob box, not cut off
   double max_circle_residual_fraction = 0.05; // rms residual / radius
   int max_stripe_gap_rows = 24;  // dark gap between bands of one disc
+  // Measure the tone curve on each modulated disc and fit its edges in
+  // light when the output is not linear (tone_curve.h); gammas within
+  // min_tone_gamma_departure of 1 are taken as a linear output.
+  bool correct_tone = true;
+  double min_tone_gamma_departure = 0.1;
   // Floors under the statistical sigmas: model error the residuals miss.
   double min_centre_sigma_px = 0.03;
   double min_diameter_sigma_px = 0.06;

@@ -4,6 +4,8 @@
 
 #include <benchmark/benchmark.h>
 
+#include <cmath>
+
 #include "core/led_identifier.h"
 #include "core/stripe_decoder.h"
 #include "tests/core/synthetic_disc.h"
@@ -46,6 +48,30 @@ void BM_DecodeCrop160(benchmark::State& state) {
   state.counters["frequency_hz"] = f;
 }
 BENCHMARK(BM_DecodeCrop160)->Arg(1565)->Arg(2869)->Arg(4919)->Unit(benchmark::kMicrosecond);
+
+// The same without measuring the tone curve (StripeDecoderConfig::
+// correct_tone), and on a gamma-2.2 encoded crop (where the curve is
+// searched for and the edges fitted twice): what harsh imaging costs.
+void BM_DecodeCrop160Tone(benchmark::State& state) {
+  const bool correct_tone = state.range(0) != 0;
+  const bool gamma_encoded = state.range(1) != 0;
+  vlp::GrayImage image = crop(2869.0);
+  if (gamma_encoded) {
+    for (auto& v : image.pixels) v = static_cast<std::uint8_t>(std::lround(255.0 * std::pow(v / 255.0, 1.0 / 2.2)));
+  }
+  const vlp::Roi roi{1000 - kCropPx / 2, 700 - kCropPx / 2, kCropPx, kCropPx};
+  const vlp::CameraModel cam = camera();
+  vlp::StripeDecoderConfig config;
+  config.correct_tone = correct_tone;
+  double d = 0.0;
+  for (auto _ : state) {
+    auto detections = vlp::decode_crop(image.view(), roi, cam, config);
+    benchmark::DoNotOptimize(detections);
+    d = detections.ok() && !detections->empty() ? detections->front().diameter_px : 0.0;
+  }
+  state.counters["diameter_px"] = d;
+}
+BENCHMARK(BM_DecodeCrop160Tone)->Args({0, 0})->Args({1, 0})->Args({0, 1})->Args({1, 1})->Unit(benchmark::kMicrosecond);
 
 void BM_IdentifyInThousandLedMap(benchmark::State& state) {
   vlp::LedMap map;
