@@ -19,6 +19,7 @@ set(vlp_sim_sources
   scenario_fast_id.cpp
   scenario_moving_lowfreq.cpp
   scenario_survey.cpp
+  scenario_real_leds.cpp
   simulation.cpp
   recording_output.cpp
 )
