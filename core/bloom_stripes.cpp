@@ -104,9 +104,15 @@ std::optional<Detection> decode_bloom(const GrayImageView& crop, const Blob& cor
   d.diameter_sigma_px = d.diameter_px;  // no depth from a halo's size (see the header)
   d.confidence = 0.0;
 
+  // The halo path keeps asking for two periods across the halo: the disc
+  // path's reading of 1.5 (StripeDecoderConfig::min_periods) rests on checks
+  // it applies itself (stripe edges, depth, periodicity under two periods)
+  // that were never measured on halos.
+  constexpr double kMinHaloPeriods = 2.0;
+  const double min_periods = std::max(config.min_periods, kMinHaloPeriods);
   PeriodConfig period_config;
   period_config.min_period_rows = config.min_period_rows;
-  period_config.min_periods = config.min_periods;
+  period_config.min_periods = min_periods;
   RowProfile raw;
   raw.row_offset = y_first;
   raw.value = p;
@@ -138,13 +144,17 @@ std::optional<Detection> decode_bloom(const GrayImageView& crop, const Blob& cor
     return d;
   }
   const PeriodEstimate& est = *period;
+  // And the period must agree with the stripes' own edges (stripe_period.h):
+  // a uniform disc of 1.2 periods, which the disc path refuses, is read here
+  // as a halo, and its fit can settle anywhere (1633-1688 Hz, 4444 Hz for a
+  // 1500 Hz LED).
   const bool periodic = est.period_rows >= config.min_period_rows && est.periodicity >= config.min_periodicity &&
-                        est.modulation_depth >= config.min_modulation_depth;
+                        est.modulation_depth >= config.min_modulation_depth && est.transitions_agree;
   if (!periodic) {
     d.confidence = 0.0;
     return d;
   }
-  if (h.height() < config.min_periods * est.period_rows) {
+  if (h.height() < min_periods * est.period_rows) {
     d.kind = LightKind::kTooSmall;
     return d;
   }
