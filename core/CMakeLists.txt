@@ -11,6 +11,7 @@ add_library(vlp_core
   light_bloom.cpp
   roi_extractor.cpp
   # server side: decoding and identifying them
+  tone_curve.cpp
   disc_fit.cpp
   stripe_period.cpp
   stripe_decoder.cpp

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 
 #include <Eigen/Cholesky>
@@ -27,10 +28,18 @@ double crossing(const std::uint8_t* row, int below, int above, double level) {
   return below + t * (above - below);
 }
 
+// The same in light through `tone`.
+double light_crossing(const ToneCurve& tone, const std::uint8_t* row, int below, int above, double level) {
+  const double a = tone.at(row[below]), b = tone.at(row[above]);
+  const double t = (b == a) ? 0.5 : std::clamp((level - a) / (b - a), 0.0, 1.0);
+  return below + t * (above - below);
+}
+
 }  // namespace
 
 DiscEdges find_disc_edges(const GrayImageView& image, const Blob& blob, double background,
-                          double peak, const DiscEdgeOptions& options) {
+                          double peak, const DiscEdgeOptions& options, const ToneCurve* tone) {
+  if (tone != nullptr && tone->linear()) tone = nullptr;
   DiscEdges out;
   if (image.empty() || peak <= background) return out;
   const int y0 = std::max(blob.y_min, 0), y1 = std::min(blob.y_max, image.height_px - 1);
@@ -64,18 +73,28 @@ DiscEdges find_disc_edges(const GrayImageView& image, const Blob& blob, double b
     RowEdges e;
     e.y_px = y;
     e.clipped = plateau >= options.saturation_level;
-    int i = first;
-    while (i <= last && row[i] < half) ++i;
+    int i = first, j = last;
+    if (tone == nullptr) {
+      while (i <= last && row[i] < half) ++i;
+      while (j >= first && row[j] < half) --j;
+    } else {
+      double plateau_light = 0.0;
+      for (int x = p0; x <= p1; ++x) plateau_light += tone->at(row[x]);
+      plateau_light /= (p1 - p0 + 1);
+      const double half_light = 0.5 * (tone->at(background) + plateau_light);
+      while (i <= last && tone->at(row[i]) < half_light) ++i;
+      while (j >= first && tone->at(row[j]) < half_light) --j;
+      if (i > x_lo && i <= last) e.left_px = light_crossing(*tone, row, i - 1, i, half_light);
+      if (j < x_hi && j >= first) e.right_px = light_crossing(*tone, row, j + 1, j, half_light);
+    }
     if (i > x_lo && i <= last) {
-      e.left_px = crossing(row, i - 1, i, half);
+      if (tone == nullptr) e.left_px = crossing(row, i - 1, i, half);
       e.has_left = true;
     } else if (i == x_lo && x_lo == 0) {
       out.touches_border = true;
     }
-    int j = last;
-    while (j >= first && row[j] < half) --j;
     if (j < x_hi && j >= first) {
-      e.right_px = crossing(row, j + 1, j, half);
+      if (tone == nullptr) e.right_px = crossing(row, j + 1, j, half);
       e.has_right = true;
     } else if (j == x_hi && x_hi == image.width_px - 1) {
       out.touches_border = true;
@@ -111,6 +130,8 @@ Expected<CircleFit> fit_circle(std::span<const Eigen::Vector2d> points) {
     mean += p;
   }
   mean /= n;
+  double spread = 0.0;  // farthest point from the mean
+  for (const Eigen::Vector2d& p : points) spread = std::max(spread, (p - mean).norm());
 
   // Kasa: minimise sum (x^2 + y^2 + D x + E y + F)^2 about the mean, which
   // keeps the normal equations well conditioned.
@@ -150,7 +171,8 @@ Expected<CircleFit> fit_circle(std::span<const Eigen::Vector2d> points) {
   constexpr double kStepTolerancePx = 1e-6;
   Eigen::Matrix3d jtj = Eigen::Matrix3d::Zero();
   double sum_sq = 0.0;
-  for (int iter = 0; iter < kMaxIterations; ++iter) {
+  double last_step_px = std::numeric_limits<double>::infinity();
+  for (int iter = 0; iter < kMaxIterations && !(last_step_px < kStepTolerancePx); ++iter) {
     jtj.setZero();
     Eigen::Vector3d jtr = Eigen::Vector3d::Zero();
     sum_sq = 0.0;
@@ -183,10 +205,27 @@ Expected<CircleFit> fit_circle(std::span<const Eigen::Vector2d> points) {
     }
     c += step.head<2>();
     r += step.z();
-    if (step.norm() < kStepTolerancePx) break;
+    last_step_px = step.norm();
   }
   if (!(r > 0.0) || !c.allFinite()) {
     return make_error(ErrorCode::kNoSolution, "circle fit: no positive radius");
+  }
+  // Still stepping this far at the last iteration (or stopped by a singular
+  // system): the fit wandered, as on points that lie on no circle (the two
+  // sides of a strip light), and its centre means nothing.
+  constexpr double kMaxFinalStepPx = 1e-3;
+  if (!(last_step_px <= kMaxFinalStepPx)) {
+    return make_error(ErrorCode::kNoSolution, "circle fit: geometric refinement did not converge in " +
+                                                  std::to_string(kMaxIterations) + " steps (last step " +
+                                                  std::to_string(last_step_px) + " px)");
+  }
+  // Points on an arc this flat (or on two near-parallel lines) fix no
+  // circle: the radius runs off far beyond the points themselves. An arc of
+  // a few degrees is no disc edge either.
+  constexpr double kMaxRadiusPerSpread = 50.0;
+  if (r > kMaxRadiusPerSpread * std::max(spread, 1.0)) {
+    return make_error(ErrorCode::kNoSolution, "circle fit: radius " + std::to_string(r) + " px for points within " +
+                                                  std::to_string(spread) + " px (nearly collinear)");
   }
 
   CircleFit fit;

@@ -18,6 +18,7 @@
 #include "core/expected.h"
 #include "core/image.h"
 #include "core/light_blobs.h"
+#include "core/tone_curve.h"
 
 namespace vlp {
 
@@ -47,8 +48,12 @@ struct DiscEdges {
 
 // Left/right half-plateau crossings of the rows of `blob` in `image`.
 // `background` is the level outside the disc, `peak` the brightest plateau.
+// With a non-linear `tone`, half-way is taken in light, not in values: the
+// crossing of the light half-way between background and plateau, which for
+// a symmetric blur is the true edge (tone_curve.h). Rows are chosen by
+// their values either way.
 DiscEdges find_disc_edges(const GrayImageView& image, const Blob& blob, double background,
-                          double peak, const DiscEdgeOptions& options = {});
+                          double peak, const DiscEdgeOptions& options = {}, const ToneCurve* tone = nullptr);
 
 struct CircleFit {
   double cx_px = 0.0;
@@ -63,7 +68,10 @@ struct CircleFit {
 // Algebraic then geometric least-squares circle through `points`. Fails
 // with kInvalidArgument for fewer than kMinCircleFitPoints or more than
 // kMaxCircleFitPoints points, non-finite values, and kNoSolution when the
-// points are collinear or the fit does not converge.
+// points are collinear, the geometric refinement does not converge, or the
+// radius exceeds 50 times the points' spread about their mean (an arc too
+// flat to fix a circle, or two near-parallel lines such as a strip light's
+// sides): whatever it returns is a circle the points really describe.
 Expected<CircleFit> fit_circle(std::span<const Eigen::Vector2d> points);
 
 }  // namespace vlp

@@ -48,7 +48,7 @@ Status validate(const ScenarioSpec& spec) {
 }
 
 std::vector<std::string> scenario_names() {
-  return {"grid", "moving", "interference", "fast-id", "survey", "bloom", "bulb"};
+  return {"grid", "moving", "interference", "fast-id", "survey", "bloom", "bulb", "moving-lowfreq", "grid-harsh"};
 }
 
 Expected<ScenarioSpec> make_scenario(std::string_view name, const ScenarioOptions& options) {
@@ -59,6 +59,8 @@ Expected<ScenarioSpec> make_scenario(std::string_view name, const ScenarioOption
   if (name == "survey") return make_survey_scenario(options);
   if (name == "bloom") return make_bloom_scenario(options);
   if (name == "bulb") return make_bulb_scenario(options);
+  if (name == "moving-lowfreq") return make_moving_lowfreq_scenario(options);
+  if (name == "grid-harsh") return make_grid_harsh_scenario(options);
   std::string known;
   for (const auto& n : scenario_names()) known += (known.empty() ? "" : ", ") + n;
   return make_error(ErrorCode::kNotFound, "unknown scenario '" + std::string(name) + "' (known: " + known + ")");

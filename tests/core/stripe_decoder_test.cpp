@@ -77,6 +77,49 @@ TEST(StripePeriod, PureSinusoidProfileGivesItsPeriod) {
   }
 }
 
+// A 50 %-duty LED's rows (exact partial exposure, 40 us at 20 us a row)
+// over `span` rows of a `period`-row wave starting at `phase` of it.
+RowProfile square_wave_profile(double period, int span, double phase) {
+  RowProfile p;
+  const double line_s = 20e-6, f = 1.0 / (period * line_s);
+  for (int i = 0; i < span; ++i) {
+    p.value.push_back(180.0 * testing::on_fraction((i + phase * period) * line_s, 40e-6, f));
+    p.weight.push_back(50.0);
+  }
+  return p;
+}
+
+// Issue 12's low frequencies: over 1.6-2.2 periods the edges give the
+// period exactly and the fit agrees with them to within a few per cent,
+// whatever the phase.
+TEST(StripePeriod, FewPeriodsAgreeWithTheStripesEdges) {
+  const double period = 33.3;
+  for (const double periods : {1.65, 1.8, 2.0, 2.2}) {
+    for (int k = 0; k < 16; ++k) {
+      const RowProfile p = square_wave_profile(period, static_cast<int>(periods * period), k / 16.0);
+      const Expected<PeriodEstimate> e = estimate_period(p);
+      ASSERT_TRUE(e.ok()) << e.error().message;
+      ASSERT_GE(e->transitions, 3) << periods << " periods, phase " << k;
+      EXPECT_NEAR(e->transition_period_rows, period, 0.005 * period) << periods << " periods, phase " << k;
+      EXPECT_TRUE(e->transitions_agree) << periods << " periods, phase " << k << ": " << e->period_rows;
+      EXPECT_NEAR(e->period_rows, period, kMaxTransitionMismatchFewPeriods * period) << periods << ", " << k;
+    }
+  }
+}
+
+// Over 1.35 periods the fit settles up to 25 % short of the period: that
+// must never come out as an agreed period.
+TEST(StripePeriod, UnderOneAndAHalfPeriodsNoPeriodIsAgreed) {
+  const double period = 33.3;
+  for (int k = 0; k < 32; ++k) {
+    const Expected<PeriodEstimate> e = estimate_period(square_wave_profile(period, 45, k / 32.0));
+    if (!e.ok()) continue;
+    if (e->transitions_agree) {
+      EXPECT_NEAR(e->period_rows, period, kMaxTransitionMismatchFewPeriods * period) << "phase " << k;
+    }
+  }
+}
+
 TEST(StripePeriod, FlatProfileIsNotPeriodic) {
   RowProfile p;
   std::mt19937 rng(3);
@@ -120,6 +163,42 @@ TEST(CircleFit, RejectsTooFewAndCollinearPoints) {
   EXPECT_EQ(fit_circle(pts).error().code, ErrorCode::kInvalidArgument);
   for (int i = 3; i < 10; ++i) pts.emplace_back(i, i);
   EXPECT_FALSE(fit_circle(pts).ok());
+}
+
+// The rows' edges of a strip light cut by the image corner: two parallel,
+// slanted lines with sub-pixel noise. The circle through them runs off to
+// millions of pixels (issue 12: v = -4.79e6 px); that is no circle.
+TEST(CircleFit, TwoParallelLinesAreNoCircle) {
+  std::mt19937 rng(3);
+  std::normal_distribution<double> noise(0.0, 0.05);
+  std::vector<Eigen::Vector2d> pts;
+  for (int y = 0; y < 40; ++y) {
+    const double left = 220.0 - 4.4 * y;  // about 13 degrees from the rows
+    pts.emplace_back(left + noise(rng), y);
+    pts.emplace_back(left + 30.0 + noise(rng), y);
+  }
+  const Expected<CircleFit> f = fit_circle(pts);
+  ASSERT_FALSE(f.ok()) << "circle at (" << f->cx_px << ", " << f->cy_px << ") radius " << f->radius_px;
+  EXPECT_EQ(f.error().code, ErrorCode::kNoSolution);
+}
+
+// A 2-degree arc of a 5000 px circle: the points fix no radius to speak of.
+TEST(CircleFit, ArcTooFlatForItsRadiusIsRefused) {
+  std::vector<Eigen::Vector2d> pts;
+  for (int i = 0; i < 30; ++i) {
+    const double a = (-1.0 + 2.0 * i / 29.0) * std::numbers::pi / 180.0;
+    pts.emplace_back(5000.0 * std::sin(a), 5000.0 * (1.0 - std::cos(a)));
+  }
+  EXPECT_FALSE(fit_circle(pts).ok());
+  // A quarter of a 60 px disc's edge is still a circle.
+  pts.clear();
+  for (int i = 0; i < 30; ++i) {
+    const double a = 0.5 * std::numbers::pi * i / 29.0;
+    pts.emplace_back(30.0 * std::cos(a), 30.0 * std::sin(a));
+  }
+  const Expected<CircleFit> f = fit_circle(pts);
+  ASSERT_TRUE(f.ok()) << f.error().message;
+  EXPECT_NEAR(f->radius_px, 30.0, 1e-9);
 }
 
 // A 100-160 px disc with blur and noise: centre and diameter against truth,
@@ -264,6 +343,107 @@ TEST(StripeDecoder, DiscCutByTheCropIsCutOffWithoutFrequency) {
   EXPECT_GE(r.detections[0].diameter_sigma_px, 10.0);
 }
 
+// An unmodulated strip light at `angle_rad` to the rows through (x, y) of
+// the sensor, `width` px across and endless along, added to `img` (a
+// window at (x0, y0)) with a soft edge.
+void add_slanted_strip(GrayImage& img, int x0, int y0, double x, double y, double angle_rad, double width,
+                       double amplitude) {
+  const double nx = -std::sin(angle_rad), ny = std::cos(angle_rad);
+  for (int r = 0; r < img.height_px; ++r) {
+    for (int c = 0; c < img.width_px; ++c) {
+      const double across = std::abs((x0 + c - x) * nx + (y0 + r - y) * ny);
+      const double v = img.at(c, r) + amplitude * testing::soft_coverage(across - 0.5 * width, 0.8);
+      img.pixels[static_cast<std::size_t>(r) * static_cast<std::size_t>(img.width_px) + static_cast<std::size_t>(c)] =
+          static_cast<std::uint8_t>(std::clamp(std::lround(v), 0L, 255L));
+    }
+  }
+}
+
+// Every detection is a point of its crop (so of the sensor) with a diameter
+// no larger than the crop, whatever the pixels.
+void expect_within_crop(const std::vector<Detection>& detections, const Roi& roi) {
+  for (const Detection& d : detections) {
+    EXPECT_TRUE(std::isfinite(d.u_px) && std::isfinite(d.v_px)) << d.u_px << ", " << d.v_px;
+    EXPECT_GE(d.u_px, roi.x_px);
+    EXPECT_LE(d.u_px, roi.x_px + roi.width_px - 1);
+    EXPECT_GE(d.v_px, roi.y_px);
+    EXPECT_LE(d.v_px, roi.y_px + roi.height_px - 1);
+    EXPECT_GT(d.diameter_px, 0.0);
+    EXPECT_LE(d.diameter_px, std::max(roi.width_px, roi.height_px));
+  }
+}
+
+// Issue 12's edge-strip-moving frame: a strip across the sensor's top-left
+// corner and an LED fully in view in one full frame. The strip is a light
+// without an id inside the image; the LED is decoded as if alone.
+TEST(StripeDecoder, StripCutByTheSensorCornerIsNoLedAndCostsTheLedNothing) {
+  SyntheticScene s;
+  s.sensor_width_px = 640;
+  s.sensor_height_px = 512;
+  s.line_time_s = 20e-6;
+  s.exposure_s = 40e-6;
+  s.blur_sigma_px = 1.0;
+  s.noise_sigma = 1.0;
+  s.background = 5.0;
+  s.discs.push_back(SyntheticDisc{300.3, 320.6, 70.0, 2000.0, 0.1e-4, 180.0});
+  for (const double angle_deg : {-8.0, -13.0, -20.0, -35.0, -60.0}) {
+    GrayImage img = testing::render(s, 0, 0, s.sensor_width_px, s.sensor_height_px);
+    add_slanted_strip(img, 0, 0, 60.0, 12.0, angle_deg * std::numbers::pi / 180.0, 14.0, 150.0);
+    const Roi roi{0, 0, s.sensor_width_px, s.sensor_height_px};
+    const Expected<std::vector<Detection>> r = decode_crop(img.view(), roi, camera_for(s));
+    ASSERT_TRUE(r.ok()) << r.error().message;
+    expect_within_crop(*r, roi);
+    int leds = 0;
+    for (const Detection& d : *r) {
+      if (d.kind != LightKind::kModulated) continue;
+      ++leds;
+      EXPECT_NEAR(d.frequency_hz, 2000.0, 10.0) << angle_deg;
+      EXPECT_NEAR(d.u_px, 300.3, 0.2) << angle_deg;
+      EXPECT_NEAR(d.v_px, 320.6, 0.2) << angle_deg;
+      EXPECT_NEAR(d.diameter_px, 70.0, 0.4) << angle_deg;
+    }
+    EXPECT_EQ(leds, 1) << angle_deg;
+    EXPECT_EQ(r->size(), 2u) << angle_deg;  // the strip is reported, without a frequency
+  }
+}
+
+// Strips at any angle and place across a crop's sides, each with a disc cut
+// by the crop: never a detection outside the crop, never a frequency for a
+// light the crop cuts.
+TEST(StripeDecoder, LightsCutByTheCropStayInsideItWithoutFrequency) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> uni(0.0, 1.0);
+  for (int trial = 0; trial < 60; ++trial) {
+    SyntheticScene s;
+    s.blur_sigma_px = 1.0;
+    s.noise_sigma = 2.0;
+    const int x0 = 400, y0 = 300, w = 120 + trial % 80, h = 100 + (trial * 13) % 90;
+    // A disc centred anywhere within a radius of the crop's sides.
+    const double d = 40.0 + 100.0 * uni(rng);
+    const int side = trial % 4;
+    const double along = uni(rng);
+    const double depth = (uni(rng) - 0.5) * d;
+    const double cx = side == 0 ? x0 + depth : side == 1 ? x0 + w - 1 - depth : x0 + along * w;
+    const double cy = side == 2 ? y0 + depth : side == 3 ? y0 + h - 1 - depth : y0 + along * h;
+    s.discs.push_back(SyntheticDisc{cx, cy, d, 2025.8, 1e-4 * uni(rng), 180.0});
+    GrayImage img = testing::render(s, x0, y0, w, h);
+    add_slanted_strip(img, x0, y0, x0 + w * uni(rng), y0 + (uni(rng) < 0.5 ? 0.0 : h - 1.0),
+                      std::numbers::pi * uni(rng), 4.0 + 30.0 * uni(rng), 120.0 + 100.0 * uni(rng));
+    const Roi roi{x0, y0, w, h};
+    const Expected<std::vector<Detection>> r = decode_crop(img.view(), roi, camera_for(s));
+    ASSERT_TRUE(r.ok()) << r.error().message;
+    expect_within_crop(*r, roi);
+    for (const Detection& det : *r) {
+      // Only a whole disc may carry a frequency; the disc here is cut.
+      const bool whole = cx - 0.5 * d >= x0 + 2 && cx + 0.5 * d <= x0 + w - 3 && cy - 0.5 * d >= y0 + 2 &&
+                         cy + 0.5 * d <= y0 + h - 3;
+      if (!whole) {
+        EXPECT_NE(det.kind, LightKind::kModulated) << "trial " << trial << " at " << det.u_px << ", " << det.v_px;
+      }
+    }
+  }
+}
+
 TEST(StripeDecoder, DiscAtTheSensorEdgeIsCutOff) {
   const SyntheticScene s = one_disc(40.0, 1480.0, 120.0, 2869.9);  // also past the bottom
   const Decoded r = render_and_decode(s, 0, 1400, 120, 136);
@@ -285,6 +465,51 @@ TEST(StripeDecoder, DiscWithTooFewStripesIsTooSmall) {
   const Decoded r = render_and_decode(s, 270, 270, 60, 60);
   ASSERT_EQ(r.detections.size(), 1u);
   EXPECT_EQ(r.detections[0].kind, LightKind::kTooSmall);
+}
+
+// A disc spanning 1.7-2 periods (issue 12: 1665 Hz and 2000 Hz LEDs were
+// missed; the decoder asked for two periods) is read within 1 %; a disc
+// spanning 1.2 periods is not read at all rather than misread.
+TEST(StripeDecoder, DiscsOfFewPeriodsAreReadOrRefusedNeverMisread) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> uni(0.0, 1.0);
+  int read = 0;
+  for (int trial = 0; trial < 24; ++trial) {
+    SyntheticScene s;
+    s.line_time_s = 25e-6;
+    s.exposure_s = 40e-6;
+    s.blur_sigma_px = 0.8;
+    s.noise_sigma = 1.0;
+    const double f = trial % 2 == 0 ? 1665.0 : 2000.0;  // 24 and 20 rows
+    const double period_rows = 1.0 / (f * s.line_time_s);
+    const double periods = 1.7 + 0.3 * uni(rng);
+    const double d = periods * period_rows + 5.0;  // the profile spans d - 5 rows
+    s.discs.push_back(SyntheticDisc{300.0 + uni(rng), 300.0 + uni(rng), d, f, uni(rng) / f, 180.0});
+    const int side = static_cast<int>(d) + 30;
+    const Decoded r = render_and_decode(s, 300 - side / 2, 300 - side / 2, side, side);
+    ASSERT_EQ(r.detections.size(), 1u) << "trial " << trial;
+    const Detection& det = r.detections[0];
+    EXPECT_EQ(det.kind, LightKind::kModulated) << "trial " << trial << ": " << periods << " periods";
+    if (det.kind == LightKind::kModulated) {
+      ++read;
+      EXPECT_NEAR(det.frequency_hz, f, 0.01 * f) << "trial " << trial;
+    }
+  }
+  EXPECT_EQ(read, 24);
+  for (int trial = 0; trial < 16; ++trial) {
+    SyntheticScene s;
+    s.line_time_s = 20e-6;
+    s.exposure_s = 40e-6;
+    s.noise_sigma = 1.0;
+    const double f = 1500.0;  // 33.3 rows: a 45 px disc spans 1.2 periods
+    s.discs.push_back(SyntheticDisc{300.0 + uni(rng), 300.0 + uni(rng), 45.0, f, uni(rng) / f, 180.0});
+    const Decoded r = render_and_decode(s, 260, 260, 80, 80);
+    for (const Detection& det : r.detections) {
+      if (det.kind == LightKind::kModulated) {
+        EXPECT_NEAR(det.frequency_hz, f, 0.03 * f) << "trial " << trial;
+      }
+    }
+  }
 }
 
 TEST(StripeDecoder, TwoLightsInOneCropAreBothDecoded) {
@@ -384,6 +609,7 @@ TEST(StripeDecoder, AnyPixelsDecodeWithoutCrashing) {
     const Expected<std::vector<Detection>> r = decode_crop(img.view(), Roi{0, 0, w, h}, camera);
     ASSERT_TRUE(r.ok()) << r.error().message;
     EXPECT_LE(r->size(), static_cast<std::size_t>(kMaxLightsPerCrop));
+    expect_within_crop(*r, Roi{0, 0, w, h});
     for (const Detection& d : *r) {
       EXPECT_TRUE(std::isfinite(d.u_px) && std::isfinite(d.v_px) && std::isfinite(d.diameter_px));
       EXPECT_GE(d.confidence, 0.0);
