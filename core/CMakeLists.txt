@@ -15,6 +15,7 @@ add_library(vlp_core
   stripe_period.cpp
   stripe_decoder.cpp
   bloom_stripes.cpp
+  halo_rows.cpp
   led_identifier.cpp
   frame_decoder.cpp
   # solving and tracking

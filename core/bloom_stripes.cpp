@@ -4,6 +4,7 @@
 #include <cmath>
 #include <vector>
 
+#include "core/halo_rows.h"
 #include "core/light_bloom.h"
 #include "core/pixel_kernels.h"
 #include "core/stripe_period.h"
@@ -117,10 +118,17 @@ std::optional<Detection> decode_bloom(const GrayImageView& crop, const Blob& cor
     return d;
   }
 
-  // The envelope E(y): two passes of a one-period box take the stripes out.
+  // The envelope E(y): two passes of a one-period box take most of the
+  // stripes out; enough for the centre's row and to start the fit of the
+  // rows' levels (core/halo_rows.h), not to divide the stripes out.
   const std::vector<double> envelope = box_filter(box_filter(p, first->period_rows), first->period_rows);
   const double envelope_max = *std::max_element(envelope.begin(), envelope.end());
   if (!(envelope_max > 0.0)) return d;
+  const std::optional<double> u = half_maximum_midpoint(c);
+  const std::optional<double> v = half_maximum_midpoint(envelope);
+  if (!u || !v) return d;
+  // The row sums over their envelope: they stand in for the rows' levels
+  // where those are not trusted (below).
   RowProfile flat;
   flat.row_offset = y_first;
   flat.value.assign(p.size(), 0.0);
@@ -132,7 +140,22 @@ std::optional<Detection> decode_bloom(const GrayImageView& crop, const Blob& cor
     // Row noise is about constant, so the flattened row's variance goes as 1 / E^2.
     flat.weight[i] = (e / envelope_max) * (e / envelope_max);
   }
-  const Expected<PeriodEstimate> period = estimate_period(flat, period_config);
+  const Blob region{h.x_min, y_first, h.x_max, y_first + rows - 1, 0};
+  HaloRowsConfig rows_config;
+  rows_config.min_weight_fraction = bloom.min_envelope_fraction;
+  const RowProfile levels =
+      halo_row_levels(crop, region, background, h.x_min + *u, y_first + *v, rows_config);
+  Expected<PeriodEstimate> period = make_error(ErrorCode::kNoSolution, "no halo rows");
+  if (!levels.value.empty()) period = estimate_period(levels, period_config);
+  // The levels assume a radially symmetric halo. Where a flare breaks that
+  // (an LED far off axis, an oblique view), rows the model misreads can
+  // make their period a multiple of the stripes'. The row sums' own period
+  // is the right harmonic, a few per cent off at most: a period that is no
+  // refinement of it is not trusted, and the flattened row sums are read
+  // instead (biased by up to ~2 %, see core/halo_rows.h).
+  constexpr double kMaxPeriodRefinement = 0.2;
+  const bool refines = period && std::abs(period->period_rows / first->period_rows - 1.0) <= kMaxPeriodRefinement;
+  if (!refines) period = estimate_period(flat, period_config);
   if (!period) {
     d.kind = LightKind::kTooSmall;
     return d;
@@ -149,9 +172,6 @@ std::optional<Detection> decode_bloom(const GrayImageView& crop, const Blob& cor
     return d;
   }
 
-  const std::optional<double> u = half_maximum_midpoint(c);
-  const std::optional<double> v = half_maximum_midpoint(envelope);
-  if (!u || !v) return d;
   d.u_px = roi.x_px + h.x_min + *u;
   d.v_px = roi.y_px + y_first + *v;
   // Model error, not statistics: the halo's symmetry (a lens's coma off axis)

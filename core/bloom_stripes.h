@@ -11,9 +11,13 @@
 // giving s(y) * E(y): the on-fraction of the LED over the row's exposure,
 // which is periodic, times the halo's row sum, which is smooth and bell-
 // shaped. A first period from that profile sets a box filter one period
-// long, applied twice, which removes the stripes and leaves E(y); the
-// period is then measured again on the flattened profile p(y) / E(y),
-// weighted by E(y)^2 (rows of the faint rim carry little).
+// long, applied twice, which leaves most of E(y). The period is then read
+// from each row's level against the halo's radial profile (core/
+// halo_rows.h: the pixels of one row share s but lie at different radii,
+// so the halo's shape cannot take up the stripes), and only where that
+// reading is no refinement of the first period (a flare that breaks the
+// halo's symmetry) from p(y) / E(y) weighted by E(y)^2, which reads up to
+// ~2 % off.
 //
 // Centre and size. The halo is the LED's image spread by a symmetric
 // point-spread function, so any symmetric statistic of it is centred on the

@@ -19,6 +19,7 @@ namespace vlp {
 namespace {
 
 constexpr double kLineTimeS = 1.0 / 47540.0;  // the Lumia 1020's
+constexpr double kExposureS = 1e-4;
 
 CameraModel phone_camera(int width, int height) {
   CameraModel c;
@@ -28,23 +29,32 @@ CameraModel phone_camera(int width, int height) {
   c.cx_px = 0.5 * (width - 1);
   c.cy_px = 0.5 * (height - 1);
   c.line_time_s = kLineTimeS;
-  c.exposure_s = 1e-4;
+  c.exposure_s = kExposureS;
   return c;
 }
 
+// Fraction of [a, b] (in periods) during which a square wave that is on in
+// the first half of each period is on.
+double on_fraction(double a, double b) {
+  auto on_time = [](double t) { return 0.5 * std::floor(t) + std::min(t - std::floor(t), 0.5); };
+  return (on_time(b) - on_time(a)) / (b - a);
+}
+
 // Level peak_dn * exp(-r / length_px) around (cx, cy) (r from a small
-// emitter's outline), on in the first half of each period of the LED
-// (square wave, short exposure), plus Gaussian noise; clipped to 0..255.
+// emitter's outline), each row scaled by the LED's on-fraction over its
+// exposure window (the phone camera's 1e-4 s, 4.75 rows; the square wave
+// starts `phase` periods into row 0), plus Gaussian noise; clipped to 0..255.
 GrayImage bloomed_led(int w, int h, double cx, double cy, double frequency_hz, double peak_dn, double length_px,
-                      double noise_dn, unsigned seed) {
+                      double noise_dn, unsigned seed, double phase = 0.0) {
   GrayImage img(w, h);
   std::mt19937 rng(seed);
   std::normal_distribution<double> noise(0.0, noise_dn);
   const double period_rows = 1.0 / (frequency_hz * kLineTimeS);
+  const double exposure_periods = kExposureS * frequency_hz;
   constexpr double kEmitterRadiusPx = 5.0;
   for (int y = 0; y < h; ++y) {
-    const double phase = std::fmod(y / period_rows, 1.0);
-    const double on = phase < 0.5 ? 1.0 : 0.0;
+    const double start = y / period_rows + phase;
+    const double on = on_fraction(start, start + exposure_periods);
     for (int x = 0; x < w; ++x) {
       const double r = std::max(std::hypot(x - cx, y - cy) - kEmitterRadiusPx, 0.0);
       const double v = 1.0 + on * peak_dn * std::exp(-r / length_px) + noise(rng);
@@ -57,26 +67,29 @@ GrayImage bloomed_led(int w, int h, double cx, double cy, double frequency_hz, d
 TEST(BloomStripes, SaturatedCoreInAHaloIsDecodedAcrossTheHalo) {
   // 600 DN at the outline (2.4x full scale), 10 px fall-off: a ~28 px
   // saturated core and a ~97 px halo at 8 DN, as on the phone's photos.
+  const CameraModel camera = phone_camera(7712, 4352);
+  const Roi roi{3000, 2000, 200, 200};
   for (double f : {2000.0, 2500.0, 3000.0, 3500.0, 4000.0}) {
-    SCOPED_TRACE(f);
-    const double cx = 100.3, cy = 99.6;
-    const GrayImage img = bloomed_led(200, 200, cx, cy, f, 600.0, 10.0, 1.5, static_cast<unsigned>(f));
-    const CameraModel camera = phone_camera(7712, 4352);
-    const Roi roi{3000, 2000, 200, 200};
-    auto found = decode_crop(img.view(), roi, camera);
-    ASSERT_TRUE(found) << found.error().message;
-    const auto modulated = std::find_if(found->begin(), found->end(),
-                                        [](const Detection& d) { return d.kind == LightKind::kModulated; });
-    ASSERT_NE(modulated, found->end());
-    // Known bias, not yet found: the halo path reads +2.0..+2.3 % high here
-    // (and +0.3..+2.8 % on the photos); identification at the rooms' 500 Hz
-    // spacing is not at risk, a calibrated map's 20 Hz tolerance would be.
-    EXPECT_NEAR(modulated->frequency_hz, f, 0.03 * f);
-    // The halo is symmetric about the LED, so its centre is the LED's.
-    EXPECT_NEAR(modulated->u_px, roi.x_px + cx, 1.0);
-    EXPECT_NEAR(modulated->v_px, roi.y_px + cy, 1.5);
-    // The halo's size is the optics', not the LED's: no depth from it.
-    EXPECT_GE(modulated->diameter_sigma_px, modulated->diameter_px);
+    for (double phase : {0.0, 0.25, 0.5, 0.75}) {
+      SCOPED_TRACE(testing::Message() << f << " Hz, phase " << phase);
+      const double cx = 100.3, cy = 99.6;
+      const GrayImage img =
+          bloomed_led(200, 200, cx, cy, f, 600.0, 10.0, 1.5, static_cast<unsigned>(f + 100.0 * phase), phase);
+      auto found = decode_crop(img.view(), roi, camera);
+      ASSERT_TRUE(found) << found.error().message;
+      const auto modulated = std::find_if(found->begin(), found->end(),
+                                          [](const Detection& d) { return d.kind == LightKind::kModulated; });
+      ASSERT_NE(modulated, found->end());
+      // Each row's level read against the halo's radial profile (core/
+      // halo_rows.h): -0.04..+0.03 % over these 20 halos. The row sums over
+      // their smoothed envelope, read before, gave -0.8..+1.9 % on them.
+      EXPECT_NEAR(modulated->frequency_hz, f, 0.001 * f);
+      // The halo is symmetric about the LED, so its centre is the LED's.
+      EXPECT_NEAR(modulated->u_px, roi.x_px + cx, 1.0);
+      EXPECT_NEAR(modulated->v_px, roi.y_px + cy, 1.5);
+      // The halo's size is the optics', not the LED's: no depth from it.
+      EXPECT_GE(modulated->diameter_sigma_px, modulated->diameter_px);
+    }
   }
 }
 
