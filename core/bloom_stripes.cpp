@@ -149,13 +149,18 @@ std::optional<Detection> decode_bloom(const GrayImageView& crop, const Blob& cor
   if (!levels.value.empty()) period = estimate_period(levels, period_config);
   // The levels assume a radially symmetric halo. Where a flare breaks that
   // (an LED far off axis, an oblique view), rows the model misreads can
-  // make their period a multiple of the stripes'. The row sums' own period
-  // is the right harmonic, a few per cent off at most: a period that is no
-  // refinement of it is not trusted, and the flattened row sums are read
-  // instead (biased by up to ~2 %, see core/halo_rows.h).
+  // make their period a multiple of the stripes'. A period that is no
+  // refinement of the row sums' own (the right harmonic in most halos, a
+  // few per cent off) is checked against the flattened row sums' reading
+  // (biased by up to ~2 %, see core/halo_rows.h), and the more periodic of
+  // the two profiles wins: a flare's misread rows break the levels' period,
+  // a first reading at twice the period leaves the levels' intact.
   constexpr double kMaxPeriodRefinement = 0.2;
   const bool refines = period && std::abs(period->period_rows / first->period_rows - 1.0) <= kMaxPeriodRefinement;
-  if (!refines) period = estimate_period(flat, period_config);
+  if (!refines) {
+    Expected<PeriodEstimate> flattened = estimate_period(flat, period_config);
+    if (flattened && (!period || flattened->periodicity > period->periodicity)) period = std::move(flattened);
+  }
   if (!period) {
     d.kind = LightKind::kTooSmall;
     return d;
@@ -187,6 +192,17 @@ std::optional<Detection> decode_bloom(const GrayImageView& crop, const Blob& cor
   const double periods_factor = std::clamp(h.height() / (4.0 * est.period_rows), 0.0, 1.0);
   d.confidence = std::clamp(est.periodicity * (0.5 + 0.5 * periods_factor), 0.0, 1.0);
   return d;
+}
+
+std::optional<Detection> halo_reading(const GrayImageView& crop, const Blob& core, double background, const Roi& roi,
+                                      const CameraModel& camera, const StripeDecoderConfig& config,
+                                      const Detection& disc_reading) {
+  const bool disc_modulated = disc_reading.kind == LightKind::kModulated;
+  if (disc_modulated && box_peak(crop, core) < kClippedCoreDn) return std::nullopt;
+  std::optional<Detection> halo = decode_bloom(crop, core, background, roi, camera, config);
+  if (!halo || halo->kind != LightKind::kModulated) return std::nullopt;
+  if (disc_modulated && halo->diameter_px < kMinHaloOverDisc * disc_reading.diameter_px) return std::nullopt;
+  return halo;
 }
 
 }  // namespace vlp

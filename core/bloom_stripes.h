@@ -65,4 +65,16 @@ std::optional<Detection> decode_bloom(const GrayImageView& crop, const Blob& cor
                                       const Roi& roi, const CameraModel& camera, const StripeDecoderConfig& config,
                                       const BloomConfig& bloom = {});
 
+// The decoder's reading of a light where it has a halo: decode_bloom's
+// when that is modulated and the disc path's (`disc_reading`, of `core`)
+// is not, or when the disc path read a clipped core (peak at or above
+// kClippedCoreDn) whose halo is at least kMinHaloOverDisc times its
+// diameter: such a core holds two or three periods, clipped flat, and its
+// chord profile can lock onto a harmonic. nullopt: keep the disc path's.
+inline constexpr int kClippedCoreDn = 250;
+inline constexpr double kMinHaloOverDisc = 2.0;
+std::optional<Detection> halo_reading(const GrayImageView& crop, const Blob& core, double background, const Roi& roi,
+                                      const CameraModel& camera, const StripeDecoderConfig& config,
+                                      const Detection& disc_reading);
+
 }  // namespace vlp

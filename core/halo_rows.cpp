@@ -38,6 +38,20 @@ RowProfile halo_row_levels(const GrayImageView& image, const Blob& region, doubl
   if (!(max_radius < kMaxRadiusPx)) return profile;
   const auto bins = static_cast<std::size_t>(max_radius) + 2;
 
+  // The core is left out whole, out to its farthest clipped pixel: there
+  // the light is the sharp image of the emitter, far above full scale and
+  // too steep for a profile in whole pixels, and a pixel that clips when
+  // the LED is on says little of its level in the rows where it is partly
+  // on. Leaving the same pixels out of every row also keeps the rows'
+  // weights smooth, not periodic with the stripes.
+  double core_radius = -1.0;
+  for (int y = region.y_min; y <= region.y_max; ++y) {
+    const std::uint8_t* row = image.row(y);
+    for (int x = region.x_min; x <= region.x_max; ++x)
+      if (row[x] >= config.saturated_dn) core_radius = std::max(core_radius, std::hypot(x - centre_x_px, y - centre_y_px));
+  }
+  if (core_radius >= 0.0) core_radius += config.core_margin_px;
+
   std::vector<HaloPixel> pixels;
   pixels.reserve(static_cast<std::size_t>(rows) * static_cast<std::size_t>(cols));
   for (int i = 0; i < rows; ++i) {
@@ -45,8 +59,8 @@ RowProfile halo_row_levels(const GrayImageView& image, const Blob& region, doubl
     const std::uint8_t* row = image.row(y);
     const double dy = y - centre_y_px;
     for (int x = region.x_min; x <= region.x_max; ++x) {
-      if (row[x] >= config.saturated_dn) continue;
       const double r = std::hypot(x - centre_x_px, dy);
+      if (r <= core_radius) continue;
       const auto bin = static_cast<std::uint16_t>(r);
       pixels.push_back(HaloPixel{static_cast<float>(row[x] - background_dn), static_cast<float>(r - bin), bin,
                                  static_cast<std::uint16_t>(i)});

@@ -23,7 +23,7 @@
 // Both steps are ratio estimates (sum of levels over sum of model), the
 // maximum-likelihood ones when a pixel's variance grows with its level
 // (shot noise, JPEG), which is also why a row's weight is its model sum.
-// Saturated pixels carry no level and are left out. Pure; thread-safe.
+// The saturated core carries no level and is left out. Pure; thread-safe.
 
 #include <vector>
 
@@ -35,8 +35,10 @@ namespace vlp {
 
 struct HaloRowsConfig {
   // Pixels at or above this are clipped (JPEG ringing leaves clipped
-  // pixels a few DN under full scale).
+  // pixels a few DN under full scale). The disc out to the farthest one,
+  // and this margin beyond (the blur's), is the core: left out.
   int saturated_dn = 250;
+  double core_margin_px = 1.0;
   // Alternations of the two steps; the fit stops earlier once no row's
   // level moves by more than `tolerance` of the largest level.
   int max_iterations = 30;

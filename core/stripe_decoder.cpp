@@ -276,11 +276,8 @@ Expected<std::vector<Detection>> decode_crop(const GrayImageView& crop, const Ro
     if (blob.pixel_count < kMinLightPixels) continue;
     Detection light = decode_light(crop, blob, background, roi_in_sensor, camera, config);
     // A saturated core in a wide halo (a bare LED): read across the halo.
-    if (light.kind != LightKind::kModulated) {
-      if (std::optional<Detection> halo = decode_bloom(crop, blob, background, roi_in_sensor, camera, config);
-          halo && halo->kind == LightKind::kModulated)
-        light = *halo;
-    }
+    if (std::optional<Detection> halo = halo_reading(crop, blob, background, roi_in_sensor, camera, config, light))
+      light = *halo;
     detections.push_back(light);
   }
   return detections;

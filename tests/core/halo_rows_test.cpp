@@ -60,13 +60,15 @@ TEST(HaloRows, EachRowsLevelComesBackWhateverItIs) {
     const double scale = sv / ss;
     int compared = 0;
     for (std::size_t i = 0; i < s.size(); ++i) {
-      // Rows with a tenth of the heaviest's light or more: their pixels'
-      // 8-bit rounding costs under 1 % of full level.
-      if (got.weight[i] < 0.1) continue;
+      // Rows within two lengths of the centre, where the halo at full level
+      // passes 80 DN: their pixels' 8-bit rounding costs under 1 % of it.
+      // (Further out a row of level 0.02 is 0 DN everywhere.)
+      if (std::abs(static_cast<double>(i) - kCentreY) > 2.0 * length_px) continue;
+      ASSERT_GT(got.weight[i], 0.0) << "row " << i;
       ++compared;
       EXPECT_NEAR(got.value[i] / scale, s[i], 0.01) << "row " << i;
     }
-    EXPECT_GT(compared, 2.0 * length_px);
+    EXPECT_GE(compared, 4.0 * length_px);
   }
 }
 
