@@ -42,6 +42,8 @@ Status validate(const OpticsParams& optics) {
   };
   for (const Status& s : {check(optics.blur_sigma_px, 0.0, 10.0, "blur_sigma_px"),
                           check(optics.edge_width_px, 0.05, 10.0, "edge_width_px"),
+                          check(optics.psf_wing.fraction, 0.0, kMaxPsfWingFraction, "psf_wing.fraction"),
+                          check(optics.psf_wing.length_px, 0.5, kMaxPsfWingLengthPx, "psf_wing.length_px"),
                           check(optics.vignetting_strength, 0.0, 4.0, "vignetting_strength"),
                           check(optics.background_dn, 0.0, 255.0, "background_dn"),
                           check(optics.gain_dn_per_electron, 0.0, 100.0, "gain_dn_per_electron"),
@@ -49,6 +51,21 @@ Status validate(const OpticsParams& optics) {
     if (!s.ok()) return s;
   }
   return Status::Ok();
+}
+
+double psf_wing_dn(const PsfWing& wing, double peak_dn, double radius_px, double r_px) {
+  if (!(wing.fraction > 0.0) || !(radius_px > 0.0)) return 0.0;
+  const double l = wing.length_px, x = radius_px / l;
+  // (2 / x) I1(x): the disc's spread against a point of the same flux.
+  const double extended = 2.0 * std::cyl_bessel_i(1.0, x) / x;
+  return wing.fraction * peak_dn * 0.5 * x * x * extended * std::exp(-r_px / l);
+}
+
+double psf_wing_reach_px(const PsfWing& wing, double peak_dn, double radius_px) {
+  constexpr double kNegligibleDn = 0.5;
+  const double at_centre_dn = psf_wing_dn(wing, peak_dn, radius_px, 0.0);
+  if (!(at_centre_dn > kNegligibleDn)) return 0.0;
+  return wing.length_px * std::log(at_centre_dn / kNegligibleDn);
 }
 
 SceneRenderer::SceneRenderer(RenderScene scene, std::shared_ptr<const Tables> tables)
@@ -165,7 +182,14 @@ void SceneRenderer::render(double frame_time_s, std::uint64_t frame_seed, Render
       }
     }
     if (!extent) continue;
-    const int halo = static_cast<int>(std::ceil(halo_reach_px(light, cam.fx_px)));
+    // The wing reaches from the disc's centre; its image radius is about
+    // half the extent's smaller side (the extent also spans the motion).
+    const double radius_px = 0.5 * std::min(extent->max_u_px - extent->min_u_px, extent->max_v_px - extent->min_v_px);
+    const double wing_beyond_px =
+        light.shape == LightShape::kDisc
+            ? psf_wing_reach_px(scene_.optics.psf_wing, light.peak_dn, radius_px) - radius_px
+            : 0.0;
+    const int halo = static_cast<int>(std::ceil(std::max(halo_reach_px(light, cam.fx_px), wing_beyond_px)));
     extent->min_u_px -= halo;
     extent->min_v_px -= halo;
     extent->max_u_px += halo;
@@ -204,17 +228,43 @@ void SceneRenderer::render_light(std::size_t index, const Roi& box, double frame
   const double cos_yaw = std::cos(light.yaw_rad), sin_yaw = std::sin(light.yaw_rad);
   const double ramp_per_depth = scene_.optics.edge_width_px / cam.fx_px;  // metres of edge per metre of depth
   const bool disc = light.shape == LightShape::kDisc;
+  const PsfWing& wing = scene_.optics.psf_wing;
+  const bool winged = disc && wing.fraction > 0.0;
 
+  // The wing is kept apart from the sharp image and added after the blur:
+  // it is the point-spread function's own, and added per row with that
+  // row's on-fraction it is the light each row recorded during its
+  // exposure. (The sharp image is blurred after its rows are scaled, which
+  // mixes neighbouring rows' exposures. Along a steep halo that pulls the
+  // stripes toward the core and read the bloom case's periods 0.3 % long
+  // when the wing was blurred so too; done the physical way for the sharp
+  // image as well, blur first, the disc path's frequency errors double,
+  // grid median 0.16 -> 0.32 Hz, so that is left as it was.)
+  if (winged) scratch.wing.assign(scratch.box.size(), 0.0f);
+  scratch.row_fraction.assign(static_cast<std::size_t>(box.height_px), 0.0);
   for (int by = 0; by < box.height_px; ++by) {
     const int row = box.y_px + by;
     const double brightness =
         light.peak_dn * light_on_fraction(light, frame_time_s + row * cam.line_time_s, cam.exposure_s);
     if (brightness <= 0.0) continue;
+    scratch.row_fraction[static_cast<std::size_t>(by)] = brightness;
     const CameraPose& pose = scratch.row_poses[static_cast<std::size_t>(row)];
     const Eigen::Matrix3d& r = pose.rotation;
     const double height_m = light.centre_m.z() - pose.translation_m.z();
     const double ox = pose.translation_m.x() - light.centre_m.x();
     const double oy = pose.translation_m.y() - light.centre_m.y();
+    // The wing is centred where the disc's centre lands on the sensor (in
+    // this row's pose) and sized by the disc's image: a disc parallel to
+    // the sensor images as a disc of radius f r / depth.
+    double wing_cx = 0.0, wing_cy = 0.0, wing_at_centre = 0.0;
+    if (winged) {
+      const Eigen::Vector3d c = r.transpose() * (light.centre_m - pose.translation_m);
+      if (c.z() > 0.0) {
+        wing_cx = c.x() / c.z();
+        wing_cy = c.y() / c.z();
+        wing_at_centre = psf_wing_dn(wing, 1.0, cam.fx_px * radius_m / c.z(), 0.0);
+      }
+    }
     const float* lut = tables_->normalized.data() +
                        2 * (static_cast<std::size_t>(row) * static_cast<std::size_t>(cam.width_px) +
                             static_cast<std::size_t>(box.x_px));
@@ -240,6 +290,14 @@ void SceneRenderer::render_light(std::size_t index, const Roi& box, double frame
           const double angle_rad = beyond_m / s;
           coverage += (1.0 - coverage) * light.halo->fraction * std::exp(-angle_rad / light.halo->length_rad);
         }
+        if (wing_at_centre > 0.0) {
+          // The wing is the point-spread function's own (not blurred again);
+          // what it spreads out is missing from the sharp image.
+          const double r_px = std::hypot(cam.fx_px * (xn - wing_cx), cam.fy_px * (yn - wing_cy));
+          scratch.wing[static_cast<std::size_t>(by) * bw + bx] =
+              static_cast<float>(brightness * wing_at_centre * std::exp(-r_px / wing.length_px));
+          coverage *= 1.0 - wing.fraction;
+        }
       } else {
         const double a = cos_yaw * px + sin_yaw * py, b = -sin_yaw * px + cos_yaw * py;
         coverage = std::clamp(0.5 - (std::abs(a) - half_l) * inv_ramp, 0.0, 1.0) *
@@ -255,6 +313,9 @@ void SceneRenderer::render_light(std::size_t index, const Roi& box, double frame
     float* sig = scratch.signal.data() + static_cast<std::size_t>(box.y_px + by) * stride + static_cast<std::size_t>(box.x_px);
     const float* src = scratch.box.data() + static_cast<std::size_t>(by) * bw;
     for (std::size_t bx = 0; bx < bw; ++bx) sig[bx] += src[bx];
+    if (!winged || scratch.row_fraction[static_cast<std::size_t>(by)] <= 0.0) continue;
+    const float* spread = scratch.wing.data() + static_cast<std::size_t>(by) * bw;
+    for (std::size_t bx = 0; bx < bw; ++bx) sig[bx] += spread[bx];
   }
 }
 

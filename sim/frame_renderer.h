@@ -25,9 +25,26 @@
 
 namespace vlp::sim {
 
+// The point-spread function's wide wing: scatter in the lens and the
+// sensor stack that spreads `fraction` of the light reaching the sensor
+// over exp(-r / length_px) / (2 pi length_px^2) about where it lands. It is
+// fixed on the sensor, so its length is in pixels (it follows the pixel
+// pitch, not the focal length), and the halo it makes around a light holds
+// that light's flux: the emitter's image area times its level. Seen only
+// around lights far above full scale: a bare LED's bloom, which carries the
+// stripes (sim/led_models.h has the one measured on the Luxapose photos).
+struct PsfWing {
+  double fraction = 0.0;   // 0: no wing
+  double length_px = 10.0;
+};
+
+inline constexpr double kMaxPsfWingFraction = 0.5;
+inline constexpr double kMaxPsfWingLengthPx = 100.0;
+
 struct OpticsParams {
   double blur_sigma_px = 0.8;         // Gaussian point-spread function
   double edge_width_px = 1.0;         // width of a light's soft edge (anti-aliasing)
+  PsfWing psf_wing;                   // disc lights only
   double vignetting_strength = 1.0;   // exponent on cos^4 of the field angle; 0: none
   // A dark ceiling at a 50 us exposure: a few DN with under 1 DN of noise,
   // which also keeps mostly-dark full frames small as PNG.
@@ -37,6 +54,18 @@ struct OpticsParams {
 };
 
 Status validate(const OpticsParams& optics);
+
+// The wing's level, in DN, at r_px from the centre of a disc light of
+// level peak_dn whose image has radius radius_px (R): the disc convolved
+// with the wing's kernel K, in its far-field form fraction peak pi R^2 K(r)
+// (2 l / R) I1(R / l). For R up to 0.6 of the length l (bare LEDs') that is
+// within 8 % of the exact convolution at the disc's edge and 2 % from two
+// lengths out; the saturated core hides the rest.
+double psf_wing_dn(const PsfWing& wing, double peak_dn, double radius_px, double r_px);
+
+// How far from a disc light's centre its wing still reaches half a DN (0
+// without a wing).
+double psf_wing_reach_px(const PsfWing& wing, double peak_dn, double radius_px);
 
 // Everything that shapes the picture. Immutable once a renderer holds it.
 struct RenderScene {
@@ -68,6 +97,7 @@ class RenderScratch {
   friend class SceneRenderer;
   std::vector<float> signal;  // full frame, kept all-zero between frames
   std::vector<float> box;
+  std::vector<float> wing;  // a light's point-spread wing, per pixel of its box
   std::vector<float> blur;
   std::vector<CameraPose> row_poses;
   std::vector<double> row_fraction;

@@ -22,11 +22,10 @@ struct OffInterval {
   double end_s = 0.0;
 };
 
-// A light's glow beyond its outline, falling off exponentially with the
-// angle from it: lens and sensor scatter around a bare LED (the bloom of a
-// saturated core, whose stripes it carries) or the faint glow around a
-// diffused bulb. Angles, not pixels, so that one measurement serves any
-// camera (sim/led_models.h).
+// A light's own glow beyond its outline, falling off exponentially with the
+// angle from it: the faint glow of a diffused bulb's envelope. Angles, not
+// pixels, since it belongs to the light (sim/led_models.h). A bare LED's
+// bloom is the camera's instead: OpticsParams::psf_wing (frame_renderer.h).
 struct Halo {
   double fraction = 1.0;      // of the light's own level at its outline
   double length_rad = 1e-3;   // 1/e fall-off, as an angle from the outline

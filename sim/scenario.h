@@ -78,9 +78,9 @@ Expected<ScenarioSpec> make_fast_id_scenario(const ScenarioOptions& options);
 // A calibration survey: 8 LEDs (1.5-5 kHz, 29 us line time), a lawn-mower
 // drive, slam.csv with 1.5 cm / 0.5 degree noise, no map.json. size = frames.
 Expected<ScenarioSpec> make_survey_scenario(const ScenarioOptions& options);
-// The grid's stops under bare LEDs (sim/led_models.h: a 5 mm emitter at
-// 2.4x full scale, a saturated core in a wide halo that carries the
-// stripes). size = frames.
+// The grid's stops under bare LEDs (sim/led_models.h: 13 mm emitters far
+// above full scale, 2-5 kHz; the camera's point-spread wing makes their
+// halos, which carry the stripes). size = frames.
 Expected<ScenarioSpec> make_bloom_scenario(const ScenarioOptions& options);
 // The grid's stops under diffused bulbs (15 cm, unsaturated plateau, a
 // soft edge and a faint glow). size = frames.

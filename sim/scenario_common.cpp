@@ -9,7 +9,6 @@
 namespace vlp::sim {
 namespace {
 
-constexpr int kDefaultWidthPx = 2048;
 constexpr int kDefaultHeightPx = 1536;
 constexpr double kDefaultFocalPx = 2196.0;
 constexpr double kDefaultExposureS = 50e-6;
@@ -22,7 +21,7 @@ constexpr double kEndHoldS = 0.1;
 }  // namespace
 
 Expected<CameraModel> scenario_camera(const ScenarioOptions& options, double line_time_s) {
-  const int w = options.width_px.value_or(kDefaultWidthPx);
+  const int w = options.width_px.value_or(kScenarioWidthPx);
   const int h = options.height_px.value_or(kDefaultHeightPx);
   if (w < kMinSensorSidePx || w > kMaxSensorWidthPx || h < kMinSensorSidePx || h > kMaxSensorHeightPx)
     return make_error(ErrorCode::kInvalidArgument, "sensor size " + std::to_string(w) + "x" + std::to_string(h) +
@@ -31,7 +30,7 @@ Expected<CameraModel> scenario_camera(const ScenarioOptions& options, double lin
   CameraModel cam;
   cam.width_px = w;
   cam.height_px = h;
-  cam.fx_px = cam.fy_px = kDefaultFocalPx * static_cast<double>(w) / kDefaultWidthPx;
+  cam.fx_px = cam.fy_px = kDefaultFocalPx * static_cast<double>(w) / kScenarioWidthPx;
   cam.cx_px = 0.5 * (w - 1);
   cam.cy_px = 0.5 * (h - 1);
   cam.line_time_s = line_time_s;

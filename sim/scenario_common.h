@@ -17,6 +17,7 @@ namespace vlp::sim {
 // 2048x1536 with fx = fy = 2196 px (about 50 degrees horizontally), or the
 // size the options ask for with the focal length scaled to keep the field of
 // view. Exposure 50 us.
+inline constexpr int kScenarioWidthPx = 2048;
 Expected<CameraModel> scenario_camera(const ScenarioOptions& options, double line_time_s);
 // Upward camera, image x along base_link x, 5 cm ahead of and 20 cm above base_link.
 Mount scenario_mount();

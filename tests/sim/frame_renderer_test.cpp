@@ -2,10 +2,12 @@
 
 #include <cmath>
 #include <numbers>
+#include <utility>
 
 #include <gtest/gtest.h>
 
 #include "sim/camera_pose.h"
+#include "sim/on_fraction.h"
 
 namespace vlp::sim {
 namespace {
@@ -239,11 +241,133 @@ TEST(FrameRenderer, SameSeedSameBytesOtherSeedOtherNoise) {
   EXPECT_EQ(a.image.pixels, c.image.pixels);
 }
 
+// A bare LED under the point-spread wing: the halo's level at each pixel
+// of the rows and columns through the centre, and its 1/e length.
+struct WingSample {
+  double level_at_20_px = 0.0;  // DN, from the fit below
+  double length_px = 0.0;
+};
+
+WingSample sample_wing(const CameraModel& cam, const LightSource& led, const PsfWing& wing) {
+  const Pose2 pose{0.0, 0.0, 0.0, 0.0};
+  OpticsParams optics = clean_optics(0.8);
+  optics.psf_wing = wing;
+  RenderScene scene{cam, robot_mount(), optics, {led}, standing(pose)};
+  auto renderer = make_renderer(scene);
+  RenderScratch scratch;
+  RenderedFrame frame;
+  renderer->render(0.2, 1, scratch, frame);
+  const Eigen::Vector2d c = analytic_pixel(scene.camera, scene.mount, pose, led.centre_m);
+  const CameraPose cp = camera_pose_in_map(pose, scene.mount);
+  const double depth_m = (cp.rotation.transpose() * (led.centre_m - cp.translation_m)).z();
+  const double radius_px = cam.fx_px * 0.5 * led.diameter_m / depth_m;
+  // Least squares of log(level) on r over the pixels 15-35 px out along the
+  // centre's row and column, each checked against the analytic wing; the
+  // fit's level at 20 px may lie above full scale.
+  double n = 0.0, sr = 0.0, sl = 0.0, srr = 0.0, srl = 0.0;
+  const int u0 = static_cast<int>(std::lround(c.x())), v0 = static_cast<int>(std::lround(c.y()));
+  for (int k = -35; k <= 35; ++k) {
+    for (const auto& [u, v] : {std::pair{u0 + k, v0}, std::pair{u0, v0 + k}}) {
+      const double r = std::hypot(u - c.x(), v - c.y());
+      if (r < 15.0 || r > 35.0) continue;
+      const double expected = psf_wing_dn(wing, led.peak_dn, radius_px, r);
+      // Clipped pixels, and faint ones where 8-bit rounding dominates, say
+      // nothing of the level.
+      if (expected > 250.0 || expected < 5.0) continue;
+      const double got = frame.image.at(u, v);
+      EXPECT_NEAR(got, expected, 0.5 + 0.01 * expected) << "pixel " << u << ", " << v;
+      n += 1.0;
+      sr += r;
+      sl += std::log(got);
+      srr += r * r;
+      srl += r * std::log(got);
+    }
+  }
+  EXPECT_GE(n, 20.0);
+  const double slope = (n * srl - sr * sl) / (n * srr - sr * sr);
+  const double intercept = (sl - slope * sr) / n;
+  return WingSample{std::exp(intercept + 20.0 * slope), -1.0 / slope};
+}
+
+TEST(FrameRenderer, PsfWingIsSizedByTheSensorAndHoldsTheEmittersLight) {
+  // A 4 cm disc at 200000 DN under a 10 % wing of 8 px: ~100 DN at 20 px.
+  const PsfWing wing{0.1, 8.0};
+  const LightSource led = disc(0.05, 0.0, 0.04, 200000.0);
+  const WingSample base = sample_wing(small_camera(), led, wing);
+  EXPECT_NEAR(base.length_px, 8.0, 0.2);
+  EXPECT_GT(base.level_at_20_px, 50.0);
+  // The emitter's image of radius R spreads like a point of its flux times
+  // (2 l / R) I1(R / l) (frame_renderer.h).
+  auto extended = [&](double radius_px) {
+    const double x = radius_px / wing.length_px;
+    return 2.0 * std::cyl_bessel_i(1.0, x) / x;
+  };
+  const double radius_px = 300.0 * 0.02 / 2.53;
+  // Twice the focal length (and the sensor): the wing stays 8 px long,
+  // and at 20 px from the centre it is four times as bright, since the
+  // emitter's image now holds four times the pixels at the same level.
+  CameraModel tele = small_camera();
+  tele.width_px *= 2;
+  tele.height_px *= 2;
+  tele.fx_px *= 2.0;
+  tele.fy_px *= 2.0;
+  tele.cx_px = 0.5 * (tele.width_px - 1);
+  tele.cy_px = 0.5 * (tele.height_px - 1);
+  const WingSample twice = sample_wing(tele, led, wing);
+  EXPECT_NEAR(twice.length_px, 8.0, 0.2);
+  EXPECT_NEAR(twice.level_at_20_px / base.level_at_20_px,
+              4.0 * extended(2.0 * radius_px) / extended(radius_px), 0.05);
+  // The LED 1.5 m nearer (1.03 m from the camera, not 2.53): again the
+  // same length, the level up by the square of the distances' ratio.
+  LightSource near = led;
+  near.centre_m.z() -= 1.5;
+  const WingSample nearer = sample_wing(small_camera(), near, wing);
+  EXPECT_NEAR(nearer.length_px, 8.0, 0.2);
+  const double ratio = 2.53 / 1.03;
+  EXPECT_NEAR(nearer.level_at_20_px / base.level_at_20_px,
+              ratio * ratio * extended(ratio * radius_px) / extended(radius_px), 0.08);
+}
+
+TEST(FrameRenderer, PsfWingIsRecordedRowByRow) {
+  // The wing is light the row received during its exposure: rows whose
+  // window the LED was off for hold none of it, however bright the rows
+  // beside them (no blur mixes them in).
+  const Pose2 pose{0.0, 0.0, 0.0, 0.0};
+  LightSource led = disc(0.05, 0.0, 0.04, 200000.0);
+  led.modulation = SquareWave{1000.0, 0.0};  // 50 rows per period, 2.5 rows of exposure
+  OpticsParams optics = clean_optics(0.8);
+  optics.psf_wing = PsfWing{0.1, 8.0};
+  RenderScene scene{small_camera(), robot_mount(), optics, {led}, standing(pose)};
+  auto renderer = make_renderer(scene);
+  RenderScratch scratch;
+  RenderedFrame frame;
+  const double t0 = 0.2;
+  renderer->render(t0, 1, scratch, frame);
+  const Eigen::Vector2d c = analytic_pixel(scene.camera, scene.mount, pose, led.centre_m);
+  const int u = static_cast<int>(std::lround(c.x())) + 12;  // in the wing, clear of the blurred disc
+  int dark_rows = 0, lit_rows = 0;
+  for (int v = static_cast<int>(c.y()) - 30; v <= static_cast<int>(c.y()) + 30; ++v) {
+    const double fraction = on_fraction(*led.modulation, t0 + v * 20e-6, 50e-6);
+    const double r = std::hypot(u - c.x(), v - c.y());
+    const double expected = fraction * psf_wing_dn(scene.optics.psf_wing, led.peak_dn, 300.0 * 0.02 / 2.53, r);
+    EXPECT_NEAR(frame.image.at(u, v), expected, 0.5 + 0.01 * expected) << "row " << v;
+    if (fraction == 0.0) ++dark_rows;
+    if (fraction == 1.0 && expected > 20.0) ++lit_rows;
+  }
+  EXPECT_GT(dark_rows, 10);
+  EXPECT_GT(lit_rows, 5);
+}
+
 TEST(FrameRenderer, RejectsInvalidScenes) {
   RenderScene scene{small_camera(), robot_mount(), OpticsParams{}, {disc(0.3, 0.1, -1.0)}, standing(Pose2{})};
   auto r = SceneRenderer::create(scene, 1);
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.error().message.find("light 0"), std::string::npos);
+  RenderScene winged{small_camera(), robot_mount(), OpticsParams{}, {}, standing(Pose2{})};
+  winged.optics.psf_wing.fraction = 0.7;
+  r = SceneRenderer::create(winged, 1);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().message.find("psf_wing.fraction"), std::string::npos);
   scene.lights.clear();
   scene.camera.fx_px = -1.0;
   EXPECT_FALSE(SceneRenderer::create(scene, 1).ok());

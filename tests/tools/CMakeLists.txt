@@ -1,5 +1,7 @@
 # End-to-end: simulate tiny recordings, replay them, check error bounds.
 vlp_add_test(replay_end_to_end_test SOURCES replay_end_to_end_test.cpp LIBS vlp_eval_runner)
+# The same under real LED kinds: bare LEDs in halos, diffused bulbs.
+vlp_add_test(real_led_cases_test SOURCES real_led_cases_test.cpp LIBS vlp_eval_runner)
 # The calibration-draw yardstick of vlp-eval against hand-worked geometry.
 vlp_add_test(calibration_draw_test SOURCES calibration_draw_test.cpp LIBS vlp_eval_runner)
 # vlp-loadgen's late-answer bursts (how a run's misses are placed in time).

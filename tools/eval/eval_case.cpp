@@ -92,11 +92,10 @@ std::vector<EvalCase> standard_cases(bool quick) {
       EvalCase{"moving", "moving", false, false, sized(150), {}, {}, {}},
       EvalCase{"interference", "interference", false, false, sized(60), {}, {}, {}},
       EvalCase{"fast-id", "fast-id", false, false, sized(60), {}, {}, {}},
-      // A real LED kind (sim/led_models.h), small: 10 grid stops. The bare
-      // LED's "bloom" scenario is not in the set yet: at this camera's focal
-      // length its halo is ~38 px, two or three stripe periods, and the
-      // decoder identifies 2 of 50 (docs/evaluation.md, "Real photos").
+      // The two kinds of real LED of the Luxapose photos (sim/led_models.h),
+      // small: 10 grid stops each, diffused bulbs and bare LEDs in halos.
       EvalCase{"bulb", "bulb", false, false, 50, {}, {}, {}},
+      EvalCase{"bloom", "bloom", false, false, 50, {}, {}, {}},
   };
 }
 
@@ -136,7 +135,14 @@ std::vector<TargetCheck> check_targets(const std::vector<EvalCaseResult>& result
       const evaluation::SourceScore* all = p.find("all");
       const evaluation::ErrorStats none;
       const evaluation::ErrorStats& v = vlp ? vlp->horizontal_error_cm : none;
-      if (r.spec.name == "grid") {
+      if (r.spec.name == "bulb" || r.spec.name == "bloom") {
+        // The grid's stops under real LED kinds: every frame fixed, as
+        // accurately as the grid (a halo gives no depth; the floor does).
+        checks.push_back(at_most(n, "vlp mean horizontal error", v.mean, 0.5, "cm"));
+        checks.push_back(at_most(n, "vlp p90 horizontal error", v.p90, 1.0, "cm"));
+        checks.push_back(at_most(n, "vlp max horizontal error", v.max, 2.0, "cm"));
+        checks.push_back(at_least(n, "vlp coverage", vlp ? 100.0 * vlp->coverage : 0.0, 100.0, "%"));
+      } else if (r.spec.name == "grid") {
         checks.push_back(at_most(n, "vlp mean horizontal error", v.mean, 0.5, "cm"));
         checks.push_back(at_most(n, "vlp p90 horizontal error", v.p90, 1.0, "cm"));
         checks.push_back(at_most(n, "vlp max horizontal error", v.max, 2.0, "cm"));

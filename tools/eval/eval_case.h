@@ -56,7 +56,8 @@ Expected<EvalCaseResult> run_case(const EvalCase& spec, const EvalRunOptions& op
 Expected<evaluation::ErrorStats> explain_case_draws(const EvalCase& spec, const EvalRunOptions& options, int draws);
 
 // The standard set: grid (exact), grid with calibration errors, moving,
-// interference and fast-id; --quick makes each a fraction of the size.
+// interference and fast-id; --quick makes each a fraction of the size;
+// then bulb and bloom (the grid's stops under real LED kinds, 50 frames).
 std::vector<EvalCase> standard_cases(bool quick);
 
 // A target of the issue, checked against one case's figures.
