@@ -25,12 +25,12 @@ RowProfile halo_row_levels(const GrayImageView& image, const Blob& region, doubl
   const int rows = region.height(), cols = region.width();
   if (image.empty() || rows <= 0 || cols <= 0 || region.x_min < 0 || region.y_min < 0 ||
       region.x_max >= image.width_px || region.y_max >= image.height_px ||
-      !std::isfinite(centre_x_px) ||
-      !std::isfinite(centre_y_px)) {
+      !std::isfinite(centre_x_px) || !std::isfinite(centre_y_px)) {
     return profile;
   }
-  // Radii up to the region's far corner from a centre anywhere near it:
-  // bins fit 16 bits for any crop the decoder accepts.
+  if (rows > kMaxProfileRows || static_cast<long>(rows) * cols > kMaxHaloRegionPixels) return profile;
+  // One-pixel radial bins out to the region's far corner, numbered in 16
+  // bits: a centre so far off that they would not fit is refused.
   const double far_x = std::max(std::abs(region.x_min - centre_x_px), std::abs(region.x_max - centre_x_px));
   const double far_y = std::max(std::abs(region.y_min - centre_y_px), std::abs(region.y_max - centre_y_px));
   const double max_radius = std::hypot(far_x, far_y);

@@ -33,6 +33,11 @@
 
 namespace vlp {
 
+// A region of more pixels, or more rows than a row profile may hold
+// (kMaxProfileRows), is refused before anything is allocated: a halo is a
+// crop's worth (core/stripe_decoder.h kMaxCropPixels).
+inline constexpr long kMaxHaloRegionPixels = 1L << 20;
+
 struct HaloRowsConfig {
   // Pixels at or above this are clipped (JPEG ringing leaves clipped
   // pixels a few DN under full scale). The disc out to the farthest one,
@@ -52,7 +57,8 @@ struct HaloRowsConfig {
 // row's level s(y) (sample i is row region.y_min + i; row_offset set so)
 // and its weight, from the pixels of region's columns about the centre
 // (centre_x_px, centre_y_px), image coordinates. Levels share an arbitrary
-// scale. Empty when the region is not inside the image or holds no light.
+// scale. Empty when the region is not inside the image, is over the limits
+// above, or holds no light.
 RowProfile halo_row_levels(const GrayImageView& image, const Blob& region, double background_dn,
                            double centre_x_px, double centre_y_px, const HaloRowsConfig& config = {});
 

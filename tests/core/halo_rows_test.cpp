@@ -141,6 +141,10 @@ TEST(HaloRows, NoLightOrNoRegionGivesNothing) {
   const Blob outside{150, 150, 250, 250, 0};
   EXPECT_TRUE(halo_row_levels(img.view(), outside, kBackgroundDn, kCentreX, kCentreY).value.empty());
   EXPECT_TRUE(halo_row_levels(img.view(), kWholeImage, kBackgroundDn, std::nan(""), kCentreY).value.empty());
+  EXPECT_TRUE(halo_row_levels(img.view(), kWholeImage, kBackgroundDn, 1e6, kCentreY).value.empty());
+  // Over the region limit: refused before anything is allocated for it.
+  const GrayImage wide(1100, 1000, 100);
+  EXPECT_TRUE(halo_row_levels(wide.view(), Blob{0, 0, 1099, 999, 0}, kBackgroundDn, 550.0, 500.0).value.empty());
 }
 
 }  // namespace
