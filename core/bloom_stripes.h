@@ -11,9 +11,13 @@
 // giving s(y) * E(y): the on-fraction of the LED over the row's exposure,
 // which is periodic, times the halo's row sum, which is smooth and bell-
 // shaped. A first period from that profile sets a box filter one period
-// long, applied twice, which removes the stripes and leaves E(y); the
-// period is then measured again on the flattened profile p(y) / E(y),
-// weighted by E(y)^2 (rows of the faint rim carry little).
+// long, applied twice, which leaves most of E(y). The period is then read
+// from each row's level against the halo's radial profile (core/
+// halo_rows.h: the pixels of one row share s but lie at different radii,
+// so the halo's shape cannot take up the stripes), and only where that
+// reading is no refinement of the first period (a flare that breaks the
+// halo's symmetry) from p(y) / E(y) weighted by E(y)^2, which reads up to
+// ~2 % off.
 //
 // Centre and size. The halo is the LED's image spread by a symmetric
 // point-spread function, so any symmetric statistic of it is centred on the
@@ -60,5 +64,17 @@ struct BloomConfig {
 std::optional<Detection> decode_bloom(const GrayImageView& crop, const Blob& core, double background,
                                       const Roi& roi, const CameraModel& camera, const StripeDecoderConfig& config,
                                       const BloomConfig& bloom = {});
+
+// The decoder's reading of a light where it has a halo: decode_bloom's
+// when that is modulated and the disc path's (`disc_reading`, of `core`)
+// is not, or when the disc path read a clipped core (peak at or above
+// kClippedCoreDn) whose halo is at least kMinHaloOverDisc times its
+// diameter: such a core holds two or three periods, clipped flat, and its
+// chord profile can lock onto a harmonic. nullopt: keep the disc path's.
+inline constexpr int kClippedCoreDn = 250;
+inline constexpr double kMinHaloOverDisc = 2.0;
+std::optional<Detection> halo_reading(const GrayImageView& crop, const Blob& core, double background, const Roi& roi,
+                                      const CameraModel& camera, const StripeDecoderConfig& config,
+                                      const Detection& disc_reading);
 
 }  // namespace vlp

@@ -57,7 +57,8 @@ Expected<evaluation::ErrorStats> explain_case_draws(const EvalCase& spec, const 
 
 // The standard set: grid (exact), grid with calibration errors, moving,
 // interference, fast-id, moving-lowfreq and grid-harsh; --quick makes each a
-// fraction of the size.
+// fraction of the size; then bulb and bloom (the grid's stops under real LED
+// kinds, 50 frames).
 std::vector<EvalCase> standard_cases(bool quick);
 
 // A target of the issue, checked against one case's figures.
