@@ -110,6 +110,7 @@ std::optional<Detection> decode_bloom(const GrayImageView& crop, const Blob& cor
   // it applies itself (stripe edges, depth, periodicity under two periods)
   // that were never measured on halos.
   constexpr double kMinHaloPeriods = 2.0;
+  constexpr double kHaloPeriodsWithoutEdgeCheck = 4.0;
   const double min_periods = std::max(config.min_periods, kMinHaloPeriods);
   PeriodConfig period_config;
   period_config.min_period_rows = config.min_period_rows;
@@ -172,12 +173,18 @@ std::optional<Detection> decode_bloom(const GrayImageView& crop, const Blob& cor
     return d;
   }
   const PeriodEstimate& est = *period;
-  // And the period must agree with the stripes' own edges (stripe_period.h):
-  // a uniform disc of 1.2 periods, which the disc path refuses, is read here
-  // as a halo, and its fit can settle anywhere (1633-1688 Hz, 4444 Hz for a
-  // 1500 Hz LED).
+  // Over few periods the period must agree with the stripes' own edges
+  // (stripe_period.h): a uniform disc of 1.2 periods, which the disc path
+  // refuses, is read here as a halo, and its fit can settle anywhere
+  // (1633-1688 Hz, 4444 Hz for a 1500 Hz LED). Over many, a real halo's
+  // levels (core/halo_rows.h) cross their half-way level in its noisy wings
+  // too, so the edges' spacing says nothing there (a bare LED of ten
+  // periods across in a real photo fails it) while the fit has periods
+  // enough to stand alone.
+  const bool edges_needed = h.height() < kHaloPeriodsWithoutEdgeCheck * est.period_rows;
   const bool periodic = est.period_rows >= config.min_period_rows && est.periodicity >= config.min_periodicity &&
-                        est.modulation_depth >= config.min_modulation_depth && est.transitions_agree;
+                        est.modulation_depth >= config.min_modulation_depth &&
+                        (est.transitions_agree || !edges_needed);
   if (!periodic) {
     d.confidence = 0.0;
     return d;
