@@ -8,10 +8,11 @@
 # source and LEDs, position within 1 mm, yaw within 0.01 deg). One more run
 # per recording goes at --rate 4 while the server is killed (-9) 5 s in and
 # restarted on the same port 1 s later (the SDK reconnects and writes the
-# unanswered frames again); the new session starts without the robot's
-# self-calibration (mount tilt, yaw bias: docs/server.md), so that run is held
+# unanswered frames again); the new session starts from the robot's
+# self-calibration as last stored (mount tilt, yaw bias: docs/server.md; up
+# to ~1 s older than the offline run's at that frame), so that run is held
 # to every frame answered with the same source and LEDs and positions within
-# 10 mm, and counted apart.
+# 10 mm, and counted apart. Each run is a robot id of its own.
 #
 #   scripts/determinism.sh [-n N] [--no-rate-1] RECORDING...
 #   (no RECORDING: every folder of ../shared/regressions that has map.json)
@@ -43,7 +44,12 @@ done
 work=$(mktemp -d)
 server_pid=""
 cleanup() {
-  [ -n "$server_pid" ] && kill "$server_pid" 2>/dev/null && wait "$server_pid" 2>/dev/null
+  # The server restarted by restart_server_soon is not this shell's child:
+  # wait cannot reap it (and fails), so it is waited for by polling.
+  if [ -n "$server_pid" ]; then
+    kill "$server_pid" 2>/dev/null || true
+    for _ in $(seq 1 100); do kill -0 "$server_pid" 2>/dev/null || break; sleep 0.1; done
+  fi
   rm -rf "$work"
 }
 trap cleanup EXIT
