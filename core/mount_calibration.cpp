@@ -59,6 +59,10 @@ Status validate(const MountCalibrationConfig& c) {
     return bad("mount calibration forgetting " + std::to_string(c.forgetting) + " is outside (0, 1]");
   if (!(c.max_fix_chi_square > 0.0) || !std::isfinite(c.max_fix_chi_square))
     return bad("mount calibration max_fix_chi_square must be finite and > 0");
+  if (!(c.max_speed_mps >= 0.0) || !std::isfinite(c.max_speed_mps))
+    return bad("mount calibration max_speed_mps must be finite and >= 0");
+  if (!(c.max_yaw_rate_rad_per_s >= 0.0) || !std::isfinite(c.max_yaw_rate_rad_per_s))
+    return bad("mount calibration max_yaw_rate_rad_per_s must be finite and >= 0");
   return Status::Ok();
 }
 
@@ -101,6 +105,8 @@ MountCalibration::MountCalibration(const MountCalibrationConfig& config) : confi
 
 bool MountCalibration::add(const FixEvidence& fix, const CameraModel& camera, const Mount& mount) {
   if (!config_.enabled || fix.observations.empty()) return false;
+  if (!fix.speed_mps || !(std::abs(*fix.speed_mps) <= config_.max_speed_mps)) return false;
+  if (!fix.yaw_rate_rad_per_s || !(std::abs(*fix.yaw_rate_rad_per_s) <= config_.max_yaw_rate_rad_per_s)) return false;
   Vector7 x;
   x << fix.pose.x_m, fix.pose.y_m, fix.pose.z_m, fix.pose.yaw_rad, correction_.roll_rad, correction_.pitch_rad,
       correction_.diameter_scale;

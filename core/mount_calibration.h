@@ -54,6 +54,14 @@ struct MountCalibrationConfig {
   // A fix whose whitened residuals' chi-square exceeds this is not used
   // (a misread LED, a moved light).
   double max_fix_chi_square = 30.0;
+  // Evidence is taken only from fixes made while the robot stands still
+  // (speed and turn rate at or under these). A moving rolling-shutter
+  // camera stretches and shifts the disc along the motion, a bias that a
+  // tilt and a scale would absorb: on a drive at 0.5 m/s with no tilt the
+  // estimate learnt roll -0.27 deg, pitch +0.13 deg and took the mean from
+  // 0.35 to 1.19 cm (vlp-eval moving-lowfreq). Robots stop often enough.
+  double max_speed_mps = 0.05;
+  double max_yaw_rate_rad_per_s = 0.05;
 };
 
 Status validate(const MountCalibrationConfig& config);
@@ -81,6 +89,10 @@ struct FixEvidence {
   std::optional<YawMeasurement> yaw;          // the yaw prior or measurement used, if any
   std::optional<FlatFloor> floor;
   bool use_diameter = true;
+  // How fast the robot moved and turned at the fix (odometry, or the last
+  // fix); nullopt when nothing tells, and then the fix is not used.
+  std::optional<double> speed_mps;
+  std::optional<double> yaw_rate_rad_per_s;
 };
 
 // The evidence gathered so far, to carry into a robot's next session.

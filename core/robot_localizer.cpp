@@ -253,6 +253,26 @@ LocalizerOutput RobotLocalizer::solve(Pending& frame) {
   return LocalizerOutput{frame.frame.t_ns, frame.key, std::move(vlp), std::move(frame.frame)};
 }
 
+RobotLocalizer::Motion RobotLocalizer::motion_at(TimeNs t_ns, const Pose2& pose) const {
+  // 50 ms either side: long against odometry's quantisation, short against a
+  // stop. (Not the yaw sensor's rate at the match: over two samples a few ms
+  // apart its noise alone is tenths of a radian per second.)
+  constexpr TimeNs kHalfWindowNs = 50'000'000;
+  // A last fix further back says nothing about the motion now.
+  constexpr TimeNs kMaxFixStepNs = 1'000'000'000;
+  Motion m;
+  if (auto rel = odometry_.relative_motion(t_ns - kHalfWindowNs, t_ns + kHalfWindowNs)) {
+    const double window_s = ns_to_s(2 * kHalfWindowNs);
+    m.speed_mps = std::hypot(rel->x_m, rel->y_m) / window_s;
+    m.yaw_rate_rad_per_s = rel->yaw_rad / window_s;
+  } else if (last_vlp_fix_ && t_ns > last_vlp_fix_->t_ns && t_ns - last_vlp_fix_->t_ns <= kMaxFixStepNs) {
+    const double dt_s = ns_to_s(t_ns - last_vlp_fix_->t_ns);
+    m.speed_mps = std::hypot(pose.x_m - last_vlp_fix_->pose.x_m, pose.y_m - last_vlp_fix_->pose.y_m) / dt_s;
+    m.yaw_rate_rad_per_s = wrap_angle_rad(pose.yaw_rad - last_vlp_fix_->pose.yaw_rad) / dt_s;
+  }
+  return m;
+}
+
 Pose2 RobotLocalizer::frame_to(TimeNs frame_t_ns, TimeNs t_ns, double yaw_rate_rad_per_s) const {
   if (auto rel = odometry_.relative_motion(frame_t_ns, t_ns)) return *rel;
   // No odometry around the frame: only the turn is known, from the yaw rate.
@@ -308,6 +328,9 @@ std::variant<Fix, NoFix> RobotLocalizer::solve_vlp(const Pending& p) {
     evidence.yaw = yaw_at_frame;
     evidence.floor = config_.floor;
     evidence.use_diameter = config_.use_diameter;
+    const Motion motion = motion_at(frame.t_ns, solved.pose);
+    evidence.speed_mps = motion.speed_mps;
+    evidence.yaw_rate_rad_per_s = motion.yaw_rate_rad_per_s;
     mount_calibration_.add(evidence, config_.camera, config_.mount);
     Fix fix;
     fix.pose = solved.pose;

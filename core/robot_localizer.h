@@ -229,6 +229,14 @@ class RobotLocalizer {
   LocalizerOutput solve(Pending& frame);
   std::variant<Fix, NoFix> solve_vlp(const Pending& frame);
   std::variant<Fix, NoFix> carry_forward(const Pending& frame, NoFix why);
+  // How fast the robot moved and turned about t_ns (odometry over a short
+  // window; without odometry the step from the last fix, its translation and
+  // rotation): what tells the mount self-calibration whether it stood still.
+  struct Motion {
+    std::optional<double> speed_mps;
+    std::optional<double> yaw_rate_rad_per_s;
+  };
+  Motion motion_at(TimeNs t_ns, const Pose2& pose) const;
   Pose2 frame_to(TimeNs frame_t_ns, TimeNs t_ns, double yaw_rate_rad_per_s) const;
   void update_yaw_bias(double sensor_yaw_rad, const PoseFix& fix);
 

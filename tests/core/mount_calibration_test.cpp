@@ -73,6 +73,8 @@ void drive(MountCalibration& cal, const World& w, int fixes, std::uint32_t seed,
     FixEvidence e;
     e.observations = seen;
     e.floor = FlatFloor{0.0, 0.01};
+    e.speed_mps = 0.0;  // at a stop
+    e.yaw_rate_rad_per_s = 0.0;
     if (two_leds) {
       auto fix = solve_multi_led(corrected, std::nullopt, camera(), mount, multi);
       ASSERT_TRUE(fix.ok()) << fix.error().message;
@@ -196,6 +198,32 @@ TEST(MountCalibrationTest, AStoredStateThatCannotBeTrueIsRefused) {
   EXPECT_EQ(cal.correction().roll_rad, 0.0);
 }
 
+// A moving rolling-shutter camera distorts the disc: only fixes made at a
+// stop teach the estimate, and a fix whose motion nothing tells is not used.
+TEST(MountCalibrationTest, OnlyFixesAtAStopAreUsed) {
+  const World w{tilted(0.5 * kDeg, 0.0), 1.0};
+  const Pose2 pose{1.4, 1.5, 0.0, 0.3};
+  auto o = observe(w, pose, leds()[0]);
+  ASSERT_TRUE(o);
+  FixEvidence e;
+  e.observations = {*o};
+  e.pose = pose;
+  e.yaw = YawMeasurement{pose.yaw_rad, 0.3 * kDeg};
+  e.floor = FlatFloor{0.0, 0.01};
+  MountCalibration cal = make();
+  EXPECT_FALSE(cal.add(e, camera(), configured()));  // motion unknown
+  e.speed_mps = 0.3;
+  e.yaw_rate_rad_per_s = 0.0;
+  EXPECT_FALSE(cal.add(e, camera(), configured()));  // driving
+  e.speed_mps = 0.0;
+  e.yaw_rate_rad_per_s = -0.4;
+  EXPECT_FALSE(cal.add(e, camera(), configured()));  // turning
+  EXPECT_EQ(cal.correction().fixes_used, 0);
+  e.yaw_rate_rad_per_s = 0.01;
+  EXPECT_TRUE(cal.add(e, camera(), configured()));
+  EXPECT_EQ(cal.correction().fixes_used, 1);
+}
+
 TEST(MountCalibrationTest, AFixThatDoesNotFitIsNotUsed) {
   MountCalibration cal = make();
   const World w{configured(), 1.0};
@@ -208,6 +236,8 @@ TEST(MountCalibrationTest, AFixThatDoesNotFitIsNotUsed) {
   e.pose = pose;
   e.yaw = YawMeasurement{pose.yaw_rad, 0.3 * kDeg};
   e.floor = FlatFloor{0.0, 0.01};
+  e.speed_mps = 0.0;
+  e.yaw_rate_rad_per_s = 0.0;
   EXPECT_FALSE(cal.add(e, camera(), configured()));
   EXPECT_EQ(cal.correction().fixes_used, 0);
   EXPECT_EQ(cal.correction().roll_rad, 0.0);
