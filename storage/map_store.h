@@ -28,6 +28,7 @@
 #include "core/expected.h"
 #include "core/led_map.h"
 #include "core/robot_localizer.h"
+#include "storage/survey_checkpoint.h"
 
 struct sqlite3;
 
@@ -145,6 +146,20 @@ class MapStore {
   // The robot's last stored learning, nullopt if none. A stored row that no
   // longer passes validate() (written by hand, or by a bug) is kInvalidArgument.
   Expected<std::optional<RobotLearning>> get_robot_learning(std::string_view building, std::string_view robot_id);
+
+  // Survey checkpoints (storage/survey_checkpoint.h, table surveys and its
+  // rows). Every append and every drop of one call in ONE transaction: a
+  // process killed at any moment leaves the checkpoints as they were before
+  // the call or after it, never part of it. Errors: kInvalidArgument for a
+  // header out of bounds or rows not after the stored ones (nothing is
+  // written), kIoError from SQLite (nothing is written).
+  Status write_survey_checkpoints(std::span<const SurveyCheckpointAppend> appends,
+                                  std::span<const std::uint64_t> dropped_survey_ids);
+  // Every checkpoint, whole, by survey id. One whose rows do not fit together
+  // (a frame's light count, a camera that fails validate()) is not returned:
+  // its building and why go into `refused`, and its rows stay for a person
+  // to look at until a new survey of the building replaces them.
+  Expected<LoadedSurveys> load_survey_checkpoints();
 
   // The schema version the file is at (after open, the newest this build
   // knows).

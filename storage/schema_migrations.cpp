@@ -75,10 +75,62 @@ CREATE TABLE robot_learning (
 ) WITHOUT ROWID;
 )sql";
 
-constexpr std::array<Migration, 3> kMigrations{{
+// Surveys in progress, checkpointed as they arrive (server/survey_
+// checkpointer.h): who started each one with which camera and mount, its SLAM
+// poses and its frames' decoded lights, so that a crash or an upgrade costs
+// at most the input since the last flush. Rows hang off their survey by
+// foreign keys with ON DELETE CASCADE: dropping a survey drops all of it in
+// one statement. One survey per building, as the server holds them.
+constexpr std::string_view kSurveyCheckpoints = R"sql(
+CREATE TABLE surveys (
+  id INTEGER PRIMARY KEY CHECK (id >= 1),
+  building TEXT NOT NULL UNIQUE,
+  robot_id TEXT NOT NULL,
+  owner_key TEXT NOT NULL,
+  width_px INTEGER NOT NULL, height_px INTEGER NOT NULL,
+  fx_px REAL NOT NULL, fy_px REAL NOT NULL, cx_px REAL NOT NULL, cy_px REAL NOT NULL,
+  k1 REAL NOT NULL, k2 REAL NOT NULL, p1 REAL NOT NULL, p2 REAL NOT NULL, k3 REAL NOT NULL,
+  line_time_s REAL NOT NULL, exposure_s REAL NOT NULL,
+  r00 REAL NOT NULL, r01 REAL NOT NULL, r02 REAL NOT NULL,
+  r10 REAL NOT NULL, r11 REAL NOT NULL, r12 REAL NOT NULL,
+  r20 REAL NOT NULL, r21 REAL NOT NULL, r22 REAL NOT NULL,
+  tx_m REAL NOT NULL, ty_m REAL NOT NULL, tz_m REAL NOT NULL,
+  started_unix_ns INTEGER NOT NULL,
+  last_input_unix_ns INTEGER NOT NULL
+);
+CREATE TABLE survey_poses (
+  survey_id INTEGER NOT NULL REFERENCES surveys(id) ON DELETE CASCADE,
+  t_ns INTEGER NOT NULL,
+  x_m REAL NOT NULL, y_m REAL NOT NULL, z_m REAL NOT NULL, yaw_rad REAL NOT NULL,
+  PRIMARY KEY (survey_id, t_ns)
+) WITHOUT ROWID;
+CREATE TABLE survey_frames (
+  survey_id INTEGER NOT NULL REFERENCES surveys(id) ON DELETE CASCADE,
+  seq INTEGER NOT NULL CHECK (seq >= 0),
+  t_ns INTEGER NOT NULL,
+  lights INTEGER NOT NULL CHECK (lights >= 0),
+  PRIMARY KEY (survey_id, seq)
+) WITHOUT ROWID;
+CREATE TABLE survey_lights (
+  survey_id INTEGER NOT NULL,
+  frame_seq INTEGER NOT NULL,
+  light INTEGER NOT NULL CHECK (light >= 0),
+  exposure_t_ns INTEGER NOT NULL,
+  kind INTEGER NOT NULL CHECK (kind BETWEEN 0 AND 3),
+  u_px REAL NOT NULL, v_px REAL NOT NULL, diameter_px REAL NOT NULL,
+  centre_sigma_px REAL NOT NULL, diameter_sigma_px REAL NOT NULL,
+  period_rows REAL NOT NULL, frequency_hz REAL NOT NULL, frequency_sigma_hz REAL NOT NULL,
+  confidence REAL NOT NULL,
+  PRIMARY KEY (survey_id, frame_seq, light),
+  FOREIGN KEY (survey_id, frame_seq) REFERENCES survey_frames(survey_id, seq) ON DELETE CASCADE
+) WITHOUT ROWID;
+)sql";
+
+constexpr std::array<Migration, 4> kMigrations{{
     {1, "buildings, map versions and LEDs", kInitialSchema},
     {2, "change counter for hot reload", kChangeCounter},
     {3, "what each robot's localizer learnt about it", kRobotLearning},
+    {4, "checkpoints of the surveys in progress", kSurveyCheckpoints},
 }};
 
 Expected<int> read_version(sqlite3* db) {
