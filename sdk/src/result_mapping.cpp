@@ -52,6 +52,7 @@ constexpr std::array<Row, kResultCount> kRows{{
     {Result::kQueueFull, vlp::v1::RESULT_CODE_QUEUE_FULL, "kQueueFull", "queue full"},
     {Result::kInvalidArgument, vlp::v1::RESULT_CODE_INVALID_ARGUMENT, "kInvalidArgument", "invalid argument"},
     {Result::kInternal, vlp::v1::RESULT_CODE_INTERNAL, "kInternal", "internal error"},
+    {Result::kSurveyFull, vlp::v1::RESULT_CODE_SURVEY_FULL, "kSurveyFull", "survey full"},
 }};
 
 constexpr bool rows_in_order() {

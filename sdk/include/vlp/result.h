@@ -44,6 +44,9 @@ enum class Result {
   kQueueFull,
   kInvalidArgument,
   kInternal,
+  // Surveys (sent by the server, listed after the client-side codes because
+  // the wire added it later).
+  kSurveyFull,
 };
 
 // A short English description, e.g. "unknown building". Never null.
