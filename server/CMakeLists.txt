@@ -17,7 +17,10 @@ set(vlp_server_sources
   session_registry.cpp
   frames_in_flight.cpp
   survey_checks.cpp
+  survey_owner.cpp
+  survey_budget.cpp
   survey_state.cpp
+  survey_checkpointer.cpp
   survey_registry.cpp
   survey_pipeline.cpp
   survey_admin.cpp

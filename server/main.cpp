@@ -48,6 +48,13 @@ int main(int argc, char** argv) {
                           ->envname("VLP_ADMIN_TOKEN");
   auto* max_connections = app.add_option("--max-connections", flags.max_connections, "connection cap");
   auto* workers = app.add_option("--worker-threads", flags.worker_threads, "decode/solve threads (0: one per core)");
+  auto* admin_threads = app.add_option("--admin-threads", flags.admin_threads,
+                                       "admin and survey threads (map uploads, survey decoding and solving)");
+  auto* survey_budget = app.add_option("--survey-memory-budget-bytes", flags.survey_memory_budget_bytes,
+                                       "memory all surveys together may hold");
+  auto* survey_max = app.add_option("--survey-max-bytes", flags.survey_max_bytes, "memory one survey may hold");
+  auto* survey_idle = app.add_option("--survey-idle-timeout-s", flags.survey_idle_timeout_s,
+                                     "close a survey (and drop its checkpoint) after this long without input");
   auto* io_batch = app.add_option("--io-batch-window-us", flags.io_batch_window_us,
                                   "I/O thread's wait after a busy pass, so one wake-up serves many writes (0: off)");
   auto* policy = app.add_option("--sync-policy", sync_policy, "default sync policy: filter, latest, interpolate");
@@ -89,6 +96,10 @@ int main(int argc, char** argv) {
   if (given(admin_token)) config.admin_token = flags.admin_token;
   if (given(max_connections)) config.max_connections = flags.max_connections;
   if (given(workers)) config.worker_threads = flags.worker_threads;
+  if (given(admin_threads)) config.admin_threads = flags.admin_threads;
+  if (given(survey_budget)) config.survey_memory_budget_bytes = flags.survey_memory_budget_bytes;
+  if (given(survey_max)) config.survey_max_bytes = flags.survey_max_bytes;
+  if (given(survey_idle)) config.survey_idle_timeout_s = flags.survey_idle_timeout_s;
   if (given(io_batch)) config.io_batch_window_us = flags.io_batch_window_us;
   if (given(idle)) config.limits.idle_timeout_ms = flags.limits.idle_timeout_ms;
   if (given(in_flight)) config.limits.max_frames_in_flight = flags.limits.max_frames_in_flight;

@@ -125,4 +125,17 @@ Status MapRegistry::source_save_learnings(std::span<const LearningRecord> record
   return source_->save_learnings(records);
 }
 
+Expected<storage::LoadedSurveys> MapRegistry::source_load_surveys() {
+  if (!source_) return storage::LoadedSurveys{};
+  std::lock_guard lock(source_mutex_);
+  return source_->load_surveys();
+}
+
+Status MapRegistry::source_save_surveys(std::span<const storage::SurveyCheckpointAppend> appends,
+                                        std::span<const std::uint64_t> dropped_survey_ids) {
+  if (!source_ || (appends.empty() && dropped_survey_ids.empty())) return Status::Ok();
+  std::lock_guard lock(source_mutex_);
+  return source_->save_surveys(appends, dropped_survey_ids);
+}
+
 }  // namespace vlp::server

@@ -92,6 +92,9 @@ class MapRegistry {
   Expected<std::optional<RobotLearning>> source_load_learning(const std::string& building,
                                                               const std::string& robot_id);
   Status source_save_learnings(std::span<const LearningRecord> records);
+  Expected<storage::LoadedSurveys> source_load_surveys();
+  Status source_save_surveys(std::span<const storage::SurveyCheckpointAppend> appends,
+                             std::span<const std::uint64_t> dropped_survey_ids);
 
  private:
   std::shared_ptr<BuildingMapSlot> slot_locked(const std::string& building);

@@ -18,6 +18,7 @@
 #include "core/led_map.h"
 #include "core/robot_localizer.h"
 #include "server/learning_saver.h"
+#include "storage/survey_checkpoint.h"
 
 namespace vlp::server {
 
@@ -59,6 +60,16 @@ class MapSource {
   // Stores the learnings of several robots at once (one transaction).
   virtual Status save_learnings(std::span<const LearningRecord> records) {
     (void)records;
+    return Status::Ok();
+  }
+  // Checkpoints of the surveys in progress (survey_checkpointer.h): every
+  // append and drop of one call in one transaction. The defaults keep
+  // nothing: a restart loses the surveys.
+  virtual Expected<storage::LoadedSurveys> load_surveys() { return storage::LoadedSurveys{}; }
+  virtual Status save_surveys(std::span<const storage::SurveyCheckpointAppend> appends,
+                              std::span<const std::uint64_t> dropped_survey_ids) {
+    (void)appends;
+    (void)dropped_survey_ids;
     return Status::Ok();
   }
 };

@@ -158,6 +158,15 @@ std::string Metrics::render_prometheus(
   counter("vlp_survey_frames_total", "Survey frames decoded and added to a survey.", load(survey_frames));
   counter("vlp_survey_detections_total", "Lights found in survey frames.", load(survey_detections));
   counter("vlp_slam_poses_total", "SLAM poses added to a survey.", load(slam_poses));
+  gauge("vlp_survey_memory_bytes", "Bytes all surveys hold against survey_memory_budget_bytes.",
+        load(survey_memory_bytes));
+  counter("vlp_surveys_restored_total", "Surveys resumed from their checkpoints at start-up.", load(surveys_restored));
+  counter("vlp_surveys_expired_total", "Surveys closed after survey_idle_timeout_s without input.",
+          load(surveys_expired));
+  counter("vlp_survey_checkpoint_flushes_total", "Survey checkpoint flushes committed.",
+          load(survey_checkpoint_flushes));
+  counter("vlp_survey_checkpoint_failures_total", "Survey checkpoint flushes the store refused.",
+          load(survey_checkpoint_failures));
 
   header(out, "vlp_positions_total", "counter", "Positions sent, by source.");
   for (std::size_t i = 1; i < positions_by_source.size(); ++i) {

@@ -22,7 +22,7 @@ inline constexpr std::array<double, 14> kLatencyBucketsS = {
     0.00025, 0.0005, 0.001, 0.002, 0.003, 0.005, 0.0075, 0.010, 0.015, 0.020, 0.050, 0.100, 0.250, 1.0};
 
 // Label spaces: indices are the wire enum values (common.proto, robot.proto).
-inline constexpr std::size_t kResultCodeCount = 30;
+inline constexpr std::size_t kResultCodeCount = 31;
 inline constexpr std::size_t kNoFixReasonCount = 10;
 inline constexpr std::size_t kPositionSourceCount = 4;
 
@@ -64,6 +64,11 @@ struct Metrics {
   std::atomic<std::uint64_t> survey_frames{0};      // decoded and added to a survey
   std::atomic<std::uint64_t> survey_detections{0};  // lights those frames held
   std::atomic<std::uint64_t> slam_poses{0};         // added to a survey
+  std::atomic<std::uint64_t> survey_memory_bytes{0};  // held by all surveys (survey_budget.h), a gauge
+  std::atomic<std::uint64_t> surveys_restored{0};     // resumed from their checkpoints at start-up
+  std::atomic<std::uint64_t> surveys_expired{0};      // closed after survey_idle_timeout_s without input
+  std::atomic<std::uint64_t> survey_checkpoint_flushes{0};
+  std::atomic<std::uint64_t> survey_checkpoint_failures{0};  // flushes the store refused
   std::array<std::atomic<std::uint64_t>, kPositionSourceCount> positions_by_source{};
   std::array<std::atomic<std::uint64_t>, kNoFixReasonCount> no_fix_by_reason{};
   // Errors the server sent, by ResultCode.

@@ -40,6 +40,7 @@ struct InputRefusal {
     kFrameDropped,  // evicted unanswered: more frames were waiting than allowed
     kFrameRefused,  // its crops or lights were refused (error says why)
     kSampleRefused, // a sensor sample refused (error says why)
+    kSurveyFull,    // not taken: the survey's cap or the budget of all surveys (survey_budget.h)
   };
   Kind kind = Kind::kFrameRefused;
   Error error;

@@ -72,6 +72,18 @@ Server::~Server() {
 
 Status Server::start() {
   const ServerConfig& config = context_->config;
+  // Surveys in progress before the restart are back before any robot is.
+  const std::int64_t idle_ns = std::int64_t{config.survey_idle_timeout_s} * 1'000'000'000;
+  Expected<SurveyRestoreStats> restored = context_->survey_checkpoints.restore(server_time_ns(), idle_ns);
+  if (!restored) {
+    spdlog::warn("survey checkpoints cannot be read; surveys start afresh: {}", restored.error().message);
+  } else {
+    for (const std::string& why : restored->refused) spdlog::warn("survey checkpoint not resumed: {}", why);
+    if (restored->restored + restored->expired > 0) {
+      spdlog::info("{} survey(s) resumed from their checkpoints, {} closed as idle", restored->restored,
+                   restored->expired);
+    }
+  }
   if (Status s = bind(acceptor_, config.listen_address, config.port, "robots"); !s.ok()) return s;
   port_ = acceptor_.local_endpoint().port();
   if (config.metrics_enabled) {
@@ -87,6 +99,7 @@ Status Server::start() {
   asio::co_spawn(io_, accept_loop(), log_failure("accept loop"));
   asio::co_spawn(io_, map_poll_loop(), log_failure("map poll"));
   asio::co_spawn(io_, learning_flush_loop(), log_failure("learning flush"));
+  asio::co_spawn(io_, survey_flush_loop(), log_failure("survey flush"));
   io_thread_ = std::thread([this] {
     run_io_loop(io_, std::chrono::microseconds(context_->config.io_batch_window_us));
   });
@@ -112,6 +125,7 @@ void Server::wait() {
   if (io_thread_.joinable()) io_thread_.join();
   // Pipelines finish their strand work (and expiry timers) before the pool ends.
   context_->workers.join();
+  context_->admin_workers.join();
   joined_ = true;
 }
 
@@ -188,12 +202,39 @@ awaitable<void> Server::learning_flush_loop() {
   }
 }
 
+void Server::flush_surveys() {
+  const std::int64_t idle_ns = std::int64_t{context_->config.survey_idle_timeout_s} * 1'000'000'000;
+  for (const auto& survey : context_->surveys.expire_idle(server_time_ns(), idle_ns)) {
+    const SurveyProgress p = survey->progress();
+    context_->metrics.surveys_expired.fetch_add(1, std::memory_order_relaxed);
+    spdlog::info("survey of '{}' (robot '{}', {} frames, {} SLAM poses) had no input for {} s: closed, its "
+                 "checkpoint dropped",
+                 survey->building(), survey->robot_id(), p.status.frames, p.status.poses,
+                 context_->config.survey_idle_timeout_s);
+  }
+  Expected<SurveyFlushStats> flushed = context_->survey_checkpoints.flush();
+  if (!flushed) spdlog::warn("survey checkpoint not written (kept for the next flush): {}", flushed.error().message);
+}
+
+awaitable<void> Server::survey_flush_loop() {
+  while (!stop_requested_) {
+    survey_timer_.expires_after(kSurveyFlushInterval);
+    auto [ec] = co_await survey_timer_.async_wait(kTuple);
+    if (ec || stop_requested_) co_return;
+    co_await run_on(context_->admin_workers, [this] {
+      flush_surveys();
+      return true;
+    });
+  }
+}
+
 awaitable<void> Server::shutdown_sequence() {
   spdlog::info("shutting down: {} sessions open", context_->sessions.size());
   boost::system::error_code ignored;
   acceptor_.close(ignored);
   poll_timer_.cancel();
   learning_timer_.cancel();
+  survey_timer_.cancel();
   if (signals_) signals_->cancel(ignored);
   context_->sessions.shut_down_all();
   const auto deadline = std::chrono::steady_clock::now() +
@@ -213,6 +254,11 @@ awaitable<void> Server::shutdown_sequence() {
   // Every pipeline has finished and offered what its robot learnt.
   co_await run_on(context_->workers, [this] {
     flush_learnings();
+    return true;
+  });
+  // Every survey session has added its queued frames: all of it goes in.
+  co_await run_on(context_->admin_workers, [this] {
+    flush_surveys();
     return true;
   });
   spdlog::info("shutdown complete");

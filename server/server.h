@@ -6,6 +6,12 @@
 //     cheap checks; each session on its own strand.
 //   worker pool (asio::thread_pool, config.worker_threads): PNG decoding,
 //     frame decoding and solving (one strand per robot), store access.
+//   admin pool (config.admin_threads): admin requests, survey sessions'
+//     frames, the survey solver, survey checkpoints (server_context.h).
+//
+// Start-up loads the surveys' checkpoints (survey_checkpointer.h) before
+// the first connection is accepted; they are flushed every
+// kSurveyFlushInterval and once more at shutdown.
 //
 // Shutdown (request_stop, SIGINT/SIGTERM): stop accepting; every session
 // stops reading, gets its in-flight frames answered (at most
@@ -58,6 +64,8 @@ class Server {
   boost::asio::awaitable<void> accept_loop();
   boost::asio::awaitable<void> map_poll_loop();
   boost::asio::awaitable<void> learning_flush_loop();
+  boost::asio::awaitable<void> survey_flush_loop();
+  void flush_surveys();  // on the calling thread: expiry and the store's I/O
   void flush_learnings();  // on the calling thread: the store's I/O
   boost::asio::awaitable<void> shutdown_sequence();
   boost::asio::awaitable<void> reject(boost::asio::ip::tcp::socket socket);
@@ -69,6 +77,7 @@ class Server {
   boost::asio::ip::tcp::acceptor metrics_acceptor_{io_};
   boost::asio::steady_timer poll_timer_{io_};
   boost::asio::steady_timer learning_timer_{io_};
+  boost::asio::steady_timer survey_timer_{io_};
   std::optional<boost::asio::signal_set> signals_;
   std::thread io_thread_;
   std::atomic<bool> stop_requested_{false};

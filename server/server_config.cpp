@@ -91,6 +91,17 @@ Status validate(const ServerConfig& config) {
   if (Status s = check_range("limits.idle_timeout_ms", l.idle_timeout_ms, 100, 3'600'000); !s) return s;
   if (Status s = check_range("max_connections", config.max_connections, 1, kMaxConfigurableConnections); !s) return s;
   if (Status s = check_range("worker_threads", config.worker_threads, 0, kMaxWorkerThreads); !s) return s;
+  if (Status s = check_range("admin_threads", config.admin_threads, 1, kMaxAdminThreads); !s) return s;
+  // At least a few hundred poses; at most what the configuration bounds.
+  if (Status s = check_range("survey_memory_budget_bytes", config.survey_memory_budget_bytes, 1u << 16,
+                             kMaxConfigurableSurveyBytes);
+      !s)
+    return s;
+  if (Status s = check_range("survey_max_bytes", config.survey_max_bytes, 1u << 16, config.survey_memory_budget_bytes);
+      !s)
+    return s;
+  if (Status s = check_range("survey_idle_timeout_s", config.survey_idle_timeout_s, 1, kMaxSurveyIdleTimeoutS); !s)
+    return s;
   if (Status s = check_range("io_batch_window_us", config.io_batch_window_us, 0, kMaxIoBatchWindow.count()); !s) return s;
   if (Status s = check_range("hint_radius_mm", config.hint_radius_mm, 0, 100'000); !s) return s;
   if (Status s = check_range("hint_max_age_ms", config.hint_max_age_ms, 0, 60'000); !s) return s;
@@ -110,7 +121,8 @@ Expected<ServerConfig> parse_server_config_json(std::string_view json_text, Serv
   VLP_RETURN_IF_ERROR(reject_unknown_keys(
       root,
       {"listen_address", "port", "data_dir", "database_path", "metrics_address", "metrics_port",
-       "robot_token", "admin_token", "limits", "max_connections", "worker_threads", "io_batch_window_us", "default_sync_policy",
+       "robot_token", "admin_token", "limits", "max_connections", "worker_threads", "admin_threads", "survey_memory_budget_bytes", "survey_max_bytes",
+       "survey_idle_timeout_s", "io_batch_window_us", "default_sync_policy",
        "hint_radius_mm", "hint_max_age_ms", "map_poll_interval_ms", "shutdown_grace_ms", "body_timeout_ms", "log_level"},
       ""));
   ServerConfig c = std::move(base);
@@ -127,6 +139,10 @@ Expected<ServerConfig> parse_server_config_json(std::string_view json_text, Serv
   VLP_RETURN_IF_ERROR(read_string(root, "admin_token", "", c.admin_token));
   VLP_RETURN_IF_ERROR(read_unsigned(root, "max_connections", "", c.max_connections));
   VLP_RETURN_IF_ERROR(read_unsigned(root, "worker_threads", "", c.worker_threads));
+  VLP_RETURN_IF_ERROR(read_unsigned(root, "admin_threads", "", c.admin_threads));
+  VLP_RETURN_IF_ERROR(read_unsigned(root, "survey_memory_budget_bytes", "", c.survey_memory_budget_bytes));
+  VLP_RETURN_IF_ERROR(read_unsigned(root, "survey_max_bytes", "", c.survey_max_bytes));
+  VLP_RETURN_IF_ERROR(read_unsigned(root, "survey_idle_timeout_s", "", c.survey_idle_timeout_s));
   VLP_RETURN_IF_ERROR(read_unsigned(root, "io_batch_window_us", "", c.io_batch_window_us));
   VLP_RETURN_IF_ERROR(read_unsigned(root, "hint_radius_mm", "", c.hint_radius_mm));
   VLP_RETURN_IF_ERROR(read_unsigned(root, "hint_max_age_ms", "", c.hint_max_age_ms));

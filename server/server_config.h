@@ -24,6 +24,11 @@ inline constexpr std::uint32_t kMaxConfigurableConnections = 100000;
 inline constexpr std::uint32_t kMaxWorkerThreads = 256;
 inline constexpr std::size_t kMaxTokenBytes = 1024;
 inline constexpr std::size_t kMaxConfigFileBytes = 1u << 20;
+inline constexpr std::uint32_t kMaxAdminThreads = 64;
+inline constexpr std::uint64_t kMaxConfigurableSurveyBytes = 64ull << 30;
+// A day: a survey driven in the morning can be finished in the evening.
+inline constexpr std::uint32_t kDefaultSurveyIdleTimeoutS = 86'400;
+inline constexpr std::uint32_t kMaxSurveyIdleTimeoutS = 30 * 86'400;
 
 // What one session may send; HelloReply tells the robot these.
 struct SessionLimits {
@@ -53,6 +58,17 @@ struct ServerConfig {
   std::uint32_t max_connections = 2000;
   // 0 = one per core.
   std::uint32_t worker_threads = 0;
+  // Admin requests and survey work (survey frames' decoding, the survey
+  // solver, map uploads, survey checkpoints) run on a pool of their own, so
+  // that a map being solved or stored never takes a positioning worker.
+  std::uint32_t admin_threads = 2;
+  // One memory budget for every survey the server holds, and a cap per
+  // survey (server/survey_budget.h); input beyond either is SURVEY_FULL.
+  std::uint64_t survey_memory_budget_bytes = 1ull << 30;  // 1 GiB
+  std::uint64_t survey_max_bytes = 256ull << 20;          // 256 MiB: ~2.4 million lights
+  // A survey without input for this long is closed and its checkpoint
+  // dropped, so that no survey holds a building, a slot and memory forever.
+  std::uint32_t survey_idle_timeout_s = kDefaultSurveyIdleTimeoutS;
   // After a pass over ready I/O, the I/O thread waits this long before it
   // looks again, so one wake-up serves many robots' writes (server/
   // io_loop.h); 0 wakes it for every write. Adds up to this to an answer.

@@ -1,10 +1,19 @@
 #pragma once
 // What every session shares: configuration, metrics, maps, the surveys in
-// progress, the worker pool and the list of live sessions. Owned by Server;
-// outlives every session.
+// progress with their memory budget and checkpoints, the two thread pools
+// and the list of live sessions. Owned by Server; outlives every session.
+//
+//   workers:       positioning (one strand per robot), Hello's building
+//                  lookup, the map check, robots' learnings.
+//   admin_workers: admin requests (map uploads, the survey solver), survey
+//                  sessions' frames, survey checkpoints. A pool of its own,
+//                  so that a map being solved or stored never holds a
+//                  positioning worker and robots keep their latency.
 //
 // Thread safety: the members are themselves thread-safe (or immutable after
-// start: config).
+// start: config, hooks).
+
+#include <functional>
 
 #include <boost/asio/thread_pool.hpp>
 
@@ -13,24 +22,40 @@
 #include "server/metrics.h"
 #include "server/server_config.h"
 #include "server/session_registry.h"
+#include "server/survey_budget.h"
+#include "server/survey_checkpointer.h"
 #include "server/survey_registry.h"
 
 namespace vlp::server {
+
+// Test seams, empty in production (like MapStoreOptions::put_step_hook).
+struct ServerHooks {
+  // Called on the admin pool right before the survey solver runs (after the
+  // survey was copied, without its lock).
+  std::function<void()> before_survey_solve;
+};
 
 struct ServerContext {
   ServerConfig config;
   Metrics metrics;
   MapRegistry maps;
   SessionRegistry sessions;
-  SurveyRegistry surveys;  // one survey per building (survey_registry.h)
+  SurveyBudget survey_budget;  // one memory budget across all surveys
+  SurveyRegistry surveys;      // one survey per building (survey_registry.h)
+  SurveyCheckpointer survey_checkpoints;
   LearningSaver learnings;  // robots' self-calibration on its way to the store
+  ServerHooks hooks;
   boost::asio::thread_pool workers;
+  boost::asio::thread_pool admin_workers;
 
   ServerContext(ServerConfig c, std::shared_ptr<MapSource> source, std::size_t worker_threads)
       : config(std::move(c)),
         maps(std::move(source)),
-        surveys(&metrics.surveys_open),
-        workers(worker_threads) {}
+        survey_budget(config.survey_memory_budget_bytes, config.survey_max_bytes),
+        surveys(SurveyEnvironment{&survey_budget, {}}, &metrics.surveys_open),
+        survey_checkpoints(surveys, maps, metrics),
+        workers(worker_threads),
+        admin_workers(config.admin_threads) {}
 };
 
 }  // namespace vlp::server

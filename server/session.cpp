@@ -369,9 +369,10 @@ std::shared_ptr<AnswerSink> Session::answer_sink() {
   return std::make_shared<WireAnswers>(std::static_pointer_cast<ReplySink>(shared_from_this()), context_.metrics);
 }
 
-bool Session::start_survey(const AcceptedHello& accepted) {
-  std::variant<std::shared_ptr<SurveyState>, Refusal> joined =
-      context_.surveys.join(SurveyJoin{accepted.building, accepted.robot_id, accepted.camera, accepted.mount, id_});
+bool Session::start_survey(const AcceptedHello& accepted, std::string_view credential) {
+  // The survey belongs to what this session authenticated as (survey_owner.h).
+  std::variant<std::shared_ptr<SurveyState>, Refusal> joined = context_.surveys.join(SurveyJoin{
+      accepted.building, SurveyOwner::of_session(accepted.robot_id, credential), accepted.camera, accepted.mount, id_});
   if (auto* refusal = std::get_if<Refusal>(&joined)) {
     refuse_hello(*refusal);
     return false;
@@ -381,7 +382,8 @@ bool Session::start_survey(const AcceptedHello& accepted) {
   settings.limits = context_.config.limits;
   settings.session_id = id_;
   settings.robot_id = accepted.robot_id;
-  auto pipeline = SurveyPipeline::create(context_.workers.get_executor(), std::move(settings),
+  // Survey work runs on the admin pool: a survey never takes a positioning worker.
+  auto pipeline = SurveyPipeline::create(context_.admin_workers.get_executor(), std::move(settings),
                                          std::move(std::get<std::shared_ptr<SurveyState>>(joined)),
                                          answer_sink(), context_.metrics);
   std::lock_guard lock(info_mutex_);
@@ -433,7 +435,7 @@ awaitable<void> Session::handle_hello(const v1::Hello& hello) {
   }
   if (survey) {
     // A survey is how a building gets its first map: no map needed.
-    if (!start_survey(accepted)) co_return;
+    if (!start_survey(accepted, hello.credentials())) co_return;
   } else if (!start_positioning(accepted, slot, std::move(learning))) {
     co_return;
   }
@@ -451,7 +453,7 @@ awaitable<void> Session::handle_hello(const v1::Hello& hello) {
   const std::uint64_t map_version = slot ? slot->current().version : 0;
   v1::HelloReply reply;
   reply.set_result(v1::RESULT_CODE_OK);
-  reply.set_message(survey ? "welcome; frames and SLAM poses go into the survey of '" + building + "'" : "welcome");
+  reply.set_message(survey ? survey_pipeline_->survey()->welcome() : "welcome");
   reply.set_session_id(std::to_string(id_));
   reply.set_map_version(map_version);
   v1::Limits* limits = reply.mutable_limits();
@@ -497,7 +499,8 @@ bool Session::start_positioning(const AcceptedHello& accepted, std::shared_ptr<B
 
 awaitable<void> Session::handle_admin(const v1::AdminRequest& request) {
   const auto handle_request = [this, &request] { return handle_admin_request(request, context_); };
-  v1::AdminReply reply = co_await run_on(context_.workers, handle_request);
+  // On the admin pool: an upload or a survey solve never holds a positioning worker.
+  v1::AdminReply reply = co_await run_on(context_.admin_workers, handle_request);
   if (reply.result() != v1::RESULT_CODE_OK) {
     spdlog::info("{} admin request {} refused ({}): {}", tag(), request.request_id(),
                  v1::ResultCode_Name(reply.result()), reply.message());

@@ -28,6 +28,7 @@
 #include <optional>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <boost/asio/awaitable.hpp>
@@ -108,7 +109,7 @@ class Session : public SessionHandle, public ReplySink, public std::enable_share
   std::shared_ptr<AnswerSink> answer_sink();
   boost::asio::awaitable<void> wait_for_sample_backlog();
   // Joins the building's survey; false if refused (the HelloReply is sent).
-  bool start_survey(const AcceptedHello& accepted);
+  bool start_survey(const AcceptedHello& accepted, std::string_view credential);
   // Creates the robot's RobotPipeline; false if refused (the HelloReply is sent).
   bool start_positioning(const AcceptedHello& accepted, std::shared_ptr<BuildingMapSlot> slot,
                          std::optional<RobotLearning> learning);

@@ -22,6 +22,11 @@ class StoreMapSource final : public MapSource {
   Expected<std::optional<RobotLearning>> load_learning(const std::string& building,
                                                        const std::string& robot_id) override;
   Status save_learnings(std::span<const LearningRecord> records) override;
+  Expected<storage::LoadedSurveys> load_surveys() override { return store_->load_survey_checkpoints(); }
+  Status save_surveys(std::span<const storage::SurveyCheckpointAppend> appends,
+                      std::span<const std::uint64_t> dropped_survey_ids) override {
+    return store_->write_survey_checkpoints(appends, dropped_survey_ids);
+  }
 
  private:
   std::unique_ptr<storage::MapStore> store_;

@@ -62,7 +62,7 @@ Expected<calibration::SurveyOptions> finish_options(const v1::SurveyFinish& requ
   return options;
 }
 
-void fill_survey_status(const SurveyState& survey, v1::SurveyStatus* out) {
+void fill_survey_status(const SurveyState& survey, const ServerContext& context, v1::SurveyStatus* out) {
   const SurveyProgress p = survey.progress();
   out->set_building(survey.building());
   out->set_frames(p.status.frames);
@@ -83,6 +83,21 @@ void fill_survey_status(const SurveyState& survey, v1::SurveyStatus* out) {
   out->set_last_pose_t_ns(p.status.last_pose_t_ns);
   out->set_robot_id(p.robot_id);
   out->set_robot_connected(p.robot_connected);
+  out->set_memory_bytes(p.held_bytes);
+  out->set_memory_cap_bytes(context.survey_budget.per_survey_bytes());
+  out->set_last_input_unix_ns(p.last_input_unix_ns);
+  out->set_resumed(p.restored);
+  out->set_idle_timeout_s(context.config.survey_idle_timeout_s);
+}
+
+// The survey has ended: its checkpoint goes now, not at the next flush, so
+// that a restart right after the reply does not bring it back.
+void drop_checkpoint(ServerContext& context, const std::string& building) {
+  Expected<SurveyFlushStats> flushed = context.survey_checkpoints.flush();
+  if (!flushed) {
+    spdlog::warn("admin: the checkpoint of the survey of '{}' is dropped at a later flush: {}", building,
+                 flushed.error().message);
+  }
 }
 
 }  // namespace
@@ -90,7 +105,7 @@ void fill_survey_status(const SurveyState& survey, v1::SurveyStatus* out) {
 void answer_survey_status(const v1::SurveyStatusGet& request, ServerContext& context, v1::AdminReply& reply) {
   std::shared_ptr<SurveyState> survey = find_survey(request.building(), "SurveyStatusGet", context, reply);
   if (!survey) return;
-  fill_survey_status(*survey, reply.mutable_survey_status());
+  fill_survey_status(*survey, context, reply.mutable_survey_status());
   reply.set_result(v1::RESULT_CODE_OK);
 }
 
@@ -99,8 +114,9 @@ void answer_survey_discard(const v1::SurveyDiscard& request, ServerContext& cont
   if (!survey) return;
   // The status is read before the end detaches the robot, so the reply
   // says whether it was still connected.
-  fill_survey_status(*survey, reply.mutable_survey_status());
+  fill_survey_status(*survey, context, reply.mutable_survey_status());
   context.surveys.end(survey, SurveyState::Ending::kDiscarded);
+  drop_checkpoint(context, survey->building());
   const v1::SurveyStatus& s = reply.survey_status();
   spdlog::info("admin: survey of '{}' (robot '{}') discarded with {} frames and {} SLAM poses", survey->building(),
                survey->robot_id(), s.frames(), s.slam_poses());
@@ -112,7 +128,7 @@ void answer_survey_finish(const v1::SurveyFinish& request, ServerContext& contex
   if (!survey) return;
   Expected<calibration::SurveyOptions> options = finish_options(request);
   if (!options) return refuse(reply, v1::RESULT_CODE_INVALID_VALUE, options.error().message);
-  Expected<calibration::SurveyResult> result = survey->finish(*options);
+  Expected<calibration::SurveyResult> result = survey->finish(*options, context.hooks.before_survey_solve);
   if (!result) {
     return refuse(reply, proto::to_result_code(result.error().code),
                   "survey of '" + request.building() + "': " + result.error().message);
@@ -140,6 +156,7 @@ void answer_survey_finish(const v1::SurveyFinish& request, ServerContext& contex
     // Uploaded: the survey is done. A robot that is still connected keeps
     // its session, but its further input is refused as superseded.
     context.surveys.end(survey, SurveyState::Ending::kUploaded);
+    drop_checkpoint(context, request.building());
     spdlog::info("admin: survey of '{}' finished and uploaded as version {} ({} LEDs)", request.building(), version,
                  result->map.leds.size());
   }

@@ -3,9 +3,11 @@
 // has so far), SurveyDiscard (ends it without a map) and SurveyFinish (the solver of calibration/ over it, the same
 // call `vlp-admin calibrate` makes, with the same report and map file;
 // with upload the map becomes the building's next version through
-// store_and_publish and the survey ends). Runs on the worker pool, like
-// every admin request: the solver and the store must not stall the I/O
-// thread.
+// store_and_publish and the survey ends). Runs on the admin pool, like
+// every admin request: the solver and the store must stall neither the I/O
+// thread nor positioning. The solver works on a copy of the survey
+// (SurveyState::finish), so the robot may go on feeding it meanwhile. An
+// ended survey's checkpoint is dropped before the reply.
 //
 // Thread safety: safe to call concurrently.
 
@@ -17,8 +19,6 @@ namespace vlp::server {
 // Each sets reply's result (and message), and on success its payload.
 void answer_survey_status(const v1::SurveyStatusGet& request, ServerContext& context, v1::AdminReply& reply);
 void answer_survey_finish(const v1::SurveyFinish& request, ServerContext& context, v1::AdminReply& reply);
-// Ends the survey without a map; the reply holds its last status.
-void answer_survey_discard(const v1::SurveyDiscard& request, ServerContext& context, v1::AdminReply& reply);
 // Ends the survey without a map; the reply holds its last status.
 void answer_survey_discard(const v1::SurveyDiscard& request, ServerContext& context, v1::AdminReply& reply);
 

@@ -13,6 +13,13 @@ namespace {
 
 namespace asio = boost::asio;
 
+// The survey's own refusals of a limit (its cap, the budget of all surveys,
+// the accumulator's counts) are SURVEY_FULL: the robot should stop sending,
+// not fix the input.
+InputRefusal::Kind kind_of_survey_error(const Error& error, InputRefusal::Kind otherwise) {
+  return error.code == ErrorCode::kLimitExceeded ? InputRefusal::Kind::kSurveyFull : otherwise;
+}
+
 }  // namespace
 
 std::shared_ptr<SurveyPipeline> SurveyPipeline::create(Executor executor, Settings settings,
@@ -63,7 +70,7 @@ void SurveyPipeline::submit_slam_pose(const SlamSample& pose) {
   asio::post(strand_, [self = shared_from_this(), t_ns, base_link_in_map] {
     self->queued_poses_.fetch_sub(1, std::memory_order_relaxed);
     if (Status s = self->survey_->add_slam_pose(self->settings_.session_id, t_ns, base_link_in_map); !s) {
-      self->refuse(InputRefusal{InputRefusal::Kind::kSampleRefused, s.error(), 0});
+      self->refuse(InputRefusal{kind_of_survey_error(s.error(), InputRefusal::Kind::kSampleRefused), s.error(), 0});
       return;
     }
     self->metrics_.slam_poses.fetch_add(1, std::memory_order_relaxed);
@@ -77,19 +84,19 @@ void SurveyPipeline::drain() {
 void SurveyPipeline::process(const QueuedFrame& queued) {
   const EncodedFrame& frame = queued.frame;
   unanswered_.fetch_sub(1, std::memory_order_relaxed);
-  auto refused = [&](const Error& error) {
+  auto refused = [&](const Error& error, InputRefusal::Kind kind) {
     metrics_.frames_refused.fetch_add(1, std::memory_order_relaxed);
-    refuse(InputRefusal{InputRefusal::Kind::kFrameRefused,
-                        Error{error.code, "survey frame " + std::to_string(frame.frame_id) + ": " + error.message},
+    refuse(InputRefusal{kind, Error{error.code, "survey frame " + std::to_string(frame.frame_id) + ": " + error.message},
                         frame.frame_id});
   };
   Expected<DecodedCrops> crops = decode_crops(frame, settings_.limits.max_crop_pixels);
-  if (!crops) return refused(crops.error());
+  if (!crops) return refused(crops.error(), InputRefusal::Kind::kFrameRefused);
   // No map: a survey is what makes the map. Same decoder and settings as
   // the offline survey (calibration/recording_survey.cpp) for stored crops.
   Expected<FrameObservation> observation = decode_frame(crops->frame, settings_.camera, nullptr, settings_.decoder);
-  Status added = observation ? survey_->add_frame(settings_.session_id, *observation) : Status(observation.error());
-  if (!added) return refused(added.error());
+  if (!observation) return refused(observation.error(), InputRefusal::Kind::kFrameRefused);
+  const Status added = survey_->add_frame(settings_.session_id, *observation);
+  if (!added) return refused(added.error(), kind_of_survey_error(added.error(), InputRefusal::Kind::kFrameRefused));
   const std::size_t lights = observation->lights.size();
   added_.fetch_add(1, std::memory_order_relaxed);
   metrics_.survey_frames.fetch_add(1, std::memory_order_relaxed);

@@ -1,5 +1,6 @@
 #pragma once
-// A survey session's work on the worker pool: each Frame is decoded there
+// A survey session's work on the admin pool (server_context.h: never on a
+// positioning worker): each Frame is decoded there
 // (PNG + decode_frame without a map, exactly as `vlp-admin calibrate` does
 // for stored crops) and added to the building's survey; each SlamPose joins
 // the survey's SLAM track. Both run on one strand of the pool per session,
@@ -12,7 +13,8 @@
 // `vlp-admin replay --survey` does) so none is dropped. Frames in flight
 // are bounded like a positioning session's (max_frames_in_flight; the
 // oldest is dropped, counted and reported as FRAME_DROPPED), SLAM poses by
-// kMaxQueuedSlamPoses.
+// kMaxQueuedSlamPoses. Input the survey cannot keep for its memory cap or
+// the budget of all surveys is refused as SURVEY_FULL (survey_budget.h).
 //
 // Thread safety: submit_*, finish and the counters are safe from any
 // thread; everything else runs on the strand.

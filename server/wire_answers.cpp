@@ -22,6 +22,7 @@ v1::NoFixReason to_wire(NoFixReason reason) {
 
 v1::ResultCode to_wire(const InputRefusal& refusal) {
   if (refusal.kind == InputRefusal::Kind::kFrameDropped) return v1::RESULT_CODE_FRAME_DROPPED;
+  if (refusal.kind == InputRefusal::Kind::kSurveyFull) return v1::RESULT_CODE_SURVEY_FULL;
   return proto::to_result_code(refusal.error.code, proto::ResultContext::kSensorData);
 }
 

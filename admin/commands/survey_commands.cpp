@@ -77,6 +77,10 @@ int status(CommandContext& ctx, const std::string& building) {
   table.add_row({"frames span covered by poses", frame_span_covered(s)});
   table.add_row({"distance driven (m)", format_fixed(s.distance_driven_m(), 2)});
   table.add_row({"LEDs found so far", std::to_string(s.leds_found())});
+  table.add_row({"memory held (MiB)", format_fixed(static_cast<double>(s.memory_bytes()) / (1 << 20), 1) + " of " +
+                                          format_fixed(static_cast<double>(s.memory_cap_bytes()) / (1 << 20), 1)});
+  table.add_row({"resumed after a restart", s.resumed() ? "yes" : "no"});
+  table.add_row({"closes when idle for (s)", std::to_string(s.idle_timeout_s())});
   table.print(ctx.out);
   if (s.leds_size() > 0) {
     ctx.out << "\nprovisional LEDs (distinct frequencies so far; positions come with 'survey finish'):\n";

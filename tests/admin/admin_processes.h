@@ -48,7 +48,9 @@ std::vector<char*> c_args(std::vector<std::string>& args) {
 // line. Stopped with SIGTERM (a graceful shutdown) when the test ends.
 class ServerProcess {
  public:
-  ServerProcess(const std::filesystem::path& data_dir, const std::string& admin_token) {
+  // `extra` flags follow the defaults (and so win over them).
+  ServerProcess(const std::filesystem::path& data_dir, const std::string& admin_token,
+                const std::vector<std::string>& extra = {}) {
     int out[2];
     if (::pipe(out) != 0) return;
     pid_ = ::fork();
@@ -58,11 +60,13 @@ class ServerProcess {
       ::close(out[1]);
       // Logs to stderr would interleave with the test's; keep them in a file.
       const std::string log = (data_dir / "server.log").string();
-      const int log_fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      // Appended: a restarted server's log follows the one before it.
+      const int log_fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
       if (log_fd >= 0) ::dup2(log_fd, STDERR_FILENO);
       std::vector<std::string> args = {VLP_SERVER_BINARY, "--listen",      "127.0.0.1",  "--port",
                                        "0",               "--data-dir",    data_dir.string(), "--admin-token",
                                        admin_token,       "--map-poll-ms", "100"};
+      args.insert(args.end(), extra.begin(), extra.end());
       ::execv(VLP_SERVER_BINARY, c_args(args).data());
       ::_exit(127);
     }
@@ -89,6 +93,16 @@ class ServerProcess {
       ::waitpid(pid_, nullptr, 0);
       pid_ = -1;
     }
+    if (out_fd_ >= 0) ::close(out_fd_);
+    out_fd_ = -1;
+  }
+
+  // SIGKILL: no shutdown, no flush, no destructor (the fault tests).
+  void kill_hard() {
+    if (pid_ <= 0) return;
+    ::kill(pid_, SIGKILL);
+    ::waitpid(pid_, nullptr, 0);
+    pid_ = -1;
     if (out_fd_ >= 0) ::close(out_fd_);
     out_fd_ = -1;
   }

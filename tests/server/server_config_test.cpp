@@ -57,5 +57,31 @@ TEST(ServerConfig, IoBatchWindowIsReadAndBounded) {
   EXPECT_NE(over.error().message.find("io_batch_window_us"), std::string::npos) << over.error().message;
 }
 
+TEST(ServerConfig, SurveyLimitsAndTheAdminPoolAreReadAndBounded) {
+  Expected<ServerConfig> c = parse_server_config_json(
+      R"({"admin_token": "a", "admin_threads": 3, "survey_memory_budget_bytes": 1048576,
+          "survey_max_bytes": 524288, "survey_idle_timeout_s": 600})");
+  ASSERT_TRUE(c.ok()) << c.error().message;
+  EXPECT_EQ(c->admin_threads, 3u);
+  EXPECT_EQ(c->survey_memory_budget_bytes, 1048576u);
+  EXPECT_EQ(c->survey_max_bytes, 524288u);
+  EXPECT_EQ(c->survey_idle_timeout_s, 600u);
+  EXPECT_TRUE(validate(*c).ok());
+  ServerConfig bad = *c;
+  bad.survey_max_bytes = bad.survey_memory_budget_bytes + 1;  // one survey cannot hold more than all
+  const Status over = validate(bad);
+  ASSERT_FALSE(over.ok());
+  EXPECT_NE(over.error().message.find("survey_max_bytes"), std::string::npos) << over.error().message;
+  bad = *c;
+  bad.admin_threads = 0;
+  EXPECT_FALSE(validate(bad).ok());
+  bad = *c;
+  bad.survey_idle_timeout_s = 0;
+  EXPECT_FALSE(validate(bad).ok());
+  ServerConfig defaults;
+  defaults.admin_token = "a";
+  EXPECT_TRUE(validate(defaults).ok()) << "the defaults are valid";
+}
+
 }  // namespace
 }  // namespace vlp::server

@@ -32,8 +32,17 @@ v1::SlamPose slam_pose(std::int64_t t_ns, double x_m, double y_m = 0.0, double y
   return p;
 }
 
-std::shared_ptr<SurveyState> make_survey(const std::string& robot = "r1") {
-  auto s = SurveyState::create("lab", robot, camera(), Mount{});
+SurveyOwner owner(const std::string& robot = "r1", const std::string& credential = "token") {
+  return SurveyOwner::of_session(robot, credential);
+}
+
+SurveyJoin joining(const std::string& building, const std::string& robot, std::uint64_t session,
+                   const CameraModel& c = camera(), const std::string& credential = "token") {
+  return SurveyJoin{building, owner(robot, credential), c, Mount{}, session};
+}
+
+std::shared_ptr<SurveyState> make_survey(const std::string& robot = "r1", SurveyEnvironment environment = {}) {
+  auto s = SurveyState::create(SurveyState::Identity{1, "lab", owner(robot)}, camera(), Mount{}, environment);
   EXPECT_TRUE(s.ok()) << s.error().message;
   return *s;
 }
@@ -133,37 +142,38 @@ TEST(SurveyState, FinishNamesMissingAndTooFewPosesBeforeSolving) {
 
 TEST(SurveyRegistry, OneRobotAndOneRigPerBuildingUpToTheLimit) {
   std::atomic<std::uint64_t> open{0};
-  SurveyRegistry registry(&open);
-  auto first = registry.join({"lab", "r1", camera(), Mount{}, 1});
+  SurveyRegistry registry({}, &open);
+  auto first = registry.join(joining("lab", "r1", 1));
   ASSERT_TRUE(std::holds_alternative<std::shared_ptr<SurveyState>>(first));
   EXPECT_EQ(open.load(), 1u);
-  auto again = registry.join({"lab", "r1", camera(), Mount{}, 2});
+  auto again = registry.join(joining("lab", "r1", 2));
   ASSERT_TRUE(std::holds_alternative<std::shared_ptr<SurveyState>>(again));
   EXPECT_EQ(std::get<0>(again), std::get<0>(first)) << "a reconnect joins the same survey";
 
-  auto other = registry.join({"lab", "r2", camera(), Mount{}, 3});
+  auto other = registry.join(joining("lab", "r2", 3));
   ASSERT_TRUE(std::holds_alternative<Refusal>(other));
+  EXPECT_EQ(std::get<Refusal>(other).code, v1::RESULT_CODE_PERMISSION_DENIED);
   EXPECT_NE(std::get<Refusal>(other).message.find("'r1'"), std::string::npos) << std::get<Refusal>(other).message;
   EXPECT_TRUE(std::get<Refusal>(other).fatal);
 
   CameraModel wider = camera();
   wider.fx_px = wider.fy_px = 1500.0;
-  auto rig = registry.join({"lab", "r1", wider, Mount{}, 4});
+  auto rig = registry.join(joining("lab", "r1", 4, wider));
   ASSERT_TRUE(std::holds_alternative<Refusal>(rig));
   EXPECT_EQ(std::get<Refusal>(rig).code, v1::RESULT_CODE_INVALID_CAMERA);
 
   for (std::size_t i = 1; i < kMaxSurveys; ++i) {
     ASSERT_TRUE(std::holds_alternative<std::shared_ptr<SurveyState>>(
-        registry.join({"b" + std::to_string(i), "r1", camera(), Mount{}, 10 + i})));
+        registry.join(joining("b" + std::to_string(i), "r1", 10 + i))));
   }
-  auto full = registry.join({"one-too-many", "r1", camera(), Mount{}, 99});
+  auto full = registry.join(joining("one-too-many", "r1", 99));
   ASSERT_TRUE(std::holds_alternative<Refusal>(full));
   EXPECT_NE(std::get<Refusal>(full).message.find(std::to_string(kMaxSurveys)), std::string::npos);
 
   registry.end(std::get<0>(first), SurveyState::Ending::kUploaded);
   EXPECT_EQ(registry.find("lab"), nullptr);
   EXPECT_EQ(open.load(), kMaxSurveys - 1);
-  auto fresh = registry.join({"lab", "r2", camera(), Mount{}, 100});
+  auto fresh = registry.join(joining("lab", "r2", 100));
   ASSERT_TRUE(std::holds_alternative<std::shared_ptr<SurveyState>>(fresh)) << "after finishing, anyone may survey";
 }
 
@@ -192,7 +202,7 @@ TEST_F(SurveyAdminTest, NoSurveyIsNamed) {
 
 TEST_F(SurveyAdminTest, FinishNeedsExactlyOnePlacement) {
   ASSERT_TRUE(std::holds_alternative<std::shared_ptr<SurveyState>>(
-      context.surveys.join({"lab", "r1", camera(), Mount{}, 1})));
+      context.surveys.join(joining("lab", "r1", 1))));
   v1::SurveyFinish finish;
   finish.set_building("lab");
   v1::AdminReply neither;

@@ -26,4 +26,25 @@ if(TARGET vlp-server)
   target_compile_definitions(survey_stream_test PRIVATE
     VLP_SERVER_BINARY="$<TARGET_FILE:vlp-server>" VLP_ADMIN_BINARY="$<TARGET_FILE:vlp-admin>")
   add_dependencies(survey_stream_test vlp-server vlp-admin)
+
+  # Surveys that last: kill -9 of a real vlp-server mid-survey, restart on the
+  # same data folder, integrity, resume, and the map of all input.
+  vlp_add_test(survey_crash_test SOURCES survey_crash_test.cpp
+    LIBS vlp_proto vlp_calibration vlp_sim vlp_recording SQLite::SQLite3)
+  target_compile_definitions(survey_crash_test PRIVATE
+    VLP_SERVER_BINARY="$<TARGET_FILE:vlp-server>" VLP_ADMIN_BINARY="$<TARGET_FILE:vlp-admin>")
+  add_dependencies(survey_crash_test vlp-server vlp-admin)
+
+  # Resume after a graceful restart, ownership, idle expiry and the memory
+  # budget, against the real vlp-server.
+  vlp_add_test(survey_lasting_test SOURCES survey_lasting_test.cpp LIBS vlp_proto vlp_core)
+  target_compile_definitions(survey_lasting_test PRIVATE
+    VLP_SERVER_BINARY="$<TARGET_FILE:vlp-server>" VLP_ADMIN_BINARY="$<TARGET_FILE:vlp-admin>")
+  add_dependencies(survey_lasting_test vlp-server vlp-admin)
 endif()
+
+# Positioning answered while a survey finish is held in its solver (the
+# admin pool apart from the positioning workers).
+vlp_add_test(survey_isolation_test SOURCES survey_isolation_test.cpp LIBS vlp_server vlp_proto vlp_storage)
+set_property(SOURCE survey_isolation_test.cpp APPEND PROPERTY
+  COMPILE_OPTIONS -Wno-null-dereference -Wno-mismatched-new-delete)

@@ -34,6 +34,7 @@
 #include "sim/scenario.h"
 #include "sim/simulation.h"
 #include "tests/admin/admin_processes.h"
+#include "tests/system/raw_robot.h"
 #include "vlp/v1/robot.pb.h"
 
 namespace vlp {
@@ -45,9 +46,9 @@ using admin::testing::AdminRun;
 using admin::testing::ServerProcess;
 using admin::testing::TempDir;
 using proto::MessageType;
+using vlp::testing::RawRobot;
 
 constexpr const char* kToken = "survey-test-admin";
-constexpr int kReadTimeoutMs = 10'000;
 
 // The value column of a `vlp-admin` METRIC/VALUE table row.
 std::string table_value(const std::string& out, const std::string& metric) {
@@ -60,61 +61,6 @@ std::string table_value(const std::string& out, const std::string& metric) {
   }
   return "";
 }
-
-// A robot speaking the raw protocol, to send what the SDK would never send.
-class RawRobot {
- public:
-  explicit RawRobot(int port) {
-    fd_ = ::socket(AF_INET, SOCK_STREAM, 0);
-    sockaddr_in address{};
-    address.sin_family = AF_INET;
-    address.sin_port = htons(static_cast<std::uint16_t>(port));
-    address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    if (::connect(fd_, reinterpret_cast<sockaddr*>(&address), sizeof address) != 0) {
-      ::close(fd_);
-      fd_ = -1;
-    }
-  }
-  ~RawRobot() {
-    if (fd_ >= 0) ::close(fd_);
-  }
-
-  bool send(MessageType type, const google::protobuf::MessageLite& message) {
-    const std::vector<std::uint8_t> bytes = proto::encode_frame(type, message.SerializeAsString());
-    return fd_ >= 0 && ::send(fd_, bytes.data(), bytes.size(), MSG_NOSIGNAL) == static_cast<ssize_t>(bytes.size());
-  }
-
-  // The next message of `type` (others are skipped), or nullopt.
-  template <typename Message>
-  std::optional<Message> next(MessageType type) {
-    for (;;) {
-      std::uint8_t header[proto::kHeaderBytes];
-      if (!read_exact(header, sizeof header)) return std::nullopt;
-      const proto::HeaderResult h =
-          proto::parse_header(std::span<const std::uint8_t, proto::kHeaderBytes>(header), proto::kAbsoluteMaxBodyBytes);
-      if (!h.ok) return std::nullopt;
-      std::vector<std::uint8_t> body(h.header.body_bytes);
-      if (!read_exact(body.data(), body.size())) return std::nullopt;
-      if (h.header.type != type) continue;
-      Message m;
-      if (!m.ParseFromArray(body.data(), static_cast<int>(body.size()))) return std::nullopt;
-      return m;
-    }
-  }
-
- private:
-  bool read_exact(std::uint8_t* out, std::size_t n) {
-    for (std::size_t got = 0; got < n;) {
-      pollfd p{fd_, POLLIN, 0};
-      if (fd_ < 0 || ::poll(&p, 1, kReadTimeoutMs) <= 0) return false;
-      const ssize_t k = ::recv(fd_, out + got, n - got, 0);
-      if (k <= 0) return false;
-      got += static_cast<std::size_t>(k);
-    }
-    return true;
-  }
-  int fd_ = -1;
-};
 
 class SurveyStreamTest : public ::testing::Test {
  protected:
