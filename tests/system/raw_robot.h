@@ -4,6 +4,7 @@
 // stream cut by a kill -9) and read every reply as it comes.
 #include <arpa/inet.h>
 #include <netinet/in.h>
+#include <netinet/tcp.h>
 #include <poll.h>
 #include <sys/socket.h>
 #include <unistd.h>
@@ -30,7 +31,12 @@ class RawRobot {
     if (::connect(fd_, reinterpret_cast<sockaddr*>(&address), sizeof address) != 0) {
       ::close(fd_);
       fd_ = -1;
+      return;
     }
+    // Small messages go out at once, as the SDK's do: without it Nagle's
+    // algorithm holds a write for the peer's delayed ACK (~40 ms).
+    const int one = 1;
+    ::setsockopt(fd_, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one);
   }
   ~RawRobot() {
     if (fd_ >= 0) ::close(fd_);
