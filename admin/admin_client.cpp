@@ -159,6 +159,7 @@ CallResult AdminClient::call(v1::AdminRequest request) {
     auto connection = std::make_unique<Connection>();
     if (auto e = connection->connect(options_.endpoint, deadline)) return failed(e->failure, e->message);
     connection_ = std::move(connection);
+    authenticated_ = false;
   }
   const std::uint64_t id = next_request_id_++;
   request.set_request_id(id);
@@ -166,6 +167,15 @@ CallResult AdminClient::call(v1::AdminRequest request) {
 
   Expected<std::string> body = proto::serialize(request);
   if (!body.ok()) return failed(TransportFailure::kProtocolError, body.error().message);
+  if (!authenticated_ && body->size() > proto::kMaxBodyBytesBeforeHandshake) {
+    // The server takes at most 64 KiB before a credential is accepted: a
+    // large request (a map upload) follows a small one (stats) that carries
+    // the token. A refusal of that one is the answer to this.
+    v1::AdminRequest first;
+    first.mutable_stats();
+    CallResult authenticated = call(std::move(first));
+    if (!authenticated.ok || authenticated.reply.result() != v1::RESULT_CODE_OK) return authenticated;
+  }
   // Whatever goes wrong from here leaves the stream in an unknown state:
   // drop the connection, so a later call starts clean.
   auto drop = [this](CallError error) {
@@ -206,6 +216,7 @@ CallResult AdminClient::call(v1::AdminRequest request) {
     CallResult result;
     result.ok = true;
     result.reply = std::move(reply.value());
+    if (result.reply.result() == v1::RESULT_CODE_OK) authenticated_ = true;
     return result;
   }
 }

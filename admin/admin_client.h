@@ -75,6 +75,7 @@ class AdminClient {
 
   AdminClientOptions options_;
   std::unique_ptr<Connection> connection_;
+  bool authenticated_ = false;  // the server accepted our token on this connection
   std::uint64_t next_request_id_ = 1;
 };
 

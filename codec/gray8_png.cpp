@@ -212,8 +212,11 @@ Expected<GrayImage> decode_gray8_png(std::span<const std::uint8_t> bytes, const 
                                      filtered.data(), filtered.size(), &inflated)) {
     case LIBDEFLATE_SUCCESS: break;
     case LIBDEFLATE_INSUFFICIENT_SPACE:
-      return parse_error("corrupt image data: more than the " + std::to_string(filtered.size()) + " bytes of " +
-                         std::to_string(width) + "x" + std::to_string(height) + " rows");
+      // Inflates past its IHDR's size: the decompression bomb, a limit
+      // (IMAGE_TOO_LARGE on the wire, docs/protocol.md), not damage.
+      return make_error(ErrorCode::kLimitExceeded, "PNG: image data inflates past the " +
+                                                       std::to_string(filtered.size()) + " bytes of " +
+                                                       std::to_string(width) + "x" + std::to_string(height) + " rows");
     default: return parse_error("corrupt image data: bad zlib stream or checksum");
   }
   if (inflated != filtered.size()) {

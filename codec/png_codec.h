@@ -54,8 +54,9 @@ PngLimits crop_png_limits(std::uint64_t max_pixels = kMaxCropPngPixels);
 // Decodes any PNG (gray, gray+alpha, RGB, RGBA, palette; 1 to 16 bits) to
 // 8-bit gray: 16-bit samples keep their high byte (v >> 8), colour becomes
 // luma (ITU-R BT.601 weights, as OpenCV's cvtColor), alpha is dropped.
-// Errors: kLimitExceeded for sizes over `limits`, kParseError for anything
-// that is not a complete, valid PNG. Never throws.
+// Errors: kLimitExceeded for sizes over `limits` and for 8-bit gray image
+// data that inflates past its IHDR's size, kParseError for anything that is
+// not a complete, valid PNG. Never throws.
 Expected<GrayImage> decode_png_gray8(std::span<const std::uint8_t> bytes, const PngLimits& limits = {});
 
 // Encodes 8-bit gray as PNG at compression level 0..9 (0 stores, 1 is fast

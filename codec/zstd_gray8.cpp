@@ -4,6 +4,7 @@
 // section; libzstd.so exports it.
 #define ZSTD_STATIC_LINKING_ONLY
 #include <zstd.h>
+#include <zstd_errors.h>
 
 #include <memory>
 #include <string>
@@ -134,7 +135,16 @@ Expected<GrayImage> decode_zstd_gray8(std::span<const std::uint8_t> bytes, int w
   GrayImage image(width_px, height_px);
   const std::size_t decoded =
       ZSTD_decompressDCtx(dctx, image.pixels.data(), image.pixels.size(), bytes.data(), bytes.size());
-  if (ZSTD_isError(decoded)) return parse_error(std::string("corrupt frame (") + ZSTD_getErrorName(decoded) + ")");
+  if (ZSTD_isError(decoded)) {
+    // More content than the header states: the decompression bomb, a
+    // limit (IMAGE_TOO_LARGE on the wire, docs/protocol.md), not damage.
+    if (ZSTD_getErrorCode(decoded) == ZSTD_error_dstSize_tooSmall) {
+      return make_error(ErrorCode::kLimitExceeded, "zstd crop: the frame inflates past the declared " +
+                                                       std::to_string(width_px) + "x" + std::to_string(height_px) +
+                                                       " = " + std::to_string(pixels) + " bytes");
+    }
+    return parse_error(std::string("corrupt frame (") + ZSTD_getErrorName(decoded) + ")");
+  }
   if (decoded != image.pixels.size()) {
     return parse_error("decoded " + std::to_string(decoded) + " bytes, expected " + std::to_string(pixels));
   }

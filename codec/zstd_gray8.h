@@ -42,8 +42,9 @@ Expected<std::uint64_t> zstd_gray8_stated_bytes(std::span<const std::uint8_t> by
 // size against `limits` (max_bytes, max_width_px, max_height_px,
 // max_pixels) and against the content size the frame states. Strict: exactly
 // one zstd frame with nothing after it and a matching checksum, decoding to
-// exactly width * height bytes. Errors: kLimitExceeded for sizes over the limits, kParseError for
-// anything else that is wrong, naming it. Never throws.
+// exactly width * height bytes. Errors: kLimitExceeded for sizes over the
+// limits and for a frame that inflates past its stated size, kParseError
+// for anything else that is wrong, naming it. Never throws.
 Expected<GrayImage> decode_zstd_gray8(std::span<const std::uint8_t> bytes, int width_px, int height_px,
                                       const PngLimits& limits = {});
 

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <string>
 
+#include "core/time_range.h"
+
 namespace vlp {
 namespace {
 
@@ -61,6 +63,7 @@ std::optional<PoseEstimate> DeadReckoning::last_fix() const {
 }
 
 Status DeadReckoning::add(const OdomSample& sample) {
+  if (Status s = check_time_range("odometry sample", sample.t_ns); !s) return s;
   if (!finite(sample.pose_odom) || !std::isfinite(sample.forward_speed_mps) ||
       !std::isfinite(sample.yaw_rate_rad_per_s))
     return make_error(ErrorCode::kInvalidArgument,

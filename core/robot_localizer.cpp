@@ -7,6 +7,7 @@
 
 #include "core/multi_led_solver.h"
 #include "core/single_led_solver.h"
+#include "core/time_range.h"
 
 namespace vlp {
 namespace {
@@ -155,6 +156,7 @@ Status RobotLocalizer::add_yaw(const YawSample& sample) {
 Status RobotLocalizer::add_odometry(const OdomSample& sample) { return odometry_.add(sample); }
 
 Expected<FrameKey> RobotLocalizer::add_frame(FrameLights frame) {
+  if (Status s = check_time_range("frame", frame.t_ns); !s) return s.error();
   if (last_frame_t_ns_ && frame.t_ns < *last_frame_t_ns_)
     return make_error(ErrorCode::kOutOfOrder, "frame t_ns " + std::to_string(frame.t_ns) +
                                                   " is before the previous frame's " +
@@ -171,7 +173,7 @@ Expected<FrameKey> RobotLocalizer::add_frame(FrameLights frame) {
     // for yaw and odometry is cut short, as if max_wait_ns had passed.
     const Pending& oldest = pending_.front();
     const TimeNs last_row_ns = oldest.assembled ? oldest.odometry_needed_t_ns : oldest.lights.t_ns + readout_ns();
-    std::vector<LocalizerOutput> forced = drain(last_row_ns + config_.sync.max_wait_ns);
+    std::vector<LocalizerOutput> forced = drain(offset_ns(last_row_ns, config_.sync.max_wait_ns));
     for (LocalizerOutput& o : forced) early_.push_back(std::move(o));
   }
   last_frame_t_ns_ = frame.t_ns;
@@ -238,7 +240,7 @@ std::vector<LocalizerOutput> RobotLocalizer::drain(std::optional<TimeNs> now_ns)
     if (!front.assembled) assemble(front);
     if (now_ns) {
       if (front.needs_yaw && !front.sync) absorb(sync_.expire(*now_ns));
-      if (*now_ns - front.odometry_needed_t_ns >= config_.sync.max_wait_ns) front.odometry_waited_out = true;
+      if (elapsed_ns(*now_ns, front.odometry_needed_t_ns) >= config_.sync.max_wait_ns) front.odometry_waited_out = true;
     }
     if (!ready(front)) break;
     out.push_back(solve(front));

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <string>
 
+#include "core/time_range.h"
+
 namespace vlp {
 namespace {
 
@@ -116,6 +118,7 @@ std::optional<YawSample> YawSynchronizer::newest() const {
 }
 
 Status YawSynchronizer::push_yaw(const YawSample& sample) {
+  if (Status s = check_time_range("yaw sample", sample.t_ns); !s) return s;
   if (!std::isfinite(sample.yaw_rad))
     return make_error(ErrorCode::kInvalidArgument,
                       "yaw sample at t_ns " + std::to_string(sample.t_ns) + " has non-finite yaw_rad " +
@@ -193,7 +196,7 @@ std::optional<SyncResult> YawSynchronizer::decide(const Pending& frame, std::opt
   const Neighbours n = neighbours(frame.exposure_t_ns);
   // The stream has not passed the exposure: a sample that bears on it may
   // still come, until the wait runs out.
-  const bool waited_out = now_ns && *now_ns - frame.exposure_t_ns >= config_.max_wait_ns;
+  const bool waited_out = now_ns && elapsed_ns(*now_ns, frame.exposure_t_ns) >= config_.max_wait_ns;
   if (n.after == nullptr && !waited_out) return std::nullopt;
   if (history_.empty()) {
     return failure(frame, SyncFailure::kNoYaw,

@@ -160,8 +160,9 @@ class YawSynchronizer {
   // The config must pass validate(); create() checks it.
   static Expected<YawSynchronizer> create(const SyncConfig& config);
 
-  // Rejects non-finite yaw and time stamps earlier than the newest sample
-  // (kOutOfOrder). A sample with the newest sample's time stamp replaces it.
+  // Rejects non-finite yaw, time stamps outside +-2^62 ns
+  // (kInvalidArgument, core/time_range.h) and time stamps earlier than the
+  // newest sample (kOutOfOrder). A sample with the newest sample's time stamp replaces it.
   // The history keeps the newest max_history samples.
   Status push_yaw(const YawSample& sample);
 

@@ -30,6 +30,10 @@ inline constexpr std::size_t kHeaderBytes = 8;
 // Upper bound of any limit a server may configure; the default is lower.
 inline constexpr std::uint32_t kAbsoluteMaxBodyBytes = 64u << 20;
 inline constexpr std::uint32_t kDefaultMaxBodyBytes = 4u << 20;
+// Until a connection has presented an accepted credential (a Hello, or an
+// AdminRequest with the admin token), a body may be at most this; a larger
+// one is refused from its header with MESSAGE_TOO_LARGE (docs/protocol.md).
+inline constexpr std::uint32_t kMaxBodyBytesBeforeHandshake = 64u << 10;
 
 enum class MessageType : std::uint8_t {
   kHello = 1,

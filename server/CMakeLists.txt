@@ -8,6 +8,11 @@ set(vlp_server_sources
   client_message.cpp
   sensor_checks.cpp
   handshake.cpp
+  handshake_budget.cpp
+  read_deadlines.cpp
+  credential_throttle.cpp
+  accept_backoff.cpp
+  descriptor_budget.cpp
   wire_replies.cpp
   wire_inputs.cpp
   wire_answers.cpp

@@ -4,8 +4,9 @@
 //
 // Flags override the file. Prints "listening on HOST:PORT" (and "metrics on
 // HOST:PORT") to stdout once bound, so scripts and tests can find a port 0
-// server. Exit codes: 0 after a clean shutdown, 2 bad configuration, 3 the
-// map store cannot be opened, 4 the port cannot be bound.
+// server. Exit codes: 0 after a clean shutdown, 2 bad configuration
+// (including a max_connections the descriptor limit cannot hold), 3 the map
+// store cannot be opened, 4 the port cannot be bound.
 
 #include <cstdio>
 #include <filesystem>
@@ -16,6 +17,7 @@
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
+#include "server/descriptor_budget.h"
 #include "server/server.h"
 #include "server/server_config.h"
 #include "server/store_map_source.h"
@@ -59,6 +61,10 @@ int main(int argc, char** argv) {
   auto* crops = app.add_option("--max-crops-per-frame", flags.limits.max_crops_per_frame, "crops per frame limit");
   auto* poll = app.add_option("--map-poll-ms", flags.map_poll_interval_ms, "map store check interval");
   auto* grace = app.add_option("--shutdown-grace-ms", flags.shutdown_grace_ms, "time to answer in-flight frames");
+  auto* handshake = app.add_option("--handshake-timeout-ms", flags.handshake_timeout_ms,
+                                   "close connections without an accepted credential after");
+  auto* message_timeout = app.add_option("--message-timeout-ms", flags.message_timeout_ms,
+                                         "a message must arrive whole within this of its first byte");
   auto* hint_radius = app.add_option("--hint-radius-mm", flags.hint_radius_mm,
                                      "identify LEDs only this near the last fix (0: off)");
   auto* hint_age = app.add_option("--hint-max-age-ms", flags.hint_max_age_ms, "oldest fix that still gives a hint");
@@ -97,6 +103,8 @@ int main(int argc, char** argv) {
   if (given(crops)) config.limits.max_crops_per_frame = flags.limits.max_crops_per_frame;
   if (given(poll)) config.map_poll_interval_ms = flags.map_poll_interval_ms;
   if (given(grace)) config.shutdown_grace_ms = flags.shutdown_grace_ms;
+  if (given(handshake)) config.handshake_timeout_ms = flags.handshake_timeout_ms;
+  if (given(message_timeout)) config.message_timeout_ms = flags.message_timeout_ms;
   if (given(hint_radius)) config.hint_radius_mm = flags.hint_radius_mm;
   if (given(hint_age)) config.hint_max_age_ms = flags.hint_max_age_ms;
   if (given(level)) config.log_level = flags.log_level;
@@ -118,6 +126,16 @@ int main(int argc, char** argv) {
   spdlog::set_default_logger(logger);
   spdlog::set_level(spdlog::level::from_str(config.log_level));
   spdlog::set_pattern("%Y-%m-%dT%H:%M:%S.%e %^%l%$ %v");
+
+  // A server may raise its own soft descriptor limit to the hard one
+  // (systemd's LimitNOFILE sets both); Server::start then checks that
+  // max_connections fits (server/descriptor_budget.h).
+  if (vlp::Expected<std::uint64_t> descriptors = vlp::server::raise_descriptor_soft_limit(); !descriptors) {
+    spdlog::warn("{}", descriptors.error().message);
+  } else if (vlp::Status s = vlp::server::check_descriptor_budget(config.max_connections, *descriptors); !s.ok()) {
+    std::cerr << "vlp-server: " << s.error().message << "\n";
+    return kExitConfig;
+  }
 
   const std::filesystem::path database_file = config.effective_database_path();
   std::error_code ec;

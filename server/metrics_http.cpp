@@ -13,6 +13,8 @@
 #include <boost/asio/write.hpp>
 #include <spdlog/spdlog.h>
 
+#include "server/accept_backoff.h"
+
 namespace vlp::server {
 namespace {
 
@@ -49,14 +51,33 @@ awaitable<void> serve_one(tcp::socket socket, std::function<std::string()> rende
 }  // namespace
 
 awaitable<void> serve_metrics(tcp::acceptor& acceptor, std::function<std::string()> render) {
+  AcceptBackoff backoff("metrics");
+  asio::steady_timer pause(acceptor.get_executor());
+  // Shared with the requests' completion handlers; all on the I/O thread.
+  auto open = std::make_shared<std::size_t>(0);
+  bool refusing = false;  // logged once per spell at the cap
   for (;;) {
     auto [ec, socket] = co_await acceptor.async_accept(kTuple);
     if (ec) {
       if (ec == asio::error::operation_aborted || !acceptor.is_open()) co_return;
-      spdlog::warn("metrics accept failed: {}", ec.message());
+      if (const auto wait = backoff.failed(ec); wait.count() > 0) {
+        pause.expires_after(wait);
+        co_await pause.async_wait(kTuple);
+      }
       continue;
     }
-    asio::co_spawn(acceptor.get_executor(), serve_one(std::move(socket), render), [](std::exception_ptr e) {
+    backoff.succeeded();
+    if (*open >= kMaxMetricsConnections) {
+      if (!refusing) spdlog::warn("metrics: {} connections open, the limit; closing more unanswered", *open);
+      refusing = true;
+      boost::system::error_code ignored;
+      socket.close(ignored);
+      continue;
+    }
+    refusing = false;
+    ++*open;
+    asio::co_spawn(acceptor.get_executor(), serve_one(std::move(socket), render), [open](std::exception_ptr e) {
+      --*open;
       if (!e) return;
       try {
         std::rethrow_exception(e);

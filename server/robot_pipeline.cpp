@@ -5,6 +5,7 @@
 #include <boost/asio/post.hpp>
 #include <spdlog/spdlog.h>
 
+#include "core/time_range.h"
 #include "server/crop_decoding.h"
 
 namespace vlp::server {
@@ -214,7 +215,7 @@ void RobotPipeline::note_robot_time(TimeNs t_ns, Clock::time_point received) {
 TimeNs RobotPipeline::robot_now() const {
   if (!newest_robot_t_ns_) return std::numeric_limits<TimeNs>::min();
   const auto since = std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now() - newest_robot_t_received_);
-  return *newest_robot_t_ns_ + since.count();
+  return offset_ns(*newest_robot_t_ns_, since.count());
 }
 
 void RobotPipeline::expire_now() {
@@ -298,7 +299,7 @@ void RobotPipeline::finish(std::function<void()> done) {
     }
     if (self->localizer_.pending() > 0) {
       const TimeNs base = self->newest_robot_t_ns_.value_or(0);
-      self->emit(self->localizer_.expire(base + kFinishHorizonNs));
+      self->emit(self->localizer_.expire(offset_ns(base, kFinishHorizonNs)));
     }
     self->expiry_timer_.cancel();
     self->save_learning(true);

@@ -32,7 +32,17 @@ std::optional<Refusal> check_finite(const char* field, double value) {
 
 }  // namespace
 
+std::optional<Refusal> check_wire_time(const char* message, TimeNs t_ns, std::uint64_t frame_id) {
+  if (t_ns >= kMinWireTimeNs && t_ns <= kMaxWireTimeNs) return std::nullopt;
+  return refuse(v1::RESULT_CODE_INVALID_VALUE,
+                std::string(message) + " t_ns " + std::to_string(t_ns) + " is outside [" +
+                    std::to_string(kMinWireTimeNs) + ", " + std::to_string(kMaxWireTimeNs) +
+                    "] (after 0, before 2^62 ns)",
+                frame_id);
+}
+
 std::optional<Refusal> SensorStreamChecks::check_yaw(const v1::Yaw& yaw) {
+  if (auto r = check_wire_time("Yaw", yaw.t_ns())) return r;
   if (auto r = check_finite("Yaw.yaw_rad", yaw.yaw_rad())) return r;
   if (auto r = check_order("Yaw", yaw.t_ns(), last_yaw_t_ns_)) return r;
   last_yaw_t_ns_ = yaw.t_ns();
@@ -40,6 +50,7 @@ std::optional<Refusal> SensorStreamChecks::check_yaw(const v1::Yaw& yaw) {
 }
 
 std::optional<Refusal> SensorStreamChecks::check_odometry(const v1::Odometry& o) {
+  if (auto r = check_wire_time("Odometry", o.t_ns())) return r;
   if (auto r = check_finite("Odometry.x_m", o.x_m())) return r;
   if (auto r = check_finite("Odometry.y_m", o.y_m())) return r;
   if (auto r = check_finite("Odometry.yaw_rad", o.yaw_rad())) return r;
@@ -52,6 +63,7 @@ std::optional<Refusal> SensorStreamChecks::check_odometry(const v1::Odometry& o)
 
 std::optional<Refusal> SensorStreamChecks::check_frame(const v1::Frame& frame) {
   const std::uint64_t id = frame.frame_id();
+  if (auto r = check_wire_time("Frame", frame.t_ns(), id)) return r;
   if (frame.sensor_width_px() != static_cast<std::uint32_t>(camera_.width_px) ||
       frame.sensor_height_px() != static_cast<std::uint32_t>(camera_.height_px)) {
     return refuse(v1::RESULT_CODE_INVALID_VALUE,

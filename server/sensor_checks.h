@@ -14,10 +14,22 @@
 
 #include "core/camera_model.h"
 #include "core/pose.h"
+#include "core/time_range.h"
 #include "server/client_message.h"
 #include "server/server_config.h"
 
 namespace vlp::server {
+
+// The robot time stamps the server takes (Yaw, Odometry, Frame, SlamPose):
+// after 0 (a robot's clock counts from its boot or the epoch) and before
+// 2^62 ns (~146 years), inside the core's range (core/time_range.h), so
+// that no difference or offset of two stamps overflows on the way. Others
+// are INVALID_VALUE, not fatal.
+inline constexpr TimeNs kMinWireTimeNs = 1;
+inline constexpr TimeNs kMaxWireTimeNs = kMaxAbsTimeNs - 1;
+
+// nullopt: `t_ns` of `message` ("Yaw", "Frame", ...) is within the range.
+std::optional<Refusal> check_wire_time(const char* message, TimeNs t_ns, std::uint64_t frame_id = 0);
 
 class SensorStreamChecks {
  public:

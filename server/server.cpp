@@ -8,6 +8,8 @@
 #include <boost/asio/write.hpp>
 #include <spdlog/spdlog.h>
 
+#include "server/accept_backoff.h"
+#include "server/descriptor_budget.h"
 #include "server/io_loop.h"
 #include "server/metrics_http.h"
 #include "server/run_on_pool.h"
@@ -72,6 +74,9 @@ Server::~Server() {
 
 Status Server::start() {
   const ServerConfig& config = context_->config;
+  Expected<std::uint64_t> descriptors = descriptor_soft_limit();
+  if (!descriptors) return descriptors.error();
+  if (Status s = check_descriptor_budget(config.max_connections, *descriptors); !s.ok()) return s;
   if (Status s = bind(acceptor_, config.listen_address, config.port, "robots"); !s.ok()) return s;
   port_ = acceptor_.local_endpoint().port();
   if (config.metrics_enabled) {
@@ -117,17 +122,22 @@ void Server::wait() {
 
 awaitable<void> Server::accept_loop() {
   const std::uint32_t max_connections = context_->config.max_connections;
+  AcceptBackoff backoff("robot listener");
+  asio::steady_timer pause(io_);
   for (;;) {
     auto strand = asio::make_strand(io_);
     auto [ec, socket] = co_await acceptor_.async_accept(strand, kTuple);
     if (ec) {
       if (ec == asio::error::operation_aborted || !acceptor_.is_open()) co_return;
-      // EMFILE and friends: keep serving the connections we have.
-      spdlog::warn("accept failed: {}", ec.message());
-      asio::steady_timer pause(io_, std::chrono::milliseconds(50));
-      co_await pause.async_wait(kTuple);
+      // EMFILE and friends: keep serving the connections we have, and try
+      // again after a pause (accept_backoff.h), logged once per episode.
+      if (const auto wait = backoff.failed(ec); wait.count() > 0) {
+        pause.expires_after(wait);
+        co_await pause.async_wait(kTuple);
+      }
       continue;
     }
+    backoff.succeeded();
     if (context_->metrics.connections_open.load(std::memory_order_relaxed) >= max_connections) {
       context_->metrics.connections_rejected.fetch_add(1, std::memory_order_relaxed);
       asio::co_spawn(strand, reject(std::move(socket)), log_failure("reject"));

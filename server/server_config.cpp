@@ -96,7 +96,13 @@ Status validate(const ServerConfig& config) {
   if (Status s = check_range("hint_max_age_ms", config.hint_max_age_ms, 0, 60'000); !s) return s;
   if (Status s = check_range("map_poll_interval_ms", config.map_poll_interval_ms, 50, 3'600'000); !s) return s;
   if (Status s = check_range("shutdown_grace_ms", config.shutdown_grace_ms, 0, 60'000); !s) return s;
-  if (Status s = check_range("body_timeout_ms", config.body_timeout_ms, 100, 600'000); !s) return s;
+  if (Status s = check_range("handshake_timeout_ms", config.handshake_timeout_ms, 100, 600'000); !s) return s;
+  if (Status s = check_range("message_timeout_ms", config.message_timeout_ms, 100, 600'000); !s) return s;
+  const CredentialThrottleLimits& t = config.credential_throttle;
+  if (Status s = check_range("credential_throttle.first_delay_ms", t.first_delay_ms, 0, 60'000); !s) return s;
+  if (Status s = check_range("credential_throttle.max_delay_ms", t.max_delay_ms, t.first_delay_ms, 60'000); !s) return s;
+  if (Status s = check_range("credential_throttle.max_failures_per_address", t.max_failures_per_address, 1, 1'000'000); !s) return s;
+  if (Status s = check_range("credential_throttle.forget_interval_ms", t.forget_interval_ms, 1, 86'400'000); !s) return s;
   static const std::set<std::string> kLevels = {"trace", "debug", "info", "warn", "error", "critical", "off"};
   if (!kLevels.contains(config.log_level)) return invalid("log_level", "is '" + config.log_level + "'");
   return Status::Ok();
@@ -111,7 +117,8 @@ Expected<ServerConfig> parse_server_config_json(std::string_view json_text, Serv
       root,
       {"listen_address", "port", "data_dir", "database_path", "metrics_address", "metrics_port",
        "robot_token", "admin_token", "limits", "max_connections", "worker_threads", "io_batch_window_us", "default_sync_policy",
-       "hint_radius_mm", "hint_max_age_ms", "map_poll_interval_ms", "shutdown_grace_ms", "body_timeout_ms", "log_level"},
+       "hint_radius_mm", "hint_max_age_ms", "map_poll_interval_ms", "shutdown_grace_ms", "body_timeout_ms", "message_timeout_ms",
+       "handshake_timeout_ms", "credential_throttle", "log_level"},
       ""));
   ServerConfig c = std::move(base);
   VLP_RETURN_IF_ERROR(read_string(root, "listen_address", "", c.listen_address));
@@ -132,7 +139,25 @@ Expected<ServerConfig> parse_server_config_json(std::string_view json_text, Serv
   VLP_RETURN_IF_ERROR(read_unsigned(root, "hint_max_age_ms", "", c.hint_max_age_ms));
   VLP_RETURN_IF_ERROR(read_unsigned(root, "map_poll_interval_ms", "", c.map_poll_interval_ms));
   VLP_RETURN_IF_ERROR(read_unsigned(root, "shutdown_grace_ms", "", c.shutdown_grace_ms));
-  VLP_RETURN_IF_ERROR(read_unsigned(root, "body_timeout_ms", "", c.body_timeout_ms));
+  if (root.contains("body_timeout_ms") && root.contains("message_timeout_ms")) {
+    return invalid("body_timeout_ms", "is the former name of message_timeout_ms; give only one of them");
+  }
+  VLP_RETURN_IF_ERROR(read_unsigned(root, "body_timeout_ms", "", c.message_timeout_ms));
+  VLP_RETURN_IF_ERROR(read_unsigned(root, "message_timeout_ms", "", c.message_timeout_ms));
+  VLP_RETURN_IF_ERROR(read_unsigned(root, "handshake_timeout_ms", "", c.handshake_timeout_ms));
+  if (root.contains("credential_throttle")) {
+    const json& throttle = root.at("credential_throttle");
+    if (!throttle.is_object()) return invalid("credential_throttle", "must be an object");
+    VLP_RETURN_IF_ERROR(reject_unknown_keys(
+        throttle, {"first_delay_ms", "max_delay_ms", "max_failures_per_address", "forget_interval_ms"},
+        "credential_throttle."));
+    CredentialThrottleLimits& t = c.credential_throttle;
+    VLP_RETURN_IF_ERROR(read_unsigned(throttle, "first_delay_ms", "credential_throttle.", t.first_delay_ms));
+    VLP_RETURN_IF_ERROR(read_unsigned(throttle, "max_delay_ms", "credential_throttle.", t.max_delay_ms));
+    VLP_RETURN_IF_ERROR(
+        read_unsigned(throttle, "max_failures_per_address", "credential_throttle.", t.max_failures_per_address));
+    VLP_RETURN_IF_ERROR(read_unsigned(throttle, "forget_interval_ms", "credential_throttle.", t.forget_interval_ms));
+  }
   VLP_RETURN_IF_ERROR(read_string(root, "log_level", "", c.log_level));
   if (root.contains("default_sync_policy")) {
     std::string text;

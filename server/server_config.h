@@ -35,6 +35,18 @@ struct SessionLimits {
   std::uint32_t idle_timeout_ms = 30000;
 };
 
+// How wrong credentials slow down (server/credential_throttle.h).
+struct CredentialThrottleLimits {
+  // Before the reply to a first wrong credential; doubled per failure since.
+  std::uint32_t first_delay_ms = 250;
+  std::uint32_t max_delay_ms = 4000;
+  // From this many failures of one source address (not yet forgotten) on,
+  // its credentials are refused without being checked.
+  std::uint32_t max_failures_per_address = 16;
+  // An address's failure count forgets one failure per this.
+  std::uint32_t forget_interval_ms = 10000;
+};
+
 struct ServerConfig {
   std::string listen_address = "0.0.0.0";
   std::uint16_t port = 7700;  // 0 = ephemeral; the chosen port is printed
@@ -70,8 +82,14 @@ struct ServerConfig {
   std::uint32_t map_poll_interval_ms = 1000;
   // At shutdown, how long in-flight frames get to be answered.
   std::uint32_t shutdown_grace_ms = 2000;
-  // A message body must arrive within this once its header has.
-  std::uint32_t body_timeout_ms = 10000;
+  // A connection must present an accepted credential (a Hello, or an
+  // AdminRequest with the admin token) within this of being accepted.
+  std::uint32_t handshake_timeout_ms = 5000;
+  // A message, header and body, must arrive whole within this of its first
+  // byte (server/read_deadlines.h). JSON also takes its former name,
+  // "body_timeout_ms".
+  std::uint32_t message_timeout_ms = 10000;
+  CredentialThrottleLimits credential_throttle;
   std::string log_level = "info";
 
   std::string effective_database_path() const;

@@ -8,6 +8,7 @@
 
 #include <boost/asio/thread_pool.hpp>
 
+#include "server/credential_throttle.h"
 #include "server/learning_saver.h"
 #include "server/map_registry.h"
 #include "server/metrics.h"
@@ -24,12 +25,14 @@ struct ServerContext {
   SessionRegistry sessions;
   SurveyRegistry surveys;  // one survey per building (survey_registry.h)
   LearningSaver learnings;  // robots' self-calibration on its way to the store
+  CredentialThrottle credential_throttle;  // wrong credentials per source address
   boost::asio::thread_pool workers;
 
   ServerContext(ServerConfig c, std::shared_ptr<MapSource> source, std::size_t worker_threads)
       : config(std::move(c)),
         maps(std::move(source)),
         surveys(&metrics.surveys_open),
+        credential_throttle(config.credential_throttle),
         workers(worker_threads) {}
 };
 

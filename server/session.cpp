@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <bit>
 #include <cstring>
+#include <string_view>
+#include <tuple>
 
 #include <sys/socket.h>
 
@@ -43,11 +45,25 @@ std::string peer_of(const asio::ip::tcp::socket& socket) {
   return endpoint.address().to_string() + ":" + std::to_string(endpoint.port());
 }
 
-// How often the watchdog looks at the deadlines: often enough that a
-// timeout fires within a quarter of itself, rarely enough to cost nothing.
+// How often the watchdog looks again at least: a deadline set while it
+// sleeps (a message's first byte) is enforced within a quarter of itself.
 std::chrono::milliseconds watchdog_period(const ServerConfig& config) {
-  const auto shortest = std::min(config.limits.idle_timeout_ms, config.body_timeout_ms);
+  const auto shortest =
+      std::min({config.limits.idle_timeout_ms, config.message_timeout_ms, config.handshake_timeout_ms});
   return std::chrono::milliseconds(std::clamp<std::uint32_t>(shortest / 4, 10, 1000));
+}
+
+ReadDeadlineDurations read_deadline_durations(const ServerConfig& config) {
+  return ReadDeadlineDurations{std::chrono::milliseconds(config.handshake_timeout_ms),
+                               std::chrono::milliseconds(config.message_timeout_ms),
+                               std::chrono::milliseconds(config.limits.idle_timeout_ms)};
+}
+
+// "10.0.0.5" of a "10.0.0.5:51234" endpoint: wrong credentials are counted per address.
+std::string address_of(const asio::ip::tcp::socket& socket) {
+  boost::system::error_code ec;
+  const auto endpoint = socket.remote_endpoint(ec);
+  return ec ? std::string("?") : endpoint.address().to_string();
 }
 
 }  // namespace
@@ -56,6 +72,7 @@ Session::Session(asio::ip::tcp::socket socket, Executor strand, ServerContext& c
     : context_(context),
       socket_(std::move(socket)),
       strand_(std::move(strand)),
+      deadlines_(read_deadline_durations(context.config), Clock::now()),
       write_signal_(strand_),
       watchdog_timer_(strand_) {}
 
@@ -69,6 +86,7 @@ std::string Session::tag() const {
 
 void Session::start() {
   peer_ = peer_of(socket_);
+  peer_address_ = address_of(socket_);
   connected_unix_ns_ = unix_ns_now();
   id_ = context_.sessions.add(weak_from_this());
   context_.metrics.connections_open.fetch_add(1, std::memory_order_relaxed);
@@ -103,8 +121,6 @@ awaitable<void> Session::read_loop() {
   std::size_t begin = 0;
   std::size_t end = 0;
   reading_ = true;
-  const auto idle = std::chrono::milliseconds(context_.config.limits.idle_timeout_ms);
-  const auto body_timeout = std::chrono::milliseconds(context_.config.body_timeout_ms);
 
   // Reads at least `need` bytes past `begin` into the buffer; false on EOF or error.
   const auto fill = [&](std::size_t need) -> awaitable<bool> {
@@ -118,8 +134,6 @@ awaitable<void> Session::read_loop() {
         end -= begin;
         begin = 0;
       }
-      mid_message_ = end > begin || need > proto::kHeaderBytes;
-      read_deadline_ = Clock::now() + (mid_message_ ? body_timeout : idle);
       auto [ec, n] = co_await socket_.async_read_some(
           asio::buffer(buffer.data() + end, buffer.size() - end),
           asio::bind_cancellation_slot(read_cancel_.slot(), kTuple));
@@ -135,12 +149,17 @@ awaitable<void> Session::read_loop() {
         }
         co_return false;
       }
+      // Whatever was read belongs to the message being read: its first
+      // bytes fix its deadline, later ones do not move it.
+      deadlines_.message_started(Clock::now());
       end += n;
     }
     co_return true;
   };
 
   while (!stop_reading_ && !closing_ && !closed_) {
+    // Bytes of the next message already here (read with the last one) start it.
+    if (end > begin) deadlines_.message_started(Clock::now());
     if (!co_await fill(proto::kHeaderBytes)) break;
     const std::span<const std::uint8_t, proto::kHeaderBytes> header_bytes(buffer.data() + begin, proto::kHeaderBytes);
     const proto::HeaderResult header = proto::parse_header(header_bytes, context_.config.limits.max_message_bytes);
@@ -149,11 +168,20 @@ awaitable<void> Session::read_loop() {
       send_refusal(refusal_for(header.error.error, header.error.message));
       break;
     }
-    begin += proto::kHeaderBytes;
     const std::size_t body_bytes = header.header.body_bytes;
+    // Before a credential: counted, and refused over 64 KiB before the body is read.
+    if (std::optional<Refusal> refusal = budget_.admit(body_bytes)) {
+      spdlog::info("{} {} refused before the handshake: {}", tag(), proto::to_string(header.header.type),
+                   refusal->message);
+      send_refusal(*refusal);
+      break;
+    }
+    begin += proto::kHeaderBytes;
     std::span<const std::uint8_t> body;
     std::vector<std::uint8_t> large_body;
-    if (body_bytes > buffer.size() && 2 * body_bytes <= kMaxReadBufferBytes) {
+    // Only an authenticated client's messages grow the buffer; before that
+    // a body beyond the initial buffer is read into its own, growing vector.
+    if (body_bytes > buffer.size() && 2 * body_bytes <= kMaxReadBufferBytes && budget_.is_authenticated()) {
       // Checked against the limits above; the bytes already read move along.
       buffer.resize(std::bit_ceil(2 * body_bytes));
     }
@@ -162,70 +190,109 @@ awaitable<void> Session::read_loop() {
       body = {buffer.data() + begin, body_bytes};
       begin += body_bytes;
     } else {
-      // Allocated only now, after the header passed its length check.
-      large_body.resize(body_bytes);
-      const std::size_t have = end - begin;
+      // Allocated only now, after the header passed its length checks, and
+      // grown as bytes arrive: a declared size alone costs nothing.
+      std::size_t have = end - begin;
+      large_body.resize(std::min(body_bytes, std::max(have, kFirstLargeBodyBytes)));
       std::memcpy(large_body.data(), buffer.data() + begin, have);
       begin = end = 0;
-      mid_message_ = true;
-      read_deadline_ = Clock::now() + body_timeout;
-      auto [ec, n] = co_await asio::async_read(socket_, asio::buffer(large_body.data() + have, body_bytes - have),
-                                               asio::bind_cancellation_slot(read_cancel_.slot(), kTuple));
+      boost::system::error_code ec;
+      while (have < body_bytes) {
+        if (have == large_body.size()) large_body.resize(std::min(body_bytes, 2 * large_body.size()));
+        std::size_t n = 0;
+        std::tie(ec, n) = co_await socket_.async_read_some(
+            asio::buffer(large_body.data() + have, large_body.size() - have),
+            asio::bind_cancellation_slot(read_cancel_.slot(), kTuple));
+        if (ec) break;
+        have += n;
+      }
       if (ec) {
         if (ec != asio::error::operation_aborted && !stop_reading_ && !closed_ && !closing_) {
           send_refusal(Refusal{v1::RESULT_CODE_TRUNCATED_MESSAGE,
-                               "connection ended " + std::to_string(have + n) + " bytes into a body of " +
-                                   std::to_string(body_bytes),
+                               "connection ended " + std::to_string(proto::kHeaderBytes + have) +
+                                   " bytes into a message of " + std::to_string(proto::kHeaderBytes + body_bytes),
                                0, true});
         }
         break;
       }
       body = large_body;
     }
-    mid_message_ = false;
-    read_deadline_ = Clock::now() + idle;
-    co_await handle(header.header.type, body, Clock::now());
+    deadlines_.message_finished(Clock::now());
+    const Clock::time_point received = Clock::now();
+    const std::int64_t received_ns = server_time_ns();
+    const proto::MessageType type = header.header.type;
+    ParsedClientMessage parsed;
+    if (body.size() > kMaxBodyBytesParsedOnIoThread) {
+      // Large bodies (map uploads, only ever after a credential) are parsed
+      // on the pool: tens of milliseconds here would hold up every robot.
+      const auto parse = [type, body] { return parse_client_message(type, body); };
+      parsed = co_await run_on(context_.workers, parse);
+      if (closed_ || closing_) break;
+    } else {
+      parsed = parse_client_message(type, body);
+    }
+    co_await handle(type, std::move(parsed), received, received_ns);
     if (begin == end) begin = end = 0;
   }
   reading_ = false;
-  read_deadline_ = Clock::time_point::max();
+}
+
+void Session::enforce_read_deadline(ReadDeadline expired) {
+  const auto limit_ms = std::to_string(deadlines_.duration(expired).count());
+  switch (expired) {
+    case ReadDeadline::kHandshake:
+      spdlog::info("{} no credential accepted within {} ms of connecting; closing", tag(), limit_ms);
+      send_refusal(Refusal{v1::RESULT_CODE_HANDSHAKE_REQUIRED,
+                           "no Hello or AdminRequest with an accepted credential within " + limit_ms +
+                               " ms of connecting (handshake_timeout_ms)",
+                           0, true});
+      break;
+    case ReadDeadline::kMessage:
+      spdlog::info("{} a message did not arrive whole within {} ms of its first byte; closing", tag(), limit_ms);
+      send_refusal(Refusal{v1::RESULT_CODE_TRUNCATED_MESSAGE,
+                           "message did not arrive whole within " + limit_ms +
+                               " ms of its first byte (message_timeout_ms)",
+                           0, true});
+      break;
+    case ReadDeadline::kIdle:
+      spdlog::info("{} idle for {} ms; closing", tag(), limit_ms);
+      send_refusal(Refusal{v1::RESULT_CODE_IDLE_TIMEOUT, "nothing received for " + limit_ms + " ms", 0, true});
+      break;
+    case ReadDeadline::kNone: break;
+  }
 }
 
 awaitable<void> Session::watchdog() {
   auto self = shared_from_this();
   const auto period = watchdog_period(context_.config);
   while (!closed_) {
-    watchdog_timer_.expires_after(period);
+    // Until the earliest deadline; at least every `period`, to see one set
+    // since (a message's first byte) that is earlier than what it slept for.
+    const auto now = Clock::now();
+    Clock::time_point wake = now + period;
+    if (reading_ && !stop_reading_ && !closing_) wake = std::min(wake, deadlines_.next());
+    if (writing_) wake = std::min(wake, write_deadline_);
+    watchdog_timer_.expires_at(wake);
     co_await watchdog_timer_.async_wait(kTuple);
     if (closed_) break;
-    const auto now = Clock::now();
-    if (writing_ && now >= write_deadline_) {
+    const auto woke = Clock::now();
+    if (writing_ && woke >= write_deadline_) {
       spdlog::warn("{} write made no progress for {} s; closing", tag(), kWriteTimeout.count());
       close_now();
       break;
     }
-    if (reading_ && !stop_reading_ && !closing_ && now >= read_deadline_) {
-      if (mid_message_) {
-        send_refusal(Refusal{v1::RESULT_CODE_TRUNCATED_MESSAGE,
-                             "message body did not arrive within " + std::to_string(context_.config.body_timeout_ms) +
-                                 " ms",
-                             0, true});
-      } else {
-        spdlog::info("{} idle for {} ms; closing", tag(), context_.config.limits.idle_timeout_ms);
-        send_refusal(Refusal{v1::RESULT_CODE_IDLE_TIMEOUT,
-                             "nothing received for " + std::to_string(context_.config.limits.idle_timeout_ms) + " ms",
-                             0, true});
-      }
-    }
+    if (reading_ && !stop_reading_ && !closing_) enforce_read_deadline(deadlines_.expired(woke));
   }
 }
 
 // ---- dispatch ------------------------------------------------------------------
 
-awaitable<void> Session::handle(proto::MessageType type, std::span<const std::uint8_t> body,
-                                Clock::time_point received) {
-  const std::int64_t received_ns = server_time_ns();
-  ParsedClientMessage parsed = parse_client_message(type, body);
+awaitable<void> Session::handle(proto::MessageType type, ParsedClientMessage parsed, Clock::time_point received,
+                                std::int64_t received_ns) {
+  if (phase_ == Phase::kAwaitingHandshake) {
+    co_await handle_before_handshake(type, parsed, received_ns);
+    co_return;
+  }
   if (auto* refusal = std::get_if<Refusal>(&parsed)) {
     spdlog::debug("{} refused {}: {}", tag(), proto::to_string(type), refusal->message);
     send_refusal(*refusal);
@@ -242,20 +309,7 @@ awaitable<void> Session::handle(proto::MessageType type, std::span<const std::ui
     co_return;
   }
   switch (phase_) {
-    case Phase::kAwaitingHandshake:
-      if (auto* hello = std::get_if<v1::Hello>(&message)) {
-        co_await handle_hello(*hello);
-      } else if (auto* request = std::get_if<v1::AdminRequest>(&message)) {
-        phase_ = Phase::kAdmin;
-        co_await handle_admin(*request);
-      } else {
-        const bool fatal = ++messages_before_handshake_ >= kMaxMessagesBeforeHandshake;
-        send_refusal(Refusal{v1::RESULT_CODE_HANDSHAKE_REQUIRED,
-                             std::string("a ") + proto::to_string(type) +
-                                 " before Hello; the first message must be Hello (robot) or AdminRequest (admin)",
-                             0, fatal});
-      }
-      break;
+    case Phase::kAwaitingHandshake: break;  // handled above
     case Phase::kAdmin:
       if (auto* request = std::get_if<v1::AdminRequest>(&message)) {
         co_await handle_admin(*request);
@@ -277,6 +331,78 @@ awaitable<void> Session::handle(proto::MessageType type, std::span<const std::ui
   }
 }
 
+awaitable<void> Session::handle_before_handshake(proto::MessageType type, ParsedClientMessage& parsed,
+                                                 std::int64_t received_ns) {
+  // The budget counted this message when its header came; the reply to the
+  // last one it allows is fatal unless the message authenticates.
+  if (auto* refusal = std::get_if<Refusal>(&parsed)) {
+    spdlog::debug("{} refused {} before the handshake: {}", tag(), proto::to_string(type), refusal->message);
+    refusal->fatal = refusal->fatal || budget_.exhausted();
+    send_refusal(*refusal);
+    co_return;
+  }
+  ClientMessage& message = std::get<ClientMessage>(parsed);
+  if (auto* hello = std::get_if<v1::Hello>(&message)) {
+    co_await handle_hello(*hello);
+    co_return;
+  }
+  if (auto* request = std::get_if<v1::AdminRequest>(&message)) {
+    co_await handle_admin_credential(*request);
+    co_return;
+  }
+  const bool fatal = budget_.exhausted();
+  if (auto* ping = std::get_if<v1::Ping>(&message)) {
+    handle_ping(*ping, received_ns);
+    if (!fatal) co_return;
+  } else if (std::holds_alternative<v1::Pong>(message) && !fatal) {
+    co_return;
+  } else if (auto* error = std::get_if<v1::Error>(&message)) {
+    spdlog::info("{} peer reported error {} before the handshake: {}", tag(), v1::ResultCode_Name(error->code()),
+                 error->message());
+    if (!fatal) co_return;
+  }
+  send_refusal(Refusal{v1::RESULT_CODE_HANDSHAKE_REQUIRED,
+                       std::string("a ") + proto::to_string(type) +
+                           " before Hello; the first message must be Hello (robot) or AdminRequest (admin)" +
+                           (fatal ? "; " + std::to_string(budget_.messages()) +
+                                        " messages without an accepted credential, the limit"
+                                  : ""),
+                       0, fatal});
+}
+
+void Session::authenticated() {
+  budget_.authenticated();
+  deadlines_.authenticated();
+}
+
+std::optional<Refusal> Session::credential_locked_out(const char* what) {
+  const std::optional<Clock::duration> wait = context_.credential_throttle.locked_out(peer_address_, Clock::now());
+  if (!wait) return std::nullopt;
+  const auto wait_ms = std::chrono::duration_cast<std::chrono::milliseconds>(*wait).count() + 1;
+  spdlog::warn("{} {} not checked: {} has failed {} credentials lately; it may try again in {} ms", tag(), what,
+               peer_address_, context_.config.credential_throttle.max_failures_per_address, wait_ms);
+  return Refusal{what == std::string_view("Hello") ? v1::RESULT_CODE_AUTHENTICATION_FAILED
+                                                   : v1::RESULT_CODE_PERMISSION_DENIED,
+                 std::string(what) + " credentials not checked: too many wrong credentials from " + peer_address_ +
+                     " lately; try again in " + std::to_string(wait_ms) + " ms",
+                 0, true};
+}
+
+awaitable<bool> Session::credential_failed(const char* what) {
+  const bool last = budget_.credential_failed();
+  const Clock::duration delay =
+      context_.credential_throttle.failed(peer_address_, budget_.credential_failures(), Clock::now());
+  const auto delay_ms = std::chrono::duration_cast<std::chrono::milliseconds>(delay).count();
+  spdlog::warn("{} wrong {} credentials ({} on this connection{}); answered after {} ms", tag(), what,
+               budget_.credential_failures(), last ? ", the last it may try" : "", delay_ms);
+  // The reader waits with the reply: this connection tries nothing else
+  // meanwhile, and the handshake deadline still runs.
+  asio::steady_timer timer(strand_);
+  timer.expires_after(delay);
+  co_await timer.async_wait(kTuple);
+  co_return last || budget_.exhausted();
+}
+
 awaitable<void> Session::wait_for_sample_backlog() {
   // A robot whose samples arrive faster than its pipeline uses them (a
   // burst after a stall, a replay at full speed) is not read from until
@@ -288,7 +414,7 @@ awaitable<void> Session::wait_for_sample_backlog() {
   while (!closed_ && pipeline_->queued_samples() >= kResumeReadingAtQueuedSamples) {
     timer.expires_after(kSampleBacklogPoll);
     co_await timer.async_wait(kTuple);
-    read_deadline_ = Clock::now() + std::chrono::milliseconds(context_.config.limits.idle_timeout_ms);
+    deadlines_.not_idle(Clock::now());
   }
 }
 
@@ -400,12 +526,23 @@ void Session::refuse_hello(const Refusal& refusal) {
 }
 
 awaitable<void> Session::handle_hello(const v1::Hello& hello) {
+  if (!context_.config.robot_token.empty()) {
+    if (std::optional<Refusal> locked = credential_locked_out("Hello")) {
+      refuse_hello(*locked);
+      co_return;
+    }
+  }
   std::variant<AcceptedHello, Refusal> checked =
       check_hello(hello, context_.config.robot_token, context_.config.default_sync_policy);
   if (auto* refusal = std::get_if<Refusal>(&checked)) {
-    refuse_hello(*refusal);
+    // A refused Hello always closes; a wrong token first waits its delay.
+    if (refusal->code == v1::RESULT_CODE_AUTHENTICATION_FAILED) co_await credential_failed("Hello");
+    if (!closed_ && !closing_) refuse_hello(*refusal);
     co_return;
   }
+  // The credential is accepted (the building is looked up next): no
+  // handshake deadline or budget from here.
+  authenticated();
   AcceptedHello accepted = std::move(std::get<AcceptedHello>(checked));
   // The registry may ask the store (disk I/O): on the pool, not here.
   const std::string building = accepted.building;
@@ -493,6 +630,41 @@ bool Session::start_positioning(const AcceptedHello& accepted, std::shared_ptr<B
   std::lock_guard lock(info_mutex_);
   pipeline_ = std::move(*pipeline);
   return true;
+}
+
+awaitable<void> Session::handle_admin_credential(const v1::AdminRequest& request) {
+  const auto refuse = [this, &request](const Refusal& refusal, bool fatal) {
+    context_.metrics.count_error(refusal.code);
+    v1::AdminReply reply;
+    reply.set_request_id(request.request_id());
+    reply.set_result(refusal.code);
+    reply.set_message(refusal.message);
+    std::vector<std::uint8_t> encoded = encode_message(proto::MessageType::kAdminReply, reply);
+    if (fatal) {
+      close_after(std::move(encoded));
+    } else {
+      enqueue(std::move(encoded));
+    }
+  };
+  if (std::optional<Refusal> locked = credential_locked_out("AdminRequest")) {
+    refuse(*locked, true);
+    co_return;
+  }
+  // Checked here, on the strand (a constant-time compare), so that a wrong
+  // token neither reaches the pool nor makes this an admin connection.
+  if (!tokens_equal(request.credentials(), context_.config.admin_token)) {
+    const bool last = co_await credential_failed("AdminRequest");
+    if (closed_ || closing_) co_return;
+    refuse(Refusal{v1::RESULT_CODE_PERMISSION_DENIED,
+                   "AdminRequest.credentials are not the admin token" +
+                       std::string(last ? "; too many wrong credentials on this connection, closing" : ""),
+                   0, last},
+           last);
+    co_return;
+  }
+  authenticated();
+  phase_ = Phase::kAdmin;
+  co_await handle_admin(request);
 }
 
 awaitable<void> Session::handle_admin(const v1::AdminRequest& request) {

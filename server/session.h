@@ -2,14 +2,18 @@
 // One TCP connection: a robot (Hello first) or an admin tool (AdminRequest
 // first). Three coroutines share the connection's strand:
 //
-//   reader    reads an 8-byte header (within the idle timeout), checks it
-//             (parse_header: magic, version, type, length <= the limit) and
-//             only then reads the body (within the body timeout), parses it
-//             and acts on it. Sensor data goes to the robot's pipeline on the
-//             worker pool (RobotPipeline, or SurveyPipeline for a survey
-//             session); nothing heavy runs here.
+//   reader    reads an 8-byte header, checks it (parse_header: magic,
+//             version, type, length <= the limit; before a credential is
+//             accepted also the HandshakeBudget's 64 KiB and message count)
+//             and only then reads the body, parses it (a large one on the
+//             worker pool) and acts on it. Sensor data goes to the robot's
+//             pipeline on the worker pool (RobotPipeline, or SurveyPipeline
+//             for a survey session); nothing heavy runs here.
 //   writer    drains the bounded outgoing queue, several messages per write.
-//   watchdog  enforces the read timeouts and a write timeout.
+//   watchdog  sleeps until the next read deadline (ReadDeadlines: handshake,
+//             one per message from its first byte, idle) or the write
+//             timeout, and enforces it by a fatal Error and cancelling the
+//             read; reads never move a deadline.
 //
 // Fatal errors (bad framing, failed handshake, idle timeout, shutdown) are
 // sent as an Error (or HelloReply) with fatal = true; the writer flushes it
@@ -40,6 +44,8 @@
 #include "proto/framing.h"
 #include "server/client_message.h"
 #include "server/handshake.h"
+#include "server/handshake_budget.h"
+#include "server/read_deadlines.h"
 #include "server/reply_sink.h"
 #include "server/robot_pipeline.h"
 #include "server/sensor_checks.h"
@@ -68,9 +74,15 @@ inline constexpr std::size_t kMaxOutgoingMessages = 4096;
 inline constexpr std::size_t kMaxOutgoingBytes = 16u << 20;
 // Messages gathered into one socket write.
 inline constexpr std::size_t kMaxWriteBatchMessages = 64;
-// Messages other than Hello / AdminRequest a client may send before the
-// handshake before it is disconnected.
-inline constexpr int kMaxMessagesBeforeHandshake = 8;
+// Bodies larger than this are parsed on the worker pool, not the I/O
+// thread (a 4 MB map takes tens of milliseconds to parse, which every
+// other robot would wait out); only after a credential has been accepted,
+// since unauthenticated bodies are at most kMaxBodyBytesBeforeHandshake.
+inline constexpr std::size_t kMaxBodyBytesParsedOnIoThread = kMaxReadBufferBytes / 2;
+// A body larger than the read buffer is read into its own vector, which
+// starts at this and doubles as bytes arrive, so that a declared size costs
+// memory only once the bytes are there.
+inline constexpr std::size_t kFirstLargeBodyBytes = 64 * 1024;
 // A write that makes no progress for this long means the peer stopped reading.
 inline constexpr std::chrono::seconds kWriteTimeout{10};
 
@@ -97,10 +109,21 @@ class Session : public SessionHandle, public ReplySink, public std::enable_share
   boost::asio::awaitable<void> watchdog();
   boost::asio::awaitable<void> graceful_close();
 
-  boost::asio::awaitable<void> handle(proto::MessageType type, std::span<const std::uint8_t> body,
-                                      Clock::time_point received);
+  boost::asio::awaitable<void> handle(proto::MessageType type, ParsedClientMessage parsed,
+                                      Clock::time_point received, std::int64_t received_ns);
+  // Before a credential is accepted: every message counts (budget_).
+  boost::asio::awaitable<void> handle_before_handshake(proto::MessageType type, ParsedClientMessage& parsed,
+                                                       std::int64_t received_ns);
   boost::asio::awaitable<void> handle_hello(const v1::Hello& hello);
+  // The first AdminRequest with the admin token makes this an admin session.
+  boost::asio::awaitable<void> handle_admin_credential(const v1::AdminRequest& request);
   boost::asio::awaitable<void> handle_admin(const v1::AdminRequest& request);
+  // Refusal if the peer's address may not try a credential now (throttle).
+  std::optional<Refusal> credential_locked_out(const char* what);
+  // A wrong credential: waits the throttle's delay; true if the reply must be fatal.
+  boost::asio::awaitable<bool> credential_failed(const char* what);
+  void authenticated();
+  void enforce_read_deadline(ReadDeadline expired);
   void handle_robot_message(ClientMessage& message, Clock::time_point received);
   void handle_survey_message(ClientMessage& message, Clock::time_point received);
   // Counts a Frame and checks it (sensor_checks.h); false: refused, answered.
@@ -134,18 +157,18 @@ class Session : public SessionHandle, public ReplySink, public std::enable_share
   Executor strand_;
   std::uint64_t id_ = 0;
   std::string peer_;
+  std::string peer_address_;  // without the port: the throttle's key
   std::int64_t connected_unix_ns_ = 0;
 
   // Strand only.
   Phase phase_ = Phase::kAwaitingHandshake;
-  int messages_before_handshake_ = 0;
+  HandshakeBudget budget_;
+  ReadDeadlines deadlines_;
   bool stop_reading_ = false;
   bool closing_ = false;  // a last message is queued; no more input
   bool closed_ = false;
   bool shutting_down_ = false;
   bool reading_ = false;
-  bool mid_message_ = false;  // the header arrived, the body has not
-  Clock::time_point read_deadline_ = Clock::time_point::max();
   bool writing_ = false;
   Clock::time_point write_deadline_ = Clock::time_point::max();
   boost::asio::cancellation_signal read_cancel_;

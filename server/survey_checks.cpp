@@ -3,6 +3,8 @@
 #include <cmath>
 #include <string>
 
+#include "server/sensor_checks.h"
+
 namespace vlp::server {
 namespace {
 
@@ -17,6 +19,7 @@ std::optional<Refusal> check_value(const char* field, double value, double limit
 }  // namespace
 
 std::optional<Refusal> check_slam_pose(const v1::SlamPose& pose) {
+  if (auto r = check_wire_time("SlamPose", pose.t_ns())) return r;
   if (auto r = check_value("x_m", pose.x_m(), kMaxSurveyCoordinateM, pose.t_ns())) return r;
   if (auto r = check_value("y_m", pose.y_m(), kMaxSurveyCoordinateM, pose.t_ns())) return r;
   if (auto r = check_value("z_m", pose.z_m(), kMaxSurveyCoordinateM, pose.t_ns())) return r;

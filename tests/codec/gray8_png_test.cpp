@@ -189,10 +189,17 @@ TEST(Gray8Png, NamesEachBrokenPart) {
   auto taller = good;
   test::set_png_size(taller, 40, 31);
   EXPECT_NE(error_of(taller).find("truncated image data"), std::string::npos);
-  // Narrower: more data than rows.
-  auto narrower = good;
+}
+
+TEST(Gray8Png, ImageDataThatInflatesPastItsSizeIsALimitNotDamage) {
+  // The decompression bomb: an IHDR smaller than the data. The server
+  // answers it IMAGE_TOO_LARGE (docs/protocol.md), so it is kLimitExceeded.
+  auto narrower = *encode_png_gray8(test_image(40, 30, 3).view());
   test::set_png_size(narrower, 39, 30);
-  EXPECT_NE(error_of(narrower).find("more than"), std::string::npos);
+  auto decoded = decode_png_gray8(narrower);
+  ASSERT_FALSE(decoded);
+  EXPECT_EQ(decoded.error().code, ErrorCode::kLimitExceeded) << decoded.error().message;
+  EXPECT_NE(decoded.error().message.find("inflates past"), std::string::npos) << decoded.error().message;
 }
 
 TEST(Gray8Png, RejectsAnIllegalFilterType) {

@@ -118,6 +118,32 @@ TEST(ZstdGray8, LimitsAreCheckedBeforeDecoding) {
   EXPECT_EQ(decode_zstd_gray8(encoded, 16384, 16384).error().code, ErrorCode::kLimitExceeded);
 }
 
+// Rewrites the content size a frame's header states (a two-byte field, as
+// for 256..65791 bytes), leaving the compressed blocks as they are.
+void restate_content_size(std::vector<std::uint8_t>& frame, std::uint32_t content_bytes) {
+  const std::uint8_t descriptor = frame[4];
+  const bool single_segment = (descriptor >> 5) & 1u;
+  ASSERT_EQ(descriptor >> 6, 1) << "expected a two-byte content size field";
+  constexpr std::size_t kDictIdBytes[4] = {0, 1, 2, 4};
+  const std::size_t at = 5 + (single_segment ? 0 : 1) + kDictIdBytes[descriptor & 3u];
+  const std::uint32_t stored = content_bytes - 256;
+  frame[at] = static_cast<std::uint8_t>(stored);
+  frame[at + 1] = static_cast<std::uint8_t>(stored >> 8);
+}
+
+TEST(ZstdGray8, AFrameThatInflatesPastItsStatedSizeIsALimitNotDamage) {
+  // The decompression bomb: the header states 40x20 (which the declared size
+  // agrees with), the blocks hold 40x30. The server answers it
+  // IMAGE_TOO_LARGE (docs/protocol.md), so it is kLimitExceeded.
+  auto bomb = *encode_zstd_gray8(noisy_disc(40, 30, 4).view());
+  restate_content_size(bomb, 40 * 20);
+  ASSERT_EQ(*zstd_gray8_stated_bytes(bomb), 800u);
+  auto decoded = decode_zstd_gray8(bomb, 40, 20);
+  ASSERT_FALSE(decoded);
+  EXPECT_EQ(decoded.error().code, ErrorCode::kLimitExceeded) << decoded.error().message;
+  EXPECT_NE(decoded.error().message.find("inflates past"), std::string::npos) << decoded.error().message;
+}
+
 TEST(ZstdGray8, BrokenFramesAreParseErrors) {
   const GrayImage image = noisy_disc(40, 30, 2);
   const auto encoded = *encode_zstd_gray8(image.view());

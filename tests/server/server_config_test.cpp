@@ -57,5 +57,49 @@ TEST(ServerConfig, IoBatchWindowIsReadAndBounded) {
   EXPECT_NE(over.error().message.find("io_batch_window_us"), std::string::npos) << over.error().message;
 }
 
+TEST(ServerConfig, DeadlinesAndTheCredentialThrottleAreConfigurable) {
+  Expected<ServerConfig> c = parse_server_config_json(
+      R"({"admin_token": "a", "handshake_timeout_ms": 300, "message_timeout_ms": 400,
+          "credential_throttle": {"first_delay_ms": 10, "max_delay_ms": 50, "max_failures_per_address": 3,
+                                  "forget_interval_ms": 1000}})");
+  ASSERT_TRUE(c.ok()) << c.error().message;
+  EXPECT_EQ(c->handshake_timeout_ms, 300u);
+  EXPECT_EQ(c->message_timeout_ms, 400u);
+  EXPECT_EQ(c->credential_throttle.first_delay_ms, 10u);
+  EXPECT_EQ(c->credential_throttle.max_delay_ms, 50u);
+  EXPECT_EQ(c->credential_throttle.max_failures_per_address, 3u);
+  EXPECT_EQ(c->credential_throttle.forget_interval_ms, 1000u);
+  EXPECT_TRUE(validate(*c).ok());
+  // The former name of message_timeout_ms still works, but not both at once.
+  Expected<ServerConfig> old = parse_server_config_json(R"({"body_timeout_ms": 1234})");
+  ASSERT_TRUE(old.ok()) << old.error().message;
+  EXPECT_EQ(old->message_timeout_ms, 1234u);
+  Expected<ServerConfig> both = parse_server_config_json(R"({"body_timeout_ms": 1, "message_timeout_ms": 2})");
+  ASSERT_FALSE(both.ok());
+  EXPECT_NE(both.error().message.find("body_timeout_ms"), std::string::npos);
+  Expected<ServerConfig> typo = parse_server_config_json(R"({"credential_throttle": {"first_delay": 1}})");
+  ASSERT_FALSE(typo.ok());
+  EXPECT_NE(typo.error().message.find("credential_throttle.first_delay"), std::string::npos);
+}
+
+TEST(ServerConfig, ValidateRefusesDeadlinesAndDelaysOutOfRange) {
+  ServerConfig c;
+  c.admin_token = "a";
+  c.handshake_timeout_ms = 10;
+  Status s = validate(c);
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.error().message.find("handshake_timeout_ms"), std::string::npos);
+  c = ServerConfig{};
+  c.admin_token = "a";
+  c.credential_throttle.first_delay_ms = 500;
+  c.credential_throttle.max_delay_ms = 100;
+  s = validate(c);
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.error().message.find("credential_throttle.max_delay_ms"), std::string::npos);
+  c.credential_throttle.max_delay_ms = 500;
+  c.credential_throttle.max_failures_per_address = 0;
+  EXPECT_FALSE(validate(c).ok());
+}
+
 }  // namespace
 }  // namespace vlp::server

@@ -14,7 +14,12 @@ vlp_add_test(server_system_test SOURCES server_system_test.cpp
 vlp_add_test(sdk_server_test SOURCES sdk_server_test.cpp
   LIBS vlp_sdk_static vlp_server vlp_storage vlp_sim vlp_recording vlp_evaluation)
 
-set_property(SOURCE server_system_test.cpp sdk_server_test.cpp APPEND PROPERTY
+# The server against a hostile raw-socket client: deadlines, budgets,
+# throttled credentials, descriptor limits, bomb codes, time stamps (issue 13).
+vlp_add_test(hostile_client_test SOURCES hostile_client_test.cpp
+  LIBS vlp_server vlp_proto vlp_storage vlp_codec vlp_sim)
+
+set_property(SOURCE server_system_test.cpp sdk_server_test.cpp hostile_client_test.cpp APPEND PROPERTY
   COMPILE_OPTIONS -Wno-null-dereference -Wno-mismatched-new-delete)
 
 # A survey streamed to the real vlp-server by `vlp-admin replay --survey`,

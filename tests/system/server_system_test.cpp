@@ -215,7 +215,7 @@ class ServerSystemTest : public ::testing::Test {
     config.worker_threads = 2;
     config.log_level = "warn";
     config.limits.idle_timeout_ms = idle_ms;
-    config.body_timeout_ms = 2000;
+    config.message_timeout_ms = 2000;
     config.hint_radius_mm = hint_radius_mm;
     auto s = std::make_unique<server::Server>(config, std::make_shared<server::StoreMapSource>(std::move(*store)));
     const Status started = s->start();

@@ -1,0 +1,358 @@
+// vlp-attack-bench: a good robot's round trip while unauthenticated clients
+// attack the server (issue 13's target: p99 under 20 ms with 200 of them).
+//
+//   vlp-attack-bench --server build/server/vlp-server [--attackers 200] [--seconds 20]
+//
+// Spawns vlp-server on a temporary database (port 0), uploads a map, and
+// connects one robot that sends a Yaw and a Ping every --ping-ms. First
+// --baseline-seconds without attackers, then --seconds with --attackers
+// clients split evenly over four kinds, each reconnecting whenever the
+// server closes it:
+//
+//   trickle    a Hello header promising 60000 bytes, then a byte every 200 ms
+//   ping       a Ping every 100 ms and never a Hello
+//   token      AdminRequests with a wrong token, one every 50 ms
+//   oversize   an AdminRequest header promising 4 MiB, then bytes as fast
+//              as the socket takes them
+//
+// Prints the robot's Ping round trip (p50, p99, max) in both phases, the
+// server's RSS before and after the attack (and its peak), its CPU time,
+// and how often each kind of attacker was closed. Not a CI test: a
+// benchmark (docs/benchmarks.md).
+#include <fcntl.h>
+#include <netinet/in.h>
+#include <netinet/tcp.h>
+#include <poll.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <array>
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "proto/conversions.h"
+#include "proto/framing.h"
+#include "sim/scenario.h"
+#include "tools/loadgen/server_process.h"
+#include "vlp/v1/admin.pb.h"
+#include "vlp/v1/robot.pb.h"
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using vlp::proto::MessageType;
+namespace v1 = vlp::v1;
+
+constexpr const char* kAdminToken = "attack-bench-admin";
+constexpr const char* kRobotToken = "attack-bench-robot";
+
+int connect_to(std::uint16_t port) {
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  if (fd < 0) return -1;
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_port = htons(port);
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  if (::connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0) {
+    ::close(fd);
+    return -1;
+  }
+  const int one = 1;
+  ::setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one);
+  return fd;
+}
+
+std::vector<std::uint8_t> frame(MessageType type, const google::protobuf::MessageLite& message) {
+  return vlp::proto::encode_frame(type, message.SerializeAsString());
+}
+
+std::vector<std::uint8_t> header_only(MessageType type, std::uint32_t body_bytes) {
+  return {vlp::proto::kMagic0, vlp::proto::kMagic1, vlp::proto::kProtocolVersion, static_cast<std::uint8_t>(type),
+          static_cast<std::uint8_t>(body_bytes >> 24), static_cast<std::uint8_t>(body_bytes >> 16),
+          static_cast<std::uint8_t>(body_bytes >> 8), static_cast<std::uint8_t>(body_bytes)};
+}
+
+bool send_all(int fd, const std::vector<std::uint8_t>& bytes) {
+  std::size_t sent = 0;
+  while (sent < bytes.size()) {
+    const ssize_t n = ::send(fd, bytes.data() + sent, bytes.size() - sent, MSG_NOSIGNAL);
+    if (n <= 0) return false;
+    sent += static_cast<std::size_t>(n);
+  }
+  return true;
+}
+
+// Blocking read of one message within `timeout`; false on close or timeout.
+bool read_message(int fd, MessageType& type, std::string& body, std::chrono::milliseconds timeout) {
+  const auto deadline = Clock::now() + timeout;
+  const auto read_exact = [&](std::uint8_t* out, std::size_t n) {
+    std::size_t got = 0;
+    while (got < n) {
+      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now()).count();
+      if (left <= 0) return false;
+      pollfd p{fd, POLLIN, 0};
+      if (::poll(&p, 1, static_cast<int>(left)) <= 0) return false;
+      const ssize_t k = ::recv(fd, out + got, n - got, 0);
+      if (k <= 0) return false;
+      got += static_cast<std::size_t>(k);
+    }
+    return true;
+  };
+  std::array<std::uint8_t, vlp::proto::kHeaderBytes> header{};
+  if (!read_exact(header.data(), header.size())) return false;
+  const vlp::proto::HeaderResult parsed = vlp::proto::parse_header(header, vlp::proto::kAbsoluteMaxBodyBytes);
+  if (!parsed.ok) return false;
+  type = parsed.header.type;
+  body.resize(parsed.header.body_bytes);
+  return read_exact(reinterpret_cast<std::uint8_t*>(body.data()), body.size());
+}
+
+struct Percentiles {
+  double p50_ms = 0, p99_ms = 0, max_ms = 0;
+  std::size_t count = 0;
+};
+
+Percentiles percentiles(std::vector<double> ms) {
+  Percentiles p;
+  p.count = ms.size();
+  if (ms.empty()) return p;
+  std::sort(ms.begin(), ms.end());
+  const auto at = [&](double q) { return ms[std::min(ms.size() - 1, static_cast<std::size_t>(q * static_cast<double>(ms.size())))]; };
+  p.p50_ms = at(0.50);
+  p.p99_ms = at(0.99);
+  p.max_ms = ms.back();
+  return p;
+}
+
+enum class Kind { kTrickle, kPing, kToken, kOversize };
+constexpr std::array<const char*, 4> kKindNames = {"trickle", "ping", "token", "oversize"};
+
+struct Attacker {
+  Kind kind = Kind::kTrickle;
+  int fd = -1;
+  Clock::time_point next;
+  std::uint64_t sent = 0;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"vlp-attack-bench: a good robot's round trip while unauthenticated clients attack vlp-server"};
+  std::string server_binary = "build/server/vlp-server";
+  int attackers = 200;
+  double seconds = 20.0;
+  double baseline_seconds = 5.0;
+  int ping_ms = 20;
+  app.add_option("--server", server_binary, "the vlp-server binary to spawn");
+  app.add_option("--attackers", attackers, "attacking connections, split over trickle, ping, token, oversize");
+  app.add_option("--seconds", seconds, "length of the attack");
+  app.add_option("--baseline-seconds", baseline_seconds, "pings before the attack");
+  app.add_option("--ping-ms", ping_ms, "the robot's Ping interval");
+  CLI11_PARSE(app, argc, argv);
+
+  auto spawned = vlp::loadgen::SpawnedServer::start(server_binary, kAdminToken, 4000, 0,
+                                                    {"--robot-token", kRobotToken});
+  if (!spawned) {
+    std::fprintf(stderr, "vlp-attack-bench: %s\n", spawned.error().message.c_str());
+    return 1;
+  }
+  const std::uint16_t port = spawned->port();
+
+  // A map for the robot's building.
+  vlp::sim::ScenarioOptions options;
+  options.size = 2;
+  auto scenario = vlp::sim::make_scenario("moving", options);
+  if (!scenario) {
+    std::fprintf(stderr, "vlp-attack-bench: %s\n", scenario.error().message.c_str());
+    return 1;
+  }
+  {
+    const int admin = connect_to(port);
+    v1::AdminRequest put;
+    put.set_request_id(1);
+    put.set_credentials(kAdminToken);
+    vlp::LedMap map = scenario->map;
+    map.building = scenario->building;
+    *put.mutable_map_put()->mutable_map() = vlp::proto::ToProto(map);
+    MessageType type{};
+    std::string body;
+    if (admin < 0 || !send_all(admin, frame(MessageType::kAdminRequest, put)) ||
+        !read_message(admin, type, body, std::chrono::seconds(10))) {
+      std::fprintf(stderr, "vlp-attack-bench: map upload failed\n");
+      return 1;
+    }
+    ::close(admin);
+  }
+
+  // The good robot.
+  const int robot = connect_to(port);
+  v1::Hello hello;
+  hello.set_protocol_version(1);
+  hello.set_robot_id("good-robot");
+  hello.set_building(scenario->building);
+  hello.set_credentials(kRobotToken);
+  *hello.mutable_camera() = vlp::proto::ToProto(scenario->camera);
+  *hello.mutable_mount() = vlp::proto::ToProto(scenario->mount);
+  {
+    MessageType type{};
+    std::string body;
+    v1::HelloReply reply;
+    if (robot < 0 || !send_all(robot, frame(MessageType::kHello, hello)) ||
+        !read_message(robot, type, body, std::chrono::seconds(10)) || type != MessageType::kHelloReply ||
+        !reply.ParseFromString(body) || reply.result() != v1::RESULT_CODE_OK) {
+      std::fprintf(stderr, "vlp-attack-bench: the robot's Hello was not accepted\n");
+      return 1;
+    }
+  }
+  std::atomic<bool> attacking{false};
+  std::atomic<bool> done{false};
+  std::vector<double> baseline_ms, attack_ms;
+  std::uint64_t lost_pongs = 0;
+  std::thread robot_thread([&] {
+    std::uint64_t nonce = 0;
+    std::int64_t t_ns = 1'000'000'000;
+    while (!done) {
+      v1::Yaw yaw;
+      yaw.set_t_ns(t_ns += 20'000'000);
+      yaw.set_yaw_rad(0.1);
+      v1::Ping ping;
+      ping.set_nonce(++nonce);
+      const auto sent = Clock::now();
+      std::vector<std::uint8_t> bytes = frame(MessageType::kYaw, yaw);
+      const auto p = frame(MessageType::kPing, ping);
+      bytes.insert(bytes.end(), p.begin(), p.end());
+      if (!send_all(robot, bytes)) break;
+      MessageType type{};
+      std::string body;
+      bool answered = false;
+      while (read_message(robot, type, body, std::chrono::seconds(2))) {
+        v1::Pong pong;
+        if (type == MessageType::kPong && pong.ParseFromString(body) && pong.nonce() == nonce) {
+          answered = true;
+          break;
+        }
+      }
+      if (!answered) {
+        ++lost_pongs;
+        continue;
+      }
+      const double ms = std::chrono::duration<double, std::milli>(Clock::now() - sent).count();
+      (attacking ? attack_ms : baseline_ms).push_back(ms);
+      std::this_thread::sleep_for(std::chrono::milliseconds(ping_ms));
+    }
+  });
+
+  std::this_thread::sleep_for(std::chrono::duration<double>(baseline_seconds));
+  const auto before = vlp::loadgen::sample_process(spawned->pid());
+
+  // The attack.
+  std::vector<Attacker> crowd(static_cast<std::size_t>(attackers));
+  for (std::size_t i = 0; i < crowd.size(); ++i) crowd[i].kind = static_cast<Kind>(i % 4);
+  std::array<std::uint64_t, 4> closed{};
+  std::array<std::uint64_t, 4> connects{};
+  const std::vector<std::uint8_t> zeros(64 * 1024, 0);
+  v1::AdminRequest wrong;
+  wrong.set_credentials("not-the-token");
+  wrong.mutable_map_list();
+  const auto wrong_bytes = frame(MessageType::kAdminRequest, wrong);
+  v1::Ping attacker_ping;
+  attacker_ping.set_nonce(7);
+  const auto ping_bytes = frame(MessageType::kPing, attacker_ping);
+  attacking = true;
+  const auto attack_end = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(seconds));
+  std::vector<pollfd> fds;
+  std::vector<char> sink(64 * 1024);
+  while (Clock::now() < attack_end) {
+    const auto now = Clock::now();
+    for (Attacker& a : crowd) {
+      if (now < a.next) continue;
+      const auto kind = static_cast<std::size_t>(a.kind);
+      if (a.fd < 0) {
+        a.fd = connect_to(port);
+        if (a.fd < 0) {
+          a.next = now + std::chrono::milliseconds(100);
+          continue;
+        }
+        ::fcntl(a.fd, F_SETFL, O_NONBLOCK);
+        ++connects[kind];
+        a.sent = 0;
+        if (a.kind == Kind::kTrickle) ::send(a.fd, header_only(MessageType::kHello, 60000).data(), 8, MSG_NOSIGNAL);
+        if (a.kind == Kind::kOversize) ::send(a.fd, header_only(MessageType::kAdminRequest, 4u << 20).data(), 8, MSG_NOSIGNAL);
+      }
+      switch (a.kind) {
+        case Kind::kTrickle:
+          ::send(a.fd, zeros.data(), 1, MSG_NOSIGNAL);
+          a.next = now + std::chrono::milliseconds(200);
+          break;
+        case Kind::kPing:
+          ::send(a.fd, ping_bytes.data(), ping_bytes.size(), MSG_NOSIGNAL);
+          a.next = now + std::chrono::milliseconds(100);
+          break;
+        case Kind::kToken:
+          ::send(a.fd, wrong_bytes.data(), wrong_bytes.size(), MSG_NOSIGNAL);
+          a.next = now + std::chrono::milliseconds(50);
+          break;
+        case Kind::kOversize:
+          while (a.sent < (4u << 20)) {
+            const ssize_t n = ::send(a.fd, zeros.data(), zeros.size(), MSG_NOSIGNAL);
+            if (n <= 0) break;
+            a.sent += static_cast<std::uint64_t>(n);
+          }
+          a.next = now + std::chrono::milliseconds(20);
+          break;
+      }
+    }
+    // Replies are read and dropped; a close sends the attacker round again.
+    fds.clear();
+    for (const Attacker& a : crowd) fds.push_back(pollfd{a.fd, POLLIN, 0});
+    ::poll(fds.data(), fds.size(), 10);
+    for (std::size_t i = 0; i < crowd.size(); ++i) {
+      if (crowd[i].fd < 0 || (fds[i].revents & (POLLIN | POLLHUP | POLLERR)) == 0) continue;
+      const ssize_t n = ::recv(crowd[i].fd, sink.data(), sink.size(), 0);
+      if (n == 0 || (n < 0 && errno != EAGAIN && errno != EWOULDBLOCK)) {
+        ::close(crowd[i].fd);
+        crowd[i].fd = -1;
+        ++closed[static_cast<std::size_t>(crowd[i].kind)];
+        crowd[i].next = Clock::now() + std::chrono::milliseconds(50);
+      }
+    }
+  }
+  attacking = false;
+  const auto after = vlp::loadgen::sample_process(spawned->pid());
+  for (Attacker& a : crowd) {
+    if (a.fd >= 0) ::close(a.fd);
+  }
+  done = true;
+  robot_thread.join();
+  ::close(robot);
+  spawned->stop();
+
+  const Percentiles b = percentiles(baseline_ms);
+  const Percentiles a = percentiles(attack_ms);
+  std::printf("good robot Ping round trip (Yaw + Ping every %d ms)\n", ping_ms);
+  std::printf("  baseline        %6zu pings  p50 %6.2f ms  p99 %6.2f ms  max %7.2f ms\n", b.count, b.p50_ms, b.p99_ms,
+              b.max_ms);
+  std::printf("  under attack    %6zu pings  p50 %6.2f ms  p99 %6.2f ms  max %7.2f ms  (%d attackers, %.0f s)\n",
+              a.count, a.p50_ms, a.p99_ms, a.max_ms, attackers, seconds);
+  std::printf("  pongs lost      %llu\n", static_cast<unsigned long long>(lost_pongs));
+  if (before && after) {
+    std::printf("server RSS        before %.1f MiB  after %.1f MiB  peak %.1f MiB; CPU during the attack %.1f s\n",
+                static_cast<double>(before->rss_kib) / 1024.0, static_cast<double>(after->rss_kib) / 1024.0,
+                static_cast<double>(after->peak_rss_kib) / 1024.0, after->cpu_s - before->cpu_s);
+  }
+  std::printf("attackers closed by the server (connections made):");
+  for (std::size_t k = 0; k < 4; ++k) {
+    std::printf("  %s %llu (%llu)", kKindNames[k], static_cast<unsigned long long>(closed[k]),
+                static_cast<unsigned long long>(connects[k]));
+  }
+  std::printf("\n");
+  return a.p99_ms < 20.0 ? 0 : 3;
+}
