@@ -204,6 +204,7 @@ TEST(HostileClient, PingsWithoutACredentialAreClosedByTheHandshakeDeadline) {
   // A Ping every 300 ms: answered, but it holds the connection no longer
   // than the handshake deadline (1 s) and at most 8 messages.
   bool closed = false;
+  bool deadline_error = false;
   for (int i = 0; i < 40 && !closed; ++i) {
     v1::Ping ping;
     ping.set_nonce(static_cast<std::uint64_t>(i + 1));
@@ -214,10 +215,16 @@ TEST(HostileClient, PingsWithoutACredentialAreClosedByTheHandshakeDeadline) {
         ASSERT_TRUE(e);
         EXPECT_EQ(e->code(), v1::RESULT_CODE_HANDSHAKE_REQUIRED) << describe(r);
         EXPECT_TRUE(e->fatal());
+        // The deadline, not the message count (4 Pings in 1 s): it used to
+        // stay open as long as the Pings came.
+        EXPECT_NE(e->message().find("handshake_timeout_ms"), std::string::npos) << e->message();
+        deadline_error = true;
       }
     }
     closed = pinger.closed();
+    if (!closed) std::this_thread::sleep_for(300ms);
   }
+  EXPECT_TRUE(deadline_error);
   EXPECT_TRUE(closed || pinger.wait_closed(5s));
   EXPECT_LT(Clock::now() - started, 8s);
   EXPECT_TRUE(pings(*good, 2));
