@@ -21,16 +21,21 @@ double CredentialThrottle::decayed(const Entry& entry, Clock::time_point now) co
   return std::max(0.0, entry.failures - forgotten);
 }
 
-std::optional<CredentialThrottle::Clock::duration> CredentialThrottle::locked_out(const std::string& address,
-                                                                                   Clock::time_point now) {
+std::optional<CredentialThrottle::Lockout> CredentialThrottle::locked_out(const std::string& address,
+                                                                          Clock::time_point now) {
   std::lock_guard lock(mutex_);
   const auto it = entries_.find(address);
   if (it == entries_.end()) return std::nullopt;
   // Locked from the limit-th failure until one whole failure is forgotten.
   const double excess = decayed(it->second, now) - (static_cast<double>(limits_.max_failures_per_address) - 1.0);
-  if (excess <= 0.0) return std::nullopt;
+  if (excess <= 0.0) {
+    it->second.lockout_reported = false;
+    return std::nullopt;
+  }
   const auto wait = std::chrono::duration<double, std::milli>(excess * static_cast<double>(limits_.forget_interval_ms));
-  return std::chrono::duration_cast<Clock::duration>(wait);
+  Lockout lockout{std::chrono::duration_cast<Clock::duration>(wait), !it->second.lockout_reported};
+  it->second.lockout_reported = true;
+  return lockout;
 }
 
 CredentialThrottle::Clock::duration CredentialThrottle::failed(const std::string& address, int connection_failures,
@@ -39,7 +44,7 @@ CredentialThrottle::Clock::duration CredentialThrottle::failed(const std::string
   auto it = entries_.find(address);
   if (it == entries_.end()) {
     make_room(now);
-    it = entries_.emplace(address, Entry{0.0, now}).first;
+    it = entries_.emplace(address, Entry{0.0, now, false}).first;
   }
   Entry& entry = it->second;
   entry.failures = decayed(entry, now) + 1.0;

@@ -45,9 +45,14 @@ class CredentialThrottle {
 
   explicit CredentialThrottle(CredentialThrottleLimits limits) : limits_(limits) {}
 
+  struct Lockout {
+    Clock::duration wait{};  // until the address may try again
+    bool first = false;      // the first refusal of this lockout: worth a log line
+  };
   // Before a credential from `address` is checked: nullopt to check it, or
-  // how long until the address may try again.
-  std::optional<Clock::duration> locked_out(const std::string& address, Clock::time_point now);
+  // the lockout (a guesser reconnects thousands of times a second; only
+  // the first refusal of each lockout is logged).
+  std::optional<Lockout> locked_out(const std::string& address, Clock::time_point now);
   // A credential from `address` was wrong, the connection's
   // `connection_failures`th: how long to wait before the reply.
   Clock::duration failed(const std::string& address, int connection_failures, Clock::time_point now);
@@ -63,6 +68,7 @@ class CredentialThrottle {
   struct Entry {
     double failures = 0.0;  // as of `updated`
     Clock::time_point updated;
+    bool lockout_reported = false;
   };
   double decayed(const Entry& entry, Clock::time_point now) const;
   void make_room(Clock::time_point now);

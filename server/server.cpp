@@ -43,6 +43,13 @@ auto log_failure(const char* what) {
   };
 }
 
+template <typename Socket>
+std::string peer_address(const Socket& socket) {
+  boost::system::error_code ec;
+  const auto endpoint = socket.remote_endpoint(ec);
+  return ec ? std::string("?") : endpoint.address().to_string() + ":" + std::to_string(endpoint.port());
+}
+
 Status bind(tcp::acceptor& acceptor, const std::string& address, std::uint16_t port, const char* what) {
   boost::system::error_code ec;
   const auto ip = asio::ip::make_address(address, ec);
@@ -140,16 +147,23 @@ awaitable<void> Server::accept_loop() {
     backoff.succeeded();
     if (context_->metrics.connections_open.load(std::memory_order_relaxed) >= max_connections) {
       context_->metrics.connections_rejected.fetch_add(1, std::memory_order_relaxed);
+      // Once per spell at the cap, not once per connection (a flood of
+      // them would flood the log); vlp_connections_rejected_total counts.
+      if (!rejecting_) {
+        spdlog::warn("connections refused from {}: {} connections open (max_connections); logged once until one is "
+                     "admitted again", peer_address(socket), max_connections);
+      }
+      rejecting_ = true;
       asio::co_spawn(strand, reject(std::move(socket)), log_failure("reject"));
       continue;
     }
+    rejecting_ = false;
     std::make_shared<Session>(std::move(socket), strand, *context_)->start();
   }
 }
 
 awaitable<void> Server::reject(tcp::socket socket) {
   context_->metrics.count_error(v1::RESULT_CODE_TOO_MANY_CONNECTIONS);
-  spdlog::warn("connection refused: {} connections open (max_connections)", context_->config.max_connections);
   const std::vector<std::uint8_t> error =
       encode_error(v1::RESULT_CODE_TOO_MANY_CONNECTIONS,
                    "the server is at its limit of " + std::to_string(context_->config.max_connections) + " connections",

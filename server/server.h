@@ -73,6 +73,7 @@ class Server {
   std::thread io_thread_;
   std::atomic<bool> stop_requested_{false};
   bool joined_ = false;
+  bool rejecting_ = false;  // accept loop only: over max_connections since the last admitted one
   std::uint16_t port_ = 0;
   std::uint16_t metrics_port_ = 0;
 };

@@ -376,11 +376,14 @@ void Session::authenticated() {
 }
 
 std::optional<Refusal> Session::credential_locked_out(const char* what) {
-  const std::optional<Clock::duration> wait = context_.credential_throttle.locked_out(peer_address_, Clock::now());
-  if (!wait) return std::nullopt;
-  const auto wait_ms = std::chrono::duration_cast<std::chrono::milliseconds>(*wait).count() + 1;
-  spdlog::warn("{} {} not checked: {} has failed {} credentials lately; it may try again in {} ms", tag(), what,
-               peer_address_, context_.config.credential_throttle.max_failures_per_address, wait_ms);
+  const std::optional<CredentialThrottle::Lockout> lockout =
+      context_.credential_throttle.locked_out(peer_address_, Clock::now());
+  if (!lockout) return std::nullopt;
+  const auto wait_ms = std::chrono::duration_cast<std::chrono::milliseconds>(lockout->wait).count() + 1;
+  spdlog::log(lockout->first ? spdlog::level::warn : spdlog::level::debug,
+              "{} {} not checked: {} has failed {} credentials lately; it may try again in {} ms{}", tag(), what,
+              peer_address_, context_.config.credential_throttle.max_failures_per_address, wait_ms,
+              lockout->first ? " (further refusals of this lockout are logged at debug)" : "");
   return Refusal{what == std::string_view("Hello") ? v1::RESULT_CODE_AUTHENTICATION_FAILED
                                                    : v1::RESULT_CODE_PERMISSION_DENIED,
                  std::string(what) + " credentials not checked: too many wrong credentials from " + peer_address_ +

@@ -46,10 +46,13 @@ TEST(CredentialThrottle, AnAddressAtTheLimitIsLockedOutUntilItForgetsOne) {
   CredentialThrottle t(limits());
   const auto t0 = Clock::now();
   for (int i = 0; i < 5; ++i) t.failed("10.0.0.9", 1, t0);
-  const auto wait = t.locked_out("10.0.0.9", t0);
-  ASSERT_TRUE(wait);
-  EXPECT_NEAR(std::chrono::duration<double>(*wait).count(), 10.0, 0.01);
-  EXPECT_TRUE(t.locked_out("10.0.0.9", t0 + 9s));
+  const auto lockout = t.locked_out("10.0.0.9", t0);
+  ASSERT_TRUE(lockout);
+  EXPECT_NEAR(std::chrono::duration<double>(lockout->wait).count(), 10.0, 0.01);
+  EXPECT_TRUE(lockout->first);
+  const auto again = t.locked_out("10.0.0.9", t0 + 9s);
+  ASSERT_TRUE(again);
+  EXPECT_FALSE(again->first) << "one log line per lockout, not per refusal";
   EXPECT_FALSE(t.locked_out("10.0.0.9", t0 + 10s + 1ms));
   EXPECT_FALSE(t.locked_out("10.0.0.1", t0));
   // One more failure locks it again: one guess per forget interval.
