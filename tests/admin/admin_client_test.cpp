@@ -117,6 +117,40 @@ TEST(AdminClient, SendsTokenAndIdsAndReadsRepliesOnOneConnection) {
   EXPECT_NE(seen[0].request_id(), seen[1].request_id());
 }
 
+TEST(AdminClient, ALargeFirstRequestFollowsASmallOneThatCarriesTheToken) {
+  // The server takes at most 64 KiB before it has accepted a credential
+  // (docs/protocol.md): a map upload on a fresh connection goes second.
+  std::vector<v1::AdminRequest> seen;
+  FakeServer server([&](tcp::socket& socket) {
+    v1::AdminRequest request;
+    while (read_request(socket, &request)) {
+      seen.push_back(request);
+      v1::AdminReply reply;
+      reply.set_request_id(request.request_id());
+      reply.set_result(v1::RESULT_CODE_OK);
+      send(socket, proto::MessageType::kAdminReply, reply);
+    }
+  });
+  {
+    auto client = AdminClient::create(options_for(server.port()));
+    v1::AdminRequest put;
+    v1::LedMap* map = put.mutable_map_put()->mutable_map();
+    map->set_building("big");
+    for (int i = 0; i < 20000; ++i) map->add_leds()->set_id(static_cast<std::uint32_t>(i + 1));
+    ASSERT_GT(put.ByteSizeLong(), proto::kMaxBodyBytesBeforeHandshake);
+    CallResult result = client->call(put);
+    ASSERT_TRUE(result.ok) << result.error.message;
+    EXPECT_EQ(result.reply.result(), v1::RESULT_CODE_OK);
+    // Authenticated now: the next large one goes on its own.
+    ASSERT_TRUE(client->call(put).ok);
+  }
+  ASSERT_EQ(seen.size(), 3u);
+  EXPECT_TRUE(seen[0].has_stats());
+  EXPECT_EQ(seen[0].credentials(), "tok");
+  EXPECT_TRUE(seen[1].has_map_put());
+  EXPECT_TRUE(seen[2].has_map_put());
+}
+
 TEST(AdminClient, ARefusalIsAReplyNotAFailure) {
   FakeServer server([](tcp::socket& socket) {
     v1::AdminRequest request;
