@@ -8,6 +8,8 @@
 #include <boost/asio/write.hpp>
 #include <spdlog/spdlog.h>
 
+#include "server/accept_backoff.h"
+#include "server/descriptor_budget.h"
 #include "server/io_loop.h"
 #include "server/metrics_http.h"
 #include "server/run_on_pool.h"
@@ -41,6 +43,13 @@ auto log_failure(const char* what) {
   };
 }
 
+template <typename Socket>
+std::string peer_address(const Socket& socket) {
+  boost::system::error_code ec;
+  const auto endpoint = socket.remote_endpoint(ec);
+  return ec ? std::string("?") : endpoint.address().to_string() + ":" + std::to_string(endpoint.port());
+}
+
 Status bind(tcp::acceptor& acceptor, const std::string& address, std::uint16_t port, const char* what) {
   boost::system::error_code ec;
   const auto ip = asio::ip::make_address(address, ec);
@@ -72,6 +81,9 @@ Server::~Server() {
 
 Status Server::start() {
   const ServerConfig& config = context_->config;
+  Expected<std::uint64_t> descriptors = descriptor_soft_limit();
+  if (!descriptors) return descriptors.error();
+  if (Status s = check_descriptor_budget(config.max_connections, *descriptors); !s.ok()) return s;
   // Surveys in progress before the restart are back before any robot is.
   const std::int64_t idle_ns = std::int64_t{config.survey_idle_timeout_s} * 1'000'000'000;
   Expected<SurveyRestoreStats> restored = context_->survey_checkpoints.restore(server_time_ns(), idle_ns);
@@ -131,29 +143,41 @@ void Server::wait() {
 
 awaitable<void> Server::accept_loop() {
   const std::uint32_t max_connections = context_->config.max_connections;
+  AcceptBackoff backoff("robot listener");
+  asio::steady_timer pause(io_);
   for (;;) {
     auto strand = asio::make_strand(io_);
     auto [ec, socket] = co_await acceptor_.async_accept(strand, kTuple);
     if (ec) {
       if (ec == asio::error::operation_aborted || !acceptor_.is_open()) co_return;
-      // EMFILE and friends: keep serving the connections we have.
-      spdlog::warn("accept failed: {}", ec.message());
-      asio::steady_timer pause(io_, std::chrono::milliseconds(50));
-      co_await pause.async_wait(kTuple);
+      // EMFILE and friends: keep serving the connections we have, and try
+      // again after a pause (accept_backoff.h), logged once per episode.
+      if (const auto wait = backoff.failed(ec); wait.count() > 0) {
+        pause.expires_after(wait);
+        co_await pause.async_wait(kTuple);
+      }
       continue;
     }
+    backoff.succeeded();
     if (context_->metrics.connections_open.load(std::memory_order_relaxed) >= max_connections) {
       context_->metrics.connections_rejected.fetch_add(1, std::memory_order_relaxed);
+      // Once per spell at the cap, not once per connection (a flood of
+      // them would flood the log); vlp_connections_rejected_total counts.
+      if (!rejecting_) {
+        spdlog::warn("connections refused from {}: {} connections open (max_connections); logged once until one is "
+                     "admitted again", peer_address(socket), max_connections);
+      }
+      rejecting_ = true;
       asio::co_spawn(strand, reject(std::move(socket)), log_failure("reject"));
       continue;
     }
+    rejecting_ = false;
     std::make_shared<Session>(std::move(socket), strand, *context_)->start();
   }
 }
 
 awaitable<void> Server::reject(tcp::socket socket) {
   context_->metrics.count_error(v1::RESULT_CODE_TOO_MANY_CONNECTIONS);
-  spdlog::warn("connection refused: {} connections open (max_connections)", context_->config.max_connections);
   const std::vector<std::uint8_t> error =
       encode_error(v1::RESULT_CODE_TOO_MANY_CONNECTIONS,
                    "the server is at its limit of " + std::to_string(context_->config.max_connections) + " connections",

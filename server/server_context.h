@@ -17,6 +17,7 @@
 
 #include <boost/asio/thread_pool.hpp>
 
+#include "server/credential_throttle.h"
 #include "server/learning_saver.h"
 #include "server/map_registry.h"
 #include "server/metrics.h"
@@ -45,6 +46,7 @@ struct ServerContext {
   SurveyCheckpointer survey_checkpoints;
   LearningSaver learnings;  // robots' self-calibration on its way to the store
   ServerHooks hooks;
+  CredentialThrottle credential_throttle;  // wrong credentials per source address
   boost::asio::thread_pool workers;
   boost::asio::thread_pool admin_workers;
 
@@ -54,6 +56,7 @@ struct ServerContext {
         survey_budget(config.survey_memory_budget_bytes, config.survey_max_bytes),
         surveys(SurveyEnvironment{&survey_budget, {}}, &metrics.surveys_open),
         survey_checkpoints(surveys, maps, metrics),
+        credential_throttle(config.credential_throttle),
         workers(worker_threads),
         admin_workers(config.admin_threads) {}
 };
