@@ -3,7 +3,10 @@
 # docs/server.md): each recording is replayed offline once with vlp-replay,
 # then streamed through the SDK to a fresh vlp-server with `vlp-admin replay`
 # N times at full speed (--fast), once at the real rate (--rate 1) and once
-# at full speed with samples not held on board (--sample-hold-ms 0); each
+# at full speed with samples not held on board (--sample-hold-ms 0) and once
+# at full speed through vlp-netcut, which cuts the robot's connection every
+# 300 ms (at most 3 times; the SDK reconnects and the server continues the
+# session: docs/server.md, "A reconnect continues the session"); each
 # server run is compared with the offline answers by vlp-compare (same
 # source and LEDs, position within 1 mm, yaw within 0.01 deg). One more run
 # per recording goes at --rate 4 while the server is killed (-9) 5 s in and
@@ -12,7 +15,7 @@
 # self-calibration as last stored (mount tilt, yaw bias: docs/server.md; up
 # to ~1 s older than the offline run's at that frame), so that run is held
 # to every frame answered with the same source and LEDs and positions within
-# 10 mm, and counted apart. Each run is a robot id of its own.
+# 10 mm, and counted apart.
 #
 #   scripts/determinism.sh [-n N] [--no-rate-1] RECORDING...
 #   (no RECORDING: every folder of ../shared/regressions that has map.json)
@@ -37,7 +40,7 @@ if [ ${#recordings[@]} -eq 0 ]; then
   for d in "$root"/../shared/regressions/*/; do [ -f "$d/map.json" ] && recordings+=("${d%/}"); done
 fi
 [ ${#recordings[@]} -gt 0 ] || { echo "determinism.sh: no recordings given or found" >&2; exit 2; }
-for b in server/vlp-server admin/vlp-admin tools/replay/vlp-replay tools/compare/vlp-compare; do
+for b in server/vlp-server admin/vlp-admin tools/replay/vlp-replay tools/compare/vlp-compare tools/netcut/vlp-netcut; do
   [ -x "$build/$b" ] || { echo "determinism.sh: $build/$b is not built" >&2; exit 2; }
 done
 
@@ -56,23 +59,39 @@ trap cleanup EXIT
 
 admin_token=determinism-admin
 robot_token=determinism-robot
+# Prints the first match of sed script $1 in file $2 within 10 s; fails if none.
+first_match() {
+  local found=""
+  for _ in $(seq 1 100); do
+    found=$(sed -n "$1" "$2" | head -n 1)
+    [ -n "$found" ] && { echo "$found"; return 0; }
+    sleep 0.1
+  done
+  return 1
+}
 # Starts vlp-server on port $1 (0: any) and sets server_pid and server.
 start_server() {
   : >"$work/server.log"
   "$build/server/vlp-server" --database "$work/maps.db" --port "$1" --metrics-port 0 \
     --admin-token "$admin_token" --robot-token "$robot_token" --log-level warn >"$work/server.log" 2>&1 &
   server_pid=$!
-  local endpoint=""
-  for _ in $(seq 1 100); do
-    endpoint=$(sed -n 's/^listening on \([^ ]*\).*/\1/p' "$work/server.log" | head -n 1)
-    [ -n "$endpoint" ] && break
-    sleep 0.1
-  done
-  [ -n "$endpoint" ] || { echo "determinism.sh: vlp-server did not start" >&2; cat "$work/server.log" >&2; exit 1; }
+  local endpoint
+  endpoint=$(first_match 's/^listening on \([^ ]*\).*/\1/p' "$work/server.log") ||
+    { echo "determinism.sh: vlp-server did not start" >&2; cat "$work/server.log" >&2; exit 1; }
   server="127.0.0.1:${endpoint##*:}"
 }
 start_server 0
-admin() { "$build/admin/vlp-admin" --server "$server" --token "$admin_token" --timeout-s 30 "$@"; }
+# $via, when set, is where the robot connects instead (vlp-netcut).
+admin() { "$build/admin/vlp-admin" --server "${via:-$server}" --token "$admin_token" --timeout-s 30 "$@"; }
+# Starts vlp-netcut in front of the server and sets netcut_pid and via.
+start_netcut() {
+  "$build/tools/netcut/vlp-netcut" --to "${server##*:}" --cut-every-ms 300 --max-cuts 3 >"$work/netcut.log" 2>&1 &
+  netcut_pid=$!
+  local port
+  port=$(first_match 's/^port \([0-9]*\)$/\1/p' "$work/netcut.log") ||
+    { echo "determinism.sh: vlp-netcut did not start" >&2; cat "$work/netcut.log" >&2; exit 1; }
+  via="127.0.0.1:$port"
+}
 # Kills the server 5 s from now and starts it again on its port 1 s later.
 restart_server_soon() {
   sleep 5
@@ -97,6 +116,7 @@ for rec in "${recordings[@]}"; do
   for i in $(seq 1 "$runs"); do modes+=("fast-$i:--fast"); done
   modes+=("fast-no-hold:--fast --sample-hold-ms 0")
   [ "$rate_1" = 1 ] && modes+=("rate-1:--rate 1")
+  modes+=("reconnect:--fast")
   modes+=("rate-4-restart:--rate 4")
   for mode in "${modes[@]}"; do
     label=${mode%%:*}
@@ -105,14 +125,25 @@ for rec in "${recordings[@]}"; do
       restart_server_soon >"$work/restart.log" 2>&1 &
       restarter=$!
     fi
+    [ "$label" = reconnect ] && start_netcut
     replayed=0
-    # A robot id per run: the server remembers what it learnt about a robot
-    # (its mount's tilt, its yaw bias) from one session to the next, while
-    # vlp-replay starts from nothing. The restart run keeps its id across the
-    # restart, as a robot does.
+    # Every run is the same robot id: a replay neither starts from nor
+    # stores what the server learnt about it (Hello.learning EPHEMERAL), as
+    # vlp-replay starts from nothing. The restart run is a robot that keeps
+    # its learning (--keep-learning, an id of its own per recording): the
+    # restarted server starts from what the store kept of it.
+    learning=()
+    [ "$label" = rate-4-restart ] && learning=(--robot-id "det-$name-restart" --keep-learning)
     # shellcheck disable=SC2086
-    admin replay "$rec" --credentials "$robot_token" -o "$out/$label" --robot-id "det-$name-$label" \
+    admin replay "$rec" --credentials "$robot_token" -o "$out/$label" "${learning[@]}" \
       ${mode#*:} >"$out/$label.log" 2>&1 || replayed=$?
+    cut_note=""
+    if [ "$label" = reconnect ]; then
+      kill "$netcut_pid" 2>/dev/null || true
+      wait "$netcut_pid" 2>/dev/null || true
+      via=""
+      cut_note=" ($(sed -n 's/^cuts \([0-9]*\).*/\1/p' "$work/netcut.log") cuts)"
+    fi
     if [ -n "$restarter" ]; then
       wait "$restarter"
       # the restarted server's pid and port, as the subshell found them
@@ -131,9 +162,9 @@ for rec in "${recordings[@]}"; do
       continue
     fi
     if result=$("$build/tools/compare/vlp-compare" "${tolerance[@]}" "$out/offline/positions.csv" "$out/$label/positions.csv"); then
-      echo "$name $label: $result"
+      echo "$name $label$cut_note: $result"
     else
-      echo "$name $label: $result"
+      echo "$name $label$cut_note: $result"
       if [ "$label" = rate-4-restart ]; then restart_differ=$((restart_differ + 1)); else differ=$((differ + 1)); fi
     fi
   done

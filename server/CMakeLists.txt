@@ -18,6 +18,7 @@ set(vlp_server_sources
   wire_answers.cpp
   crop_decoding.cpp
   learning_saver.cpp
+  robot_continuity.cpp
   robot_pipeline.cpp
   session_registry.cpp
   frames_in_flight.cpp

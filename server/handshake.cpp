@@ -88,6 +88,27 @@ std::variant<AcceptedHello, Refusal> check_hello(const v1::Hello& hello, std::st
     default:
       return refuse(v1::RESULT_CODE_INVALID_VALUE, "Hello.mode " + std::to_string(hello.mode()) + " is unknown");
   }
+  switch (hello.learning()) {
+    case v1::LEARNING_USE_UNSPECIFIED:
+    case v1::LEARNING_USE_CONTINUE: break;
+    case v1::LEARNING_USE_FRESH:
+      accepted.load_learning = false;
+      accepted.may_continue = false;
+      break;
+    case v1::LEARNING_USE_EPHEMERAL:
+      accepted.load_learning = false;
+      accepted.store_learning = false;
+      break;
+    default:
+      return refuse(v1::RESULT_CODE_INVALID_VALUE,
+                    "Hello.learning " + std::to_string(hello.learning()) + " is unknown");
+  }
+  if (hello.resume_token().size() > kMaxResumeTokenBytes || !printable(hello.resume_token())) {
+    return refuse(v1::RESULT_CODE_INVALID_VALUE, "Hello.resume_token must be at most " +
+                                                     std::to_string(kMaxResumeTokenBytes) +
+                                                     " printable ASCII characters");
+  }
+  accepted.resume_token = hello.resume_token();
   accepted.robot_id = hello.robot_id();
   accepted.building = hello.building();
   accepted.camera = *camera;

@@ -21,6 +21,7 @@ namespace vlp::server {
 
 inline constexpr std::size_t kMaxRobotIdBytes = 128;
 inline constexpr std::size_t kMaxClientVersionBytes = 128;
+inline constexpr std::size_t kMaxResumeTokenBytes = 64;
 inline constexpr double kMaxFloorHeightM = 1000.0;
 // The flat-floor height is a measurement; this is its assumed 1 sigma.
 inline constexpr double kFloorHeightSigmaM = 0.01;
@@ -33,6 +34,14 @@ struct AcceptedHello {
   SyncPolicy sync_policy = SyncPolicy::kInterpolate;
   std::optional<FlatFloor> floor;
   v1::SessionMode mode = v1::SESSION_MODE_POSITIONING;
+  // Hello.learning: whether the session starts from what the store kept for
+  // this robot id and whether it stores what it learns (positioning only).
+  bool load_learning = true;
+  bool store_learning = true;
+  // Hello.resume_token; false for Hello.learning FRESH, which must not
+  // continue an earlier pipeline (server/robot_continuity.h).
+  std::string resume_token;
+  bool may_continue = true;
 };
 
 // robot_token empty: any credentials are accepted.

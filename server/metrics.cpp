@@ -152,6 +152,17 @@ std::string Metrics::render_prometheus(
   counter("vlp_sample_backlog_pauses_total",
           "Times a robot's socket was not read until its pipeline caught up with its samples.",
           load(sample_backlog_pauses));
+  counter("vlp_robot_sessions_continued_total",
+          "Robot sessions that continued the positioning of the same robot's earlier connection.",
+          load(robot_sessions_continued));
+  counter("vlp_robot_sessions_replaced_total",
+          "Robot sessions closed because the same robot continued on a new connection.",
+          load(robot_sessions_replaced));
+  gauge("vlp_robot_pipelines_parked", "Positioning kept for robots whose connection ended, waiting for them.",
+        load(robot_pipelines_parked));
+  counter("vlp_resent_inputs_skipped_total",
+          "Frames and samples a reconnected robot resent that were already used (resent frames answered again).",
+          load(resent_inputs_skipped));
   counter("vlp_admin_requests_total", "Admin requests handled.", load(admin_requests));
   counter("vlp_map_updates_total", "Map versions published to sessions.", load(map_updates));
   gauge("vlp_surveys_open", "Surveys held by the server (one per building).", load(surveys_open));

@@ -57,6 +57,11 @@ struct Metrics {
   std::atomic<std::uint64_t> odometry_samples{0};
   std::atomic<std::uint64_t> sensor_samples_dropped{0};
   std::atomic<std::uint64_t> sample_backlog_pauses{0};
+  // Reconnects (server/robot_continuity.h).
+  std::atomic<std::uint64_t> robot_sessions_continued{0};  // a new connection continued a pipeline
+  std::atomic<std::uint64_t> robot_sessions_replaced{0};   // ... of a session that still looked alive
+  std::atomic<std::uint64_t> robot_pipelines_parked{0};    // a gauge: waiting for their robot
+  std::atomic<std::uint64_t> resent_inputs_skipped{0};     // resent frames and samples already used
   std::atomic<std::uint64_t> admin_requests{0};
   std::atomic<std::uint64_t> map_updates{0};
   // Survey sessions (server/survey_*.h).

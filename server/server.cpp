@@ -1,5 +1,7 @@
 #include "server/server.h"
 
+#include <atomic>
+
 #include <boost/asio/as_tuple.hpp>
 #include <boost/asio/co_spawn.hpp>
 #include <boost/asio/post.hpp>
@@ -219,6 +221,12 @@ awaitable<void> Server::learning_flush_loop() {
     learning_timer_.expires_after(kLearningFlushInterval);
     auto [ec] = co_await learning_timer_.async_wait(kTuple);
     if (ec || stop_requested_) co_return;
+    // Positioning kept for robots that did not come back: finished, so
+    // that their last learning reaches the store in the next flush.
+    for (const auto& pipeline : context_->robots.expire(std::chrono::steady_clock::now(), kResumeWindow)) {
+      pipeline->finish([] {});
+    }
+    context_->metrics.robot_pipelines_parked.store(context_->robots.parked(), std::memory_order_relaxed);
     co_await run_on(context_->workers, [this] {
       flush_learnings();
       return true;
@@ -275,6 +283,18 @@ awaitable<void> Server::shutdown_sequence() {
     co_return;
   }
   metrics_acceptor_.close(ignored);
+  // Positioning kept for robots' reconnects ends here too.
+  {
+    auto left = std::make_shared<std::atomic<std::size_t>>(0);
+    for (const auto& pipeline : context_->robots.take_parked()) {
+      left->fetch_add(1);
+      pipeline->finish([left] { left->fetch_sub(1); });
+    }
+    while (left->load() > 0 && std::chrono::steady_clock::now() < deadline) {
+      poll.expires_after(std::chrono::milliseconds(10));
+      co_await poll.async_wait(kTuple);
+    }
+  }
   // Every pipeline has finished and offered what its robot learnt.
   co_await run_on(context_->workers, [this] {
     flush_learnings();

@@ -21,6 +21,7 @@
 #include "server/learning_saver.h"
 #include "server/map_registry.h"
 #include "server/metrics.h"
+#include "server/robot_continuity.h"
 #include "server/server_config.h"
 #include "server/session_registry.h"
 #include "server/survey_budget.h"
@@ -45,6 +46,7 @@ struct ServerContext {
   SurveyRegistry surveys;      // one survey per building (survey_registry.h)
   SurveyCheckpointer survey_checkpoints;
   LearningSaver learnings;  // robots' self-calibration on its way to the store
+  RobotContinuity robots;   // positioning kept across a robot's reconnect
   ServerHooks hooks;
   CredentialThrottle credential_throttle;  // wrong credentials per source address
   boost::asio::thread_pool workers;

@@ -444,21 +444,21 @@ bool Session::accept_frame(const v1::Frame& frame) {
 
 void Session::handle_robot_message(ClientMessage& message, Clock::time_point received) {
   if (auto* frame = std::get_if<v1::Frame>(&message)) {
-    if (accept_frame(*frame)) pipeline_->submit_frame(from_wire(std::move(*frame)), received);
+    if (accept_frame(*frame)) pipeline_->submit_frame(from_wire(std::move(*frame)), received, pipeline_generation_);
   } else if (auto* yaw = std::get_if<v1::Yaw>(&message)) {
     if (std::optional<Refusal> refusal = checks_->check_yaw(*yaw)) {
       send_refusal(*refusal);
       return;
     }
     context_.metrics.yaw_samples.fetch_add(1, std::memory_order_relaxed);
-    pipeline_->submit_yaw(from_wire(*yaw), received);
+    pipeline_->submit_yaw(from_wire(*yaw), received, pipeline_generation_);
   } else if (auto* odometry = std::get_if<v1::Odometry>(&message)) {
     if (std::optional<Refusal> refusal = checks_->check_odometry(*odometry)) {
       send_refusal(*refusal);
       return;
     }
     context_.metrics.odometry_samples.fetch_add(1, std::memory_order_relaxed);
-    pipeline_->submit_odometry(from_wire(*odometry), received);
+    pipeline_->submit_odometry(from_wire(*odometry), received, pipeline_generation_);
   } else if (std::holds_alternative<v1::SlamPose>(message)) {
     send_refusal(slam_pose_outside_survey());
   } else if (std::holds_alternative<v1::Hello>(message)) {
@@ -555,7 +555,7 @@ awaitable<void> Session::handle_hello(const v1::Hello& hello) {
   // What this robot learnt in earlier sessions, read in the same trip.
   std::optional<RobotLearning> learning;
   const auto find_building = [this, &building, &accepted, &learning, survey] {
-    if (!survey) {
+    if (!survey && accepted.load_learning) {
       Expected<std::optional<RobotLearning>> stored = context_.maps.source_load_learning(building, accepted.robot_id);
       if (stored) {
         learning = std::move(*stored);
@@ -573,11 +573,16 @@ awaitable<void> Session::handle_hello(const v1::Hello& hello) {
                          true});
     co_return;
   }
+  const char* learning_use = "none";  // for the log line below
   if (survey) {
     // A survey is how a building gets its first map: no map needed.
     if (!start_survey(accepted, hello.credentials())) co_return;
-  } else if (!start_positioning(accepted, slot, std::move(learning))) {
-    co_return;
+  } else {
+    learning_use = !accepted.store_learning ? "ephemeral"
+                   : !accepted.load_learning ? "fresh"
+                   : learning                ? "continued"
+                                             : "new";
+    if (!start_positioning(accepted, slot, std::move(learning))) co_return;
   }
   {
     std::lock_guard lock(info_mutex_);
@@ -604,8 +609,9 @@ awaitable<void> Session::handle_hello(const v1::Hello& hello) {
   limits->set_idle_timeout_ms(context_.config.limits.idle_timeout_ms);
   reply.set_server_time_ns(server_time_ns());
   enqueue(encode_message(proto::MessageType::kHelloReply, reply));
-  spdlog::info("{} robot session in '{}' (map version {}, sync {}, mode {}, client '{}')", tag(), building_,
-               map_version, to_string(accepted.sync_policy), v1::SessionMode_Name(mode_), hello.client_version());
+  spdlog::info("{} robot session in '{}' (map version {}, sync {}, mode {}, learning {}, client '{}')", tag(),
+               building_, map_version, to_string(accepted.sync_policy), v1::SessionMode_Name(mode_),
+               learning_use, hello.client_version());
 }
 
 bool Session::start_positioning(const AcceptedHello& accepted, std::shared_ptr<BuildingMapSlot> slot,
@@ -622,19 +628,80 @@ bool Session::start_positioning(const AcceptedHello& accepted, std::shared_ptr<B
   settings.learning = std::move(learning);
   // Offered to the server's saver, which writes every robot's in one
   // transaction a second (server.cpp learning_flush_loop).
-  settings.save_learning = [context = &context_, building = accepted.building,
-                            robot = accepted.robot_id](const RobotLearning& learnt) {
-    context->learnings.offer(building, robot, learnt);
-  };
-  Expected<std::shared_ptr<RobotPipeline>> pipeline = RobotPipeline::create(
-      context_.workers.get_executor(), std::move(settings), slot, answer_sink(), context_.metrics);
-  if (!pipeline) {
-    refuse_hello(Refusal{v1::RESULT_CODE_INVALID_CAMERA, "Hello: " + pipeline.error().message, 0, true});
-    return false;
+  if (accepted.store_learning) {
+    settings.save_learning = [context = &context_, building = accepted.building,
+                              robot = accepted.robot_id](const RobotLearning& learnt) {
+      context->learnings.offer(building, robot, learnt);
+    };
   }
+  // The same robot's earlier connection, parked or still looking alive
+  // (robot_continuity.h): continued if it may be, else finished.
+  RobotKey key{accepted.building, accepted.robot_id, accepted.resume_token};
+  // A session that stores what it learns is the robot itself: another
+  // instance's parked pipelines of its id are from before it restarted.
+  RobotContinuity::Taken taken = context_.robots.take(key, /*supersede_others=*/accepted.store_learning);
+  context_.metrics.robot_pipelines_parked.store(context_.robots.parked(), std::memory_order_relaxed);
+  for (const std::shared_ptr<RobotPipeline>& old : taken.superseded) {
+    // What it learnt is newer than the store's (written once a second).
+    if (accepted.load_learning && !taken.same) settings.learning = old->learning();
+    old->finish([] {});
+  }
+  std::shared_ptr<RobotPipeline> pipeline = std::move(taken.same);
+  if (pipeline && accepted.may_continue && pipeline->continues(settings)) {
+    pipeline_generation_ = pipeline->attach(answer_sink());
+    context_.metrics.robot_sessions_continued.fetch_add(1, std::memory_order_relaxed);
+    spdlog::info("{} robot {} continues the positioning of its previous connection ({} frames unanswered there)",
+                 tag(), accepted.robot_id, pipeline->unanswered_frames());
+  } else {
+    if (pipeline) {
+      // What it learnt is newer than the store's (written once a second).
+      if (accepted.load_learning) settings.learning = pipeline->learning();
+      spdlog::info("{} robot {}: its previous connection's positioning is not continued ({})", tag(),
+                   accepted.robot_id, accepted.may_continue ? "camera, mount, sync, floor or learning differ"
+                                                            : "Hello.learning FRESH");
+      pipeline->finish([] {});
+    }
+    Expected<std::shared_ptr<RobotPipeline>> created = RobotPipeline::create(
+        context_.workers.get_executor(), std::move(settings), slot, answer_sink(), context_.metrics);
+    if (!created) {
+      refuse_hello(Refusal{v1::RESULT_CODE_INVALID_CAMERA, "Hello: " + created.error().message, 0, true});
+      return false;
+    }
+    pipeline = std::move(*created);
+    pipeline_generation_ = pipeline->generation();
+  }
+  context_.robots.live(key, id_, pipeline, [weak = weak_from_this()] {
+    if (auto self = weak.lock()) asio::post(self->strand_, [self] { self->release_pipeline(); });
+  });
+  robot_key_ = std::move(key);
   std::lock_guard lock(info_mutex_);
-  pipeline_ = std::move(*pipeline);
+  pipeline_ = std::move(pipeline);
   return true;
+}
+
+void Session::release_pipeline() {
+  if (closed_ || pipeline_released_) return;
+  pipeline_released_ = true;
+  context_.metrics.robot_sessions_replaced.fetch_add(1, std::memory_order_relaxed);
+  context_.metrics.count_error(v1::RESULT_CODE_SESSION_REPLACED);
+  spdlog::info("{} replaced: the robot continues on a new connection", tag());
+  stop_reading();
+  close_after(encode_error(v1::RESULT_CODE_SESSION_REPLACED,
+                           "robot '" + robot_key_->robot_id + "' continues on a new connection", 0, true));
+}
+
+void Session::leave_pipeline() {
+  if (!pipeline_ || pipeline_released_ || pipeline_finishing_) return;
+  if (robot_key_ && !robot_key_->resume_token.empty()) {
+    // Parked under the registry's lock, so that a new connection of the
+    // robot either finds it parked or has already taken it (then it is not
+    // touched here: it answers that connection now).
+    if (context_.robots.park(*robot_key_, id_, Clock::now())) {
+      context_.metrics.robot_pipelines_parked.store(context_.robots.parked(), std::memory_order_relaxed);
+    }
+    return;
+  }
+  pipeline_->finish([] {});  // no way back for this robot: answers nobody, offers what it learnt
 }
 
 awaitable<void> Session::handle_admin_credential(const v1::AdminRequest& request) {
@@ -830,6 +897,7 @@ void Session::close_now() {
   context_.metrics.connections_open.fetch_sub(1, std::memory_order_relaxed);
   if (phase_ == Phase::kRobot) context_.metrics.robot_sessions_open.fetch_sub(1, std::memory_order_relaxed);
   if (survey_pipeline_) survey_pipeline_->detach();  // the robot may carry on from a new connection
+  leave_pipeline();  // ... and so may a positioning robot
   spdlog::debug("{} closed", tag());
 }
 
@@ -849,7 +917,13 @@ void Session::shut_down() {
 awaitable<void> Session::graceful_close() {
   auto self = shared_from_this();
   const auto finished = [self] { asio::post(self->strand_, [self] { self->pipeline_finished_ = true; }); };
-  if (pipeline_) pipeline_->finish(finished);
+  if (pipeline_ && !pipeline_released_) {
+    pipeline_finishing_ = true;
+    if (robot_key_) context_.robots.forget(*robot_key_, id_);
+    pipeline_->finish(finished);
+  } else {
+    pipeline_finished_ = true;  // taken over by the robot's new connection
+  }
   if (survey_pipeline_) survey_pipeline_->finish(finished);
   if (pipeline_ || survey_pipeline_) {
     const auto deadline = Clock::now() + std::chrono::milliseconds(context_.config.shutdown_grace_ms);

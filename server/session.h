@@ -136,6 +136,10 @@ class Session : public SessionHandle, public ReplySink, public std::enable_share
   // Creates the robot's RobotPipeline; false if refused (the HelloReply is sent).
   bool start_positioning(const AcceptedHello& accepted, std::shared_ptr<BuildingMapSlot> slot,
                          std::optional<RobotLearning> learning);
+  // The robot's new connection took the pipeline over: close (strand).
+  void release_pipeline();
+  // At close: park the pipeline for the robot's reconnect, or finish it.
+  void leave_pipeline();
   void handle_ping(const v1::Ping& ping, std::int64_t received_ns);
   void refuse_hello(const Refusal& refusal);
 
@@ -181,6 +185,13 @@ class Session : public SessionHandle, public ReplySink, public std::enable_share
   std::shared_ptr<RobotPipeline> pipeline_;          // positioning sessions
   std::shared_ptr<SurveyPipeline> survey_pipeline_;  // survey sessions
   bool pipeline_finished_ = false;
+  bool pipeline_finishing_ = false;  // graceful close: finish() was called
+  // Positioning across reconnects (server/robot_continuity.h): the
+  // generation this session submits inputs with, the robot it serves, and
+  // whether the robot's new connection has taken the pipeline over.
+  RobotPipeline::Generation pipeline_generation_ = 0;
+  std::optional<RobotKey> robot_key_;
+  bool pipeline_released_ = false;
 
   // Answers from the worker pool go straight to the socket (one non-blocking
   // send on the worker) while the writer has nothing queued, in flight or

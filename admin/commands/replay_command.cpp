@@ -75,6 +75,10 @@ struct ReplayFlags {
   double floor_z_m = 0.0;
   bool no_floor = false;
   bool survey = false;  // a survey session: frames and SLAM poses, no positions
+  // Off (the default), the session neither starts from nor stores what the
+  // server learnt about the robot id, so every replay of a recording gets
+  // the same answers, those of vlp-replay (Hello.learning EPHEMERAL).
+  bool keep_learning = false;
 };
 
 // What the callbacks (on the SDK's network thread) collect.
@@ -120,6 +124,7 @@ sdk::ClientConfig client_config(const Recording& rec, const ReplayFlags& flags, 
   config.mount = to_sdk(rec.meta.mount);
   config.sync_policy = to_sdk(sync);
   config.mode = flags.survey ? sdk::SessionMode::kSurvey : sdk::SessionMode::kPositioning;
+  config.learning = flags.keep_learning ? sdk::LearningUse::kContinue : sdk::LearningUse::kEphemeral;
   config.max_queued_frames = kSdkQueuedFrames;
   config.max_buffered_samples = kSdkBufferedSamples;
   config.sample_hold = std::chrono::milliseconds(flags.sample_hold_ms);
@@ -523,6 +528,10 @@ void register_replay_command(CLI::App& app, CommandContext& ctx) {
       ->capture_default_str();
   replay->add_flag("--survey", flags->survey,
                    "a survey session: frames and slam.csv's SLAM poses into the server's survey of the building");
+  replay->add_flag("--keep-learning", flags->keep_learning,
+                   "continue from what the server learnt about the robot id (mount tilt, yaw bias) and store what "
+                   "this replay learns (default: neither, so replays repeat)")
+      ->excludes("--survey");
   replay->callback([&ctx, flags] { ctx.action = [&ctx, flags] { return run_replay(ctx, *flags); }; });
 }
 

@@ -83,7 +83,7 @@ struct NetworkLink::Impl {
   Impl(const ClientConfig& config, Outbox& outbox_ref, ServerLimits& limits_ref, LinkCounters& counters_ref,
        LinkCallbacks callbacks_in)
       : endpoints(config.endpoints),
-        hello(make_hello(config, kClientVersion)),
+        hello(make_hello(config, kClientVersion, new_resume_token())),
         connect_timeout(config.connect_timeout),
         ping_interval(config.ping_interval),
         receive_timeout(config.receive_timeout),
@@ -420,8 +420,11 @@ struct NetworkLink::Impl {
 
   // Writes again what the previous session left unanswered: the recent
   // samples first (older than anything in the outbox), then the frames.
+  // The samples go even when every frame was answered: some of them may
+  // not have reached the server, and the next frame's yaw is bracketed by
+  // them (the server skips those it has).
   asio::awaitable<bool> resend_unanswered() {
-    if (unanswered_frames.empty()) co_return true;
+    if (unanswered_frames.empty() && recent_samples.empty()) co_return true;
     std::vector<asio::const_buffer> buffers;
     for (const OutgoingMessage& m : recent_samples) buffers.emplace_back(asio::buffer(m.bytes));
     for (const OutgoingMessage& m : unanswered_frames) buffers.emplace_back(asio::buffer(m.bytes));
@@ -495,6 +498,9 @@ struct NetworkLink::Impl {
       for (const OutgoingMessage& message : sent) buffers.emplace_back(asio::buffer(message.bytes));
       auto [error, written] = co_await asio::async_write(socket, buffers, kUseTuple);
       if (error) {
+        // Part of it may have reached the server, part not: all of it is
+        // written again after the reconnect (the server skips what it has).
+        remember_written(sent);
         end_session(Result::kConnectionFailed, "write: " + error.message());
         co_return;
       }

@@ -53,6 +53,8 @@ constexpr std::array<Row, kResultCount> kRows{{
     {Result::kInvalidArgument, vlp::v1::RESULT_CODE_INVALID_ARGUMENT, "kInvalidArgument", "invalid argument"},
     {Result::kInternal, vlp::v1::RESULT_CODE_INTERNAL, "kInternal", "internal error"},
     {Result::kSurveyFull, vlp::v1::RESULT_CODE_SURVEY_FULL, "kSurveyFull", "survey full"},
+    {Result::kSessionReplaced, vlp::v1::RESULT_CODE_SESSION_REPLACED, "kSessionReplaced",
+     "session replaced by the robot's new connection"},
 }};
 
 constexpr bool rows_in_order() {

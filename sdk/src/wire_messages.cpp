@@ -1,6 +1,8 @@
 #include "sdk/src/wire_messages.h"
 
 #include <algorithm>
+#include <cstdint>
+#include <random>
 #include <string>
 
 #include <google/protobuf/message_lite.h>
@@ -96,7 +98,19 @@ NoFixReason from_proto(vlp::v1::NoFixReason reason) {
 
 }  // namespace
 
-vlp::v1::Hello make_hello(const ClientConfig& config, const std::string& client_version) {
+std::string new_resume_token() {
+  std::random_device random;
+  static constexpr char kHex[] = "0123456789abcdef";
+  std::string token;
+  for (int i = 0; i < 4; ++i) {
+    std::uint32_t bits = random();
+    for (int j = 0; j < 8; ++j, bits >>= 4) token.push_back(kHex[bits & 0xf]);
+  }
+  return token;
+}
+
+vlp::v1::Hello make_hello(const ClientConfig& config, const std::string& client_version,
+                          const std::string& resume_token) {
   vlp::v1::Hello hello;
   hello.set_protocol_version(proto::kProtocolVersion);
   hello.set_robot_id(config.robot_id);
@@ -111,7 +125,13 @@ vlp::v1::Hello make_hello(const ClientConfig& config, const std::string& client_
   hello.set_floor_z_m(config.floor_z_m.value_or(0.0));
   hello.set_mode(config.mode == SessionMode::kSurvey ? vlp::v1::SESSION_MODE_SURVEY
                                                       : vlp::v1::SESSION_MODE_POSITIONING);
+  switch (config.learning) {
+    case LearningUse::kContinue: hello.set_learning(vlp::v1::LEARNING_USE_CONTINUE); break;
+    case LearningUse::kFresh: hello.set_learning(vlp::v1::LEARNING_USE_FRESH); break;
+    case LearningUse::kEphemeral: hello.set_learning(vlp::v1::LEARNING_USE_EPHEMERAL); break;
+  }
   hello.set_client_version(client_version);
+  hello.set_resume_token(resume_token);
   return hello;
 }
 

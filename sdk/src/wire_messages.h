@@ -30,7 +30,12 @@ Expected<WireBytes> encode_message(proto::MessageType type, const google::protob
 CameraModel to_core(const CameraIntrinsics& camera);
 vlp::Mount to_core(const sdk::Mount& mount);
 
-vlp::v1::Hello make_hello(const ClientConfig& config, const std::string& client_version);
+// `resume_token` is the same on all of one link's reconnects, so the server
+// continues the session (Hello.resume_token); new_resume_token() makes one.
+vlp::v1::Hello make_hello(const ClientConfig& config, const std::string& client_version,
+                          const std::string& resume_token);
+// 32 random hex digits.
+std::string new_resume_token();
 vlp::v1::Yaw make_yaw(std::int64_t t_ns, double yaw_rad, YawSource source);
 vlp::v1::Odometry make_odometry(const Odometry& odometry);
 vlp::v1::SlamPose make_slam_pose(const SlamPose& pose);

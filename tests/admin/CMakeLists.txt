@@ -18,10 +18,13 @@ endif()
 # vlp-admin replay (the binary) against vlp-server on port 0: a simulated
 # recording streamed through the SDK, positions.csv checked against truth.
 if(TARGET vlp-server)
-  vlp_add_test(admin_replay_test SOURCES replay_command_test.cpp LIBS vlp_sim vlp_recording vlp_evaluation vlp_replay vlp_storage)
+  vlp_add_test(admin_replay_test SOURCES replay_command_test.cpp
+    LIBS vlp_sim vlp_recording vlp_evaluation vlp_replay vlp_storage Boost::headers Threads::Threads)
   target_compile_definitions(admin_replay_test PRIVATE
     VLP_SERVER_BINARY="$<TARGET_FILE:vlp-server>" VLP_ADMIN_BINARY="$<TARGET_FILE:vlp-admin>")
   add_dependencies(admin_replay_test vlp-server vlp-admin)
+  # The proxy (tools/netcut/cutting_proxy.h) inlines Asio: GCC 12's false positive.
+  set_property(SOURCE replay_command_test.cpp APPEND PROPERTY COMPILE_OPTIONS -Wno-null-dereference)
 endif()
 # Every command of docs/admin-cli.md, the binary run as the doc shows it.
 if(TARGET vlp-server)

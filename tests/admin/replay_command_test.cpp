@@ -33,6 +33,7 @@
 #include "sim/simulation.h"
 #include "storage/map_store.h"
 #include "tests/admin/admin_processes.h"
+#include "tools/netcut/cutting_proxy.h"
 #include "tools/replay/replay.h"
 
 namespace {
@@ -132,9 +133,9 @@ TEST_F(ReplayCommandTest, FullFramesGoThroughOnBoardExtraction) {
 // Issue 12: the server's answers do not depend on how fast the robot's
 // messages arrive. A moving robot turning between frames, streamed at full
 // speed ten times (and once with samples not held on board), gets exactly
-// vlp-replay's answers each time. Each run is a robot of its own: the server
-// remembers what it learnt about a robot id (its mount), and vlp-replay
-// starts from nothing.
+// vlp-replay's answers each time. All runs are the same robot id: a replay
+// neither starts from nor stores what the server learnt about it (its
+// mount), as vlp-replay starts from nothing (Hello.learning EPHEMERAL).
 TEST_F(ReplayCommandTest, FullSpeedReplaysGiveTheOfflineAnswersEveryTime) {
   const std::filesystem::path rec_dir = dir_.path() / "recording";
   simulate("moving", 60, /*crops=*/false, rec_dir);
@@ -149,8 +150,7 @@ TEST_F(ReplayCommandTest, FullSpeedReplaysGiveTheOfflineAnswersEveryTime) {
   constexpr int kRuns = 10;
   for (int i = 0; i <= kRuns; ++i) {
     const std::filesystem::path out_dir = dir_.path() / ("out-" + std::to_string(i));
-    std::vector<std::string> args = {"replay", rec_dir.string(), "--fast", "-o", out_dir.string(),
-                                     "--robot-id", "full-speed-" + std::to_string(i)};
+    std::vector<std::string> args = {"replay", rec_dir.string(), "--fast", "-o", out_dir.string()};
     if (i == kRuns) args.insert(args.end(), {"--sample-hold-ms", "0"});
     r = run(args);
     ASSERT_EQ(r.code, 0) << r.err << r.out;
@@ -161,9 +161,62 @@ TEST_F(ReplayCommandTest, FullSpeedReplaysGiveTheOfflineAnswersEveryTime) {
   }
 }
 
+// Issue 12: a reconnect in the middle costs no answer. The robot's link
+// drops three times (a proxy closes it); each time the SDK reconnects and
+// resends what was unanswered, and the server continues the robot's
+// positioning (server/robot_continuity.h): the answers are vlp-replay's, as
+// those of an unbroken session are. (A new pipeline at each reconnect would
+// lose the last fix that odometry carries and the yaw filter's state.)
+TEST_F(ReplayCommandTest, AReconnectInTheMiddleGivesTheOfflineAnswers) {
+  const std::filesystem::path rec_dir = dir_.path() / "recording";
+  simulate("moving", 150, /*crops=*/true, rec_dir);
+  if (HasFatalFailure()) return;
+  auto recording = vlp::read_recording(rec_dir);
+  ASSERT_TRUE(recording.ok()) << recording.error().message;
+  auto offline = vlp::replay::replay_recording(*recording, vlp::replay::ReplayOptions{});
+  ASSERT_TRUE(offline.ok()) << offline.error().message;
+  AdminRun r = run({"map", "upload", (rec_dir / "map.json").string()});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto replay_through = [&](vlp::netcut::CuttingProxy& proxy, const std::string& out) {
+    return admin(dir_.path(), {"--server", "127.0.0.1:" + std::to_string(proxy.port()), "--token", kToken,
+                               "--timeout-s", "30", "replay", rec_dir.string(), "--fast", "-o",
+                               (dir_.path() / out).string()});
+  };
+  const auto same_as_offline = [&](const std::string& out) {
+    auto online = vlp::read_positions_csv(dir_.path() / out / "positions.csv");
+    ASSERT_TRUE(online.ok()) << online.error().message;
+    const vlp::evaluation::AnswerComparison c = vlp::evaluation::compare_answers(offline->positions, *online);
+    EXPECT_TRUE(c.same()) << out << ": " << vlp::evaluation::format_comparison(c);
+  };
+  // Through the proxy, unbroken: how many bytes the robot sends.
+  std::uint64_t total_bytes = 0;
+  {
+    vlp::netcut::CuttingProxy proxy(static_cast<std::uint16_t>(server_.port()), vlp::netcut::CutRule{0, {}, 0});
+    r = replay_through(proxy, "unbroken");
+    ASSERT_EQ(r.code, 0) << r.err << r.out;
+    total_bytes = proxy.bytes_up();
+  }
+  same_as_offline("unbroken");
+  ASSERT_GT(total_bytes, 0u);
+  // Cut at each quarter: the same answers.
+  vlp::netcut::CuttingProxy proxy(static_cast<std::uint16_t>(server_.port()),
+                                   vlp::netcut::CutRule{total_bytes / 4, {}, 3});
+  r = replay_through(proxy, "cut");
+  const auto server_log = [&] {
+    std::ifstream log(dir_.path() / "server.log");
+    return std::string((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());
+  };
+  ASSERT_EQ(r.code, 0) << r.err << r.out << "\nserver log:\n" << server_log();
+  EXPECT_EQ(proxy.cuts(), 3);
+  EXPECT_GE(proxy.connections(), 4);
+  same_as_offline("cut");
+  EXPECT_THAT(server_log(), HasSubstr("continues the positioning of its previous connection"));
+}
+
 // What the server learns about a robot (its mount's tilt, its yaw bias)
 // is kept in the store under its building and robot id, and the robot's
-// next session goes on from it rather than from zero.
+// next session goes on from it rather than from zero; a replay without
+// --keep-learning neither uses nor changes it.
 TEST_F(ReplayCommandTest, TheServerKeepsWhatItLearntAboutARobotForItsNextSession) {
   const std::filesystem::path rec_dir = dir_.path() / "recording";
   simulate("grid", 2, /*crops=*/true, rec_dir);
@@ -191,15 +244,45 @@ TEST_F(ReplayCommandTest, TheServerKeepsWhatItLearntAboutARobotForItsNextSession
     }
     return fixes;
   };
-  r = run({"replay", rec_dir.string(), "--fast", "-o", (dir_.path() / "first").string(), "--robot-id", "learner"});
+  const auto replay = [&](const std::string& out, bool keep) {
+    std::vector<std::string> args = {"replay", rec_dir.string(), "--fast", "-o", (dir_.path() / out).string(),
+                                     "--robot-id", "learner"};
+    if (keep) args.push_back("--keep-learning");
+    return run(args);
+  };
+  r = replay("first", /*keep=*/true);
   ASSERT_EQ(r.code, 0) << r.err << r.out;
   const int after_first = wait_for_fixes_above(0);
   ASSERT_GT(after_first, 0);
-  r = run({"replay", rec_dir.string(), "--fast", "-o", (dir_.path() / "second").string(), "--robot-id", "learner"});
+  r = replay("second", /*keep=*/true);
   ASSERT_EQ(r.code, 0) << r.err << r.out;
   const int after_second = wait_for_fixes_above(after_first);
   // The second session started from the first one's fixes.
   EXPECT_GT(after_second, after_first + after_first / 2);
+  // Settled: the session's last offer is written too.
+  const auto settled_fixes = [&] {
+    int fixes = stored_fixes();
+    for (int i = 0; i < 10; ++i) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(1200));
+      const int again = stored_fixes();
+      if (again == fixes) break;
+      fixes = again;
+    }
+    return fixes;
+  };
+  const int settled = settled_fixes();
+
+  // Without --keep-learning: vlp-replay's answers (which start from zero),
+  // and the stored state is left as it was (the saver writes within 1 s).
+  r = replay("ephemeral", /*keep=*/false);
+  ASSERT_EQ(r.code, 0) << r.err << r.out;
+  auto offline = vlp::replay::replay_recording(*recording, vlp::replay::ReplayOptions{});
+  ASSERT_TRUE(offline.ok()) << offline.error().message;
+  auto online = vlp::read_positions_csv(dir_.path() / "ephemeral" / "positions.csv");
+  ASSERT_TRUE(online.ok()) << online.error().message;
+  const vlp::evaluation::AnswerComparison c = vlp::evaluation::compare_answers(offline->positions, *online);
+  EXPECT_TRUE(c.same()) << vlp::evaluation::format_comparison(c);
+  EXPECT_EQ(settled_fixes(), settled);
 }
 
 TEST_F(ReplayCommandTest, AFolderThatIsNotARecordingIsExitFive) {

@@ -66,6 +66,7 @@ struct ClientConfig {
   Mount mount;
   SyncPolicy sync_policy = SyncPolicy::kServerDefault;
   SessionMode mode = SessionMode::kPositioning;
+  LearningUse learning = LearningUse::kContinue;
   // Flat floor: base_link height in the map frame, used by the solver as a
   // depth measurement. Empty: unknown.
   std::optional<double> floor_z_m;

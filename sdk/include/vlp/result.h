@@ -47,6 +47,8 @@ enum class Result {
   // Surveys (sent by the server, listed after the client-side codes because
   // the wire added it later).
   kSurveyFull,
+  // The robot's new connection continues this session (fatal for the old one).
+  kSessionReplaced,
 };
 
 // A short English description, e.g. "unknown building". Never null.

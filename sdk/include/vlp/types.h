@@ -51,6 +51,14 @@ enum class SessionMode {
   kSurvey,  // map building: frames plus send_slam_pose
 };
 
+// What a positioning session does with what the server learnt about this
+// robot id before (mount tilt, disc scale, yaw bias; docs/server.md).
+enum class LearningUse {
+  kContinue,   // start from what the server stored, store what is learnt
+  kFresh,      // start from zero (after a re-mount), store what is learnt
+  kEphemeral,  // start from zero, store nothing: replays and tests
+};
+
 enum class YawSource { kImu, kImuMag, kOdom, kFused };
 
 enum class PositionSource {
