@@ -1,8 +1,19 @@
 # server: the Boost.Asio positioning service (docs/server.md).
 set(vlp_server_sources
   server_config.cpp
+  prometheus_text.cpp
   metrics.cpp
-  metrics_http.cpp
+  process_metrics.cpp
+  build_info.cpp
+  building_counters.cpp
+  robot_board.cpp
+  http_request.cpp
+  http_response.cpp
+  http_router.cpp
+  http_auth.cpp
+  http_api.cpp
+  http_service.cpp
+  http_server.cpp
   map_registry.cpp
   store_map_source.cpp
   client_message.cpp
@@ -34,7 +45,18 @@ set(vlp_server_sources
   io_loop.cpp
   server.cpp
 )
-add_library(vlp_server ${vlp_server_sources})
+# build_info.h's values: `git describe` of the tree at every build, written
+# only when it changed (cmake/VlpBuildInfo.cmake).
+set(vlp_build_info_values ${CMAKE_CURRENT_BINARY_DIR}/generated/build_info_values.cpp)
+add_custom_target(vlp_build_info
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DVERSION=${PROJECT_VERSION}
+    -DOUT=${vlp_build_info_values} -P ${PROJECT_SOURCE_DIR}/cmake/VlpBuildInfo.cmake
+  BYPRODUCTS ${vlp_build_info_values}
+  COMMENT "vlp build info (git describe)"
+  VERBATIM)
+
+add_library(vlp_server ${vlp_server_sources} ${vlp_build_info_values})
+add_dependencies(vlp_server vlp_build_info)
 vlp_target_defaults(vlp_server)
 # GCC 12 reports -Wnull-dereference false positives from code it inlines out
 # of Asio (detail/impl/scheduler.ipp) and libstdc++ (<streambuf>); the

@@ -3,7 +3,10 @@
 #include <algorithm>
 #include <cerrno>
 
+#include <boost/asio/as_tuple.hpp>
 #include <boost/asio/error.hpp>
+#include <boost/asio/steady_timer.hpp>
+#include <boost/asio/use_awaitable.hpp>
 #include <spdlog/spdlog.h>
 
 namespace vlp::server {
@@ -40,6 +43,27 @@ void AcceptBackoff::succeeded() {
   spdlog::warn("{} accepting again after {} failed accepts over {} ms", listener_, failures_, lasted.count());
   failures_ = 0;
   next_ = kFirstAcceptBackoff;
+}
+
+boost::asio::awaitable<std::optional<boost::asio::ip::tcp::socket>> accept_with_backoff(
+    boost::asio::ip::tcp::acceptor& acceptor, const boost::asio::any_io_executor& socket_executor,
+    AcceptBackoff& backoff) {
+  namespace asio = boost::asio;
+  constexpr auto kTuple = asio::as_tuple(asio::use_awaitable);
+  for (;;) {
+    auto [ec, socket] = co_await acceptor.async_accept(socket_executor, kTuple);
+    if (!ec) {
+      backoff.succeeded();
+      co_return std::move(socket);
+    }
+    if (ec == asio::error::operation_aborted || !acceptor.is_open()) co_return std::nullopt;
+    // EMFILE and friends: the connections already open are served meanwhile.
+    if (const auto wait = backoff.failed(ec); wait.count() > 0) {
+      asio::steady_timer pause(acceptor.get_executor());
+      pause.expires_after(wait);
+      co_await pause.async_wait(kTuple);
+    }
+  }
 }
 
 }  // namespace vlp::server

@@ -15,8 +15,12 @@
 
 #include <chrono>
 #include <cstdint>
+#include <optional>
 #include <string>
 
+#include <boost/asio/any_io_executor.hpp>
+#include <boost/asio/awaitable.hpp>
+#include <boost/asio/ip/tcp.hpp>
 #include <boost/system/error_code.hpp>
 
 namespace vlp::server {
@@ -45,5 +49,12 @@ class AcceptBackoff {
   std::uint64_t failures_ = 0;  // in the current episode
   std::chrono::steady_clock::time_point episode_started_;
 };
+
+// The next connection on `acceptor`, its socket on `socket_executor`; a
+// failed accept waits as `backoff` says and tries again. nullopt once the
+// acceptor is closed (the loop's end). Every listener's accept loop.
+boost::asio::awaitable<std::optional<boost::asio::ip::tcp::socket>> accept_with_backoff(
+    boost::asio::ip::tcp::acceptor& acceptor, const boost::asio::any_io_executor& socket_executor,
+    AcceptBackoff& backoff);
 
 }  // namespace vlp::server

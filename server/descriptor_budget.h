@@ -17,11 +17,11 @@
 namespace vlp::server {
 
 // Descriptors besides the robot connections: stdin/out/err (3), the two
-// listeners (2), the I/O context's epoll, eventfd and timerfd (3), the map
-// store's SQLite database with its WAL, shared-memory and journal files
-// (4), concurrent /metrics connections (kMaxMetricsConnections, 8), and a
-// margin for libraries, log files and the one connection being refused
-// over max_connections (44).
+// listeners (2), the two I/O contexts' epoll, eventfd and timerfd (6), the
+// map store's SQLite database with its WAL, shared-memory and journal files
+// (4), concurrent HTTP connections (kMaxHttpConnections, 16), and a margin
+// for libraries, log files and the one connection being refused over
+// max_connections (33).
 inline constexpr std::uint64_t kReservedDescriptors = 64;
 
 // Ok if max_connections + kReservedDescriptors <= soft_limit; otherwise an

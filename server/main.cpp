@@ -2,11 +2,12 @@
 //
 //   vlp-server --config /etc/vlp/vlp-server.json [--port 0] [--data-dir DIR] ...
 //
-// Flags override the file. Prints "listening on HOST:PORT" (and "metrics on
-// HOST:PORT") to stdout once bound, so scripts and tests can find a port 0
-// server. Exit codes: 0 after a clean shutdown, 2 bad configuration
-// (including a max_connections the descriptor limit cannot hold), 3 the map
-// store cannot be opened, 4 the port cannot be bound.
+// Flags override the file. Prints "listening on HOST:PORT" (and, with the
+// HTTP side on, "http on HOST:PORT" and the former "metrics on HOST:PORT")
+// to stdout once bound, so scripts and tests can find a port 0 server.
+// Exit codes: 0 after a clean shutdown, 2 bad configuration (including a
+// max_connections the descriptor limit cannot hold), 3 the map store
+// cannot be opened, 4 a port cannot be bound.
 
 #include <cstdio>
 #include <filesystem>
@@ -17,6 +18,7 @@
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
+#include "server/build_info.h"
 #include "server/descriptor_budget.h"
 #include "server/server.h"
 #include "server/server_config.h"
@@ -42,8 +44,13 @@ int main(int argc, char** argv) {
   auto* port = app.add_option("-p,--port", flags.port, "TCP port for robots and admin tools (0: ephemeral)");
   auto* data_dir = app.add_option("--data-dir", flags.data_dir, "folder of the map database (maps.db)");
   auto* database = app.add_option("--database", flags.database_path, "map database file (overrides --data-dir)");
-  auto* metrics_port = app.add_option("--metrics-port", flags.metrics_port, "Prometheus /metrics port (0: ephemeral)");
-  auto* metrics_address = app.add_option("--metrics-address", flags.metrics_address, "metrics listen address");
+  // --metrics-port and --metrics-address: the former names, from when the
+  // HTTP side served /metrics alone.
+  auto* http_port = app.add_option("--http-port,--metrics-port", flags.http_port,
+                                   "HTTP port: /metrics, /healthz, /readyz, /api/v1 (0: ephemeral)");
+  auto* http_address = app.add_option("--http-address,--metrics-address", flags.http_address, "HTTP listen address");
+  auto* http_timeout = app.add_option("--http-request-timeout-ms", flags.http_request_timeout_ms,
+                                      "an HTTP request must arrive whole within this");
   auto* robot_token = app.add_option("--robot-token", flags.robot_token, "token robots present in Hello")
                           ->envname("VLP_ROBOT_TOKEN");
   auto* admin_token = app.add_option("--admin-token", flags.admin_token, "token admin tools present")
@@ -76,6 +83,8 @@ int main(int argc, char** argv) {
                                      "identify LEDs only this near the last fix (0: off)");
   auto* hint_age = app.add_option("--hint-max-age-ms", flags.hint_max_age_ms, "oldest fix that still gives a hint");
   auto* level = app.add_option("--log-level", flags.log_level, "trace, debug, info, warn, error, critical, off");
+  app.set_version_flag("--version", std::string("vlp-server ") + vlp::server::build_version() + " (" +
+                                         vlp::server::build_git_describe() + ")");
   CLI11_PARSE(app, argc, argv);
 
   ServerConfig config;
@@ -93,11 +102,12 @@ int main(int argc, char** argv) {
   if (given(port)) config.port = flags.port;
   if (given(data_dir)) config.data_dir = flags.data_dir;
   if (given(database)) config.database_path = flags.database_path;
-  if (given(metrics_port)) {
-    config.metrics_port = flags.metrics_port;
-    config.metrics_enabled = true;
+  if (given(http_port)) {
+    config.http_port = flags.http_port;
+    config.http_enabled = true;
   }
-  if (given(metrics_address)) config.metrics_address = flags.metrics_address;
+  if (given(http_address)) config.http_address = flags.http_address;
+  if (given(http_timeout)) config.http_request_timeout_ms = flags.http_request_timeout_ms;
   if (given(robot_token)) config.robot_token = flags.robot_token;
   if (given(admin_token)) config.admin_token = flags.admin_token;
   if (given(max_connections)) config.max_connections = flags.max_connections;
@@ -165,8 +175,10 @@ int main(int argc, char** argv) {
     return kExitBind;
   }
   std::printf("listening on %s:%u\n", config.listen_address.c_str(), static_cast<unsigned>(server.port()));
-  if (config.metrics_enabled) {
-    std::printf("metrics on %s:%u\n", config.metrics_address.c_str(), static_cast<unsigned>(server.metrics_port()));
+  if (config.http_enabled) {
+    const auto bound = static_cast<unsigned>(server.http_port());
+    std::printf("http on %s:%u\n", config.http_address.c_str(), bound);
+    std::printf("metrics on %s:%u\n", config.http_address.c_str(), bound);  // the former line, for older scripts
   }
   std::fflush(stdout);
   server.wait();

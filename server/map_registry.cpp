@@ -1,5 +1,6 @@
 #include "server/map_registry.h"
 
+#include <chrono>
 #include <set>
 
 namespace vlp::server {
@@ -31,25 +32,54 @@ std::shared_ptr<BuildingMapSlot> MapRegistry::find(const std::string& building) 
 
 void MapRegistry::publish(const std::string& building, std::shared_ptr<const LedMap> map, std::uint64_t version) {
   std::lock_guard lock(mutex_);
+  MapVersionInfo& info = catalogue_[building];
+  if (info.version != version) {
+    info.updated_unix_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                               std::chrono::system_clock::now().time_since_epoch())
+                               .count();
+  }
+  info.building = building;
+  info.version = version;
+  info.led_count = static_cast<std::uint32_t>(map ? map->leds.size() : 0);
   slot_locked(building)->set({std::move(map), version});
 }
 
 void MapRegistry::unpublish(const std::string& building) {
   std::lock_guard lock(mutex_);
+  catalogue_.erase(building);
   const auto it = slots_.find(building);
   if (it != slots_.end()) it->second->set({nullptr, 0});
 }
 
 Expected<RefreshResult> MapRegistry::refresh() {
+  Expected<RefreshResult> result = refresh_from_source();
+  std::lock_guard lock(mutex_);
+  health_.last_ok = result.ok();
+  health_.last_error = result.ok() ? std::string() : result.error().message;
+  return result;
+}
+
+Expected<RefreshResult> MapRegistry::refresh_from_source() {
+  std::optional<std::uint64_t> counter;
   if (source_) {
     // One cheap read when nothing changed, which is almost always.
     std::lock_guard lock(source_mutex_);
-    const std::optional<std::uint64_t> counter = source_->change_counter();
+    counter = source_->change_counter();
     if (counter && last_change_counter_ == counter) return RefreshResult{};
-    last_change_counter_ = counter;
   }
   Expected<std::vector<MapVersionInfo>> listed = source_list();
+  // Not marked as seen: the next check lists again instead of trusting the counter.
   if (!listed) return listed.error();
+  {
+    std::lock_guard lock(source_mutex_);
+    last_change_counter_ = counter;
+  }
+  {
+    std::lock_guard lock(mutex_);
+    catalogue_.clear();
+    for (const MapVersionInfo& info : *listed) catalogue_[info.building] = info;
+    health_.checked = true;
+  }
   RefreshResult result;
   std::set<std::string> present;
   for (const MapVersionInfo& info : *listed) {
@@ -86,6 +116,19 @@ std::vector<std::pair<std::string, std::uint64_t>> MapRegistry::versions() const
     if (snapshot.map) out.emplace_back(building, snapshot.version);
   }
   return out;
+}
+
+std::vector<MapVersionInfo> MapRegistry::catalogue() const {
+  std::vector<MapVersionInfo> out;
+  std::lock_guard lock(mutex_);
+  out.reserve(catalogue_.size());
+  for (const auto& [building, info] : catalogue_) out.push_back(info);
+  return out;
+}
+
+MapRegistry::Health MapRegistry::health() const {
+  std::lock_guard lock(mutex_);
+  return health_;
 }
 
 Expected<std::vector<MapVersionInfo>> MapRegistry::source_list() {

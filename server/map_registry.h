@@ -80,8 +80,23 @@ class MapRegistry {
   // Compares the source's versions with ours and loads what changed.
   Expected<RefreshResult> refresh();
 
-  // (building, version) of every building with a map, sorted by name.
+  // (building, version) of every building with a map loaded here, sorted by name.
   std::vector<std::pair<std::string, std::uint64_t>> versions() const;
+
+  // Every building with a map in the store, as of the last map check that
+  // listed them (refresh), kept current by publish/unpublish; sorted by
+  // name. Read by the HTTP API and /metrics without touching the store.
+  std::vector<MapVersionInfo> catalogue() const;
+
+  // Whether the map checks reach the store: `checked` once a refresh has
+  // listed the store's buildings (the maps are known), `last_ok` whether
+  // the latest refresh succeeded (its error otherwise). For /readyz.
+  struct Health {
+    bool checked = false;
+    bool last_ok = false;
+    std::string last_error;
+  };
+  Health health() const;
 
   // Serialised access to the source for admin requests (the source is not
   // required to be thread-safe).
@@ -98,11 +113,14 @@ class MapRegistry {
 
  private:
   std::shared_ptr<BuildingMapSlot> slot_locked(const std::string& building);
+  Expected<RefreshResult> refresh_from_source();
 
   std::shared_ptr<MapSource> source_;
   std::mutex source_mutex_;  // held around every call into source_
   mutable std::mutex mutex_;  // guards slots_
   std::map<std::string, std::shared_ptr<BuildingMapSlot>> slots_;
+  std::map<std::string, MapVersionInfo> catalogue_;  // guarded by mutex_
+  Health health_;                                     // guarded by mutex_
   std::optional<std::uint64_t> last_change_counter_;  // guarded by source_mutex_
 };
 

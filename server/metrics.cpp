@@ -2,8 +2,8 @@
 
 #include <algorithm>
 #include <cctype>
-#include <cstdio>
 
+#include "server/prometheus_text.h"
 #include "vlp/v1/common.pb.h"
 #include "vlp/v1/robot.pb.h"
 
@@ -14,20 +14,6 @@ std::uint64_t load(const std::atomic<std::uint64_t>& a) { return a.load(std::mem
 
 void add(std::atomic<std::uint64_t>& a) { a.fetch_add(1, std::memory_order_relaxed); }
 
-std::string format_double(double v) {
-  char buffer[64];
-  std::snprintf(buffer, sizeof buffer, "%.9g", v);
-  return buffer;
-}
-
-void header(std::string& out, const std::string& name, const char* type, const std::string& help) {
-  out += "# HELP " + name + " " + help + "\n# TYPE " + name + " " + type + "\n";
-}
-
-void sample(std::string& out, const std::string& name, std::uint64_t value) {
-  out += name + " " + std::to_string(value) + "\n";
-}
-
 std::string lower(std::string s) {
   std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
   return s;
@@ -37,19 +23,6 @@ std::string lower(std::string s) {
 std::string label_of(const std::string& enum_name, const std::string& prefix) {
   if (enum_name.rfind(prefix, 0) == 0) return lower(enum_name.substr(prefix.size()));
   return lower(enum_name);
-}
-
-std::string escape_label(const std::string& value) {
-  std::string out;
-  for (char c : value) {
-    if (c == '\\' || c == '"') out += '\\';
-    if (c == '\n') {
-      out += "\\n";
-      continue;
-    }
-    out += c;
-  }
-  return out;
 }
 
 }  // namespace
@@ -85,16 +58,17 @@ double LatencyHistogram::quantile_s(double q) const {
 }
 
 void LatencyHistogram::render(const std::string& name, const std::string& help, std::string& out) const {
-  header(out, name, "histogram", help);
+  prometheus_header(out, name, "histogram", help);
   std::uint64_t cumulative = 0;
+  const std::string bucket = name + "_bucket";
   for (std::size_t i = 0; i < kLatencyBucketsS.size(); ++i) {
     cumulative += load(buckets_[i]);
-    out += name + "_bucket{le=\"" + format_double(kLatencyBucketsS[i]) + "\"} " + std::to_string(cumulative) + "\n";
+    prometheus_sample(out, bucket, prometheus_label("le", prometheus_double(kLatencyBucketsS[i])), cumulative);
   }
   cumulative += load(buckets_.back());
-  out += name + "_bucket{le=\"+Inf\"} " + std::to_string(cumulative) + "\n";
-  out += name + "_sum " + format_double(static_cast<double>(load(sum_ns_)) * 1e-9) + "\n";
-  out += name + "_count " + std::to_string(cumulative) + "\n";
+  prometheus_sample(out, bucket, prometheus_label("le", "+Inf"), cumulative);
+  prometheus_sample(out, name + "_sum", "", static_cast<double>(load(sum_ns_)) * 1e-9);
+  prometheus_sample(out, name + "_count", "", cumulative);
 }
 
 void Metrics::count_error(int result_code) {
@@ -130,12 +104,12 @@ std::string Metrics::render_prometheus(
   std::string out;
   out.reserve(8192);
   const auto gauge = [&](const char* name, const char* help, std::uint64_t v) {
-    header(out, name, "gauge", help);
-    sample(out, name, v);
+    prometheus_header(out, name, "gauge", help);
+    prometheus_sample(out, name, "", v);
   };
   const auto counter = [&](const char* name, const char* help, std::uint64_t v) {
-    header(out, name, "counter", help);
-    sample(out, name, v);
+    prometheus_header(out, name, "counter", help);
+    prometheus_sample(out, name, "", v);
   };
   gauge("vlp_connections_open", "Open TCP connections (robots and admin tools).", load(connections_open));
   gauge("vlp_robot_sessions_open", "Robot sessions past the handshake.", load(robot_sessions_open));
@@ -168,34 +142,36 @@ std::string Metrics::render_prometheus(
   counter("vlp_survey_checkpoint_failures_total", "Survey checkpoint flushes the store refused.",
           load(survey_checkpoint_failures));
 
-  header(out, "vlp_positions_total", "counter", "Positions sent, by source.");
+  // Every label value from the start, at 0 until it happens: a series that
+  // appears only with its first event hides that first increase from rate().
+  prometheus_header(out, "vlp_positions_total", "counter", "Positions sent, by source.");
   for (std::size_t i = 1; i < positions_by_source.size(); ++i) {
-    out += "vlp_positions_total{source=\"" +
-           label_of(v1::PositionSource_Name(static_cast<v1::PositionSource>(i)), "POSITION_SOURCE_") + "\"} " +
-           std::to_string(load(positions_by_source[i])) + "\n";
+    const std::string source =
+        label_of(v1::PositionSource_Name(static_cast<v1::PositionSource>(i)), "POSITION_SOURCE_");
+    prometheus_sample(out, "vlp_positions_total", prometheus_label("source", source), load(positions_by_source[i]));
   }
-  header(out, "vlp_no_fix_total", "counter", "NoFix answers, by reason.");
+  prometheus_header(out, "vlp_no_fix_total", "counter", "NoFix answers, by reason.");
   for (std::size_t i = 1; i < no_fix_by_reason.size(); ++i) {
-    out += "vlp_no_fix_total{reason=\"" +
-           label_of(v1::NoFixReason_Name(static_cast<v1::NoFixReason>(i)), "NO_FIX_REASON_") + "\"} " +
-           std::to_string(load(no_fix_by_reason[i])) + "\n";
+    const std::string reason = label_of(v1::NoFixReason_Name(static_cast<v1::NoFixReason>(i)), "NO_FIX_REASON_");
+    prometheus_sample(out, "vlp_no_fix_total", prometheus_label("reason", reason), load(no_fix_by_reason[i]));
   }
-  header(out, "vlp_errors_sent_total", "counter", "Error messages sent (protocol and input errors), by code.");
+  prometheus_header(out, "vlp_errors_sent_total", "counter",
+                    "Error messages sent (protocol and input errors), by code.");
   for (std::size_t i = 1; i < errors_by_code.size(); ++i) {
-    const std::uint64_t v = load(errors_by_code[i]);
-    if (v == 0) continue;  // 29 mostly-zero series would drown the useful ones
-    out += "vlp_errors_sent_total{code=\"" +
-           label_of(v1::ResultCode_Name(static_cast<v1::ResultCode>(i)), "RESULT_CODE_") + "\"} " +
-           std::to_string(v) + "\n";
+    const auto code = static_cast<v1::ResultCode>(i);
+    if (code == v1::RESULT_CODE_OK || !v1::ResultCode_IsValid(static_cast<int>(i))) continue;
+    prometheus_sample(out, "vlp_errors_sent_total",
+                      prometheus_label("code", label_of(v1::ResultCode_Name(code), "RESULT_CODE_")),
+                      load(errors_by_code[i]));
   }
   frame_latency.render("vlp_frame_latency_seconds", "Frame received to its answer queued.", out);
-  header(out, "vlp_map_version", "gauge", "Current map version per building.");
+  prometheus_header(out, "vlp_map_version", "gauge", "Current map version per building.");
   for (const auto& [building, version] : map_versions) {
-    out += "vlp_map_version{building=\"" + escape_label(building) + "\"} " + std::to_string(version) + "\n";
+    prometheus_sample(out, "vlp_map_version", prometheus_label("building", building), version);
   }
-  header(out, "vlp_uptime_seconds", "gauge", "Seconds since the server started.");
-  out += "vlp_uptime_seconds " +
-         format_double(std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count()) + "\n";
+  prometheus_header(out, "vlp_uptime_seconds", "gauge", "Seconds since the server started.");
+  prometheus_sample(out, "vlp_uptime_seconds", "",
+                    std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count());
   return out;
 }
 

@@ -1,5 +1,6 @@
 #pragma once
-// Counters an operator scrapes (Prometheus text format, metrics_http.h) and
+// Counters an operator scrapes (Prometheus text format, GET /metrics:
+// http_service.h) and
 // the admin Stats reply reads. Everything is a relaxed atomic: sessions on
 // the I/O thread and robot pipelines on the worker pool bump them without a
 // lock, and a scrape sees each counter's latest value (not one consistent

@@ -11,7 +11,7 @@
 #include "server/accept_backoff.h"
 #include "server/descriptor_budget.h"
 #include "server/io_loop.h"
-#include "server/metrics_http.h"
+#include "server/http_server.h"
 #include "server/run_on_pool.h"
 #include "server/session.h"
 #include "server/wire_replies.h"
@@ -96,17 +96,14 @@ Status Server::start() {
                    restored->expired);
     }
   }
+  // The maps are known before the first robot is (and /readyz says so).
+  if (Expected<RefreshResult> checked = context_->maps.refresh(); !checked) {
+    spdlog::warn("the map store cannot be read (/readyz answers 503 until it can): {}", checked.error().message);
+  }
   if (Status s = bind(acceptor_, config.listen_address, config.port, "robots"); !s.ok()) return s;
   port_ = acceptor_.local_endpoint().port();
-  if (config.metrics_enabled) {
-    if (Status s = bind(metrics_acceptor_, config.metrics_address, config.metrics_port, "metrics"); !s.ok()) return s;
-    metrics_port_ = metrics_acceptor_.local_endpoint().port();
-    asio::co_spawn(io_,
-                   serve_metrics(metrics_acceptor_,
-                                 [context = context_.get()] {
-                                   return context->metrics.render_prometheus(context->maps.versions());
-                                 }),
-                   log_failure("metrics endpoint"));
+  if (config.http_enabled) {
+    if (Status s = start_http(); !s.ok()) return s;
   }
   asio::co_spawn(io_, accept_loop(), log_failure("accept loop"));
   asio::co_spawn(io_, map_poll_loop(), log_failure("map poll"));
@@ -115,7 +112,34 @@ Status Server::start() {
   io_thread_ = std::thread([this] {
     run_io_loop(io_, std::chrono::microseconds(context_->config.io_batch_window_us));
   });
+  if (http_service_) http_thread_ = std::thread([this] { http_io_.run(); });
   return Status::Ok();
+}
+
+Status Server::start_http() {
+  const ServerConfig& config = context_->config;
+  if (Status s = bind(http_acceptor_, config.http_address, config.http_port, "http"); !s.ok()) return s;
+  http_port_ = http_acceptor_.local_endpoint().port();
+  http_service_ = std::make_unique<HttpService>(*context_, [this] { return stop_requested_.load(); });
+  HttpServerLimits limits;
+  limits.request_timeout = std::chrono::milliseconds(config.http_request_timeout_ms);
+  asio::co_spawn(http_io_,
+                 serve_http(http_acceptor_,
+                            [service = http_service_.get()](const HttpRequest& request, HttpPeer& peer) {
+                              return service->handle(request, peer);
+                            },
+                            limits),
+                 log_failure("http endpoint"));
+  return Status::Ok();
+}
+
+void Server::stop_http() {
+  asio::post(http_io_, [this] {
+    boost::system::error_code ignored;
+    http_acceptor_.close(ignored);
+    // Open connections end with the context (a request in flight is cut).
+    http_io_.stop();
+  });
 }
 
 void Server::stop_on_signals() {
@@ -135,6 +159,7 @@ void Server::request_stop() {
 void Server::wait() {
   if (joined_) return;
   if (io_thread_.joinable()) io_thread_.join();
+  if (http_thread_.joinable()) http_thread_.join();
   // Pipelines finish their strand work (and expiry timers) before the pool ends.
   context_->workers.join();
   context_->admin_workers.join();
@@ -144,21 +169,11 @@ void Server::wait() {
 awaitable<void> Server::accept_loop() {
   const std::uint32_t max_connections = context_->config.max_connections;
   AcceptBackoff backoff("robot listener");
-  asio::steady_timer pause(io_);
   for (;;) {
     auto strand = asio::make_strand(io_);
-    auto [ec, socket] = co_await acceptor_.async_accept(strand, kTuple);
-    if (ec) {
-      if (ec == asio::error::operation_aborted || !acceptor_.is_open()) co_return;
-      // EMFILE and friends: keep serving the connections we have, and try
-      // again after a pause (accept_backoff.h), logged once per episode.
-      if (const auto wait = backoff.failed(ec); wait.count() > 0) {
-        pause.expires_after(wait);
-        co_await pause.async_wait(kTuple);
-      }
-      continue;
-    }
-    backoff.succeeded();
+    std::optional<tcp::socket> accepted = co_await accept_with_backoff(acceptor_, strand, backoff);
+    if (!accepted) co_return;
+    tcp::socket socket = std::move(*accepted);
     if (context_->metrics.connections_open.load(std::memory_order_relaxed) >= max_connections) {
       context_->metrics.connections_rejected.fetch_add(1, std::memory_order_relaxed);
       // Once per spell at the cap, not once per connection (a flood of
@@ -270,11 +285,10 @@ awaitable<void> Server::shutdown_sequence() {
   }
   if (context_->sessions.size() > 0) {
     spdlog::warn("{} sessions did not close in time; stopping anyway", context_->sessions.size());
-    metrics_acceptor_.close(ignored);
+    stop_http();
     io_.stop();
     co_return;
   }
-  metrics_acceptor_.close(ignored);
   // Every pipeline has finished and offered what its robot learnt.
   co_await run_on(context_->workers, [this] {
     flush_learnings();
@@ -286,7 +300,8 @@ awaitable<void> Server::shutdown_sequence() {
     return true;
   });
   spdlog::info("shutdown complete");
-  // With the acceptors closed and every session gone, run() returns.
+  stop_http();
+  // With the acceptor closed and every session gone, run() returns.
   io_.stop();
 }
 

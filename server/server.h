@@ -1,9 +1,13 @@
 #pragma once
 // vlp-server's runtime: the acceptor, the I/O thread, the worker pool, the
-// periodic map check, the metrics endpoint, and the shutdown sequence.
+// periodic map check, the HTTP side, and the shutdown sequence.
 //
 //   I/O thread (one io_context, one thread): sessions' reads, writes and
 //     cheap checks; each session on its own strand.
+//   HTTP thread (an io_context of its own, one thread, when http_enabled):
+//     /metrics, /healthz, /readyz and the JSON API (http_server.h,
+//     http_service.h), so that rendering an answer never holds up a robot's
+//     read; it reads the server's state through thread-safe snapshots.
 //   worker pool (asio::thread_pool, config.worker_threads): PNG decoding,
 //     frame decoding and solving (one strand per robot), store access.
 //   admin pool (config.admin_threads): admin requests, survey sessions'
@@ -16,7 +20,8 @@
 // Shutdown (request_stop, SIGINT/SIGTERM): stop accepting; every session
 // stops reading, gets its in-flight frames answered (at most
 // shutdown_grace_ms), sends Error SHUTTING_DOWN and closes; then the
-// threads end.
+// threads end. The HTTP side serves until then (/readyz answers 503
+// from the start of the shutdown).
 //
 // Thread safety: start/wait from the owning thread; request_stop from any.
 
@@ -33,6 +38,7 @@
 #include <boost/asio/steady_timer.hpp>
 
 #include "core/expected.h"
+#include "server/http_service.h"
 #include "server/map_source.h"
 #include "server/server_config.h"
 #include "server/server_context.h"
@@ -47,8 +53,9 @@ class Server {
   Server(const Server&) = delete;
   Server& operator=(const Server&) = delete;
 
-  // Binds the listeners and starts the threads. After it, port() and
-  // metrics_port() are the bound ports (useful with port 0).
+  // Reads the map store's catalogue, binds the listeners and starts the
+  // threads. After it, port() and http_port() are the bound ports (useful
+  // with port 0).
   Status start();
   // SIGINT and SIGTERM start the graceful shutdown (vlp-server's main).
   void stop_on_signals();
@@ -57,7 +64,7 @@ class Server {
   void wait();
 
   std::uint16_t port() const { return port_; }
-  std::uint16_t metrics_port() const { return metrics_port_; }
+  std::uint16_t http_port() const { return http_port_; }
   ServerContext& context() { return *context_; }
 
  private:
@@ -69,12 +76,17 @@ class Server {
   void flush_learnings();  // on the calling thread: the store's I/O
   boost::asio::awaitable<void> shutdown_sequence();
   boost::asio::awaitable<void> reject(boost::asio::ip::tcp::socket socket);
+  Status start_http();
+  void stop_http();  // from any thread: closes the listener, ends the HTTP thread
 
   // Declared first so that it is destroyed last: sessions refer to it.
   std::unique_ptr<ServerContext> context_;
+  std::unique_ptr<HttpService> http_service_;  // outlives the HTTP connections
   boost::asio::io_context io_{1};
   boost::asio::ip::tcp::acceptor acceptor_{io_};
-  boost::asio::ip::tcp::acceptor metrics_acceptor_{io_};
+  boost::asio::io_context http_io_{1};
+  boost::asio::ip::tcp::acceptor http_acceptor_{http_io_};
+  std::thread http_thread_;
   boost::asio::steady_timer poll_timer_{io_};
   boost::asio::steady_timer learning_timer_{io_};
   boost::asio::steady_timer survey_timer_{io_};
@@ -84,7 +96,7 @@ class Server {
   bool joined_ = false;
   bool rejecting_ = false;  // accept loop only: over max_connections since the last admitted one
   std::uint16_t port_ = 0;
-  std::uint16_t metrics_port_ = 0;
+  std::uint16_t http_port_ = 0;
 };
 
 }  // namespace vlp::server

@@ -5,6 +5,7 @@
 #include <iterator>
 #include <limits>
 #include <set>
+#include <utility>
 
 #include <nlohmann/json.hpp>
 
@@ -109,6 +110,8 @@ Status validate(const ServerConfig& config) {
   if (Status s = check_range("shutdown_grace_ms", config.shutdown_grace_ms, 0, 60'000); !s) return s;
   if (Status s = check_range("handshake_timeout_ms", config.handshake_timeout_ms, 100, 600'000); !s) return s;
   if (Status s = check_range("message_timeout_ms", config.message_timeout_ms, 100, 600'000); !s) return s;
+  if (Status s = check_range("http_request_timeout_ms", config.http_request_timeout_ms, 100, 600'000); !s) return s;
+  if (config.http_enabled && config.http_address.empty()) return invalid("http_address", "is empty");
   const CredentialThrottleLimits& t = config.credential_throttle;
   if (Status s = check_range("credential_throttle.first_delay_ms", t.first_delay_ms, 0, 60'000); !s) return s;
   if (Status s = check_range("credential_throttle.max_delay_ms", t.max_delay_ms, t.first_delay_ms, 60'000); !s) return s;
@@ -126,7 +129,8 @@ Expected<ServerConfig> parse_server_config_json(std::string_view json_text, Serv
 
   VLP_RETURN_IF_ERROR(reject_unknown_keys(
       root,
-      {"listen_address", "port", "data_dir", "database_path", "metrics_address", "metrics_port",
+      {"listen_address", "port", "data_dir", "database_path", "metrics_address", "metrics_port", "http_address",
+       "http_port", "http_request_timeout_ms",
        "robot_token", "admin_token", "limits", "max_connections", "worker_threads", "admin_threads",
        "survey_memory_budget_bytes", "survey_max_bytes", "survey_idle_timeout_s", "io_batch_window_us",
        "default_sync_policy", "hint_radius_mm", "hint_max_age_ms", "map_poll_interval_ms", "shutdown_grace_ms",
@@ -137,11 +141,22 @@ Expected<ServerConfig> parse_server_config_json(std::string_view json_text, Serv
   VLP_RETURN_IF_ERROR(read_unsigned(root, "port", "", c.port));
   VLP_RETURN_IF_ERROR(read_string(root, "data_dir", "", c.data_dir));
   VLP_RETURN_IF_ERROR(read_string(root, "database_path", "", c.database_path));
-  VLP_RETURN_IF_ERROR(read_string(root, "metrics_address", "", c.metrics_address));
-  if (root.contains("metrics_port")) {
-    VLP_RETURN_IF_ERROR(read_unsigned(root, "metrics_port", "", c.metrics_port));
-    c.metrics_enabled = true;
+  // The HTTP side's keys were metrics_port and metrics_address while it
+  // served /metrics alone; the former names still work, one name each.
+  for (const auto& [name, former] :
+       {std::pair{"http_port", "metrics_port"}, std::pair{"http_address", "metrics_address"}}) {
+    if (root.contains(name) && root.contains(former)) {
+      return invalid(former, std::string("is the former name of ") + name + "; give only one of them");
+    }
   }
+  VLP_RETURN_IF_ERROR(read_string(root, "metrics_address", "", c.http_address));
+  VLP_RETURN_IF_ERROR(read_string(root, "http_address", "", c.http_address));
+  for (const char* key : {"metrics_port", "http_port"}) {
+    if (!root.contains(key)) continue;
+    VLP_RETURN_IF_ERROR(read_unsigned(root, key, "", c.http_port));
+    c.http_enabled = true;
+  }
+  VLP_RETURN_IF_ERROR(read_unsigned(root, "http_request_timeout_ms", "", c.http_request_timeout_ms));
   VLP_RETURN_IF_ERROR(read_string(root, "robot_token", "", c.robot_token));
   VLP_RETURN_IF_ERROR(read_string(root, "admin_token", "", c.admin_token));
   VLP_RETURN_IF_ERROR(read_unsigned(root, "max_connections", "", c.max_connections));

@@ -58,9 +58,15 @@ struct ServerConfig {
   // The SQLite map database; empty means <data_dir>/maps.db.
   std::string data_dir = "/var/lib/vlp";
   std::string database_path;
-  std::uint16_t metrics_port = 0;  // 0 = no metrics endpoint
-  std::string metrics_address = "127.0.0.1";
-  bool metrics_enabled = false;
+  // The HTTP side (docs/server.md "HTTP"): /metrics, /healthz, /readyz and
+  // the read-only JSON API, on a listener of its own. Off unless a port is
+  // given (JSON http_port, or its former name metrics_port; 0 = ephemeral).
+  bool http_enabled = false;
+  std::uint16_t http_port = 0;
+  std::string http_address = "127.0.0.1";
+  // A request (line, headers, body) must arrive whole within this of the
+  // server starting to wait for it; also the keep-alive idle time.
+  std::uint32_t http_request_timeout_ms = 5000;
   // Robots present robot_token in Hello, admin tools admin_token. An empty
   // robot token accepts any robot (a lab setting); the admin token may not
   // be empty, or anyone on the network could replace maps.

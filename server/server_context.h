@@ -1,7 +1,8 @@
 #pragma once
 // What every session shares: configuration, metrics, maps, the surveys in
-// progress with their memory budget and checkpoints, the two thread pools
-// and the list of live sessions. Owned by Server; outlives every session.
+// progress with their memory budget and checkpoints, the two thread pools,
+// the list of live sessions and the robot board (each robot's latest
+// position, read by the HTTP side). Owned by Server; outlives every session.
 //
 //   workers:       positioning (one strand per robot), Hello's building
 //                  lookup, the map check, robots' learnings.
@@ -17,10 +18,12 @@
 
 #include <boost/asio/thread_pool.hpp>
 
+#include "server/building_counters.h"
 #include "server/credential_throttle.h"
 #include "server/learning_saver.h"
 #include "server/map_registry.h"
 #include "server/metrics.h"
+#include "server/robot_board.h"
 #include "server/server_config.h"
 #include "server/session_registry.h"
 #include "server/survey_budget.h"
@@ -39,8 +42,10 @@ struct ServerHooks {
 struct ServerContext {
   ServerConfig config;
   Metrics metrics;
+  BuildingCounters building_counts;  // positions and NoFix answers per building (/metrics)
   MapRegistry maps;
   SessionRegistry sessions;
+  RobotBoard robots;  // each robot's latest position, for the HTTP API
   SurveyBudget survey_budget;  // one memory budget across all surveys
   SurveyRegistry surveys;      // one survey per building (survey_registry.h)
   SurveyCheckpointer survey_checkpoints;

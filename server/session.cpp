@@ -492,10 +492,11 @@ void Session::handle_survey_message(ClientMessage& message, Clock::time_point re
 
 // ---- handshake and admin ---------------------------------------------------------
 
-std::shared_ptr<AnswerSink> Session::answer_sink() {
+std::shared_ptr<AnswerSink> Session::answer_sink(AnswerTaps taps) {
   // The pipelines' answers reach the socket through the session, which they
   // must not keep alive: the sink holds it weakly.
-  return std::make_shared<WireAnswers>(std::static_pointer_cast<ReplySink>(shared_from_this()), context_.metrics);
+  return std::make_shared<WireAnswers>(std::static_pointer_cast<ReplySink>(shared_from_this()), context_.metrics,
+                                       std::move(taps));
 }
 
 bool Session::start_survey(const AcceptedHello& accepted, std::string_view credential) {
@@ -626,12 +627,19 @@ bool Session::start_positioning(const AcceptedHello& accepted, std::shared_ptr<B
                             robot = accepted.robot_id](const RobotLearning& learnt) {
     context->learnings.offer(building, robot, learnt);
   };
+  // The answers are also noted for the HTTP API (robot_board.h) and the
+  // per-building metrics on their way out.
+  std::shared_ptr<RobotTrack> track =
+      context_.robots.open(accepted.building, accepted.robot_id, id_, connected_unix_ns_);
+  AnswerTaps taps{track, context_.building_counts.of(accepted.building)};
   Expected<std::shared_ptr<RobotPipeline>> pipeline = RobotPipeline::create(
-      context_.workers.get_executor(), std::move(settings), slot, answer_sink(), context_.metrics);
+      context_.workers.get_executor(), std::move(settings), slot, answer_sink(std::move(taps)), context_.metrics);
   if (!pipeline) {
+    context_.robots.close(track);
     refuse_hello(Refusal{v1::RESULT_CODE_INVALID_CAMERA, "Hello: " + pipeline.error().message, 0, true});
     return false;
   }
+  track_ = std::move(track);
   std::lock_guard lock(info_mutex_);
   pipeline_ = std::move(*pipeline);
   return true;
@@ -830,6 +838,7 @@ void Session::close_now() {
   context_.metrics.connections_open.fetch_sub(1, std::memory_order_relaxed);
   if (phase_ == Phase::kRobot) context_.metrics.robot_sessions_open.fetch_sub(1, std::memory_order_relaxed);
   if (survey_pipeline_) survey_pipeline_->detach();  // the robot may carry on from a new connection
+  context_.robots.close(track_);  // its latest position stays readable
   spdlog::debug("{} closed", tag());
 }
 

@@ -53,6 +53,7 @@
 #include "server/server_context.h"
 #include "server/session_registry.h"
 #include "server/survey_pipeline.h"
+#include "server/wire_answers.h"
 
 namespace vlp::server {
 
@@ -129,7 +130,7 @@ class Session : public SessionHandle, public ReplySink, public std::enable_share
   void handle_survey_message(ClientMessage& message, Clock::time_point received);
   // Counts a Frame and checks it (sensor_checks.h); false: refused, answered.
   bool accept_frame(const v1::Frame& frame);
-  std::shared_ptr<AnswerSink> answer_sink();
+  std::shared_ptr<AnswerSink> answer_sink(AnswerTaps taps = {});
   boost::asio::awaitable<void> wait_for_sample_backlog();
   // Joins the building's survey; false if refused (the HelloReply is sent).
   bool start_survey(const AcceptedHello& accepted, std::string_view credential);
@@ -181,6 +182,7 @@ class Session : public SessionHandle, public ReplySink, public std::enable_share
   std::shared_ptr<RobotPipeline> pipeline_;          // positioning sessions
   std::shared_ptr<SurveyPipeline> survey_pipeline_;  // survey sessions
   bool pipeline_finished_ = false;
+  std::shared_ptr<RobotTrack> track_;  // positioning sessions: this session's entry on the robot board
 
   // Answers from the worker pool go straight to the socket (one non-blocking
   // send on the worker) while the writer has nothing queued, in flight or

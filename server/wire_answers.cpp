@@ -56,6 +56,8 @@ void WireAnswers::position(const PositionAnswer& answer) {
   position.set_map_version(answer.map_version);
   position.set_processing_ns(answer.processing_ns);
   metrics_.count_position(position.source());
+  if (taps_.building) taps_.building->positions.fetch_add(1, std::memory_order_relaxed);
+  if (taps_.robot) taps_.robot->position(answer.t_ns, fix, answer.map_version, server_time_ns());
   send(encode_message(proto::MessageType::kPosition, position));
 }
 
@@ -66,6 +68,8 @@ void WireAnswers::no_fix(const NoFixAnswer& answer) {
   no_fix.set_reason(answer.reason ? to_wire(*answer.reason) : v1::NO_FIX_REASON_SURVEY);
   no_fix.set_message(answer.message);
   metrics_.count_no_fix(no_fix.reason());
+  if (taps_.building) taps_.building->no_fixes.fetch_add(1, std::memory_order_relaxed);
+  if (taps_.robot) taps_.robot->no_fix();
   send(encode_message(proto::MessageType::kNoFix, no_fix));
 }
 

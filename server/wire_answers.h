@@ -3,20 +3,33 @@
 // -> wire messages, encoded on the calling worker thread and handed to the
 // session's ReplySink, with the server's metrics counted on the way.
 //
+// A positioning session's answers are also noted for the HTTP side on the
+// way out (AnswerTaps): the robot's latest position and counts
+// (robot_board.h) and its building's counters (building_counters.h).
+//
 // Thread safety: every member is safe from any thread (encoding is pure,
-// ReplySink::deliver and the metrics are thread-safe).
+// ReplySink::deliver, the metrics and the taps are thread-safe).
 
 #include <memory>
 
+#include "server/building_counters.h"
 #include "server/metrics.h"
 #include "server/pipeline_answers.h"
 #include "server/reply_sink.h"
+#include "server/robot_board.h"
 
 namespace vlp::server {
 
+// Where else a session's answers are noted; both null for survey sessions.
+struct AnswerTaps {
+  std::shared_ptr<RobotTrack> robot;
+  std::shared_ptr<BuildingAnswerCounts> building;
+};
+
 class WireAnswers final : public AnswerSink {
  public:
-  WireAnswers(std::weak_ptr<ReplySink> sink, Metrics& metrics) : sink_(std::move(sink)), metrics_(metrics) {}
+  WireAnswers(std::weak_ptr<ReplySink> sink, Metrics& metrics, AnswerTaps taps = {})
+      : sink_(std::move(sink)), metrics_(metrics), taps_(std::move(taps)) {}
 
   void position(const PositionAnswer& answer) override;
   void no_fix(const NoFixAnswer& answer) override;
@@ -27,6 +40,7 @@ class WireAnswers final : public AnswerSink {
 
   std::weak_ptr<ReplySink> sink_;
   Metrics& metrics_;
+  AnswerTaps taps_;
 };
 
 }  // namespace vlp::server

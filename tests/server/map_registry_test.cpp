@@ -2,41 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/server/fake_map_source.h"
+
 namespace vlp::server {
 namespace {
-
-// An in-memory store whose versions the test moves, as another process would.
-class FakeSource : public MapSource {
- public:
-  std::map<std::string, VersionedMap> maps;
-  std::uint64_t counter = 0;
-  int gets = 0;
-
-  Expected<std::vector<MapVersionInfo>> list() override {
-    std::vector<MapVersionInfo> out;
-    for (const auto& [b, m] : maps) out.push_back({b, m.version, static_cast<std::uint32_t>(m.map.leds.size()), 0});
-    return out;
-  }
-  Expected<VersionedMap> get(const std::string& b) override {
-    ++gets;
-    auto it = maps.find(b);
-    if (it == maps.end()) return make_error(ErrorCode::kNotFound, "no map for " + b);
-    return it->second;
-  }
-  Expected<MapVersionInfo> put(const LedMap& map) override {
-    auto& m = maps[map.building];
-    m.map = map;
-    ++m.version;
-    ++counter;
-    return MapVersionInfo{map.building, m.version, 0, 0};
-  }
-  Status remove(const std::string& b) override {
-    maps.erase(b);
-    ++counter;
-    return Status::Ok();
-  }
-  std::optional<std::uint64_t> change_counter() override { return counter; }
-};
 
 LedMap map_with(std::string building, std::size_t leds) {
   LedMap m;
@@ -100,6 +69,52 @@ TEST(MapRegistry, PublishReachesHeldSlotsAtOnce) {
   registry.publish("b", std::make_shared<const LedMap>(map_with("b", 5)), 7);
   EXPECT_EQ(slot->version(), 7u);
   EXPECT_EQ(slot->current().map->leds.size(), 5u);
+}
+
+TEST(MapRegistry, CatalogueListsEveryStoredBuildingWithoutLoadingThem) {
+  auto source = std::make_shared<FakeSource>();
+  ASSERT_TRUE(source->put(map_with("a", 2)).ok());
+  ASSERT_TRUE(source->put(map_with("b", 3)).ok());
+  MapRegistry registry(source);
+  EXPECT_TRUE(registry.catalogue().empty()) << "nothing is known before the first map check";
+  EXPECT_FALSE(registry.health().checked);
+  ASSERT_TRUE(registry.refresh().ok());
+  const std::vector<MapVersionInfo> catalogue = registry.catalogue();
+  ASSERT_EQ(catalogue.size(), 2u);
+  EXPECT_EQ(catalogue[0].building, "a");
+  EXPECT_EQ(catalogue[1].led_count, 3u);
+  EXPECT_EQ(source->gets, 0) << "listing loads no map";
+  EXPECT_TRUE(registry.versions().empty());
+  EXPECT_TRUE(registry.health().checked);
+  EXPECT_TRUE(registry.health().last_ok);
+}
+
+TEST(MapRegistry, PublishAndUnpublishKeepTheCatalogueCurrent) {
+  auto source = std::make_shared<FakeSource>();
+  MapRegistry registry(source);
+  ASSERT_TRUE(registry.refresh().ok());
+  registry.publish("c", std::make_shared<const LedMap>(map_with("c", 4)), 9);
+  ASSERT_EQ(registry.catalogue().size(), 1u);
+  EXPECT_EQ(registry.catalogue()[0].version, 9u);
+  EXPECT_EQ(registry.catalogue()[0].led_count, 4u);
+  EXPECT_GT(registry.catalogue()[0].updated_unix_ns, 0);
+  registry.unpublish("c");
+  EXPECT_TRUE(registry.catalogue().empty());
+}
+
+TEST(MapRegistry, HealthReportsAStoreThatCannotBeReadAndItsRecovery) {
+  auto source = std::make_shared<FakeSource>();
+  MapRegistry registry(source);
+  ASSERT_TRUE(registry.refresh().ok());
+  source->failing = true;
+  ++source->counter;
+  EXPECT_FALSE(registry.refresh().ok());
+  EXPECT_TRUE(registry.health().checked) << "the maps stay known";
+  EXPECT_FALSE(registry.health().last_ok);
+  EXPECT_NE(registry.health().last_error.find("disk I/O error"), std::string::npos);
+  source->failing = false;
+  ASSERT_TRUE(registry.refresh().ok());
+  EXPECT_TRUE(registry.health().last_ok);
 }
 
 }  // namespace

@@ -127,5 +127,30 @@ TEST(ServerConfig, ValidateRefusesDeadlinesAndDelaysOutOfRange) {
   EXPECT_FALSE(validate(c).ok());
 }
 
+TEST(ServerConfig, TheHttpSideIsOffUntilAPortIsGivenUnderEitherName) {
+  Expected<ServerConfig> none = parse_server_config_json(R"({"admin_token": "a"})");
+  ASSERT_TRUE(none.ok());
+  EXPECT_FALSE(none->http_enabled);
+  Expected<ServerConfig> c = parse_server_config_json(
+      R"({"http_port": 9470, "http_address": "0.0.0.0", "http_request_timeout_ms": 2500})");
+  ASSERT_TRUE(c.ok()) << c.error().message;
+  EXPECT_TRUE(c->http_enabled);
+  EXPECT_EQ(c->http_port, 9470);
+  EXPECT_EQ(c->http_address, "0.0.0.0");
+  EXPECT_EQ(c->http_request_timeout_ms, 2500u);
+  Expected<ServerConfig> former = parse_server_config_json(R"({"metrics_port": 0, "metrics_address": "::1"})");
+  ASSERT_TRUE(former.ok()) << former.error().message;
+  EXPECT_TRUE(former->http_enabled);
+  EXPECT_EQ(former->http_port, 0);
+  EXPECT_EQ(former->http_address, "::1");
+  Expected<ServerConfig> both = parse_server_config_json(R"({"metrics_port": 1, "http_port": 2})");
+  ASSERT_FALSE(both.ok());
+  EXPECT_NE(both.error().message.find("metrics_port"), std::string::npos) << both.error().message;
+  ServerConfig bad;
+  bad.admin_token = "a";
+  bad.http_request_timeout_ms = 10;
+  EXPECT_FALSE(validate(bad).ok());
+}
+
 }  // namespace
 }  // namespace vlp::server

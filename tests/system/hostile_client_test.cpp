@@ -28,7 +28,7 @@
 #include "codec/zstd_gray8.h"
 #include "proto/conversions.h"
 #include "server/descriptor_budget.h"
-#include "server/metrics_http.h"
+#include "server/http_server.h"
 #include "server/server.h"
 #include "server/store_map_source.h"
 #include "sim/scenario.h"
@@ -533,9 +533,9 @@ TEST(HostileClient, AtTheDescriptorLimitEveryListenerBacksOffAndLogsOnce) {
     ASSERT_TRUE(limit.ok());
     auto t = start("emfile", [](server::ServerConfig& c) {
       c.max_connections = 60;
-      c.metrics_enabled = true;
-      c.metrics_address = "127.0.0.1";
-      c.metrics_port = 0;
+      c.http_enabled = true;
+      c.http_address = "127.0.0.1";
+      c.http_port = 0;
       c.handshake_timeout_ms = 30000;
     });
     ASSERT_TRUE(t);
@@ -544,15 +544,23 @@ TEST(HostileClient, AtTheDescriptorLimitEveryListenerBacksOffAndLogsOnce) {
     // of descriptors.
     std::vector<std::unique_ptr<RawClient>> held;
     for (int i = 0; i < 1000; ++i) {
-      auto c = std::make_unique<RawClient>(t->port());
+      // Out of descriptors either at the client's socket (not connected)
+      // or already at its io_context's epoll and eventfd (an exception);
+      // where depends on how many descriptors the server holds.
+      std::unique_ptr<RawClient> c;
+      try {
+        c = std::make_unique<RawClient>(t->port());
+      } catch (const std::exception&) {  // boost::system::system_error
+        break;
+      }
       if (!c->connected()) break;
       held.push_back(std::move(c));
     }
     ASSERT_FALSE(held.empty());
-    // One descriptor back, taken by a /metrics connection the server
-    // cannot accept: its listener used to spin and log each attempt.
+    // One client's descriptors back, taken by an HTTP (/metrics) connection
+    // the server cannot accept: its listener used to spin and log each attempt.
     held.pop_back();  // a refused one: its server side is closed already
-    RawClient metrics(t->server->metrics_port());
+    RawClient metrics(t->server->http_port());
     std::this_thread::sleep_for(1500ms);
     const int logged = sink->count();
     EXPECT_LE(logged, 4) << "accept failures logged " << logged << " times in 1.5 s";
@@ -566,21 +574,21 @@ TEST(HostileClient, AtTheDescriptorLimitEveryListenerBacksOffAndLogsOnce) {
   spdlog::set_default_logger(previous);
 }
 
-TEST(HostileClient, MetricsConnectionsOverTheCapAreClosedAtOnce) {
+TEST(HostileClient, HttpConnectionsOverTheCapAreClosedAtOnce) {
   auto t = start("metrics-cap", [](server::ServerConfig& c) {
-    c.metrics_enabled = true;
-    c.metrics_address = "127.0.0.1";
-    c.metrics_port = 0;
+    c.http_enabled = true;
+    c.http_address = "127.0.0.1";
+    c.http_port = 0;
   });
   ASSERT_TRUE(t);
   // Silent scrapers hold their connections (the request timeout is 5 s).
   std::vector<std::unique_ptr<RawClient>> silent;
-  for (std::size_t i = 0; i < server::kMaxMetricsConnections; ++i) {
-    silent.push_back(std::make_unique<RawClient>(t->server->metrics_port()));
+  for (std::size_t i = 0; i < server::kMaxHttpConnections; ++i) {
+    silent.push_back(std::make_unique<RawClient>(t->server->http_port()));
     ASSERT_TRUE(silent.back()->connected());
   }
   std::this_thread::sleep_for(200ms);
-  RawClient over(t->server->metrics_port());
+  RawClient over(t->server->http_port());
   ASSERT_TRUE(over.connected());
   // Closed unanswered: a read sees the end at once, not a timeout.
   EXPECT_TRUE(over.wait_closed(3s));

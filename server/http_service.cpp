@@ -1,0 +1,140 @@
+#include "server/http_service.h"
+
+#include <algorithm>
+
+#include <spdlog/spdlog.h>
+
+#include "server/build_info.h"
+#include "server/handshake_budget.h"
+#include "server/http_api.h"
+#include "server/http_auth.h"
+#include "server/http_router.h"
+#include "server/process_metrics.h"
+#include "server/wire_replies.h"
+
+namespace vlp::server {
+namespace {
+
+namespace http = boost::beast::http;
+using Clock = std::chrono::steady_clock;
+
+HttpReply reply(HttpResponse response) { return HttpReply{std::move(response), {}, false}; }
+
+HttpResponse unauthorized(std::string_view message) {
+  HttpResponse response = error_response(http::status::unauthorized, message);
+  response.set(http::field::www_authenticate, "Bearer realm=\"vlp\"");
+  return response;
+}
+
+}  // namespace
+
+HttpService::HttpService(ServerContext& context, std::function<bool()> draining)
+    : context_(context), draining_(std::move(draining)) {}
+
+std::string HttpService::metrics_text() const {
+  const std::vector<MapVersionInfo> catalogue = context_.maps.catalogue();
+  std::vector<std::pair<std::string, std::uint64_t>> versions;
+  std::vector<std::string> buildings;
+  for (const MapVersionInfo& info : catalogue) {
+    versions.emplace_back(info.building, info.version);
+    buildings.push_back(info.building);
+  }
+  std::string out = context_.metrics.render_prometheus(versions);
+  render_building_counts(buildings, context_.building_counts.rows(), out);
+  render_process_metrics(read_process_stats(), out);
+  render_build_info(out);
+  return out;
+}
+
+std::optional<HttpReply> HttpService::check_credential(const HttpRequest& request, const std::string& building,
+                                                       HttpPeer& peer) {
+  CredentialThrottle& throttle = context_.credential_throttle;
+  if (const auto lockout = throttle.locked_out(peer.address, Clock::now())) {
+    const auto wait_s = std::chrono::ceil<std::chrono::seconds>(lockout->wait).count();
+    if (lockout->first) {
+      spdlog::warn("http: credentials from {} not checked: too many wrong credentials lately; it may try again in {} s",
+                   peer.address, wait_s);
+    }
+    HttpResponse response =
+        error_response(http::status::too_many_requests, "too many wrong credentials from " + peer.address +
+                                                            " lately; try again in " + std::to_string(wait_s) + " s");
+    response.set(http::field::retry_after, std::to_string(wait_s));
+    return HttpReply{std::move(response), {}, true};
+  }
+  const auto header = request.find(http::field::authorization);
+  std::string_view authorization;
+  if (header != request.end()) authorization = header->value();
+  switch (check_read_credential(authorization, building, context_.config)) {
+    case ReadAccess::kGranted: return std::nullopt;
+    case ReadAccess::kMissing: return reply(unauthorized("this endpoint needs 'Authorization: Bearer <token>'"));
+    case ReadAccess::kMalformed:
+      return reply(unauthorized("the Authorization header must be 'Bearer <token>'"));
+    case ReadAccess::kDenied: break;
+  }
+  ++peer.credential_failures;
+  const Clock::duration delay = throttle.failed(peer.address, peer.credential_failures, Clock::now());
+  const bool last = peer.credential_failures >= kMaxCredentialFailuresPerConnection;
+  spdlog::warn("http: wrong token from {} ({} on this connection{}); answered after {} ms", peer.address,
+               peer.credential_failures, last ? ", closed after it" : "",
+               std::chrono::duration_cast<std::chrono::milliseconds>(delay).count());
+  return HttpReply{unauthorized("the token is not valid for this endpoint"), delay, last};
+}
+
+bool HttpService::has_map(const std::string& building) const {
+  const std::vector<MapVersionInfo> catalogue = context_.maps.catalogue();
+  return std::any_of(catalogue.begin(), catalogue.end(),
+                     [&](const MapVersionInfo& info) { return info.building == building; });
+}
+
+HttpResponse HttpService::readiness() const {
+  Readiness r;
+  r.maps = context_.maps.health();
+  r.buildings = context_.maps.catalogue().size();
+  r.draining = draining_ && draining_();
+  return json_response(r.ready() ? http::status::ok : http::status::service_unavailable, readiness_json(r));
+}
+
+HttpResponse HttpService::building_map(const std::string& building) {
+  // Only a building the store has is looked up: a request for a made-up
+  // name never reaches the store. The map is read from the store once, and
+  // then kept loaded and current like a building robots position in.
+  std::shared_ptr<BuildingMapSlot> slot = has_map(building) ? context_.maps.find(building) : nullptr;
+  const MapSnapshot snapshot = slot ? slot->current() : MapSnapshot{};
+  if (!snapshot.map) return error_response(http::status::not_found, "building '" + building + "' has no map");
+  return json_response(http::status::ok, building_map_json(building, *snapshot.map, snapshot.version));
+}
+
+HttpResponse HttpService::building_robots(const std::string& building) const {
+  if (!has_map(building)) return error_response(http::status::not_found, "building '" + building + "' has no map");
+  return json_response(http::status::ok,
+                       building_robots_json(building, context_.robots.building(building), server_time_ns()));
+}
+
+HttpReply HttpService::handle(const HttpRequest& request, HttpPeer& peer) {
+  std::variant<RouteMatch, RouteRefusal> routed = route_request(request.method(), request.target());
+  if (auto* refusal = std::get_if<RouteRefusal>(&routed)) {
+    HttpResponse response = error_response(refusal->status, refusal->message);
+    if (!refusal->allow.empty()) response.set(http::field::allow, refusal->allow);
+    return reply(std::move(response));
+  }
+  const RouteMatch& match = std::get<RouteMatch>(routed);
+  if (route_needs_credential(match.route)) {
+    if (std::optional<HttpReply> refused = check_credential(request, match.building, peer)) return std::move(*refused);
+  }
+  switch (match.route) {
+    case HttpRoute::kMetrics:
+      return reply(text_response(http::status::ok, metrics_text(), "text/plain; version=0.0.4; charset=utf-8"));
+    case HttpRoute::kHealthz: return reply(json_response(http::status::ok, health_json()));
+    case HttpRoute::kReadyz: return reply(readiness());
+    case HttpRoute::kBuildings:
+      return reply(json_response(http::status::ok, buildings_json(context_.maps.catalogue(), context_.robots.all())));
+    case HttpRoute::kBuildingMap: return reply(building_map(match.building));
+    case HttpRoute::kSessions:
+      return reply(json_response(http::status::ok, sessions_json(context_.sessions.describe_all(),
+                                                                 context_.robots.all(), server_time_ns())));
+    case HttpRoute::kBuildingRobots: return reply(building_robots(match.building));
+  }
+  return reply(error_response(http::status::internal_server_error, "unrouted endpoint"));
+}
+
+}  // namespace vlp::server

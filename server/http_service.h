@@ -1,0 +1,45 @@
+#pragma once
+// What the HTTP side answers (docs/server.md "HTTP"): routes a request
+// (http_router.h), checks the read credential of the JSON API
+// (http_auth.h, throttled per source address like the robot port's
+// credentials: credential_throttle.h), and renders the answer from the
+// server's thread-safe snapshots: the metrics' atomics, the map registry's
+// catalogue and slots, the session registry's descriptions and the robot
+// board. Nothing here waits for a session, a pipeline or the I/O thread.
+//
+// Thread safety: handle() may be called from any thread; the HTTP server
+// calls it on its own thread (http_server.h).
+
+#include <functional>
+#include <string>
+
+#include "server/http_request.h"
+#include "server/http_response.h"
+#include "server/server_context.h"
+
+namespace vlp::server {
+
+class HttpService {
+ public:
+  // `draining`: true once the server began shutting down.
+  HttpService(ServerContext& context, std::function<bool()> draining);
+
+  HttpReply handle(const HttpRequest& request, HttpPeer& peer);
+
+  // The /metrics body: the server's metrics, per-building counts,
+  // process_* and vlp_build_info.
+  std::string metrics_text() const;
+
+ private:
+  // A refusal if the request may not read; nullopt to go on.
+  std::optional<HttpReply> check_credential(const HttpRequest& request, const std::string& building, HttpPeer& peer);
+  HttpResponse readiness() const;
+  HttpResponse building_map(const std::string& building);
+  HttpResponse building_robots(const std::string& building) const;
+  bool has_map(const std::string& building) const;
+
+  ServerContext& context_;
+  std::function<bool()> draining_;
+};
+
+}  // namespace vlp::server

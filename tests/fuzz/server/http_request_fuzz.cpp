@@ -1,0 +1,39 @@
+// The HTTP side without a socket: any bytes through the request parser
+// (http_request.h) with its limits; a request it accepts goes through the
+// router and the read-credential check as the service would. Nothing here
+// may crash, and a refusal is always one of the statuses it documents.
+#include <cstddef>
+#include <cstdint>
+#include <cstdlib>
+#include <string_view>
+
+#include "server/http_auth.h"
+#include "server/http_request.h"
+#include "server/http_router.h"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  namespace http = boost::beast::http;
+  const std::string_view bytes(reinterpret_cast<const char*>(data), size);
+  const vlp::server::HttpParse parsed = vlp::server::parse_http_request(bytes);
+  if (parsed.consumed > size) std::abort();
+  if (parsed.state == vlp::server::HttpParse::State::kRefused) {
+    const auto s = parsed.error.status;
+    if (s != http::status::bad_request && s != http::status::payload_too_large &&
+        s != http::status::request_header_fields_too_large) {
+      std::abort();
+    }
+    return 0;
+  }
+  if (parsed.state != vlp::server::HttpParse::State::kComplete) return 0;
+  const auto routed = vlp::server::route_request(parsed.request.method(), parsed.request.target());
+  if (const auto* match = std::get_if<vlp::server::RouteMatch>(&routed)) {
+    if (match->building.size() > vlp::server::kMaxRoutedBuildingBytes) std::abort();
+    vlp::server::ServerConfig config;
+    config.admin_token = "fuzz-token";
+    const auto header = parsed.request.find(http::field::authorization);
+    std::string_view authorization;
+    if (header != parsed.request.end()) authorization = header->value();
+    (void)vlp::server::check_read_credential(authorization, match->building, config);
+  }
+  return 0;
+}
