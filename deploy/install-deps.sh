@@ -12,6 +12,7 @@ packages=(
   libsqlite3-dev sqlite3
   libcli11-dev libspdlog-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  prometheus
   clang libclang-rt-14-dev
 )
 

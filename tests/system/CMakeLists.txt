@@ -5,7 +5,7 @@
 
 # The server against a raw protocol client: bad input, positions, map upload.
 vlp_add_test(server_system_test SOURCES server_system_test.cpp
-  LIBS vlp_server vlp_proto vlp_storage vlp_codec vlp_sim vlp_recording)
+  LIBS vlp_server vlp_proto vlp_storage vlp_codec vlp_sim vlp_recording nlohmann_json::nlohmann_json)
 
 # The SDK against the real server library: positions of a simulated run
 # against truth, reconnection across a server restart (docs/sdk.md). It links
@@ -19,7 +19,12 @@ vlp_add_test(sdk_server_test SOURCES sdk_server_test.cpp
 vlp_add_test(hostile_client_test SOURCES hostile_client_test.cpp
   LIBS vlp_server vlp_proto vlp_storage vlp_codec vlp_sim)
 
-set_property(SOURCE server_system_test.cpp sdk_server_test.cpp hostile_client_test.cpp APPEND PROPERTY
+# The HTTP side of a real server: every endpoint, promtool on /metrics, and
+# bad requests (unknown paths, methods, tokens, oversized and slow headers).
+vlp_add_test(http_system_test SOURCES http_system_test.cpp
+  LIBS vlp_server vlp_proto vlp_storage vlp_sim vlp_recording nlohmann_json::nlohmann_json)
+
+set_property(SOURCE server_system_test.cpp sdk_server_test.cpp hostile_client_test.cpp http_system_test.cpp APPEND PROPERTY
   COMPILE_OPTIONS -Wno-null-dereference -Wno-mismatched-new-delete)
 
 # A survey streamed to the real vlp-server by `vlp-admin replay --survey`,

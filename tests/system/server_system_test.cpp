@@ -3,9 +3,9 @@
 // building's map. Every bad-input test asserts the specific ResultCode while a
 // second, well-behaved robot connection keeps getting its frames answered
 // (the fixture checks it before and after each test). Also: a real Position
-// for a simulated crop, a map upload while a robot streams, Ping -> Pong,
-// graceful shutdown with frames in flight and the idle timeout. Waits have
-// generous deadlines; nothing asserts on speed.
+// for a simulated crop and the HTTP API's view of it, a map upload while a
+// robot streams, Ping -> Pong, graceful shutdown with frames in flight and
+// the idle timeout. Waits have generous deadlines; nothing asserts on speed.
 
 #include <poll.h>
 #include <sys/socket.h>
@@ -29,6 +29,7 @@
 #include <boost/asio/ip/tcp.hpp>
 #include <boost/asio/write.hpp>
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include "codec/png_codec.h"
 #include "codec/zstd_gray8.h"
@@ -39,6 +40,7 @@
 #include "server/server.h"
 #include "server/store_map_source.h"
 #include "storage/map_store.h"
+#include "tests/system/http_client.h"
 #include "tests/system/simulated_run.h"
 
 namespace vlp {
@@ -217,6 +219,9 @@ class ServerSystemTest : public ::testing::Test {
     config.limits.idle_timeout_ms = idle_ms;
     config.message_timeout_ms = 2000;
     config.hint_radius_mm = hint_radius_mm;
+    config.http_enabled = true;  // the JSON API's view of the same robots
+    config.http_address = "127.0.0.1";
+    config.http_port = 0;
     auto s = std::make_unique<server::Server>(config, std::make_shared<server::StoreMapSource>(std::move(*store)));
     const Status started = s->start();
     EXPECT_TRUE(started.ok()) << started.error().message;
@@ -343,6 +348,32 @@ class ServerSystemTest : public ::testing::Test {
       client.send(MessageType::kYaw, yaw(rows[*next_yaw].t_ns, rows[*next_yaw].yaw_rad));
       ++*next_yaw;
     }
+  }
+
+  // Streams the first `groups` frame groups of the recording with their
+  // yaw, ids from first_id + 1; every frame must be answered. The positions.
+  static std::vector<v1::Position> stream_positions(RawClient& client, std::size_t groups, std::uint64_t first_id) {
+    std::vector<v1::Position> positions;
+    const std::vector<std::size_t> starts = frame_groups();
+    EXPECT_GE(starts.size(), std::min<std::size_t>(groups, 3));
+    std::size_t next_yaw = 0;
+    std::uint64_t id = first_id;
+    for (std::size_t k = 0; k < starts.size() && k < groups; ++k) {
+      const TimeNs t_ns = recording_->frames[starts[k]].t_ns;
+      send_yaw_until(client, &next_yaw, t_ns + 100'000'000);
+      EXPECT_TRUE(client.send(MessageType::kFrame, recording_frame(starts[k], ++id)));
+      const auto r = client.read();
+      EXPECT_TRUE(r && (r->type == MessageType::kPosition || r->type == MessageType::kNoFix)) << describe(r);
+      if (!r) break;
+      if (r->type != MessageType::kPosition) continue;
+      const auto p = parse_as<v1::Position>(*r);
+      EXPECT_TRUE(p);
+      if (!p) continue;
+      EXPECT_EQ(p->frame_id(), id);
+      EXPECT_EQ(p->t_ns(), t_ns);
+      positions.push_back(*p);
+    }
+    return positions;
   }
 
   // Truth at t_ns, linearly interpolated.
@@ -595,32 +626,67 @@ TEST_F(ServerSystemTest, PingIsAnsweredWithPong) {
 TEST_F(ServerSystemTest, SimulatedCropGivesTheRenderedPosition) {
   auto client = robot(server_->port(), "positioned-robot");
   ASSERT_TRUE(client);
-  const std::vector<std::size_t> groups = frame_groups();
-  ASSERT_GE(groups.size(), 3u);
-  std::size_t next_yaw = 0;
   int positions = 0;
-  std::uint64_t id = 100;
-  for (std::size_t k = 0; k < groups.size() && k < 10; ++k) {
-    const TimeNs t_ns = recording_->frames[groups[k]].t_ns;
-    send_yaw_until(*client, &next_yaw, t_ns + 100'000'000);
-    ASSERT_TRUE(client->send(MessageType::kFrame, recording_frame(groups[k], ++id)));
-    const auto r = client->read();
-    ASSERT_TRUE(r && (r->type == MessageType::kPosition || r->type == MessageType::kNoFix)) << describe(r);
-    if (r->type != MessageType::kPosition) continue;
-    const auto p = parse_as<v1::Position>(*r);
-    ASSERT_TRUE(p);
-    EXPECT_EQ(p->frame_id(), id);
-    EXPECT_EQ(p->t_ns(), t_ns);
-    if (p->source() != v1::POSITION_SOURCE_VLP) continue;
-    const auto truth = truth_at(t_ns);
+  for (const v1::Position& p : stream_positions(*client, 10, 100)) {
+    if (p.source() != v1::POSITION_SOURCE_VLP) continue;
+    const auto truth = truth_at(p.t_ns());
     ASSERT_TRUE(truth);
-    EXPECT_NEAR(p->x_m(), truth->x_m, 0.05) << "frame " << k;
-    EXPECT_NEAR(p->y_m(), truth->y_m, 0.05) << "frame " << k;
-    EXPECT_EQ(p->covariance_size(), 36);
-    EXPECT_GT(p->led_ids_size(), 0);
+    EXPECT_NEAR(p.x_m(), truth->x_m, 0.05) << "frame " << p.frame_id();
+    EXPECT_NEAR(p.y_m(), truth->y_m, 0.05) << "frame " << p.frame_id();
+    EXPECT_EQ(p.covariance_size(), 36);
+    EXPECT_GT(p.led_ids_size(), 0);
     ++positions;
   }
   EXPECT_GE(positions, 1) << "at least one VLP fix from the simulated crops";
+}
+
+// The HTTP API shows each robot's latest position as it was sent, and its
+// session's counts (issue 14).
+TEST_F(ServerSystemTest, HttpApiShowsTheLatestPositionSent) {
+  auto client = robot(server_->port(), "api-robot");
+  ASSERT_TRUE(client);
+  const std::vector<v1::Position> sent = stream_positions(*client, 10, 500);
+  ASSERT_FALSE(sent.empty());
+  const v1::Position& last = sent.back();
+  const auto vlp_fixes = std::count_if(sent.begin(), sent.end(),
+                                       [](const v1::Position& p) { return p.source() == v1::POSITION_SOURCE_VLP; });
+
+  auto robots = testing::http_get(server_->http_port(), "/api/v1/buildings/" + recording_->meta.building + "/robots",
+                                  kAdminToken);
+  ASSERT_TRUE(robots && robots->status == 200u) << (robots ? robots->body() : "no answer");
+  const nlohmann::json doc = nlohmann::json::parse(robots->body());
+  const nlohmann::json* mine = nullptr;
+  for (const nlohmann::json& r : doc["robots"]) {
+    if (r["robot_id"] == "api-robot") mine = &r;
+  }
+  ASSERT_NE(mine, nullptr) << doc.dump();
+  const nlohmann::json& position = (*mine)["position"];
+  EXPECT_EQ(position["t_ns"], last.t_ns());
+  EXPECT_EQ(position["source"], last.source() == v1::POSITION_SOURCE_VLP ? "vlp" : "odometry");
+  EXPECT_DOUBLE_EQ(position["pose"]["x_m"].get<double>(), last.x_m());
+  EXPECT_DOUBLE_EQ(position["pose"]["y_m"].get<double>(), last.y_m());
+  EXPECT_DOUBLE_EQ(position["pose"]["yaw_rad"].get<double>(), last.yaw_rad());
+  ASSERT_EQ(position["covariance"].size(), 36u);
+  for (int i = 0; i < 36; ++i) EXPECT_DOUBLE_EQ(position["covariance"][i].get<double>(), last.covariance(i)) << i;
+  ASSERT_EQ(position["led_ids"].size(), static_cast<std::size_t>(last.led_ids_size()));
+  for (int i = 0; i < last.led_ids_size(); ++i) EXPECT_EQ(position["led_ids"][i], last.led_ids(i));
+  EXPECT_EQ(position["map_version"], last.map_version());
+  EXPECT_GE(position["age_s"].get<double>(), 0.0);
+  EXPECT_EQ((*mine)["vlp_fixes"], vlp_fixes);
+
+  auto sessions = testing::http_get(server_->http_port(), "/api/v1/sessions", kAdminToken);
+  ASSERT_TRUE(sessions && sessions->status == 200u);
+  bool listed = false;
+  const nlohmann::json listing = nlohmann::json::parse(sessions->body());
+  for (const nlohmann::json& s : listing["sessions"]) {
+    if (s["robot_id"] != "api-robot") continue;
+    listed = true;
+    EXPECT_EQ(s["frames_received"], 10);
+    EXPECT_EQ(s["frames_answered"], 10);
+    EXPECT_EQ(s["vlp_fixes"], vlp_fixes);
+    EXPECT_DOUBLE_EQ(s["fix_rate"].get<double>(), static_cast<double>(vlp_fixes) / 10.0);
+  }
+  EXPECT_TRUE(listed) << sessions->body();
 }
 
 // Answers normally leave on the worker that made them; once the client's

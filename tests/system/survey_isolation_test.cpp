@@ -26,6 +26,7 @@
 #include "server/store_map_source.h"
 #include "storage/map_store.h"
 #include "tests/core/solver_test_scene.h"
+#include "tests/system/gate.h"
 #include "tests/system/raw_robot.h"
 #include "vlp/v1/admin.pb.h"
 #include "vlp/v1/robot.pb.h"
@@ -34,37 +35,12 @@ namespace vlp {
 namespace {
 
 using proto::MessageType;
+using vlp::testing::Gate;
 using vlp::testing::RawRobot;
 using Clock = std::chrono::steady_clock;
 
 constexpr const char* kAdminToken = "isolation-admin";
 constexpr int kFramesWhileSolving = 40;
-
-// Lets the test hold the solver and see that it is held.
-class Gate {
- public:
-  void arrive_and_wait(std::chrono::seconds longest) {
-    std::unique_lock lock(mutex_);
-    arrived_ = true;
-    changed_.notify_all();
-    changed_.wait_for(lock, longest, [this] { return open_; });
-  }
-  bool wait_arrived(std::chrono::seconds longest) {
-    std::unique_lock lock(mutex_);
-    return changed_.wait_for(lock, longest, [this] { return arrived_; });
-  }
-  void open() {
-    std::lock_guard lock(mutex_);
-    open_ = true;
-    changed_.notify_all();
-  }
-
- private:
-  std::mutex mutex_;
-  std::condition_variable changed_;
-  bool arrived_ = false;
-  bool open_ = false;
-};
 
 class SurveyIsolationTest : public ::testing::Test {
  protected:
