@@ -32,7 +32,7 @@ map_file=$("$fleet_bin" --prepare-only --data-dir "$data/fleet" | tail -n 1)
 
 echo "== 2/4 vlp-server on $data/maps.db"
 server_log="$data/server.log"
-"$server_bin" --data-dir "$data" --port 0 --metrics-port 0 \
+"$server_bin" --data-dir "$data" --port 0 --http-port 0 \
   --admin-token "$admin_token" --robot-token "$robot_token" >"$server_log" 2>&1 &
 server_pid=$!
 cleanup() {
@@ -53,8 +53,11 @@ done
 [ -n "$endpoint" ] || { echo "demo: server did not start" >&2; cat "$server_log" >&2; exit 1; }
 port=${endpoint##*:}
 echo "   listening on 127.0.0.1:$port (log: $server_log)"
-metrics=$(sed -n 's/^metrics on \([^ ]*\).*/\1/p' "$server_log" | head -n 1)
-[ -n "$metrics" ] && echo "   metrics at http://$metrics/metrics"
+http=$(sed -n 's/^http on \([^ ]*\).*/\1/p' "$server_log" | head -n 1)
+if [ -n "$http" ]; then
+  echo "   metrics at http://$http/metrics, readiness at http://$http/readyz"
+  echo "   robots:  curl -H 'Authorization: Bearer $admin_token' http://$http/api/v1/buildings/<building>/robots"
+fi
 
 admin() { "$admin_bin" --server "127.0.0.1:$port" --token "$admin_token" "$@"; }
 

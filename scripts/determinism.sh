@@ -59,7 +59,7 @@ robot_token=determinism-robot
 # Starts vlp-server on port $1 (0: any) and sets server_pid and server.
 start_server() {
   : >"$work/server.log"
-  "$build/server/vlp-server" --database "$work/maps.db" --port "$1" --metrics-port 0 \
+  "$build/server/vlp-server" --database "$work/maps.db" --port "$1" --http-port 0 \
     --admin-token "$admin_token" --robot-token "$robot_token" --log-level warn >"$work/server.log" 2>&1 &
   server_pid=$!
   local endpoint=""
