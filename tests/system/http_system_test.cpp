@@ -358,6 +358,12 @@ TEST_F(HttpSystemTest, ReadyzSaysDrainingWhileTheServerShutsDown) {
     p.set_x_m(0.1 * i);
     ASSERT_TRUE(surveyor->send(MessageType::kSlamPose, p));
   }
+  // The poses are added on the admin pool: a finish before them has nothing to solve.
+  for (int i = 0; i < 500; ++i) {
+    auto survey = server_->context().surveys.find("new-hall");
+    if (survey && survey->progress().status.poses == 3) break;
+    std::this_thread::sleep_for(10ms);
+  }
   RawRobot admin(server_->port());
   v1::AdminRequest finish;
   finish.set_request_id(1);
