@@ -492,10 +492,11 @@ void Session::handle_survey_message(ClientMessage& message, Clock::time_point re
 
 // ---- handshake and admin ---------------------------------------------------------
 
-std::shared_ptr<AnswerSink> Session::answer_sink() {
+std::shared_ptr<AnswerSink> Session::answer_sink(AnswerTaps taps) {
   // The pipelines' answers reach the socket through the session, which they
   // must not keep alive: the sink holds it weakly.
-  return std::make_shared<WireAnswers>(std::static_pointer_cast<ReplySink>(shared_from_this()), context_.metrics);
+  return std::make_shared<WireAnswers>(std::static_pointer_cast<ReplySink>(shared_from_this()), context_.metrics,
+                                       std::move(taps));
 }
 
 bool Session::start_survey(const AcceptedHello& accepted, std::string_view credential) {
@@ -634,13 +635,18 @@ bool Session::start_positioning(const AcceptedHello& accepted, std::shared_ptr<B
       context->learnings.offer(building, robot, learnt);
     };
   }
+  // The answers are also noted for the HTTP API (robot_board.h) and the
+  // per-building metrics on their way out.
+  std::shared_ptr<RobotTrack> track =
+      context_.robots.open(accepted.building, accepted.robot_id, id_, connected_unix_ns_);
+  const auto sink = [&] { return answer_sink(AnswerTaps{track, context_.building_counts.of(accepted.building)}); };
   // The same robot's earlier connection, parked or still looking alive
   // (robot_continuity.h): continued if it may be, else finished.
   RobotKey key{accepted.building, accepted.robot_id, accepted.resume_token};
   // A session that stores what it learns is the robot itself: another
   // instance's parked pipelines of its id are from before it restarted.
-  RobotContinuity::Taken taken = context_.robots.take(key, /*supersede_others=*/accepted.store_learning);
-  context_.metrics.robot_pipelines_parked.store(context_.robots.parked(), std::memory_order_relaxed);
+  RobotContinuity::Taken taken = context_.continuity.take(key, /*supersede_others=*/accepted.store_learning);
+  context_.metrics.robot_pipelines_parked.store(context_.continuity.parked(), std::memory_order_relaxed);
   for (const std::shared_ptr<RobotPipeline>& old : taken.superseded) {
     // What it learnt is newer than the store's (written once a second).
     if (accepted.load_learning && !taken.same) settings.learning = old->learning();
@@ -648,7 +654,7 @@ bool Session::start_positioning(const AcceptedHello& accepted, std::shared_ptr<B
   }
   std::shared_ptr<RobotPipeline> pipeline = std::move(taken.same);
   if (pipeline && accepted.may_continue && pipeline->continues(settings)) {
-    pipeline_generation_ = pipeline->attach(answer_sink());
+    pipeline_generation_ = pipeline->attach(sink());
     context_.metrics.robot_sessions_continued.fetch_add(1, std::memory_order_relaxed);
     spdlog::info("{} robot {} continues the positioning of its previous connection ({} frames unanswered there)",
                  tag(), accepted.robot_id, pipeline->unanswered_frames());
@@ -662,18 +668,20 @@ bool Session::start_positioning(const AcceptedHello& accepted, std::shared_ptr<B
       pipeline->finish([] {});
     }
     Expected<std::shared_ptr<RobotPipeline>> created = RobotPipeline::create(
-        context_.workers.get_executor(), std::move(settings), slot, answer_sink(), context_.metrics);
+        context_.workers.get_executor(), std::move(settings), slot, sink(), context_.metrics);
     if (!created) {
+      context_.robots.close(track);
       refuse_hello(Refusal{v1::RESULT_CODE_INVALID_CAMERA, "Hello: " + created.error().message, 0, true});
       return false;
     }
     pipeline = std::move(*created);
     pipeline_generation_ = pipeline->generation();
   }
-  context_.robots.live(key, id_, pipeline, [weak = weak_from_this()] {
+  context_.continuity.live(key, id_, pipeline, [weak = weak_from_this()] {
     if (auto self = weak.lock()) asio::post(self->strand_, [self] { self->release_pipeline(); });
   });
   robot_key_ = std::move(key);
+  track_ = std::move(track);
   std::lock_guard lock(info_mutex_);
   pipeline_ = std::move(pipeline);
   return true;
@@ -696,8 +704,8 @@ void Session::leave_pipeline() {
     // Parked under the registry's lock, so that a new connection of the
     // robot either finds it parked or has already taken it (then it is not
     // touched here: it answers that connection now).
-    if (context_.robots.park(*robot_key_, id_, Clock::now())) {
-      context_.metrics.robot_pipelines_parked.store(context_.robots.parked(), std::memory_order_relaxed);
+    if (context_.continuity.park(*robot_key_, id_, Clock::now())) {
+      context_.metrics.robot_pipelines_parked.store(context_.continuity.parked(), std::memory_order_relaxed);
     }
     return;
   }
@@ -897,6 +905,7 @@ void Session::close_now() {
   context_.metrics.connections_open.fetch_sub(1, std::memory_order_relaxed);
   if (phase_ == Phase::kRobot) context_.metrics.robot_sessions_open.fetch_sub(1, std::memory_order_relaxed);
   if (survey_pipeline_) survey_pipeline_->detach();  // the robot may carry on from a new connection
+  context_.robots.close(track_);  // its latest position stays readable
   leave_pipeline();  // ... and so may a positioning robot
   spdlog::debug("{} closed", tag());
 }
@@ -919,7 +928,7 @@ awaitable<void> Session::graceful_close() {
   const auto finished = [self] { asio::post(self->strand_, [self] { self->pipeline_finished_ = true; }); };
   if (pipeline_ && !pipeline_released_) {
     pipeline_finishing_ = true;
-    if (robot_key_) context_.robots.forget(*robot_key_, id_);
+    if (robot_key_) context_.continuity.forget(*robot_key_, id_);
     pipeline_->finish(finished);
   } else {
     pipeline_finished_ = true;  // taken over by the robot's new connection
