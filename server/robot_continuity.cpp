@@ -21,6 +21,7 @@ bool RobotContinuity::park(const RobotKey& key, std::uint64_t session_id, Clock:
   it->second.pipeline->detach();
   it->second.release = nullptr;
   it->second.parked_at = now;
+  count_parked();
   return true;
 }
 
@@ -48,6 +49,7 @@ RobotContinuity::Taken RobotContinuity::take(const RobotKey& key, bool supersede
       }
       it = entries_.erase(it);
     }
+    count_parked();
   }
   if (release) release();
   return taken;
@@ -64,6 +66,7 @@ std::vector<std::shared_ptr<RobotPipeline>> RobotContinuity::expire(Clock::time_
       ++it;
     }
   }
+  count_parked();
   return expired;
 }
 
@@ -71,11 +74,11 @@ std::vector<std::shared_ptr<RobotPipeline>> RobotContinuity::take_parked() {
   return expire(Clock::time_point::max(), Clock::duration::zero());
 }
 
-std::size_t RobotContinuity::parked() const {
-  std::lock_guard lock(mutex_);
-  std::size_t n = 0;
+void RobotContinuity::count_parked() {
+  if (!parked_gauge_) return;
+  std::uint64_t n = 0;
   for (const auto& [key, entry] : entries_) n += entry.parked_at.has_value();
-  return n;
+  parked_gauge_->store(n, std::memory_order_relaxed);
 }
 
 }  // namespace vlp::server

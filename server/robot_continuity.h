@@ -28,6 +28,7 @@
 //
 // Thread safety: all members are safe to call concurrently.
 
+#include <atomic>
 #include <chrono>
 #include <cstdint>
 #include <functional>
@@ -58,6 +59,9 @@ class RobotContinuity {
  public:
   using Clock = std::chrono::steady_clock;
 
+  // parked_gauge (may be null) is kept at the number of parked pipelines.
+  explicit RobotContinuity(std::atomic<std::uint64_t>* parked_gauge = nullptr) : parked_gauge_(parked_gauge) {}
+
   // A positioning session's pipeline, live: `release` (called at most once,
   // without the lock) asks that session to let go of it and close.
   void live(const RobotKey& key, std::uint64_t session_id, std::shared_ptr<RobotPipeline> pipeline,
@@ -81,7 +85,6 @@ class RobotContinuity {
   std::vector<std::shared_ptr<RobotPipeline>> expire(Clock::time_point now, Clock::duration window);
   // Every parked pipeline, removed (shutdown).
   std::vector<std::shared_ptr<RobotPipeline>> take_parked();
-  std::size_t parked() const;
 
  private:
   struct Entry {
@@ -90,7 +93,10 @@ class RobotContinuity {
     std::function<void()> release;          // while live
     std::optional<Clock::time_point> parked_at;  // once parked
   };
-  mutable std::mutex mutex_;
+  void count_parked();  // under mutex_
+
+  std::atomic<std::uint64_t>* parked_gauge_;
+  std::mutex mutex_;
   std::map<RobotKey, Entry> entries_;
 };
 

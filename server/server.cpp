@@ -241,7 +241,6 @@ awaitable<void> Server::learning_flush_loop() {
     for (const auto& pipeline : context_->continuity.expire(std::chrono::steady_clock::now(), kResumeWindow)) {
       pipeline->finish([] {});
     }
-    context_->metrics.robot_pipelines_parked.store(context_->continuity.parked(), std::memory_order_relaxed);
     co_await run_on(context_->workers, [this] {
       flush_learnings();
       return true;

@@ -63,6 +63,7 @@ struct ServerContext {
         survey_budget(config.survey_memory_budget_bytes, config.survey_max_bytes),
         surveys(SurveyEnvironment{&survey_budget, {}}, &metrics.surveys_open),
         survey_checkpoints(surveys, maps, metrics),
+        continuity(&metrics.robot_pipelines_parked),
         credential_throttle(config.credential_throttle),
         workers(worker_threads),
         admin_workers(config.admin_threads) {}

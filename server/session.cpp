@@ -646,9 +646,9 @@ bool Session::start_positioning(const AcceptedHello& accepted, std::shared_ptr<B
   // A session that stores what it learns is the robot itself: another
   // instance's parked pipelines of its id are from before it restarted.
   RobotContinuity::Taken taken = context_.continuity.take(key, /*supersede_others=*/accepted.store_learning);
-  context_.metrics.robot_pipelines_parked.store(context_.continuity.parked(), std::memory_order_relaxed);
+  // What an earlier pipeline learnt is newer than the store's (written
+  // once a second): the new one starts from it.
   for (const std::shared_ptr<RobotPipeline>& old : taken.superseded) {
-    // What it learnt is newer than the store's (written once a second).
     if (accepted.load_learning && !taken.same) settings.learning = old->learning();
     old->finish([] {});
   }
@@ -660,7 +660,6 @@ bool Session::start_positioning(const AcceptedHello& accepted, std::shared_ptr<B
                  tag(), accepted.robot_id, pipeline->unanswered_frames());
   } else {
     if (pipeline) {
-      // What it learnt is newer than the store's (written once a second).
       if (accepted.load_learning) settings.learning = pipeline->learning();
       spdlog::info("{} robot {}: its previous connection's positioning is not continued ({})", tag(),
                    accepted.robot_id, accepted.may_continue ? "camera, mount, sync, floor or learning differ"
@@ -704,9 +703,7 @@ void Session::leave_pipeline() {
     // Parked under the registry's lock, so that a new connection of the
     // robot either finds it parked or has already taken it (then it is not
     // touched here: it answers that connection now).
-    if (context_.continuity.park(*robot_key_, id_, Clock::now())) {
-      context_.metrics.robot_pipelines_parked.store(context_.continuity.parked(), std::memory_order_relaxed);
-    }
+    context_.continuity.park(*robot_key_, id_, Clock::now());
     return;
   }
   pipeline_->finish([] {});  // no way back for this robot: answers nobody, offers what it learnt
