@@ -175,4 +175,16 @@ AdminRun admin(const std::filesystem::path& scratch, std::vector<std::string> ar
   return r;
 }
 
+// The value column of a `vlp-admin` METRIC/VALUE table row; empty if absent.
+std::string table_value(const std::string& out, const std::string& metric) {
+  std::istringstream lines(out);
+  for (std::string line; std::getline(lines, line);) {
+    if (line.rfind(metric + "  ", 0) != 0) continue;
+    const std::size_t end = line.find_last_not_of(' ');
+    const std::size_t start = line.find_last_of(' ', end);
+    return line.substr(start + 1, end - start);
+  }
+  return "";
+}
+
 }  // namespace vlp::admin::testing

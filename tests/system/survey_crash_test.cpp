@@ -42,6 +42,7 @@ namespace fs = std::filesystem;
 using admin::testing::admin;
 using admin::testing::AdminRun;
 using admin::testing::ServerProcess;
+using admin::testing::table_value;
 using admin::testing::TempDir;
 using proto::MessageType;
 using vlp::testing::RawRobot;
@@ -51,17 +52,6 @@ constexpr const char* kRobot = "surveyor";
 constexpr const char* kCredential = "fleet-token";
 constexpr double kLedDiameterM = 0.15;
 constexpr std::size_t kMaxUnanswered = 8;  // the server's max_frames_in_flight: none dropped
-
-std::string table_value(const std::string& out, const std::string& metric) {
-  std::istringstream lines(out);
-  for (std::string line; std::getline(lines, line);) {
-    if (line.rfind(metric + "  ", 0) != 0) continue;
-    const std::size_t end = line.find_last_not_of(' ');
-    const std::size_t start = line.find_last_of(' ', end);
-    return line.substr(start + 1, end - start);
-  }
-  return "";
-}
 
 // The first integer a query returns (-1 when it cannot be read).
 std::int64_t query_int(const fs::path& db_path, const char* sql) {

@@ -44,23 +44,12 @@ namespace fs = std::filesystem;
 using admin::testing::admin;
 using admin::testing::AdminRun;
 using admin::testing::ServerProcess;
+using admin::testing::table_value;
 using admin::testing::TempDir;
 using proto::MessageType;
 using vlp::testing::RawRobot;
 
 constexpr const char* kToken = "survey-test-admin";
-
-// The value column of a `vlp-admin` METRIC/VALUE table row.
-std::string table_value(const std::string& out, const std::string& metric) {
-  std::istringstream lines(out);
-  for (std::string line; std::getline(lines, line);) {
-    if (line.rfind(metric + "  ", 0) != 0) continue;
-    const std::size_t end = line.find_last_not_of(' ');
-    const std::size_t start = line.find_last_of(' ', end);
-    return line.substr(start + 1, end - start);
-  }
-  return "";
-}
 
 class SurveyStreamTest : public ::testing::Test {
  protected:
