@@ -46,6 +46,8 @@ find_package(Boost 1.81 EXACT REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
+# SHA-256 and random bytes for credentials (auth/); libssl-dev on Debian.
+find_package(OpenSSL 3 REQUIRED COMPONENTS Crypto)
 
 # Every module includes headers by their path from the repository root:
 # #include "core/camera_model.h". The SDK's public headers are the exception
@@ -53,6 +55,7 @@ find_package(Threads REQUIRED)
 
 # Bottom: pure positioning core, then the file formats around it.
 add_subdirectory(core)
+add_subdirectory(auth)
 add_subdirectory(codec)
 add_subdirectory(recording)
 add_subdirectory(sim)

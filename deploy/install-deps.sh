@@ -10,6 +10,7 @@ packages=(
   libopencv-dev libdeflate-dev libzstd-dev libpng-dev
   libeigen3-dev
   libsqlite3-dev sqlite3
+  libssl-dev openssl
   libcli11-dev libspdlog-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   clang libclang-rt-14-dev

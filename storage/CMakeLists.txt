@@ -4,6 +4,7 @@ add_library(vlp_storage
   schema_migrations.cpp
   map_store.cpp
   robot_learning_rows.cpp
+  credential_rows.cpp
 )
 vlp_target_defaults(vlp_storage)
-target_link_libraries(vlp_storage PUBLIC vlp_core PRIVATE SQLite::SQLite3)
+target_link_libraries(vlp_storage PUBLIC vlp_core PRIVATE vlp_auth SQLite::SQLite3)

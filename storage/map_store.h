@@ -82,6 +82,25 @@ struct RobotLearningRow {
   RobotLearning learning;
 };
 
+// One row of the credentials table (schema migration 4): what the server
+// needs to verify a presented token (auth/credential_hash.h) and to say who
+// it belongs to. The secret itself is never stored.
+inline constexpr std::size_t kMaxCredentialNameBytes = 64;
+// A bound on the table, so that a script gone wrong cannot fill the disk
+// with credentials: make refuses beyond it.
+inline constexpr std::size_t kMaxCredentials = 100000;
+
+struct CredentialRow {
+  std::string key_id;    // 16 lowercase hex digits, the token's public part
+  std::string name;      // 1..kMaxCredentialNameBytes of [A-Za-z0-9._-], unique
+  std::string role;      // an auth/roles.h role name
+  std::string building;  // empty: not limited to one building
+  std::string salt_hex;  // 32 lowercase hex digits
+  std::string hash_hex;  // 64 lowercase hex digits
+  std::int64_t created_unix_ns = 0;
+  std::int64_t revoked_unix_ns = 0;  // 0 while valid
+};
+
 struct MapStoreOptions {
   int busy_timeout_ms = kDefaultBusyTimeoutMs;
   // Wall clock for version times; tests pin it. Empty: the system clock.
@@ -146,6 +165,27 @@ class MapStore {
   // longer passes validate() (written by hand, or by a bug) is kInvalidArgument.
   Expected<std::optional<RobotLearning>> get_robot_learning(std::string_view building, std::string_view robot_id);
 
+  // Credentials (credential_rows.cpp). add_credential checks the row's
+  // fields (formats, the role's building scope) and writes it with
+  // created_unix_ns = now; a name or key id in use (also by a revoked
+  // credential) is kInvalidArgument naming it, more than kMaxCredentials
+  // rows kLimitExceeded.
+  Expected<CredentialRow> add_credential(const CredentialRow& row);
+  // The row with that key id, nullopt if none. A stored row that does not
+  // pass the same checks (edited by hand) is kInvalidArgument.
+  Expected<std::optional<CredentialRow>> find_credential(std::string_view key_id);
+  // Every row, revoked ones too, ordered by name.
+  Expected<std::vector<CredentialRow>> list_credentials();
+  // Marks the named credential revoked now and returns its row; kNotFound
+  // if no credential has that name. Revoking a revoked one changes nothing
+  // and returns it as it was.
+  Expected<CredentialRow> revoke_credential(std::string_view name);
+  // How many credentials are revoked: it only grows (rows are never
+  // deleted), so a server polls it to notice another process's revocation.
+  Expected<std::uint64_t> revoked_credential_count();
+  // The key ids of every revoked credential.
+  Expected<std::vector<std::string>> revoked_credential_keys();
+
   // The schema version the file is at (after open, the newest this build
   // knows).
   int schema_version() const { return schema_version_; }
@@ -163,6 +203,10 @@ class MapStore {
   const MapStoreOptions options_;
   const int schema_version_;
 };
+
+// Checks a credential's name (1..kMaxCredentialNameBytes of [A-Za-z0-9._-]:
+// it is typed on command lines and printed in logs).
+Status validate_credential_name(std::string_view name);
 
 // Checks a building name: non-empty, at most kMaxBuildingNameBytes, no
 // control characters (it ends up in logs and file names).

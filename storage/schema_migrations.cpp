@@ -75,10 +75,31 @@ CREATE TABLE robot_learning (
 ) WITHOUT ROWID;
 )sql";
 
-constexpr std::array<Migration, 3> kMigrations{{
+// Robot and admin credentials (auth/roles.h, storage/credential_rows.cpp):
+// the salted hash of each secret, never the secret. Rows are never deleted,
+// so a revoked name stays taken and the count of revoked rows only grows
+// (the server polls it to end the sessions of credentials revoked by
+// another process). The CHECKs keep a hand-written row from holding what
+// the server could not read back; the hash covers key id, role and
+// building, so an edited row no longer verifies (auth/credential_hash.h).
+constexpr std::string_view kCredentials = R"sql(
+CREATE TABLE credentials (
+  key_id TEXT PRIMARY KEY CHECK (length(key_id) = 16),
+  name TEXT NOT NULL UNIQUE CHECK (length(name) BETWEEN 1 AND 64),
+  role TEXT NOT NULL CHECK (role IN ('robot', 'surveyor', 'read-only', 'map-writer', 'server-admin')),
+  building TEXT NOT NULL DEFAULT '',
+  salt_hex TEXT NOT NULL CHECK (length(salt_hex) = 32),
+  hash_hex TEXT NOT NULL CHECK (length(hash_hex) = 64),
+  created_unix_ns INTEGER NOT NULL,
+  revoked_unix_ns INTEGER
+) WITHOUT ROWID;
+)sql";
+
+constexpr std::array<Migration, 4> kMigrations{{
     {1, "buildings, map versions and LEDs", kInitialSchema},
     {2, "change counter for hot reload", kChangeCounter},
     {3, "what each robot's localizer learnt about it", kRobotLearning},
+    {4, "robot and admin credentials, hashed", kCredentials},
 }};
 
 Expected<int> read_version(sqlite3* db) {
