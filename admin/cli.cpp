@@ -17,7 +17,7 @@ int run_cli(int argc, const char* const* argv, std::ostream& out, std::ostream& 
   app.add_option("-s,--server", ctx.global.server, "server as HOST:PORT")
       ->envname("VLP_SERVER")
       ->capture_default_str();
-  app.add_option("-t,--token", ctx.global.token, "the server's admin token")->envname("VLP_ADMIN_TOKEN");
+  app.add_option("-t,--token", ctx.global.token, "an admin credential (vlp1....) or the server's bootstrap admin token")->envname("VLP_ADMIN_TOKEN");
   app.add_option("--timeout-s", ctx.global.timeout_s, "give up on the server after this many seconds")
       ->check(CLI::Range(0.001, kMaxTimeoutS))
       ->capture_default_str();
@@ -32,6 +32,7 @@ int run_cli(int argc, const char* const* argv, std::ostream& out, std::ostream& 
   register_calibrate_command(app, ctx);
   register_replay_command(app, ctx);
   register_survey_commands(app, ctx);
+  register_credential_commands(app, ctx);
   // Further subcommands are added here, each from its own file in
   // admin/commands/.
 

@@ -2,7 +2,8 @@
 # The README's demo command. Installs what is missing and builds, then:
 #   1. renders (once, cached) the simulated robots' camera stream,
 #   2. starts vlp-server on a SQLite map database in data/demo/,
-#   3. uploads the sample building map with vlp-admin,
+#   3. makes an operator's and the robots' credentials with the bootstrap
+#      token and uploads the sample building map with vlp-admin,
 #   4. streams several simulated robots through the SDK, showing their
 #      positions live with the error against ground truth, then a summary.
 # Options (environment): VLP_DEMO_ROBOTS (default 4), VLP_DEMO_SECONDS (30).
@@ -23,8 +24,10 @@ done
 
 data="$root/data/demo"
 mkdir -p "$data"
-admin_token=demo-admin-token
-robot_token=demo-robot-token
+# The bootstrap admin token, made for this run: it only makes credentials
+# (docs/admin-cli.md, "credentials"); step 3 makes an operator's and the
+# robots' with it.
+bootstrap_token=$(od -An -tx1 -N24 /dev/urandom | tr -d ' \n')
 
 echo "== 1/4 simulated camera stream (rendered once, then cached in $data/fleet)"
 map_file=$("$fleet_bin" --prepare-only --data-dir "$data/fleet" | tail -n 1)
@@ -33,7 +36,7 @@ map_file=$("$fleet_bin" --prepare-only --data-dir "$data/fleet" | tail -n 1)
 echo "== 2/4 vlp-server on $data/maps.db"
 server_log="$data/server.log"
 "$server_bin" --data-dir "$data" --port 0 --metrics-port 0 \
-  --admin-token "$admin_token" --robot-token "$robot_token" >"$server_log" 2>&1 &
+  --admin-token "$bootstrap_token" >"$server_log" 2>&1 &
 server_pid=$!
 cleanup() {
   if kill -0 "$server_pid" 2>/dev/null; then
@@ -56,9 +59,14 @@ echo "   listening on 127.0.0.1:$port (log: $server_log)"
 metrics=$(sed -n 's/^metrics on \([^ ]*\).*/\1/p' "$server_log" | head -n 1)
 [ -n "$metrics" ] && echo "   metrics at http://$metrics/metrics"
 
-admin() { "$admin_bin" --server "127.0.0.1:$port" --token "$admin_token" "$@"; }
+bootstrap() { "$admin_bin" --server "127.0.0.1:$port" --token "$bootstrap_token" "$@"; }
+building=$(sed -n 's/.*"building": *"\([^"]*\)".*/\1/p' "$map_file" | head -n 1)
+run_id=$(date +%Y%m%dT%H%M%S)  # names are unique in the store, which data/demo keeps
 
-echo "== 3/4 upload the sample building map ($map_file)"
+echo "== 3/4 credentials, and the sample building map ($map_file)"
+admin_token=$(bootstrap credentials make --role server-admin --name "demo-operator-$run_id")
+robot_token=$(bootstrap credentials make --role robot --building "$building" --name "demo-robots-$run_id")
+admin() { "$admin_bin" --server "127.0.0.1:$port" --token "$admin_token" "$@"; }
 admin map upload "$map_file"
 admin map list
 

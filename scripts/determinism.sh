@@ -54,13 +54,14 @@ cleanup() {
 }
 trap cleanup EXIT
 
-admin_token=determinism-admin
-robot_token=determinism-robot
+# A bootstrap admin token made for this run; the server-admin and robot
+# credentials are made from it, as an operator would (docs/admin-cli.md).
+bootstrap_token=$(od -An -tx1 -N24 /dev/urandom | tr -d ' \n')
 # Starts vlp-server on port $1 (0: any) and sets server_pid and server.
 start_server() {
   : >"$work/server.log"
   "$build/server/vlp-server" --database "$work/maps.db" --port "$1" --metrics-port 0 \
-    --admin-token "$admin_token" --robot-token "$robot_token" --log-level warn >"$work/server.log" 2>&1 &
+    --admin-token "$bootstrap_token" --log-level warn >"$work/server.log" 2>&1 &
   server_pid=$!
   local endpoint=""
   for _ in $(seq 1 100); do
@@ -72,7 +73,15 @@ start_server() {
   server="127.0.0.1:${endpoint##*:}"
 }
 start_server 0
+admin_token=$("$build/admin/vlp-admin" --server "$server" --token "$bootstrap_token" \
+  credentials make --role server-admin --name determinism-operator 2>/dev/null)
 admin() { "$build/admin/vlp-admin" --server "$server" --token "$admin_token" --timeout-s 30 "$@"; }
+# A robot credential of the recording's building (from its map.json).
+robot_credential() {
+  local building
+  building=$(sed -n 's/.*"building": *"\([^"]*\)".*/\1/p' "$1/map.json" | head -n 1)
+  admin credentials make --role robot --building "$building" --name "det-robots-$(basename "$1")" 2>/dev/null
+}
 # Kills the server 5 s from now and starts it again on its port 1 s later.
 restart_server_soon() {
   sleep 5
@@ -93,6 +102,7 @@ for rec in "${recordings[@]}"; do
   "$build/tools/replay/vlp-replay" "$rec" --out "$out/offline" >"$out/offline.log" 2>&1 ||
     { echo "$name: vlp-replay failed:"; cat "$out/offline.log"; exit 1; }
   admin map upload "$rec/map.json" >/dev/null
+  robot_token=$(robot_credential "$rec")
   modes=()
   for i in $(seq 1 "$runs"); do modes+=("fast-$i:--fast"); done
   modes+=("fast-no-hold:--fast --sample-hold-ms 0")

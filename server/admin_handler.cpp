@@ -6,7 +6,8 @@
 
 #include "proto/conversions.h"
 #include "proto/result_codes.h"
-#include "server/handshake.h"
+#include "server/admin_permissions.h"
+#include "server/credential_admin.h"
 #include "server/survey_admin.h"
 
 namespace vlp::server {
@@ -42,13 +43,16 @@ v1::AdminReply map_get(v1::AdminReply reply, const v1::MapGet& get, ServerContex
   return reply;
 }
 
-v1::AdminReply map_list(v1::AdminReply reply, ServerContext& context) {
+v1::AdminReply map_list(v1::AdminReply reply, ServerContext& context, const std::string& scope) {
   Expected<std::vector<MapVersionInfo>> maps = context.maps.source_list();
   if (!maps) {
     return fail(std::move(reply), proto::to_result_code(maps.error().code, proto::ResultContext::kMap),
                 maps.error().message);
   }
-  for (const MapVersionInfo& info : *maps) fill_map_summary(info, reply.mutable_map_list()->add_maps());
+  for (const MapVersionInfo& info : *maps) {
+    if (!scope.empty() && info.building != scope) continue;  // a credential of one building sees only it
+    fill_map_summary(info, reply.mutable_map_list()->add_maps());
+  }
   reply.set_result(v1::RESULT_CODE_OK);
   return reply;
 }
@@ -115,16 +119,23 @@ v1::AdminReply handle_admin_request(const v1::AdminRequest& request, ServerConte
   context.metrics.admin_requests.fetch_add(1, std::memory_order_relaxed);
   v1::AdminReply reply;
   reply.set_request_id(request.request_id());
-  if (!tokens_equal(request.credentials(), context.config.admin_token)) {
-    return fail(std::move(reply), v1::RESULT_CODE_PERMISSION_DENIED, "AdminRequest.credentials are not the admin token");
+  // Every request is authenticated on its own, so a revoked admin
+  // credential is refused from its next request on.
+  Authentication who = context.authenticator->identify_admin(request.credentials());
+  if (auto* refusal = std::get_if<Refusal>(&who)) return fail(std::move(reply), refusal->code, refusal->message);
+  const Principal& principal = std::get<Principal>(who);
+  if (std::optional<Refusal> denied = check_admin_permission(principal, request)) {
+    return fail(std::move(reply), denied->code, denied->message);
   }
+  const std::string scope = listing_scope(principal);
   switch (request.request_case()) {
     case v1::AdminRequest::kMapPut: return map_put(std::move(reply), request.map_put(), context);
     case v1::AdminRequest::kMapGet: return map_get(std::move(reply), request.map_get(), context);
-    case v1::AdminRequest::kMapList: return map_list(std::move(reply), context);
+    case v1::AdminRequest::kMapList: return map_list(std::move(reply), context, scope);
     case v1::AdminRequest::kMapDelete: return map_delete(std::move(reply), request.map_delete(), context);
     case v1::AdminRequest::kSessions: {
       for (v1::SessionInfo& info : context.sessions.describe_all()) {
+        if (!scope.empty() && info.building() != scope) continue;
         *reply.mutable_sessions()->add_sessions() = std::move(info);
       }
       reply.set_result(v1::RESULT_CODE_OK);
@@ -139,6 +150,15 @@ v1::AdminReply handle_admin_request(const v1::AdminRequest& request, ServerConte
       return reply;
     case v1::AdminRequest::kSurveyDiscard:
       answer_survey_discard(request.survey_discard(), context, reply);
+      return reply;
+    case v1::AdminRequest::kCredentialMake:
+      answer_credential_make(request.credential_make(), principal.name, context, reply);
+      return reply;
+    case v1::AdminRequest::kCredentialList:
+      answer_credential_list(context, reply);
+      return reply;
+    case v1::AdminRequest::kCredentialRevoke:
+      answer_credential_revoke(request.credential_revoke(), principal.name, context, reply);
       return reply;
     case v1::AdminRequest::REQUEST_NOT_SET: break;
   }

@@ -1,6 +1,9 @@
 #pragma once
 // Admin requests (map put / get / list / delete, sessions, stats, survey
-// status / finish) against the map store and the server's state. Runs on the worker pool: the store does
+// status / finish / discard, credentials make / list / revoke) against the
+// store and the server's state. Each request's credentials are checked
+// first (authenticator.h), then whether their role and building allow it
+// (admin_permissions.h). Runs on the worker pool: the store does
 // disk I/O that must not stall the I/O thread.
 //
 // Thread safety: safe to call concurrently (the registry serialises store

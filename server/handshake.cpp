@@ -31,8 +31,7 @@ bool tokens_equal(std::string_view a, std::string_view b) {
   return diff == 0;
 }
 
-std::variant<AcceptedHello, Refusal> check_hello(const v1::Hello& hello, std::string_view robot_token,
-                                                 SyncPolicy default_policy) {
+std::variant<AcceptedHello, Refusal> check_hello(const v1::Hello& hello, SyncPolicy default_policy) {
   if (hello.protocol_version() != proto::kProtocolVersion) {
     return refuse(v1::RESULT_CODE_UNSUPPORTED_VERSION,
                   "Hello.protocol_version " + std::to_string(hello.protocol_version()) +
@@ -53,10 +52,6 @@ std::variant<AcceptedHello, Refusal> check_hello(const v1::Hello& hello, std::st
   if (hello.client_version().size() > kMaxClientVersionBytes) {
     return refuse(v1::RESULT_CODE_INVALID_VALUE, "Hello.client_version is longer than " +
                                                      std::to_string(kMaxClientVersionBytes) + " bytes");
-  }
-  if (!robot_token.empty() && !tokens_equal(hello.credentials(), robot_token)) {
-    return refuse(v1::RESULT_CODE_AUTHENTICATION_FAILED,
-                  "Hello.credentials do not match the server's robot token for robot '" + hello.robot_id() + "'");
   }
   if (!hello.has_camera()) return refuse(v1::RESULT_CODE_INVALID_CAMERA, "Hello.camera is missing");
   Expected<CameraModel> camera = proto::FromProto(hello.camera());

@@ -1,8 +1,9 @@
 #pragma once
-// Validation of a robot's Hello, apart from the building lookup (which needs
-// the map store and runs on the worker pool). The order of the checks is the
-// order a robot integrator fixes them in: protocol, identity, credentials,
-// camera.
+// Validation of a robot's Hello, apart from its credentials and the
+// building lookup (which need the store and run on the worker pool:
+// authenticator.h, session.cpp). The order of the checks is the order a
+// robot integrator fixes them in: protocol, identity, camera; then
+// credentials, then the building's map.
 //
 // Thread safety: pure functions.
 
@@ -35,9 +36,9 @@ struct AcceptedHello {
   v1::SessionMode mode = v1::SESSION_MODE_POSITIONING;
 };
 
-// robot_token empty: any credentials are accepted.
-std::variant<AcceptedHello, Refusal> check_hello(const v1::Hello& hello, std::string_view robot_token,
-                                                 SyncPolicy default_policy);
+// The Hello's form; its credentials are the authenticator's
+// (authenticator.h), checked next on the worker pool.
+std::variant<AcceptedHello, Refusal> check_hello(const v1::Hello& hello, SyncPolicy default_policy);
 
 // Compares secrets in time independent of where they differ.
 bool tokens_equal(std::string_view a, std::string_view b);

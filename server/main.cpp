@@ -18,6 +18,7 @@
 
 #include "server/server.h"
 #include "server/server_config.h"
+#include "server/store_credential_source.h"
 #include "server/store_map_source.h"
 #include "storage/map_store.h"
 
@@ -46,6 +47,8 @@ int main(int argc, char** argv) {
                           ->envname("VLP_ROBOT_TOKEN");
   auto* admin_token = app.add_option("--admin-token", flags.admin_token, "token admin tools present")
                           ->envname("VLP_ADMIN_TOKEN");
+  auto* test_tokens = app.add_flag("--allow-test-tokens", flags.allow_test_tokens,
+                                   "accept short and placeholder tokens (tests only; logged loudly)");
   auto* max_connections = app.add_option("--max-connections", flags.max_connections, "connection cap");
   auto* workers = app.add_option("--worker-threads", flags.worker_threads, "decode/solve threads (0: one per core)");
   auto* io_batch = app.add_option("--io-batch-window-us", flags.io_batch_window_us,
@@ -87,6 +90,7 @@ int main(int argc, char** argv) {
   if (given(metrics_address)) config.metrics_address = flags.metrics_address;
   if (given(robot_token)) config.robot_token = flags.robot_token;
   if (given(admin_token)) config.admin_token = flags.admin_token;
+  if (test_tokens->count() > 0) config.allow_test_tokens = true;
   if (given(max_connections)) config.max_connections = flags.max_connections;
   if (given(workers)) config.worker_threads = flags.worker_threads;
   if (given(io_batch)) config.io_batch_window_us = flags.io_batch_window_us;
@@ -129,7 +133,10 @@ int main(int argc, char** argv) {
   }
   spdlog::info("map store {}", database_file.string());
 
-  vlp::server::Server server(config, std::make_shared<vlp::server::StoreMapSource>(std::move(*store)));
+  // One store for maps and credentials.
+  std::shared_ptr<vlp::storage::MapStore> shared_store = std::move(*store);
+  vlp::server::Server server(config, std::make_shared<vlp::server::StoreMapSource>(shared_store),
+                             std::make_shared<vlp::server::StoreCredentialSource>(shared_store));
   server.stop_on_signals();
   if (vlp::Status s = server.start(); !s.ok()) {
     std::cerr << "vlp-server: " << s.error().message << "\n";

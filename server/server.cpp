@@ -60,9 +60,10 @@ Status bind(tcp::acceptor& acceptor, const std::string& address, std::uint16_t p
 
 }  // namespace
 
-Server::Server(ServerConfig config, std::shared_ptr<MapSource> maps) {
+Server::Server(ServerConfig config, std::shared_ptr<MapSource> maps, std::shared_ptr<CredentialSource> credentials) {
   const std::size_t workers = worker_count(config);
-  context_ = std::make_unique<ServerContext>(std::move(config), std::move(maps), workers);
+  context_ = std::make_unique<ServerContext>(std::move(config), std::move(maps), std::move(credentials), workers);
+  revocations_.emplace(io_, *context_);
 }
 
 Server::~Server() {
@@ -72,6 +73,8 @@ Server::~Server() {
 
 Status Server::start() {
   const ServerConfig& config = context_->config;
+  for (const std::string& warning : token_warnings(config)) spdlog::warn("{}", warning);
+  if (!context_->credentials) spdlog::warn("no credential store: only the configured tokens are accepted");
   if (Status s = bind(acceptor_, config.listen_address, config.port, "robots"); !s.ok()) return s;
   port_ = acceptor_.local_endpoint().port();
   if (config.metrics_enabled) {
@@ -87,6 +90,7 @@ Status Server::start() {
   asio::co_spawn(io_, accept_loop(), log_failure("accept loop"));
   asio::co_spawn(io_, map_poll_loop(), log_failure("map poll"));
   asio::co_spawn(io_, learning_flush_loop(), log_failure("learning flush"));
+  revocations_->start();
   io_thread_ = std::thread([this] {
     run_io_loop(io_, std::chrono::microseconds(context_->config.io_batch_window_us));
   });
@@ -194,6 +198,7 @@ awaitable<void> Server::shutdown_sequence() {
   acceptor_.close(ignored);
   poll_timer_.cancel();
   learning_timer_.cancel();
+  revocations_->stop();
   if (signals_) signals_->cancel(ignored);
   context_->sessions.shut_down_all();
   const auto deadline = std::chrono::steady_clock::now() +

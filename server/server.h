@@ -27,7 +27,9 @@
 #include <boost/asio/steady_timer.hpp>
 
 #include "core/expected.h"
+#include "server/credential_source.h"
 #include "server/map_source.h"
+#include "server/revocation_watch.h"
 #include "server/server_config.h"
 #include "server/server_context.h"
 
@@ -35,8 +37,10 @@ namespace vlp::server {
 
 class Server {
  public:
-  // The config must pass validate().
-  Server(ServerConfig config, std::shared_ptr<MapSource> maps);
+  // The config must pass validate(). `credentials` (usually the same store
+  // as `maps`: store_credential_source.h) may be null: then only the
+  // configured tokens are accepted.
+  Server(ServerConfig config, std::shared_ptr<MapSource> maps, std::shared_ptr<CredentialSource> credentials = nullptr);
   ~Server();
   Server(const Server&) = delete;
   Server& operator=(const Server&) = delete;
@@ -69,6 +73,7 @@ class Server {
   boost::asio::ip::tcp::acceptor metrics_acceptor_{io_};
   boost::asio::steady_timer poll_timer_{io_};
   boost::asio::steady_timer learning_timer_{io_};
+  std::optional<RevocationWatch> revocations_;  // made once context_ is
   std::optional<boost::asio::signal_set> signals_;
   std::thread io_thread_;
   std::atomic<bool> stop_requested_{false};

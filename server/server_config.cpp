@@ -4,10 +4,12 @@
 #include <fstream>
 #include <iterator>
 #include <limits>
+#include <optional>
 #include <set>
 
 #include <nlohmann/json.hpp>
 
+#include "auth/token_strength.h"
 #include "proto/framing.h"
 #include "server/io_loop.h"
 
@@ -45,6 +47,14 @@ Status read_unsigned(const json& object, const char* key, const std::string& pat
   return Status::Ok();
 }
 
+Status read_bool(const json& object, const char* key, const std::string& path, bool& out) {
+  if (!object.contains(key)) return Status::Ok();
+  const json& value = object.at(key);
+  if (!value.is_boolean()) return invalid(path + key, "must be true or false, got " + value.dump());
+  out = value.get<bool>();
+  return Status::Ok();
+}
+
 Status read_string(const json& object, const char* key, const std::string& path, std::string& out) {
   if (!object.contains(key)) return Status::Ok();
   const json& value = object.at(key);
@@ -78,10 +88,22 @@ Status validate(const ServerConfig& config) {
     return invalid("data_dir", "and database_path are both empty");
   }
   if (config.admin_token.empty()) {
-    return invalid("admin_token", "is empty; set one so that maps cannot be replaced by anyone");
+    return invalid("admin_token", "is empty; set the bootstrap admin token (openssl rand -base64 32), with which "
+                                  "credentials are made");
   }
   if (config.admin_token.size() > kMaxTokenBytes || config.robot_token.size() > kMaxTokenBytes) {
     return invalid("robot_token/admin_token", "is longer than " + std::to_string(kMaxTokenBytes) + " bytes");
+  }
+  if (!config.allow_test_tokens) {
+    if (std::optional<std::string> weak = auth::token_weakness(config.admin_token)) {
+      return invalid("admin_token", *weak + " (only a test may use such a token: allow_test_tokens, --allow-test-tokens)");
+    }
+    if (!config.robot_token.empty()) {
+      if (std::optional<std::string> weak = auth::token_weakness(config.robot_token)) {
+        return invalid("robot_token", *weak + " (only a test may use such a token: allow_test_tokens, "
+                                              "--allow-test-tokens; better, leave it out and make robot credentials)");
+      }
+    }
   }
   const SessionLimits& l = config.limits;
   if (Status s = check_range("limits.max_message_bytes", l.max_message_bytes, 1024, proto::kAbsoluteMaxBodyBytes); !s) return s;
@@ -102,6 +124,27 @@ Status validate(const ServerConfig& config) {
   return Status::Ok();
 }
 
+std::vector<std::string> token_warnings(const ServerConfig& config) {
+  std::vector<std::string> warnings;
+  if (config.allow_test_tokens) {
+    std::string weak;
+    if (auto w = auth::token_weakness(config.admin_token)) weak += " admin_token " + *w + ";";
+    if (!config.robot_token.empty()) {
+      if (auto w = auth::token_weakness(config.robot_token)) weak += " robot_token " + *w + ";";
+    }
+    warnings.push_back("TEST TOKENS ALLOWED (allow_test_tokens): short and placeholder tokens are accepted;" +
+                       (weak.empty() ? std::string(" none is in use now;") : weak) +
+                       " never run a server on a real network like this");
+  }
+  if (!config.robot_token.empty()) {
+    warnings.push_back(
+        "legacy shared robot token configured (robot_token): anyone holding it may open positioning and survey "
+        "sessions in ANY building; make per-building credentials (vlp-admin credentials make --role robot "
+        "--building B --name N) and remove robot_token");
+  }
+  return warnings;
+}
+
 Expected<ServerConfig> parse_server_config_json(std::string_view json_text, ServerConfig base) {
   const json root = json::parse(json_text, nullptr, /*allow_exceptions=*/false);
   if (root.is_discarded()) return make_error(ErrorCode::kParseError, "config is not valid JSON");
@@ -110,7 +153,7 @@ Expected<ServerConfig> parse_server_config_json(std::string_view json_text, Serv
   VLP_RETURN_IF_ERROR(reject_unknown_keys(
       root,
       {"listen_address", "port", "data_dir", "database_path", "metrics_address", "metrics_port",
-       "robot_token", "admin_token", "limits", "max_connections", "worker_threads", "io_batch_window_us", "default_sync_policy",
+       "robot_token", "admin_token", "allow_test_tokens", "limits", "max_connections", "worker_threads", "io_batch_window_us", "default_sync_policy",
        "hint_radius_mm", "hint_max_age_ms", "map_poll_interval_ms", "shutdown_grace_ms", "body_timeout_ms", "log_level"},
       ""));
   ServerConfig c = std::move(base);
@@ -125,6 +168,7 @@ Expected<ServerConfig> parse_server_config_json(std::string_view json_text, Serv
   }
   VLP_RETURN_IF_ERROR(read_string(root, "robot_token", "", c.robot_token));
   VLP_RETURN_IF_ERROR(read_string(root, "admin_token", "", c.admin_token));
+  VLP_RETURN_IF_ERROR(read_bool(root, "allow_test_tokens", "", c.allow_test_tokens));
   VLP_RETURN_IF_ERROR(read_unsigned(root, "max_connections", "", c.max_connections));
   VLP_RETURN_IF_ERROR(read_unsigned(root, "worker_threads", "", c.worker_threads));
   VLP_RETURN_IF_ERROR(read_unsigned(root, "io_batch_window_us", "", c.io_batch_window_us));

@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "core/expected.h"
 #include "core/robot_localizer.h"
@@ -44,11 +45,17 @@ struct ServerConfig {
   std::uint16_t metrics_port = 0;  // 0 = no metrics endpoint
   std::string metrics_address = "127.0.0.1";
   bool metrics_enabled = false;
-  // Robots present robot_token in Hello, admin tools admin_token. An empty
-  // robot token accepts any robot (a lab setting); the admin token may not
-  // be empty, or anyone on the network could replace maps.
+  // Robots and operators present credentials kept in the store (made with
+  // `vlp-admin credentials make`; server/credential_authenticator.h). The
+  // bootstrap admin_token may only make, list and revoke them; it may not
+  // be empty. robot_token is the legacy shared robot token: if set, any
+  // robot that presents it may open any session in any building (warned at
+  // start); empty (the default) turns it off. Both must be at least
+  // auth::kMinConfiguredTokenChars long and no placeholder
+  // (auth/token_strength.h) unless allow_test_tokens says this is a test.
   std::string robot_token;
   std::string admin_token;
+  bool allow_test_tokens = false;
   SessionLimits limits;
   std::uint32_t max_connections = 2000;
   // 0 = one per core.
@@ -77,8 +84,14 @@ struct ServerConfig {
   std::string effective_database_path() const;
 };
 
-// Every field within its ceiling; names the field and the value.
+// Every field within its ceiling; names the field and the value. Tokens
+// that are empty (admin_token), short or placeholders are refused unless
+// allow_test_tokens.
 Status validate(const ServerConfig& config);
+
+// What the server says loudly at start about its tokens: test tokens
+// allowed, the legacy shared robot token in use. Empty if nothing.
+std::vector<std::string> token_warnings(const ServerConfig& config);
 
 // Parses JSON text into `base` (fields not in the text keep base's values).
 // Unknown keys are errors: a misspelt limit must not silently fall back.

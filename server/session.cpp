@@ -400,13 +400,28 @@ void Session::refuse_hello(const Refusal& refusal) {
 }
 
 awaitable<void> Session::handle_hello(const v1::Hello& hello) {
-  std::variant<AcceptedHello, Refusal> checked =
-      check_hello(hello, context_.config.robot_token, context_.config.default_sync_policy);
+  std::variant<AcceptedHello, Refusal> checked = check_hello(hello, context_.config.default_sync_policy);
   if (auto* refusal = std::get_if<Refusal>(&checked)) {
     refuse_hello(*refusal);
     co_return;
   }
   AcceptedHello accepted = std::move(std::get<AcceptedHello>(checked));
+  // Credentials before the building is looked at; the store is disk I/O.
+  const auto admit = [this, &hello, &accepted] {
+    return context_.authenticator->admit_robot(hello.credentials(), accepted.building, accepted.mode);
+  };
+  Authentication admitted = co_await run_on(context_.workers, admit);
+  if (closed_ || closing_) co_return;
+  if (auto* refusal = std::get_if<Refusal>(&admitted)) {
+    refuse_hello(*refusal);
+    co_return;
+  }
+  const Principal& principal = std::get<Principal>(admitted);
+  if (!principal.key_id.empty() && !context_.sessions.attach_credential(id_, principal.key_id)) {
+    refuse_hello(Refusal{v1::RESULT_CODE_AUTHENTICATION_FAILED,
+                         "credential '" + principal.name + "' has been revoked", 0, true});
+    co_return;
+  }
   // The registry may ask the store (disk I/O): on the pool, not here.
   const std::string building = accepted.building;
   const bool survey = accepted.mode == v1::SESSION_MODE_SURVEY;
@@ -443,6 +458,7 @@ awaitable<void> Session::handle_hello(const v1::Hello& hello) {
     building_ = accepted.building;
     sync_policy_ = proto::ToProto(accepted.sync_policy);
     mode_ = accepted.mode;
+    if (principal.kind == Principal::Kind::kCredential) credential_name_ = principal.name;
   }
   checks_.emplace(accepted.camera, context_.config.limits);
   phase_ = Phase::kRobot;
@@ -690,6 +706,14 @@ awaitable<void> Session::graceful_close() {
   close_after(encode_error(v1::RESULT_CODE_SHUTTING_DOWN, "server is shutting down", 0, true));
 }
 
+void Session::end_for_revoked_credential(std::string message) {
+  asio::post(strand_, [self = shared_from_this(), message = std::move(message)] {
+    if (self->closed_ || self->closing_) return;
+    spdlog::info("{} {}", self->tag(), message);
+    self->send_refusal(Refusal{v1::RESULT_CODE_AUTHENTICATION_FAILED, message, 0, true});
+  });
+}
+
 // ---- admin listing -----------------------------------------------------------------
 
 bool Session::describe(v1::SessionInfo& out) const {
@@ -716,6 +740,7 @@ bool Session::describe(v1::SessionInfo& out) const {
   }
   out.set_sync_policy(sync_policy_);
   out.set_mode(mode_);
+  out.set_credential(credential_name_);
   return true;
 }
 

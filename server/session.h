@@ -17,7 +17,8 @@
 // outgoing queue (kMaxOutgoingMessages / kMaxOutgoingBytes) and is closed.
 //
 // Thread safety: the coroutines and all state run on the strand; deliver(),
-// describe() and shut_down() are safe from any thread.
+// describe(), shut_down() and end_for_revoked_credential() are safe from any
+// thread.
 
 #include <atomic>
 #include <chrono>
@@ -87,6 +88,7 @@ class Session : public SessionHandle, public ReplySink, public std::enable_share
 
   bool describe(v1::SessionInfo& out) const override;
   void shut_down() override;
+  void end_for_revoked_credential(std::string message) override;
   void deliver(std::vector<std::uint8_t> encoded_frame) override;
 
  private:
@@ -178,6 +180,7 @@ class Session : public SessionHandle, public ReplySink, public std::enable_share
   std::string building_;
   v1::SyncPolicy sync_policy_ = v1::SYNC_POLICY_UNSPECIFIED;
   v1::SessionMode mode_ = v1::SESSION_MODE_UNSPECIFIED;
+  std::string credential_name_;  // empty: the legacy shared robot token
   std::atomic<std::uint64_t> frames_received_{0};
 };
 

@@ -12,7 +12,8 @@ namespace vlp::server {
 
 class StoreMapSource final : public MapSource {
  public:
-  explicit StoreMapSource(std::unique_ptr<storage::MapStore> store) : store_(std::move(store)) {}
+  // The store may be shared (StoreCredentialSource keeps credentials in it).
+  explicit StoreMapSource(std::shared_ptr<storage::MapStore> store) : store_(std::move(store)) {}
 
   Expected<std::vector<MapVersionInfo>> list() override;
   Expected<VersionedMap> get(const std::string& building) override;
@@ -24,7 +25,7 @@ class StoreMapSource final : public MapSource {
   Status save_learnings(std::span<const LearningRecord> records) override;
 
  private:
-  std::unique_ptr<storage::MapStore> store_;
+  std::shared_ptr<storage::MapStore> store_;
 };
 
 }  // namespace vlp::server

@@ -31,8 +31,10 @@ int call_server(CommandContext& ctx, const v1::AdminRequest& request, v1::AdminR
     ctx.err << "vlp-admin: the server refused: " << proto::to_string(result.reply.result());
     if (!result.reply.message().empty()) ctx.err << ": " << result.reply.message();
     ctx.err << "\n";
-    if (result.reply.result() == v1::RESULT_CODE_PERMISSION_DENIED && ctx.global.token.empty()) {
-      ctx.err << "vlp-admin: no admin token given; pass --token or set VLP_ADMIN_TOKEN\n";
+    const bool auth = result.reply.result() == v1::RESULT_CODE_PERMISSION_DENIED ||
+                      result.reply.result() == v1::RESULT_CODE_AUTHENTICATION_FAILED;
+    if (auth && ctx.global.token.empty()) {
+      ctx.err << "vlp-admin: no credential given; pass --token or set VLP_ADMIN_TOKEN\n";
     }
     return kExitRefused;
   }

@@ -26,7 +26,7 @@ inline constexpr double kMaxTimeoutS = 3600.0;
 
 struct GlobalOptions {
   std::string server{kDefaultServer};  // --server or VLP_SERVER
-  std::string token;                   // --token or VLP_ADMIN_TOKEN
+  std::string token;                   // --token or VLP_ADMIN_TOKEN: a credential or the bootstrap token
   double timeout_s = kDefaultTimeoutS;  // --timeout-s
 };
 
@@ -53,5 +53,6 @@ void register_session_commands(CLI::App& app, CommandContext& ctx);  // sessions
 void register_plan_command(CLI::App& app, CommandContext& ctx);      // plan-frequencies
 void register_calibrate_command(CLI::App& app, CommandContext& ctx); // calibrate (calibrate_command.cpp)
 void register_survey_commands(CLI::App& app, CommandContext& ctx);   // survey status/finish
+void register_credential_commands(CLI::App& app, CommandContext& ctx);  // credentials make/list/revoke
 
 }  // namespace vlp::admin

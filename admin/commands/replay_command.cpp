@@ -509,7 +509,7 @@ void register_replay_command(CLI::App& app, CommandContext& ctx) {
   replay->add_flag("--fast", flags->fast, "as fast as the server answers")->excludes(rate);
   replay->add_option("-o,--out", flags->out_dir, "folder for positions.csv (default: the recording)");
   replay->add_option("--robot-id", flags->robot_id, "robot id in the handshake")->capture_default_str();
-  replay->add_option("--credentials", flags->credentials, "the server's robot token")->envname("VLP_ROBOT_TOKEN");
+  replay->add_option("--credentials", flags->credentials, "a robot (or, with --survey, surveyor) credential of the recording's building")->envname("VLP_ROBOT_TOKEN");
   replay->add_option("--sample-hold-ms", flags->sample_hold_ms,
                      "how long the SDK holds samples to batch them with the next frame")
       ->check(CLI::Range(0, kMaxSampleHoldMs))

@@ -37,18 +37,63 @@ class TempDir {
   std::filesystem::path path_;
 };
 
-std::vector<char*> c_args(std::vector<std::string>& args) {
+inline std::vector<char*> c_args(std::vector<std::string>& args) {
   std::vector<char*> out;
   for (std::string& a : args) out.push_back(a.data());
   out.push_back(nullptr);
   return out;
 }
 
+struct AdminRun {
+  int code = -1;
+  std::string out;
+  std::string err;
+};
+
+inline std::string slurp(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// Runs vlp-admin with `args`, no VLP_* variables inherited unless given.
+inline AdminRun admin(const std::filesystem::path& scratch, std::vector<std::string> args,
+               const std::vector<std::string>& env = {}) {
+  const std::filesystem::path out = scratch / "admin.out";
+  const std::filesystem::path err = scratch / "admin.err";
+  args.insert(args.begin(), VLP_ADMIN_BINARY);
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    const int o = ::open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    const int e = ::open(err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    ::dup2(o, STDOUT_FILENO);
+    ::dup2(e, STDERR_FILENO);
+    std::vector<std::string> environment = env;
+    environment.push_back("PATH=/usr/bin:/bin");
+    ::execve(VLP_ADMIN_BINARY, c_args(args).data(), c_args(environment).data());
+    ::_exit(127);
+  }
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  AdminRun r;
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  r.out = slurp(out);
+  r.err = slurp(err);
+  return r;
+}
+
 // vlp-server on 127.0.0.1, port 0; the port comes from its "listening on"
 // line. Stopped with SIGTERM (a graceful shutdown) when the test ends.
+// Started with `bootstrap_token` as its bootstrap admin token, with which
+// it then makes a server-admin credential, as an operator's first step
+// (docs/admin-cli.md, "credentials"): admin_credential() is what the tests
+// administer the server with.
 class ServerProcess {
  public:
-  ServerProcess(const std::filesystem::path& data_dir, const std::string& admin_token) {
+  ServerProcess(const std::filesystem::path& data_dir, const std::string& bootstrap_token,
+                std::vector<std::string> extra_args = {})
+      : data_dir_(data_dir), bootstrap_token_(bootstrap_token) {
     int out[2];
     if (::pipe(out) != 0) return;
     pid_ = ::fork();
@@ -62,14 +107,30 @@ class ServerProcess {
       if (log_fd >= 0) ::dup2(log_fd, STDERR_FILENO);
       std::vector<std::string> args = {VLP_SERVER_BINARY, "--listen",      "127.0.0.1",  "--port",
                                        "0",               "--data-dir",    data_dir.string(), "--admin-token",
-                                       admin_token,       "--map-poll-ms", "100"};
+                                       bootstrap_token,   "--map-poll-ms", "100"};
+      args.insert(args.end(), extra_args.begin(), extra_args.end());
       ::execv(VLP_SERVER_BINARY, c_args(args).data());
       ::_exit(127);
     }
     ::close(out[1]);
     out_fd_ = out[0];
     port_ = wait_for_port(std::chrono::seconds(30));
+    if (port_ > 0) admin_credential_ = make_credential("server-admin", "", "test-admin");
   }
+
+  // A credential made with the bootstrap token: its token, or "" (then
+  // last_make() says why).
+  std::string make_credential(const std::string& role, const std::string& building, const std::string& name) {
+    std::vector<std::string> args = {"--server", address(), "--token", bootstrap_token_, "credentials", "make",
+                                     "--role", role, "--name", name};
+    if (!building.empty()) args.insert(args.end(), {"--building", building});
+    last_make_ = admin(data_dir_, args);
+    if (last_make_.code != 0 || last_make_.out.size() < 2) return "";
+    return last_make_.out.substr(0, last_make_.out.find('\n'));
+  }
+  const AdminRun& last_make() const { return last_make_; }
+  const std::string& admin_credential() const { return admin_credential_; }
+  const std::string& bootstrap_token() const { return bootstrap_token_; }
 
   ~ServerProcess() { stop(); }
 
@@ -117,48 +178,13 @@ class ServerProcess {
     return 0;
   }
 
+  std::filesystem::path data_dir_;
+  std::string bootstrap_token_;
+  std::string admin_credential_;
+  AdminRun last_make_;
   pid_t pid_ = -1;
   int out_fd_ = -1;
   int port_ = 0;
 };
-
-struct AdminRun {
-  int code = -1;
-  std::string out;
-  std::string err;
-};
-
-std::string slurp(const std::filesystem::path& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-// Runs vlp-admin with `args`, no VLP_* variables inherited unless given.
-AdminRun admin(const std::filesystem::path& scratch, std::vector<std::string> args,
-               const std::vector<std::string>& env = {}) {
-  const std::filesystem::path out = scratch / "admin.out";
-  const std::filesystem::path err = scratch / "admin.err";
-  args.insert(args.begin(), VLP_ADMIN_BINARY);
-  const pid_t pid = ::fork();
-  if (pid == 0) {
-    const int o = ::open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    const int e = ::open(err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    ::dup2(o, STDOUT_FILENO);
-    ::dup2(e, STDERR_FILENO);
-    std::vector<std::string> environment = env;
-    environment.push_back("PATH=/usr/bin:/bin");
-    ::execve(VLP_ADMIN_BINARY, c_args(args).data(), c_args(environment).data());
-    ::_exit(127);
-  }
-  int status = 0;
-  ::waitpid(pid, &status, 0);
-  AdminRun r;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  r.out = slurp(out);
-  r.err = slurp(err);
-  return r;
-}
 
 }  // namespace vlp::admin::testing

@@ -33,20 +33,23 @@ using vlp::admin::testing::admin;
 using vlp::admin::testing::slurp;
 
 const std::string kData = VLP_TEST_DATA_DIR;
-const std::string kToken = "e2e-admin-token";
+const std::string kBootstrapToken = "e2e-bootstrap-admin-token";
 
 
 class AdminEndToEnd : public ::testing::Test {
  protected:
-  void SetUp() override { ASSERT_GT(server_.port(), 0) << "vlp-server did not report its port; see its log in " << dir_.path(); }
+  void SetUp() override {
+    ASSERT_GT(server_.port(), 0) << "vlp-server did not report its port; see its log in " << dir_.path();
+    ASSERT_FALSE(server_.admin_credential().empty()) << server_.last_make().err;
+  }
 
   AdminRun run(std::vector<std::string> args) {
-    args.insert(args.begin(), {"--server", server_.address(), "--token", kToken, "--timeout-s", "10"});
+    args.insert(args.begin(), {"--server", server_.address(), "--token", server_.admin_credential(), "--timeout-s", "10"});
     return admin(dir_.path(), std::move(args));
   }
 
   TempDir dir_{"vlp-admin-e2e-"};
-  ServerProcess server_{dir_.path(), kToken};
+  ServerProcess server_{dir_.path(), kBootstrapToken};
 };
 
 TEST_F(AdminEndToEnd, UploadListDownloadDelete) {
@@ -88,14 +91,14 @@ TEST_F(AdminEndToEnd, UploadListDownloadDelete) {
 
 TEST_F(AdminEndToEnd, ServerAndTokenFromTheEnvironment) {
   AdminRun r = admin(dir_.path(), {"map", "upload", kData + "/lab-a.json"},
-                     {"VLP_SERVER=" + server_.address(), "VLP_ADMIN_TOKEN=" + kToken});
+                     {"VLP_SERVER=" + server_.address(), "VLP_ADMIN_TOKEN=" + server_.admin_credential()});
   EXPECT_EQ(r.code, 0) << r.err;
 }
 
 TEST_F(AdminEndToEnd, WrongTokenIsRefused) {
   AdminRun r = admin(dir_.path(), {"--server", server_.address(), "--token", "guess", "map", "list"});
   EXPECT_EQ(r.code, 4);
-  EXPECT_THAT(r.err, HasSubstr("RESULT_CODE_PERMISSION_DENIED"));
+  EXPECT_THAT(r.err, HasSubstr("RESULT_CODE_AUTHENTICATION_FAILED"));
   r = admin(dir_.path(), {"--server", server_.address(), "map", "list"});
   EXPECT_EQ(r.code, 4);
   EXPECT_THAT(r.err, HasSubstr("VLP_ADMIN_TOKEN"));
@@ -123,7 +126,7 @@ TEST_F(AdminEndToEnd, SessionsAndStats) {
 TEST_F(AdminEndToEnd, AStoppedServerIsExitThree) {
   const std::string address = server_.address();
   server_.stop();
-  AdminRun r = admin(dir_.path(), {"--server", address, "--token", kToken, "--timeout-s", "2", "map", "list"});
+  AdminRun r = admin(dir_.path(), {"--server", address, "--token", server_.admin_credential(), "--timeout-s", "2", "map", "list"});
   EXPECT_EQ(r.code, 3);
   EXPECT_THAT(r.err, HasSubstr("connection failed"));
 }

@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <chrono>
 #include <filesystem>
+#include <map>
 #include <fstream>
 #include <random>
 #include <regex>
@@ -44,7 +45,7 @@ using vlp::admin::testing::TempDir;
 using vlp::admin::testing::admin;
 using vlp::admin::testing::slurp;
 
-const std::string kToken = "replay-e2e-admin-token";
+const std::string kToken = "replay-e2e-bootstrap-admin-token";
 
 
 // A simulated recording of `scenario` with `size` frames (stops for grid).
@@ -64,10 +65,23 @@ void simulate(const std::string& scenario, int size, bool crops, const std::file
 
 class ReplayCommandTest : public ::testing::Test {
  protected:
-  void SetUp() override { ASSERT_GT(server_.port(), 0) << "vlp-server did not start; see " << dir_.path(); }
+  void SetUp() override {
+    ASSERT_GT(server_.port(), 0) << "vlp-server did not start; see " << dir_.path();
+    ASSERT_FALSE(server_.admin_credential().empty()) << server_.last_make().err;
+  }
 
+  // A replay presents a robot credential of the recording's building (made
+  // once per building); other commands the server-admin one.
   AdminRun run(std::vector<std::string> args) {
-    args.insert(args.begin(), {"--server", server_.address(), "--token", kToken, "--timeout-s", "30"});
+    if (args.size() > 1 && args[0] == "replay") {
+      auto recording = vlp::read_recording(args[1]);
+      if (recording.ok()) {
+        std::string& token = robot_credentials_[recording->meta.building];
+        if (token.empty()) token = server_.make_credential("robot", recording->meta.building, "robots-" + recording->meta.building);
+        args.insert(args.end(), {"--credentials", token});
+      }
+    }
+    args.insert(args.begin(), {"--server", server_.address(), "--token", server_.admin_credential(), "--timeout-s", "30"});
     return admin(dir_.path(), std::move(args));
   }
 
@@ -119,6 +133,7 @@ class ReplayCommandTest : public ::testing::Test {
 
   TempDir dir_{"vlp-admin-replay-"};
   ServerProcess server_{dir_.path(), kToken};
+  std::map<std::string, std::string> robot_credentials_;
 };
 
 TEST_F(ReplayCommandTest, CropsOfAMovingRobotGivePositionsCloseToTruth) {

@@ -27,3 +27,10 @@ if(TARGET vlp-server)
     VLP_SERVER_BINARY="$<TARGET_FILE:vlp-server>" VLP_ADMIN_BINARY="$<TARGET_FILE:vlp-admin>")
   add_dependencies(survey_stream_test vlp-server vlp-admin)
 endif()
+
+# Credentials over loopback: building scopes, roles, the bootstrap token,
+# revocation ending live sessions (docs/server.md, "Credentials").
+vlp_add_test(credentials_system_test SOURCES credentials_system_test.cpp
+  LIBS vlp_server vlp_proto vlp_storage vlp_sim vlp_recording)
+set_property(SOURCE credentials_system_test.cpp APPEND PROPERTY
+  COMPILE_OPTIONS -Wno-null-dereference -Wno-mismatched-new-delete)

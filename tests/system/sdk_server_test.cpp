@@ -23,9 +23,11 @@
 #include "evaluation/truth_track.h"
 #include "recording/recording_reader.h"
 #include "server/server.h"
+#include "server/store_credential_source.h"
 #include "server/store_map_source.h"
 #include "storage/map_store.h"
 #include "tests/system/simulated_run.h"
+#include "tests/system/test_credentials.h"
 
 namespace vlp {
 namespace {
@@ -52,30 +54,37 @@ class SdkServerTest : public ::testing::Test {
     auto recording = testing::simulated_moving_run(*root_ / "recording", kFrames);
     ASSERT_TRUE(recording.ok()) << recording.error().message;
     recording_ = new Recording(std::move(*recording));
+    robot_credential_ = new testing::TestCredential(
+        testing::make_test_credential("robots", auth::Role::kRobot, recording_->meta.building));
   }
   static void TearDownTestSuite() {
     std::filesystem::remove_all(*root_);
     delete recording_;
     delete root_;
+    delete robot_credential_;
   }
 
   // A server on 127.0.0.1:port (0: any) over a fresh database holding the
   // recording's map.
   static std::unique_ptr<server::Server> start_server(const std::filesystem::path& dir, std::uint16_t port) {
     std::filesystem::create_directories(dir);
-    auto store = storage::MapStore::open(dir / "maps.db");
-    EXPECT_TRUE(store.ok()) << store.error().message;
-    if (!store.ok()) return nullptr;
-    auto put = (*store)->put_map(*recording_->map);
+    auto opened = storage::MapStore::open(dir / "maps.db");
+    EXPECT_TRUE(opened.ok()) << opened.error().message;
+    if (!opened.ok()) return nullptr;
+    std::shared_ptr<storage::MapStore> store = std::move(*opened);
+    // The same credential in every store: a robot keeps its credential across a restart.
+    testing::store_credential(*store, *robot_credential_);
+    auto put = store->put_map(*recording_->map);
     EXPECT_TRUE(put.ok()) << put.error().message;
     server::ServerConfig config;
     config.listen_address = "127.0.0.1";
     config.port = port;
     config.data_dir = dir.string();
-    config.admin_token = "system-test-admin";
+    config.admin_token = "system-test-bootstrap-admin";
     config.worker_threads = 2;
     config.log_level = "warn";
-    auto s = std::make_unique<server::Server>(config, std::make_shared<server::StoreMapSource>(std::move(*store)));
+    auto s = std::make_unique<server::Server>(config, std::make_shared<server::StoreMapSource>(store),
+                                              std::make_shared<server::StoreCredentialSource>(store));
     const Status started = s->start();
     EXPECT_TRUE(started.ok()) << started.error().message;
     return started.ok() ? std::move(s) : nullptr;
@@ -85,6 +94,7 @@ class SdkServerTest : public ::testing::Test {
     sdk::ClientConfig config;
     config.endpoints = {"127.0.0.1:" + std::to_string(port)};
     config.robot_id = "system-test-robot";
+    config.credentials = robot_credential_->token;
     config.building = recording_->meta.building;
     const CameraModel& c = recording_->meta.camera;
     config.camera = {c.width_px, c.height_px, c.fx_px, c.fy_px, c.cx_px, c.cy_px, c.distortion, c.line_time_s,
@@ -102,6 +112,7 @@ class SdkServerTest : public ::testing::Test {
 
   static inline std::filesystem::path* root_ = nullptr;
   static inline Recording* recording_ = nullptr;
+  static inline testing::TestCredential* robot_credential_ = nullptr;
 };
 
 TEST_F(SdkServerTest, PositionsOfASimulatedRunAreWithinBoundsOfTruth) {

@@ -37,9 +37,11 @@
 #include "proto/result_codes.h"
 #include "recording/recording_reader.h"
 #include "server/server.h"
+#include "server/store_credential_source.h"
 #include "server/store_map_source.h"
 #include "storage/map_store.h"
 #include "tests/system/simulated_run.h"
+#include "tests/system/test_credentials.h"
 
 namespace vlp {
 namespace {
@@ -49,7 +51,7 @@ namespace asio = boost::asio;
 using proto::MessageType;
 
 constexpr int kFrames = 30;  // 1 s of the moving scenario at 30 Hz
-constexpr const char* kAdminToken = "system-test-admin";
+constexpr const char* kAdminToken = "system-test-bootstrap-admin";  // makes credentials only
 constexpr auto kReadTimeout = 10s;
 
 std::filesystem::path temp_dir(const std::string& name) { return testing::temp_dir("vlp-server-system-", name); }
@@ -185,6 +187,12 @@ class ServerSystemTest : public ::testing::Test {
     ASSERT_TRUE(recording.ok()) << recording.error().message;
     ASSERT_TRUE(recording->map);
     recording_ = new Recording(std::move(*recording));
+    robot_credential_ = new testing::TestCredential(
+        testing::make_test_credential("robots", auth::Role::kRobot, recording_->meta.building));
+    nowhere_credential_ = new testing::TestCredential(
+        testing::make_test_credential("robots-nowhere", auth::Role::kRobot, "no-such-building"));
+    admin_credential_ = new testing::TestCredential(
+        testing::make_test_credential("operator", auth::Role::kServerAdmin, ""));
     server_ = start_server(*root_ / "server", 2000).release();
   }
   static void TearDownTestSuite() {
@@ -196,16 +204,29 @@ class ServerSystemTest : public ::testing::Test {
     std::filesystem::remove_all(*root_);
     delete recording_;
     delete root_;
+    delete robot_credential_;
+    delete nowhere_credential_;
+    delete admin_credential_;
+  }
+
+  // The store of a test's server: the map, and the suite's credentials.
+  static std::shared_ptr<storage::MapStore> open_store(const std::filesystem::path& dir) {
+    std::filesystem::create_directories(dir);
+    auto store = storage::MapStore::open(dir / "maps.db");
+    EXPECT_TRUE(store.ok()) << store.error().message;
+    if (!store.ok()) return nullptr;
+    for (const testing::TestCredential* c : {robot_credential_, nowhere_credential_, admin_credential_}) {
+      testing::store_credential(**store, *c);
+    }
+    return std::move(*store);
   }
 
   // A server on 127.0.0.1, any port, over a fresh database holding the map.
   static std::unique_ptr<server::Server> start_server(const std::filesystem::path& dir, std::uint32_t idle_ms,
                                                       std::uint32_t hint_radius_mm = 3000) {
-    std::filesystem::create_directories(dir);
-    auto store = storage::MapStore::open(dir / "maps.db");
-    EXPECT_TRUE(store.ok()) << store.error().message;
-    if (!store.ok()) return nullptr;
-    auto put = (*store)->put_map(*recording_->map);
+    std::shared_ptr<storage::MapStore> store = open_store(dir);
+    if (!store) return nullptr;
+    auto put = store->put_map(*recording_->map);
     EXPECT_TRUE(put.ok()) << put.error().message;
     server::ServerConfig config;
     config.listen_address = "127.0.0.1";
@@ -217,7 +238,8 @@ class ServerSystemTest : public ::testing::Test {
     config.limits.idle_timeout_ms = idle_ms;
     config.body_timeout_ms = 2000;
     config.hint_radius_mm = hint_radius_mm;
-    auto s = std::make_unique<server::Server>(config, std::make_shared<server::StoreMapSource>(std::move(*store)));
+    auto s = std::make_unique<server::Server>(config, std::make_shared<server::StoreMapSource>(store),
+                                              std::make_shared<server::StoreCredentialSource>(store));
     const Status started = s->start();
     EXPECT_TRUE(started.ok()) << started.error().message;
     return started.ok() ? std::move(s) : nullptr;
@@ -231,6 +253,7 @@ class ServerSystemTest : public ::testing::Test {
     *h.mutable_camera() = proto::ToProto(recording_->meta.camera);
     *h.mutable_mount() = proto::ToProto(recording_->meta.mount);
     h.set_sync_policy(v1::SYNC_POLICY_INTERPOLATE);
+    h.set_credentials(building == "no-such-building" ? nowhere_credential_->token : robot_credential_->token);
     return h;
   }
 
@@ -365,6 +388,9 @@ class ServerSystemTest : public ::testing::Test {
   static inline std::filesystem::path* root_ = nullptr;
   static inline Recording* recording_ = nullptr;
   static inline server::Server* server_ = nullptr;
+  static inline testing::TestCredential* robot_credential_ = nullptr;
+  static inline testing::TestCredential* nowhere_credential_ = nullptr;
+  static inline testing::TestCredential* admin_credential_ = nullptr;
   std::unique_ptr<RawClient> good_;
   Streamer good_stream_;
 };
@@ -688,7 +714,7 @@ TEST_F(ServerSystemTest, MapUploadWhileStreamingSwitchesTheSessionToTheNewVersio
       ASSERT_TRUE(admin.connected());
       v1::AdminRequest request;
       request.set_request_id(77);
-      request.set_credentials(kAdminToken);
+      request.set_credentials(admin_credential_->token);
       *request.mutable_map_put()->mutable_map() = proto::ToProto(*recording_->map);
       ASSERT_TRUE(admin.send(MessageType::kAdminRequest, request));
       const auto r = admin.read();
@@ -769,7 +795,7 @@ int fixes_naming_the_twinned_led_after_upload(server::Server& server, const Reco
     RawClient admin(server.port());
     v1::AdminRequest request;
     request.set_request_id(1);
-    request.set_credentials(kAdminToken);
+    request.set_credentials(admin_credential_->token);
     *request.mutable_map_put()->mutable_map() = proto::ToProto(map);
     EXPECT_TRUE(admin.send(MessageType::kAdminRequest, request));
     const auto reply = admin.read();
@@ -878,6 +904,9 @@ TEST(ServerIdleTest, SilentClientIsClosedAfterTheIdleTimeout) {
   map.leds.push_back(led);
   auto put = (*store)->put_map(map);
   ASSERT_TRUE(put.ok()) << put.error().message;
+  const testing::TestCredential reader = testing::make_test_credential("reader", auth::Role::kReadOnly, "");
+  testing::store_credential(**store, reader);
+  std::shared_ptr<storage::MapStore> shared = std::move(*store);
   server::ServerConfig config;
   config.listen_address = "127.0.0.1";
   config.port = 0;
@@ -886,7 +915,8 @@ TEST(ServerIdleTest, SilentClientIsClosedAfterTheIdleTimeout) {
   config.worker_threads = 1;
   config.log_level = "warn";
   config.limits.idle_timeout_ms = 300;
-  server::Server server(config, std::make_shared<server::StoreMapSource>(std::move(*store)));
+  server::Server server(config, std::make_shared<server::StoreMapSource>(shared),
+                        std::make_shared<server::StoreCredentialSource>(shared));
   ASSERT_TRUE(server.start().ok());
 
   // A client that keeps pinging stays connected all along.
@@ -898,7 +928,7 @@ TEST(ServerIdleTest, SilentClientIsClosedAfterTheIdleTimeout) {
   for (int i = 0; i < 8; ++i) {
     v1::AdminRequest request;  // an admin session: no camera needed
     request.set_request_id(static_cast<std::uint64_t>(i + 1));
-    request.set_credentials(kAdminToken);
+    request.set_credentials(reader.token);
     request.mutable_map_list();
     ASSERT_TRUE(lively.send(MessageType::kAdminRequest, request));
     const auto r = lively.read();

@@ -15,6 +15,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <optional>
 #include <sstream>
@@ -46,7 +47,7 @@ using admin::testing::ServerProcess;
 using admin::testing::TempDir;
 using proto::MessageType;
 
-constexpr const char* kToken = "survey-test-admin";
+constexpr const char* kToken = "survey-test-bootstrap-admin";
 constexpr int kReadTimeoutMs = 10'000;
 
 // The value column of a `vlp-admin` METRIC/VALUE table row.
@@ -152,8 +153,17 @@ class SurveyStreamTest : public ::testing::Test {
   }
 
   AdminRun run(const ServerProcess& server, std::vector<std::string> args) {
-    args.insert(args.begin(), {"--server", server.address(), "--token", kToken, "--timeout-s", "120"});
+    args.insert(args.begin(), {"--server", server.address(), "--token", server.admin_credential(), "--timeout-s", "120"});
     return admin(scratch_.path(), std::move(args));
+  }
+
+  // A credential of `role` for `building`, made once per server with its
+  // bootstrap token, as an operator would.
+  std::string credential(ServerProcess& server, const std::string& role, const std::string& building) {
+    std::string& token = credentials_[role + "/" + building];
+    if (token.empty()) token = server.make_credential(role, building, role + "-" + building);
+    EXPECT_FALSE(token.empty()) << server.last_make().err;
+    return token;
   }
 
   v1::Hello hello(const std::string& robot, const std::string& building, v1::SessionMode mode) {
@@ -164,6 +174,7 @@ class SurveyStreamTest : public ::testing::Test {
     *h.mutable_camera() = proto::ToProto(recording_->meta.camera);
     *h.mutable_mount() = proto::ToProto(recording_->meta.mount);
     h.set_mode(mode);
+    h.set_credentials(hello_credentials_);
     return h;
   }
 
@@ -187,6 +198,8 @@ class SurveyStreamTest : public ::testing::Test {
   }
 
   TempDir scratch_{"vlp-survey-stream-run-"};
+  std::map<std::string, std::string> credentials_;
+  std::string hello_credentials_;  // what hello() presents
   static inline TempDir* root_ = nullptr;
   static inline Recording* recording_ = nullptr;
 };
@@ -200,7 +213,8 @@ TEST_F(SurveyStreamTest, StreamedSurveyBecomesTheMapThatPositioningUses) {
   EXPECT_EQ(before.code, 4) << before.err;
   EXPECT_NE(before.err.find("no survey of building '" + building + "'"), std::string::npos) << before.err;
 
-  const AdminRun streamed = run(server, {"replay", survey_dir().string(), "--survey", "--fast"});
+  const AdminRun streamed = run(server, {"replay", survey_dir().string(), "--survey", "--fast", "--credentials",
+                                                credential(server, "surveyor", building)});
   ASSERT_EQ(streamed.code, 0) << streamed.err;
   const std::size_t frames = distinct_frames();
   EXPECT_NE(streamed.out.find("streamed " + std::to_string(frames) + " frames and " +
@@ -249,7 +263,8 @@ TEST_F(SurveyStreamTest, StreamedSurveyBecomesTheMapThatPositioningUses) {
 
   // A positioning session of the building now positions with version 1.
   const fs::path out_dir = scratch_.path() / "positioning";
-  const AdminRun positioned = run(server, {"replay", survey_dir().string(), "--fast", "-o", out_dir.string()});
+  const AdminRun positioned = run(server, {"replay", survey_dir().string(), "--fast", "-o", out_dir.string(), "--credentials",
+                                                  credential(server, "robot", building)});
   ASSERT_EQ(positioned.code, 0) << positioned.err;
   auto positions = read_positions_csv(out_dir / "positions.csv");
   ASSERT_TRUE(positions.ok()) << positions.error().message;
@@ -267,6 +282,7 @@ TEST_F(SurveyStreamTest, StreamedSurveyBecomesTheMapThatPositioningUses) {
 TEST_F(SurveyStreamTest, DiscardEndsTheSurveyAndAnyRobotMayStartANewOne) {
   ServerProcess server(scratch_.path(), kToken);
   ASSERT_GT(server.port(), 0);
+  hello_credentials_ = credential(server, "surveyor", "lab");
   auto first = connect(server.port(), "raw", "lab", v1::SESSION_MODE_SURVEY);
   ASSERT_TRUE(first->send(MessageType::kSlamPose, pose(1'000'000'000, 0.0)));
   ASSERT_TRUE(first->send(MessageType::kSlamPose, pose(2'000'000'000, 1.0)));
@@ -315,6 +331,7 @@ TEST_F(SurveyStreamTest, DiscardEndsTheSurveyAndAnyRobotMayStartANewOne) {
 TEST_F(SurveyStreamTest, BadInputIsRefusedWithClearMessages) {
   ServerProcess server(scratch_.path(), kToken);
   ASSERT_GT(server.port(), 0);
+  hello_credentials_ = credential(server, "surveyor", "lab");
   {
     auto connected = connect(server.port(), "raw", "lab", v1::SESSION_MODE_SURVEY);  // a survey needs no map
     RawRobot& robot = *connected;

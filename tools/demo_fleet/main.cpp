@@ -50,7 +50,7 @@ int main(int argc, char** argv) {
   app.add_option("--robots", robots, "simulated robots")->check(CLI::Range(1, kMaxRobots));
   app.add_option("--duration-s", duration_s, "how long to stream")->check(CLI::Range(0.0, kMaxDurationS));
   app.add_option("--data-dir", data_dir, "where the rendered recording is cached");
-  app.add_option("--credentials", credentials, "the building's robot token");
+  app.add_option("--credentials", credentials, "a robot credential of the building (vlp-admin credentials make --role robot)");
   app.add_option("--frames", recording_options.frames, "frames of the recording (30 Hz; robots loop over it)")
       ->check(CLI::Range(1, vlp::demo::kMaxDemoFrames));
   app.add_option("--width", recording_options.width_px, "sensor width to render (0: the scenario's)");

@@ -19,6 +19,7 @@
 #include <filesystem>
 #include <iostream>
 #include <optional>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -47,16 +48,15 @@ using namespace vlp::loadgen;
 
 constexpr std::uint32_t kMaxReplyBytes = 16u << 20;
 
-// Uploads the scene's map over a blocking admin connection.
-Status upload_map(const tcp::endpoint& server, const std::string& token, const LedMap& map) {
+// One admin request over a blocking connection; the reply, which must be OK.
+Expected<v1::AdminReply> admin_call(const tcp::endpoint& server, const std::string& token, v1::AdminRequest request,
+                                    const std::string& what) {
   try {
     asio::io_context io;
     tcp::socket socket(io);
     socket.connect(server);
-    v1::AdminRequest request;
     request.set_request_id(1);
     request.set_credentials(token);
-    *request.mutable_map_put()->mutable_map() = proto::ToProto(map);
     const auto frame = proto::encode_frame(proto::MessageType::kAdminRequest, request.SerializeAsString());
     asio::write(socket, asio::buffer(frame));
     std::array<std::uint8_t, proto::kHeaderBytes> header_bytes{};
@@ -68,15 +68,45 @@ Status upload_map(const tcp::endpoint& server, const std::string& token, const L
     v1::AdminReply reply;
     if (header.header.type != proto::MessageType::kAdminReply ||
         !reply.ParseFromArray(body.data(), static_cast<int>(body.size()))) {
-      return make_error(ErrorCode::kParseError, "map upload: unexpected reply");
+      return make_error(ErrorCode::kParseError, what + ": unexpected reply");
     }
     if (reply.result() != v1::RESULT_CODE_OK) {
-      return make_error(ErrorCode::kInvalidArgument, "map upload refused: " + reply.message());
+      return make_error(ErrorCode::kInvalidArgument, what + " refused: " + reply.message());
     }
-    return Status::Ok();
+    return reply;
   } catch (const std::exception& e) {
-    return make_error(ErrorCode::kIoError, std::string("map upload: ") + e.what());
+    return make_error(ErrorCode::kIoError, what + ": " + e.what());
   }
+}
+
+// Uploads the scene's map.
+Status upload_map(const tcp::endpoint& server, const std::string& token, const LedMap& map) {
+  v1::AdminRequest request;
+  *request.mutable_map_put()->mutable_map() = proto::ToProto(map);
+  Expected<v1::AdminReply> reply = admin_call(server, token, std::move(request), "map upload");
+  if (!reply) return reply.error();
+  return Status::Ok();
+}
+
+// A credential made with `token` (a spawned server's bootstrap token); its text.
+Expected<std::string> make_credential(const tcp::endpoint& server, const std::string& token, const std::string& role,
+                                      const std::string& building, const std::string& name) {
+  v1::AdminRequest request;
+  request.mutable_credential_make()->set_role(role);
+  request.mutable_credential_make()->set_building(building);
+  request.mutable_credential_make()->set_name(name);
+  Expected<v1::AdminReply> reply = admin_call(server, token, std::move(request), "credentials make " + name);
+  if (!reply) return reply.error();
+  return reply->credential_made().token();
+}
+
+// A spawned server's bootstrap token: random, never written anywhere.
+std::string random_token() {
+  std::random_device random;
+  std::string token = "loadgen-";
+  constexpr std::string_view kDigits = "0123456789abcdef";
+  for (int i = 0; i < 32; ++i) token.push_back(kDigits[random() % 16]);
+  return token;
 }
 
 double percentile_ms(std::vector<std::uint32_t>& sorted_us, double q) {
@@ -128,7 +158,8 @@ std::string default_server_binary() {
 int main(int argc, char** argv) {
   CLI::App app{"vlp-loadgen: simulated robots against a vlp-server"};
   std::string server = "127.0.0.1:7700";
-  std::string admin_token = "loadgen";
+  std::string admin_token;
+  std::string credentials;
   std::string server_binary = default_server_binary();
   int robots = 10;
   int idle_connections = 0;
@@ -150,7 +181,10 @@ int main(int argc, char** argv) {
   app.add_flag("--spawn-server", spawn, "start vlp-server on port 0 with a temporary database");
   app.add_option("--server-binary", server_binary, "vlp-server to spawn");
   app.add_option("--server-pid", server_pid, "pid of a running server, for its CPU and memory");
-  app.add_option("--admin-token", admin_token, "admin token for the map upload");
+  app.add_option("--admin-token", admin_token,
+                 "a map-writer or server-admin credential for the map upload (with --spawn-server: made)");
+  app.add_option("--credentials", credentials,
+                 "the robots' credential: a robot credential of the scene's building (with --spawn-server: made)");
   app.add_option("--robots", robots, "streaming robots")->check(CLI::Range(0, 5000));
   app.add_option("--idle-connections", idle_connections, "robots that only say Hello and ping")
       ->check(CLI::Range(0, 20000));
@@ -192,9 +226,12 @@ int main(int argc, char** argv) {
               scene->crop_bytes, encoding.c_str(), std::chrono::duration<double>(Clock::now() - prepare_start).count());
 
   std::optional<SpawnedServer> spawned;
+  std::string bootstrap_token;  // set when spawning
   if (spawn) {
     const auto connections = static_cast<std::uint32_t>(robots + idle_connections + 100);
-    Expected<SpawnedServer> started = SpawnedServer::start(server_binary, admin_token, connections, worker_threads, server_args);
+    // A fresh bootstrap token; the credentials are made from it below, as an operator would.
+    bootstrap_token = random_token();
+    Expected<SpawnedServer> started = SpawnedServer::start(server_binary, bootstrap_token, connections, worker_threads, server_args);
     if (!started) {
       std::cerr << "vlp-loadgen: " << started.error().message << "\n";
       return 1;
@@ -215,6 +252,17 @@ int main(int argc, char** argv) {
     return 2;
   }
   const tcp::endpoint endpoint(address, static_cast<std::uint16_t>(std::stoul(server.substr(colon + 1))));
+  if (!bootstrap_token.empty()) {
+    Expected<std::string> maps = make_credential(endpoint, bootstrap_token, "server-admin", "", "loadgen-admin");
+    Expected<std::string> robots =
+        maps ? make_credential(endpoint, bootstrap_token, "robot", scene->map.building, "loadgen-robots") : maps;
+    if (!maps || !robots) {
+      std::cerr << "vlp-loadgen: " << (maps ? robots.error().message : maps.error().message) << "\n";
+      return 1;
+    }
+    admin_token = *maps;
+    credentials = *robots;
+  }
   if (upload) {
     if (Status s = upload_map(endpoint, admin_token, scene->map); !s.ok()) {
       std::cerr << "vlp-loadgen: " << s.error().message << "\n";
@@ -227,6 +275,7 @@ int main(int argc, char** argv) {
   RobotSettings settings;
   settings.server = endpoint;
   settings.building = scene->map.building;
+  settings.credentials = credentials;
   settings.rate_hz = rate_hz;
   settings.yaw_hz = yaw_hz;
   settings.sample_hold = std::chrono::nanoseconds(static_cast<std::int64_t>(sample_hold_ms * 1e6));

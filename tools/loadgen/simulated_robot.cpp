@@ -184,6 +184,7 @@ awaitable<void> run_robot(int index, const PreparedScene& scene, const RobotSett
   hello.set_protocol_version(proto::kProtocolVersion);
   hello.set_robot_id("loadgen-" + std::to_string(index));
   hello.set_building(settings.building);
+  hello.set_credentials(settings.credentials);
   *hello.mutable_camera() = proto::ToProto(scene.camera);
   *hello.mutable_mount() = proto::ToProto(scene.mount);
   hello.set_sync_policy(v1::SYNC_POLICY_INTERPOLATE);

@@ -45,6 +45,7 @@ struct LoadStats {
 struct RobotSettings {
   boost::asio::ip::tcp::endpoint server;
   std::string building;
+  std::string credentials;  // a robot credential of the building (Hello.credentials)
   double rate_hz = 30.0;
   double yaw_hz = 100.0;
   // Frames are stamped this long before they are sent: exposure start to

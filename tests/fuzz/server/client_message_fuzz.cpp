@@ -27,7 +27,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   camera.exposure_s = 1e-4;
   vlp::server::SensorStreamChecks checks(camera, vlp::server::SessionLimits{});
   if (auto* hello = std::get_if<vlp::v1::Hello>(message)) {
-    (void)vlp::server::check_hello(*hello, "token", vlp::SyncPolicy::kInterpolate);
+    (void)vlp::server::check_hello(*hello, vlp::SyncPolicy::kInterpolate);
   } else if (auto* frame = std::get_if<vlp::v1::Frame>(message)) {
     (void)checks.check_frame(*frame);
   } else if (auto* yaw = std::get_if<vlp::v1::Yaw>(message)) {
