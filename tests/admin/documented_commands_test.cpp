@@ -5,7 +5,8 @@
 //   map upload / download / list / delete, sessions, stats: end_to_end_test.cpp
 //   replay (--fast, --rate), replay --survey, survey status / finish / discard:
 //     replay_command_test.cpp, tests/system/survey_stream_test.cpp
-// and this file runs plan-frequencies and calibrate.
+// and this file runs plan-frequencies, calibrate and credentials make / list
+// / revoke.
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -25,7 +26,10 @@ namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 using vlp::admin::testing::admin;
 using vlp::admin::testing::AdminRun;
+using vlp::admin::testing::ServerProcess;
 using vlp::admin::testing::TempDir;
+using ::testing::ContainsRegex;
+using ::testing::MatchesRegex;
 
 // A short survey at half resolution, as tests/calibration/end_to_end_test.cpp
 // renders it: the robot passes under the first LEDs.
@@ -121,6 +125,87 @@ TEST_F(DocumentedCommands, CalibrateRefusesWhatTheDocsRefuse) {
   EXPECT_EQ(r.code, 2) << r.err;
   EXPECT_THAT(r.err, HasSubstr("building"));
   EXPECT_FALSE(fs::exists(map));
+}
+
+// docs/admin-cli.md, "credentials make / list / revoke": the bootstrap token
+// makes the first server-admin credential, that one a robot credential;
+// the list shows both without secrets; a revoke ends the robot's access.
+TEST_F(DocumentedCommands, CredentialsAreMadeListedAndRevokedAsDocumented) {
+  const std::string bootstrap = "documented-bootstrap-admin-token";
+  TempDir dir("vlp-admin-documented-credentials-");
+  ServerProcess server(dir.path(), bootstrap);
+  ASSERT_GT(server.port(), 0) << "see " << dir.path();
+  const auto as = [&](const std::string& token, std::vector<std::string> args) {
+    args.insert(args.begin(), {"--server", server.address(), "--token", token});
+    return admin(dir.path(), std::move(args));
+  };
+  const std::string kToken = "vlp1\\.[0-9a-f]{16}\\.[A-Za-z0-9_-]{43}\n";
+
+  AdminRun r = as(bootstrap, {"credentials", "make", "--role", "server-admin", "--name", "alice"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_THAT(r.out, MatchesRegex(kToken)) << "the token alone on stdout";
+  EXPECT_THAT(r.err, HasSubstr("made credential 'alice' (server-admin, key id "));
+  EXPECT_THAT(r.err, HasSubstr("shown this once"));
+  const std::string alice = r.out.substr(0, r.out.size() - 1);
+
+  r = as(alice, {"credentials", "make", "--role", "robot", "--building", "lab-a", "--name", "lab-a-robots"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_THAT(r.out, MatchesRegex(kToken));
+  EXPECT_THAT(r.err, HasSubstr("made credential 'lab-a-robots' (robot of 'lab-a', key id "));
+  const std::string robots = r.out.substr(0, r.out.size() - 1);
+
+  r = as(alice, {"credentials", "list"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("NAME          ROLE          BUILDING  KEY ID            CREATED (UTC)         REVOKED (UTC)"));
+  EXPECT_THAT(r.out, ContainsRegex("alice +server-admin +\\* +[0-9a-f]{16} +[0-9]{4}-[0-9]{2}-[0-9]{2}T[0-9:]{8}Z +-"));
+  EXPECT_THAT(r.out, ContainsRegex("lab-a-robots +robot +lab-a +" + robots.substr(5, 16)));
+  EXPECT_EQ(r.out.find(robots.substr(22)), std::string::npos) << "no secret in the list";
+
+  // The bootstrap token makes credentials and nothing else.
+  r = as(bootstrap, {"map", "list"});
+  EXPECT_EQ(r.code, 4);
+  EXPECT_THAT(r.err, HasSubstr("RESULT_CODE_PERMISSION_DENIED"));
+  // "An unknown role, or a building the role cannot have (or lacks), is exit 2"; "a name in use is exit 4".
+  r = as(alice, {"credentials", "make", "--role", "admin", "--name", "x"});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.err, HasSubstr("server-admin"));
+  r = as(alice, {"credentials", "make", "--role", "robot", "--name", "x"});
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.err, HasSubstr("needs a building"));
+  r = as(alice, {"credentials", "make", "--role", "read-only", "--name", "alice"});
+  EXPECT_EQ(r.code, 4);
+  EXPECT_THAT(r.err, HasSubstr("RESULT_CODE_INVALID_VALUE"));
+
+  r = as(alice, {"credentials", "revoke", "lab-a-robots"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_THAT(r.out, ContainsRegex("revoked credential 'lab-a-robots' \\(robot of 'lab-a', key id [0-9a-f]{16}\\) at "
+                                   "[0-9]{4}-[0-9]{2}-[0-9]{2}T[0-9:]{8}Z; its live sessions end"));
+  r = as(alice, {"credentials", "list"});
+  EXPECT_THAT(r.out, ContainsRegex("lab-a-robots +robot +lab-a +[0-9a-f]{16} +[0-9T:-]+Z +[0-9]{4}-"));
+  r = as(alice, {"credentials", "revoke", "nobody"});
+  EXPECT_EQ(r.code, 4);
+  EXPECT_THAT(r.err, HasSubstr("nobody"));
+  // A revoked admin credential is refused at its next request.
+  r = as(alice, {"credentials", "revoke", "alice"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  r = as(alice, {"stats"});
+  EXPECT_EQ(r.code, 4);
+  EXPECT_THAT(r.err, HasSubstr("RESULT_CODE_AUTHENTICATION_FAILED"));
+}
+
+// docs/server.md: the deploy/ example's placeholder tokens stop the server
+// unless the test flag is given, and then it says so loudly.
+TEST_F(DocumentedCommands, TheServerRefusesPlaceholderTokensUnlessToldItIsATest) {
+  TempDir dir("vlp-admin-documented-tokens-");
+  ServerProcess refused(dir.path(), "change-me-admin");
+  EXPECT_EQ(refused.port(), 0);
+  EXPECT_THAT(vlp::admin::testing::slurp(dir.path() / "server.log"), HasSubstr("admin_token"));
+  refused.stop();
+  TempDir test_dir("vlp-admin-documented-test-tokens-");
+  ServerProcess allowed(test_dir.path(), "change-me-admin", {"--allow-test-tokens"});
+  EXPECT_GT(allowed.port(), 0);
+  EXPECT_FALSE(allowed.admin_credential().empty()) << allowed.last_make().err;
+  EXPECT_THAT(vlp::admin::testing::slurp(test_dir.path() / "server.log"), HasSubstr("TEST TOKENS ALLOWED"));
 }
 
 }  // namespace
