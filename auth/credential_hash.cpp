@@ -1,5 +1,6 @@
 #include "auth/credential_hash.h"
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
 

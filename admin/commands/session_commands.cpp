@@ -38,6 +38,7 @@ int sessions(CommandContext& ctx) {
   Table table({{"SESSION"},
                {"ROBOT"},
                {"BUILDING"},
+               {"CREDENTIAL"},
                {"PEER"},
                {"CONNECTED (UTC)"},
                {"FRAMES", A::kRight},
@@ -52,7 +53,8 @@ int sessions(CommandContext& ctx) {
   constexpr double kDeg = 180.0 / 3.14159265358979323846;
   for (const v1::SessionInfo& s : reply.sessions().sessions()) {
     const bool learnt = s.calibration_fixes() > 0;
-    table.add_row({s.session_id(), s.robot_id(), s.building(), s.peer(), format_utc(s.connected_unix_ns()),
+    table.add_row({s.session_id(), s.robot_id(), s.building(), s.credential().empty() ? "(shared token)" : s.credential(),
+                   s.peer(), format_utc(s.connected_unix_ns()),
                    std::to_string(s.frames_received()), std::to_string(s.positions_sent()),
                    std::to_string(s.frames_dropped()), std::to_string(s.map_version()), sync_name(s.sync_policy()),
                    mode_name(s.mode()),

@@ -146,6 +146,49 @@ TEST(MapUpload, PermissionDeniedWithoutTokenHints) {
   EXPECT_THAT(r.err, HasSubstr("VLP_ADMIN_TOKEN"));
 }
 
+TEST(Credentials, MakeSendsTheRoleAndPrintsOnlyTheTokenOnStdout) {
+  FakeServer server;
+  server.answer = [](const v1::AdminRequest& r) {
+    CallResult ok;
+    ok.ok = true;
+    ok.reply.set_result(v1::RESULT_CODE_OK);
+    v1::CredentialMade* made = ok.reply.mutable_credential_made();
+    made->set_token("vlp1.0123456789abcdef.secret");
+    made->mutable_credential()->set_name(r.credential_make().name());
+    made->mutable_credential()->set_role(r.credential_make().role());
+    made->mutable_credential()->set_building(r.credential_make().building());
+    made->mutable_credential()->set_key_id("0123456789abcdef");
+    return ok;
+  };
+  CliRun r = run({"credentials", "make", "--role", "robot", "--building", "lab-a", "--name", "lab-a-robots"}, &server);
+  ASSERT_EQ(r.code, kExitOk) << r.err;
+  EXPECT_EQ(r.out, "vlp1.0123456789abcdef.secret\n");
+  EXPECT_THAT(r.err, HasSubstr("made credential 'lab-a-robots' (robot of 'lab-a', key id 0123456789abcdef)"));
+  ASSERT_EQ(server.requests.size(), 1u);
+  EXPECT_EQ(server.requests[0].credential_make().role(), "robot");
+  EXPECT_EQ(server.requests[0].credential_make().building(), "lab-a");
+}
+
+TEST(Credentials, BadRolesAndScopesAreUsageErrorsAndNeverSent) {
+  FakeServer server;
+  CliRun r = run({"credentials", "make", "--role", "root", "--name", "x"}, &server);
+  EXPECT_EQ(r.code, kExitUsage);
+  EXPECT_THAT(r.err, HasSubstr("map-writer"));
+  r = run({"credentials", "make", "--role", "surveyor", "--name", "x"}, &server);
+  EXPECT_EQ(r.code, kExitUsage);
+  r = run({"credentials", "make", "--role", "server-admin", "--building", "lab-a", "--name", "x"}, &server);
+  EXPECT_EQ(r.code, kExitUsage);
+  EXPECT_TRUE(server.requests.empty());
+}
+
+TEST(Credentials, AuthenticationFailedWithoutTokenHints) {
+  FakeServer server;
+  server.answer = [](const v1::AdminRequest&) { return refused(v1::RESULT_CODE_AUTHENTICATION_FAILED, "no"); };
+  CliRun r = run({"credentials", "list"}, &server);
+  EXPECT_EQ(r.code, kExitRefused);
+  EXPECT_THAT(r.err, HasSubstr("VLP_ADMIN_TOKEN"));
+}
+
 TEST(Transport, FailuresAreExitThree) {
   FakeServer server;
   server.answer = [](const v1::AdminRequest&) {

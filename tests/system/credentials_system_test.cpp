@@ -8,7 +8,9 @@
 // deadlines; nothing asserts on speed.
 #include <poll.h>
 
+#include <array>
 #include <chrono>
+#include <cstdint>
 #include <filesystem>
 #include <memory>
 #include <optional>
