@@ -253,15 +253,20 @@ int main(int argc, char** argv) {
   }
   const tcp::endpoint endpoint(address, static_cast<std::uint16_t>(std::stoul(server.substr(colon + 1))));
   if (!bootstrap_token.empty()) {
-    Expected<std::string> maps = make_credential(endpoint, bootstrap_token, "server-admin", "", "loadgen-admin");
-    Expected<std::string> robots =
-        maps ? make_credential(endpoint, bootstrap_token, "robot", scene->map.building, "loadgen-robots") : maps;
-    if (!maps || !robots) {
-      std::cerr << "vlp-loadgen: " << (maps ? robots.error().message : maps.error().message) << "\n";
+    Expected<std::string> operator_credential =
+        make_credential(endpoint, bootstrap_token, "server-admin", "", "loadgen-admin");
+    Expected<std::string> robot_credential =
+        operator_credential
+            ? make_credential(endpoint, bootstrap_token, "robot", scene->map.building, "loadgen-robots")
+            : operator_credential;
+    if (!operator_credential || !robot_credential) {
+      std::cerr << "vlp-loadgen: "
+                << (operator_credential ? robot_credential.error().message : operator_credential.error().message)
+                << "\n";
       return 1;
     }
-    admin_token = *maps;
-    credentials = *robots;
+    admin_token = *operator_credential;
+    credentials = *robot_credential;
   }
   if (upload) {
     if (Status s = upload_map(endpoint, admin_token, scene->map); !s.ok()) {
