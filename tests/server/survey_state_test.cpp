@@ -169,7 +169,7 @@ TEST(SurveyRegistry, OneRobotAndOneRigPerBuildingUpToTheLimit) {
 
 class SurveyAdminTest : public ::testing::Test {
  protected:
-  SurveyAdminTest() : context(ServerConfig{}, nullptr, 1) {}
+  SurveyAdminTest() : context(ServerConfig{}, nullptr, nullptr, 1) {}
   ServerContext context;
 };
 

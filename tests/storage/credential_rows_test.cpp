@@ -141,7 +141,9 @@ TEST(CredentialTable, RefusesRowsThatBreakTheirChecks) {
   const auto refused = [&](CredentialRow row, const std::string& why) {
     Expected<CredentialRow> r = store->add_credential(row);
     EXPECT_FALSE(r.ok()) << why;
-    if (!r.ok()) EXPECT_THAT(r.error().message, HasSubstr(why));
+    if (!r.ok()) {
+      EXPECT_THAT(r.error().message, HasSubstr(why));
+    }
   };
   const CredentialRow good = made("good", auth::Role::kRobot, "lab-a").row;
   CredentialRow r = good;

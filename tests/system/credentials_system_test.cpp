@@ -333,7 +333,7 @@ TEST_F(CredentialsSystemTest, RevokingACredentialEndsItsLiveSessionsAndRefusesIt
   EXPECT_THAT(message, HasSubstr("revoked"));
   // Another credential's session goes on.
   v1::Ping ping;
-  ping.set_t_ns(1);
+  ping.set_nonce(1);
   ASSERT_TRUE(bystander->send(MessageType::kPing, ping));
   EXPECT_TRUE(bystander->next<v1::Pong>(MessageType::kPong));
 }

@@ -751,7 +751,8 @@ TEST_F(ServerSystemTest, MapUploadWhileStreamingSwitchesTheSessionToTheNewVersio
 // Streams the recording; once the first VLP fix is in, uploads the map plus
 // a twin of the LED that gave it (same frequency, 8 m away, which map
 // validation allows). Returns the VLP fixes that still name that LED after.
-int fixes_naming_the_twinned_led_after_upload(server::Server& server, const Recording& recording,
+int fixes_naming_the_twinned_led_after_upload(server::Server& server, const std::string& admin_token,
+                                              const Recording& recording,
                                              const std::vector<std::size_t>& groups,
                                              v1::Frame (*frame_at)(std::size_t, std::uint64_t),
                                              std::unique_ptr<RawClient> client) {
@@ -795,7 +796,7 @@ int fixes_naming_the_twinned_led_after_upload(server::Server& server, const Reco
     RawClient admin(server.port());
     v1::AdminRequest request;
     request.set_request_id(1);
-    request.set_credentials(admin_credential_->token);
+    request.set_credentials(admin_token);
     *request.mutable_map_put()->mutable_map() = proto::ToProto(map);
     EXPECT_TRUE(admin.send(MessageType::kAdminRequest, request));
     const auto reply = admin.read();
@@ -811,9 +812,9 @@ TEST_F(ServerSystemTest, LastFixTellsApartLedsThatReuseAFrequency) {
   auto without_hint = start_server(*root_ / "hint-off", 30000, 0);
   ASSERT_TRUE(with_hint && without_hint);
   const std::vector<std::size_t> groups = frame_groups();
-  const int hinted = fixes_naming_the_twinned_led_after_upload(*with_hint, *recording_, groups, recording_frame,
+  const int hinted = fixes_naming_the_twinned_led_after_upload(*with_hint, admin_credential_->token, *recording_, groups, recording_frame,
                                                                robot(with_hint->port(), "hinted-robot"));
-  const int unhinted = fixes_naming_the_twinned_led_after_upload(*without_hint, *recording_, groups,
+  const int unhinted = fixes_naming_the_twinned_led_after_upload(*without_hint, admin_credential_->token, *recording_, groups,
                                                                  recording_frame, robot(without_hint->port(), "unhinted-robot"));
   EXPECT_GE(hinted, 1) << "the last fix should pick the near one of the two LEDs";
   EXPECT_EQ(unhinted, 0) << "without a hint a reused frequency is ambiguous";
