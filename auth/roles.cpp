@@ -81,7 +81,12 @@ std::optional<std::string> denial(const Grant& grant, Action action, std::string
   if (!role_allows(grant.role, action)) {
     return std::string("a ") + to_string(grant.role) + " credential may not " + to_string(action);
   }
-  if (!grant.building.empty() && !building.empty() && building != grant.building) {
+  // Actions on one building must name the credential's; listings and
+  // server-wide reads name none (the caller filters listings).
+  const bool names_a_building = action == Action::kPositioningSession || action == Action::kSurveySession ||
+                                action == Action::kWriteMaps || action == Action::kReadSurvey ||
+                                action == Action::kFinishSurvey;
+  if (!grant.building.empty() && building != grant.building && (names_a_building || !building.empty())) {
     return std::string("a ") + to_string(grant.role) + " credential of building '" + grant.building +
            "' may not " + to_string(action) + " in building '" + std::string(building) + "'";
   }
