@@ -395,6 +395,7 @@ TEST_F(SurveyStreamTest, BadInputIsRefusedWithClearMessages) {
   const fs::path map_path = scratch_.path() / "mapped.json";
   ASSERT_TRUE(write_map_file(map_path, map).ok());
   ASSERT_EQ(run(server, {"map", "upload", map_path.string()}).code, 0);
+  hello_credentials_ = credential(server, "robot", "mapped");
   auto connected = connect(server.port(), "pos", "mapped", v1::SESSION_MODE_POSITIONING);
   RawRobot& positioning = *connected;
   ASSERT_TRUE(positioning.send(MessageType::kSlamPose, pose(1'000'000'000, 0.0)));
