@@ -26,7 +26,7 @@ inline constexpr std::chrono::milliseconds kMaxTimeout{3600 * 1000};
 
 struct AdminClientOptions {
   Endpoint endpoint;
-  std::string token;  // the server's admin token
+  std::string token;  // the credential every request carries
   std::chrono::milliseconds timeout = kDefaultTimeout;  // per call, and for connecting
 };
 
@@ -75,6 +75,7 @@ class AdminClient {
 
   AdminClientOptions options_;
   std::unique_ptr<Connection> connection_;
+  bool authenticated_ = false;  // the server accepted our credential on this connection
   std::uint64_t next_request_id_ = 1;
 };
 

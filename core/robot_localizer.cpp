@@ -7,6 +7,7 @@
 
 #include "core/multi_led_solver.h"
 #include "core/single_led_solver.h"
+#include "core/time_range.h"
 
 namespace vlp {
 namespace {
@@ -155,6 +156,7 @@ Status RobotLocalizer::add_yaw(const YawSample& sample) {
 Status RobotLocalizer::add_odometry(const OdomSample& sample) { return odometry_.add(sample); }
 
 Expected<FrameKey> RobotLocalizer::add_frame(FrameLights frame) {
+  if (Status s = check_time_range("frame", frame.t_ns); !s) return s.error();
   if (last_frame_t_ns_ && frame.t_ns < *last_frame_t_ns_)
     return make_error(ErrorCode::kOutOfOrder, "frame t_ns " + std::to_string(frame.t_ns) +
                                                   " is before the previous frame's " +
@@ -171,7 +173,7 @@ Expected<FrameKey> RobotLocalizer::add_frame(FrameLights frame) {
     // for yaw and odometry is cut short, as if max_wait_ns had passed.
     const Pending& oldest = pending_.front();
     const TimeNs last_row_ns = oldest.assembled ? oldest.odometry_needed_t_ns : oldest.lights.t_ns + readout_ns();
-    std::vector<LocalizerOutput> forced = drain(last_row_ns + config_.sync.max_wait_ns);
+    std::vector<LocalizerOutput> forced = drain(offset_ns(last_row_ns, config_.sync.max_wait_ns));
     for (LocalizerOutput& o : forced) early_.push_back(std::move(o));
   }
   last_frame_t_ns_ = frame.t_ns;
@@ -238,7 +240,7 @@ std::vector<LocalizerOutput> RobotLocalizer::drain(std::optional<TimeNs> now_ns)
     if (!front.assembled) assemble(front);
     if (now_ns) {
       if (front.needs_yaw && !front.sync) absorb(sync_.expire(*now_ns));
-      if (*now_ns - front.odometry_needed_t_ns >= config_.sync.max_wait_ns) front.odometry_waited_out = true;
+      if (elapsed_ns(*now_ns, front.odometry_needed_t_ns) >= config_.sync.max_wait_ns) front.odometry_waited_out = true;
     }
     if (!ready(front)) break;
     out.push_back(solve(front));
@@ -251,6 +253,26 @@ LocalizerOutput RobotLocalizer::solve(Pending& frame) {
   std::variant<Fix, NoFix> vlp = solve_vlp(frame);
   if (std::holds_alternative<NoFix>(vlp)) vlp = carry_forward(frame, std::get<NoFix>(std::move(vlp)));
   return LocalizerOutput{frame.frame.t_ns, frame.key, std::move(vlp), std::move(frame.frame)};
+}
+
+RobotLocalizer::Motion RobotLocalizer::motion_at(TimeNs t_ns, const Pose2& pose) const {
+  // 50 ms either side: long against odometry's quantisation, short against a
+  // stop. (Not the yaw sensor's rate at the match: over two samples a few ms
+  // apart its noise alone is tenths of a radian per second.)
+  constexpr TimeNs kHalfWindowNs = 50'000'000;
+  // A last fix further back says nothing about the motion now.
+  constexpr TimeNs kMaxFixStepNs = 1'000'000'000;
+  Motion m;
+  if (auto rel = odometry_.relative_motion(t_ns - kHalfWindowNs, t_ns + kHalfWindowNs)) {
+    const double window_s = ns_to_s(2 * kHalfWindowNs);
+    m.speed_mps = std::hypot(rel->x_m, rel->y_m) / window_s;
+    m.yaw_rate_rad_per_s = rel->yaw_rad / window_s;
+  } else if (last_vlp_fix_ && t_ns > last_vlp_fix_->t_ns && t_ns - last_vlp_fix_->t_ns <= kMaxFixStepNs) {
+    const double dt_s = ns_to_s(t_ns - last_vlp_fix_->t_ns);
+    m.speed_mps = std::hypot(pose.x_m - last_vlp_fix_->pose.x_m, pose.y_m - last_vlp_fix_->pose.y_m) / dt_s;
+    m.yaw_rate_rad_per_s = wrap_angle_rad(pose.yaw_rad - last_vlp_fix_->pose.yaw_rad) / dt_s;
+  }
+  return m;
 }
 
 Pose2 RobotLocalizer::frame_to(TimeNs frame_t_ns, TimeNs t_ns, double yaw_rate_rad_per_s) const {
@@ -308,6 +330,9 @@ std::variant<Fix, NoFix> RobotLocalizer::solve_vlp(const Pending& p) {
     evidence.yaw = yaw_at_frame;
     evidence.floor = config_.floor;
     evidence.use_diameter = config_.use_diameter;
+    const Motion motion = motion_at(frame.t_ns, solved.pose);
+    evidence.speed_mps = motion.speed_mps;
+    evidence.yaw_rate_rad_per_s = motion.yaw_rate_rad_per_s;
     mount_calibration_.add(evidence, config_.camera, config_.mount);
     Fix fix;
     fix.pose = solved.pose;

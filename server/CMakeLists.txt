@@ -12,6 +12,11 @@ set(vlp_server_sources
   admin_permissions.cpp
   credential_admin.cpp
   revocation_watch.cpp
+  handshake_budget.cpp
+  read_deadlines.cpp
+  credential_throttle.cpp
+  accept_backoff.cpp
+  descriptor_budget.cpp
   wire_replies.cpp
   wire_inputs.cpp
   wire_answers.cpp
@@ -21,7 +26,10 @@ set(vlp_server_sources
   session_registry.cpp
   frames_in_flight.cpp
   survey_checks.cpp
+  survey_owner.cpp
+  survey_budget.cpp
   survey_state.cpp
+  survey_checkpointer.cpp
   survey_registry.cpp
   survey_pipeline.cpp
   survey_admin.cpp

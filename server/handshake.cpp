@@ -20,17 +20,6 @@ bool printable(std::string_view s) {
 
 }  // namespace
 
-bool tokens_equal(std::string_view a, std::string_view b) {
-  unsigned char diff = a.size() == b.size() ? 0 : 1;
-  const std::size_t n = std::max(a.size(), b.size());
-  for (std::size_t i = 0; i < n; ++i) {
-    const unsigned char x = i < a.size() ? static_cast<unsigned char>(a[i]) : 0;
-    const unsigned char y = i < b.size() ? static_cast<unsigned char>(b[i]) : 0;
-    diff = static_cast<unsigned char>(diff | (x ^ y));
-  }
-  return diff == 0;
-}
-
 std::variant<AcceptedHello, Refusal> check_hello(const v1::Hello& hello, SyncPolicy default_policy) {
   if (hello.protocol_version() != proto::kProtocolVersion) {
     return refuse(v1::RESULT_CODE_UNSUPPORTED_VERSION,

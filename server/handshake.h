@@ -40,7 +40,4 @@ struct AcceptedHello {
 // (authenticator.h), checked next on the worker pool.
 std::variant<AcceptedHello, Refusal> check_hello(const v1::Hello& hello, SyncPolicy default_policy);
 
-// Compares secrets in time independent of where they differ.
-bool tokens_equal(std::string_view a, std::string_view b);
-
 }  // namespace vlp::server

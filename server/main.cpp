@@ -4,8 +4,9 @@
 //
 // Flags override the file. Prints "listening on HOST:PORT" (and "metrics on
 // HOST:PORT") to stdout once bound, so scripts and tests can find a port 0
-// server. Exit codes: 0 after a clean shutdown, 2 bad configuration, 3 the
-// map store cannot be opened, 4 the port cannot be bound.
+// server. Exit codes: 0 after a clean shutdown, 2 bad configuration
+// (including a max_connections the descriptor limit cannot hold), 3 the map
+// store cannot be opened, 4 the port cannot be bound.
 
 #include <cstdio>
 #include <filesystem>
@@ -16,6 +17,7 @@
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
+#include "server/descriptor_budget.h"
 #include "server/server.h"
 #include "server/server_config.h"
 #include "server/store_credential_source.h"
@@ -51,6 +53,13 @@ int main(int argc, char** argv) {
                                    "accept short and placeholder tokens (tests only; logged loudly)");
   auto* max_connections = app.add_option("--max-connections", flags.max_connections, "connection cap");
   auto* workers = app.add_option("--worker-threads", flags.worker_threads, "decode/solve threads (0: one per core)");
+  auto* admin_threads = app.add_option("--admin-threads", flags.admin_threads,
+                                       "admin and survey threads (map uploads, survey decoding and solving)");
+  auto* survey_budget = app.add_option("--survey-memory-budget-bytes", flags.survey_memory_budget_bytes,
+                                       "memory all surveys together may hold");
+  auto* survey_max = app.add_option("--survey-max-bytes", flags.survey_max_bytes, "memory one survey may hold");
+  auto* survey_idle = app.add_option("--survey-idle-timeout-s", flags.survey_idle_timeout_s,
+                                     "close a survey (and drop its checkpoint) after this long without input");
   auto* io_batch = app.add_option("--io-batch-window-us", flags.io_batch_window_us,
                                   "I/O thread's wait after a busy pass, so one wake-up serves many writes (0: off)");
   auto* policy = app.add_option("--sync-policy", sync_policy, "default sync policy: filter, latest, interpolate");
@@ -62,6 +71,10 @@ int main(int argc, char** argv) {
   auto* crops = app.add_option("--max-crops-per-frame", flags.limits.max_crops_per_frame, "crops per frame limit");
   auto* poll = app.add_option("--map-poll-ms", flags.map_poll_interval_ms, "map store check interval");
   auto* grace = app.add_option("--shutdown-grace-ms", flags.shutdown_grace_ms, "time to answer in-flight frames");
+  auto* handshake = app.add_option("--handshake-timeout-ms", flags.handshake_timeout_ms,
+                                   "close connections without an accepted credential after");
+  auto* message_timeout = app.add_option("--message-timeout-ms", flags.message_timeout_ms,
+                                         "a message must arrive whole within this of its first byte");
   auto* hint_radius = app.add_option("--hint-radius-mm", flags.hint_radius_mm,
                                      "identify LEDs only this near the last fix (0: off)");
   auto* hint_age = app.add_option("--hint-max-age-ms", flags.hint_max_age_ms, "oldest fix that still gives a hint");
@@ -93,6 +106,10 @@ int main(int argc, char** argv) {
   if (test_tokens->count() > 0) config.allow_test_tokens = true;
   if (given(max_connections)) config.max_connections = flags.max_connections;
   if (given(workers)) config.worker_threads = flags.worker_threads;
+  if (given(admin_threads)) config.admin_threads = flags.admin_threads;
+  if (given(survey_budget)) config.survey_memory_budget_bytes = flags.survey_memory_budget_bytes;
+  if (given(survey_max)) config.survey_max_bytes = flags.survey_max_bytes;
+  if (given(survey_idle)) config.survey_idle_timeout_s = flags.survey_idle_timeout_s;
   if (given(io_batch)) config.io_batch_window_us = flags.io_batch_window_us;
   if (given(idle)) config.limits.idle_timeout_ms = flags.limits.idle_timeout_ms;
   if (given(in_flight)) config.limits.max_frames_in_flight = flags.limits.max_frames_in_flight;
@@ -101,6 +118,8 @@ int main(int argc, char** argv) {
   if (given(crops)) config.limits.max_crops_per_frame = flags.limits.max_crops_per_frame;
   if (given(poll)) config.map_poll_interval_ms = flags.map_poll_interval_ms;
   if (given(grace)) config.shutdown_grace_ms = flags.shutdown_grace_ms;
+  if (given(handshake)) config.handshake_timeout_ms = flags.handshake_timeout_ms;
+  if (given(message_timeout)) config.message_timeout_ms = flags.message_timeout_ms;
   if (given(hint_radius)) config.hint_radius_mm = flags.hint_radius_mm;
   if (given(hint_age)) config.hint_max_age_ms = flags.hint_max_age_ms;
   if (given(level)) config.log_level = flags.log_level;
@@ -122,6 +141,16 @@ int main(int argc, char** argv) {
   spdlog::set_default_logger(logger);
   spdlog::set_level(spdlog::level::from_str(config.log_level));
   spdlog::set_pattern("%Y-%m-%dT%H:%M:%S.%e %^%l%$ %v");
+
+  // A server may raise its own soft descriptor limit to the hard one
+  // (systemd's LimitNOFILE sets both); Server::start then checks that
+  // max_connections fits (server/descriptor_budget.h).
+  if (vlp::Expected<std::uint64_t> descriptors = vlp::server::raise_descriptor_soft_limit(); !descriptors) {
+    spdlog::warn("{}", descriptors.error().message);
+  } else if (vlp::Status s = vlp::server::check_descriptor_budget(config.max_connections, *descriptors); !s.ok()) {
+    std::cerr << "vlp-server: " << s.error().message << "\n";
+    return kExitConfig;
+  }
 
   const std::filesystem::path database_file = config.effective_database_path();
   std::error_code ec;

@@ -8,6 +8,8 @@
 #include <boost/asio/write.hpp>
 #include <spdlog/spdlog.h>
 
+#include "server/accept_backoff.h"
+#include "server/descriptor_budget.h"
 #include "server/io_loop.h"
 #include "server/metrics_http.h"
 #include "server/run_on_pool.h"
@@ -39,6 +41,13 @@ auto log_failure(const char* what) {
       spdlog::error("{} failed: {}", what, ex.what());
     }
   };
+}
+
+template <typename Socket>
+std::string peer_address(const Socket& socket) {
+  boost::system::error_code ec;
+  const auto endpoint = socket.remote_endpoint(ec);
+  return ec ? std::string("?") : endpoint.address().to_string() + ":" + std::to_string(endpoint.port());
 }
 
 Status bind(tcp::acceptor& acceptor, const std::string& address, std::uint16_t port, const char* what) {
@@ -75,6 +84,21 @@ Status Server::start() {
   const ServerConfig& config = context_->config;
   for (const std::string& warning : token_warnings(config)) spdlog::warn("{}", warning);
   if (!context_->credentials) spdlog::warn("no credential store: only the configured tokens are accepted");
+  Expected<std::uint64_t> descriptors = descriptor_soft_limit();
+  if (!descriptors) return descriptors.error();
+  if (Status s = check_descriptor_budget(config.max_connections, *descriptors); !s.ok()) return s;
+  // Surveys in progress before the restart are back before any robot is.
+  const std::int64_t idle_ns = std::int64_t{config.survey_idle_timeout_s} * 1'000'000'000;
+  Expected<SurveyRestoreStats> restored = context_->survey_checkpoints.restore(server_time_ns(), idle_ns);
+  if (!restored) {
+    spdlog::warn("survey checkpoints cannot be read; surveys start afresh: {}", restored.error().message);
+  } else {
+    for (const std::string& why : restored->refused) spdlog::warn("survey checkpoint not resumed: {}", why);
+    if (restored->restored + restored->expired > 0) {
+      spdlog::info("{} survey(s) resumed from their checkpoints, {} closed as idle", restored->restored,
+                   restored->expired);
+    }
+  }
   if (Status s = bind(acceptor_, config.listen_address, config.port, "robots"); !s.ok()) return s;
   port_ = acceptor_.local_endpoint().port();
   if (config.metrics_enabled) {
@@ -91,6 +115,7 @@ Status Server::start() {
   asio::co_spawn(io_, map_poll_loop(), log_failure("map poll"));
   asio::co_spawn(io_, learning_flush_loop(), log_failure("learning flush"));
   revocations_->start();
+  asio::co_spawn(io_, survey_flush_loop(), log_failure("survey flush"));
   io_thread_ = std::thread([this] {
     run_io_loop(io_, std::chrono::microseconds(context_->config.io_batch_window_us));
   });
@@ -116,34 +141,47 @@ void Server::wait() {
   if (io_thread_.joinable()) io_thread_.join();
   // Pipelines finish their strand work (and expiry timers) before the pool ends.
   context_->workers.join();
+  context_->admin_workers.join();
   joined_ = true;
 }
 
 awaitable<void> Server::accept_loop() {
   const std::uint32_t max_connections = context_->config.max_connections;
+  AcceptBackoff backoff("robot listener");
+  asio::steady_timer pause(io_);
   for (;;) {
     auto strand = asio::make_strand(io_);
     auto [ec, socket] = co_await acceptor_.async_accept(strand, kTuple);
     if (ec) {
       if (ec == asio::error::operation_aborted || !acceptor_.is_open()) co_return;
-      // EMFILE and friends: keep serving the connections we have.
-      spdlog::warn("accept failed: {}", ec.message());
-      asio::steady_timer pause(io_, std::chrono::milliseconds(50));
-      co_await pause.async_wait(kTuple);
+      // EMFILE and friends: keep serving the connections we have, and try
+      // again after a pause (accept_backoff.h), logged once per episode.
+      if (const auto wait = backoff.failed(ec); wait.count() > 0) {
+        pause.expires_after(wait);
+        co_await pause.async_wait(kTuple);
+      }
       continue;
     }
+    backoff.succeeded();
     if (context_->metrics.connections_open.load(std::memory_order_relaxed) >= max_connections) {
       context_->metrics.connections_rejected.fetch_add(1, std::memory_order_relaxed);
+      // Once per spell at the cap, not once per connection (a flood of
+      // them would flood the log); vlp_connections_rejected_total counts.
+      if (!rejecting_) {
+        spdlog::warn("connections refused from {}: {} connections open (max_connections); logged once until one is "
+                     "admitted again", peer_address(socket), max_connections);
+      }
+      rejecting_ = true;
       asio::co_spawn(strand, reject(std::move(socket)), log_failure("reject"));
       continue;
     }
+    rejecting_ = false;
     std::make_shared<Session>(std::move(socket), strand, *context_)->start();
   }
 }
 
 awaitable<void> Server::reject(tcp::socket socket) {
   context_->metrics.count_error(v1::RESULT_CODE_TOO_MANY_CONNECTIONS);
-  spdlog::warn("connection refused: {} connections open (max_connections)", context_->config.max_connections);
   const std::vector<std::uint8_t> error =
       encode_error(v1::RESULT_CODE_TOO_MANY_CONNECTIONS,
                    "the server is at its limit of " + std::to_string(context_->config.max_connections) + " connections",
@@ -192,6 +230,32 @@ awaitable<void> Server::learning_flush_loop() {
   }
 }
 
+void Server::flush_surveys() {
+  const std::int64_t idle_ns = std::int64_t{context_->config.survey_idle_timeout_s} * 1'000'000'000;
+  for (const auto& survey : context_->surveys.expire_idle(server_time_ns(), idle_ns)) {
+    const SurveyProgress p = survey->progress();
+    context_->metrics.surveys_expired.fetch_add(1, std::memory_order_relaxed);
+    spdlog::info("survey of '{}' (robot '{}', {} frames, {} SLAM poses) had no input for {} s: closed, its "
+                 "checkpoint dropped",
+                 survey->building(), survey->robot_id(), p.status.frames, p.status.poses,
+                 context_->config.survey_idle_timeout_s);
+  }
+  Expected<SurveyFlushStats> flushed = context_->survey_checkpoints.flush();
+  if (!flushed) spdlog::warn("survey checkpoint not written (kept for the next flush): {}", flushed.error().message);
+}
+
+awaitable<void> Server::survey_flush_loop() {
+  while (!stop_requested_) {
+    survey_timer_.expires_after(kSurveyFlushInterval);
+    auto [ec] = co_await survey_timer_.async_wait(kTuple);
+    if (ec || stop_requested_) co_return;
+    co_await run_on(context_->admin_workers, [this] {
+      flush_surveys();
+      return true;
+    });
+  }
+}
+
 awaitable<void> Server::shutdown_sequence() {
   spdlog::info("shutting down: {} sessions open", context_->sessions.size());
   boost::system::error_code ignored;
@@ -199,6 +263,7 @@ awaitable<void> Server::shutdown_sequence() {
   poll_timer_.cancel();
   learning_timer_.cancel();
   revocations_->stop();
+  survey_timer_.cancel();
   if (signals_) signals_->cancel(ignored);
   context_->sessions.shut_down_all();
   const auto deadline = std::chrono::steady_clock::now() +
@@ -218,6 +283,11 @@ awaitable<void> Server::shutdown_sequence() {
   // Every pipeline has finished and offered what its robot learnt.
   co_await run_on(context_->workers, [this] {
     flush_learnings();
+    return true;
+  });
+  // Every survey session has added its queued frames: all of it goes in.
+  co_await run_on(context_->admin_workers, [this] {
+    flush_surveys();
     return true;
   });
   spdlog::info("shutdown complete");

@@ -25,6 +25,11 @@ inline constexpr std::uint32_t kMaxConfigurableConnections = 100000;
 inline constexpr std::uint32_t kMaxWorkerThreads = 256;
 inline constexpr std::size_t kMaxTokenBytes = 1024;
 inline constexpr std::size_t kMaxConfigFileBytes = 1u << 20;
+inline constexpr std::uint32_t kMaxAdminThreads = 64;
+inline constexpr std::uint64_t kMaxConfigurableSurveyBytes = 64ull << 30;
+// A day: a survey driven in the morning can be finished in the evening.
+inline constexpr std::uint32_t kDefaultSurveyIdleTimeoutS = 86'400;
+inline constexpr std::uint32_t kMaxSurveyIdleTimeoutS = 30 * 86'400;
 
 // What one session may send; HelloReply tells the robot these.
 struct SessionLimits {
@@ -34,6 +39,18 @@ struct SessionLimits {
   // Frames received but not yet being processed; beyond it the oldest is dropped.
   std::uint32_t max_frames_in_flight = 8;
   std::uint32_t idle_timeout_ms = 30000;
+};
+
+// How wrong credentials slow down (server/credential_throttle.h).
+struct CredentialThrottleLimits {
+  // Before the reply to a first wrong credential; doubled per failure since.
+  std::uint32_t first_delay_ms = 250;
+  std::uint32_t max_delay_ms = 4000;
+  // From this many failures of one source address (not yet forgotten) on,
+  // its credentials are refused without being checked.
+  std::uint32_t max_failures_per_address = 16;
+  // An address's failure count forgets one failure per this.
+  std::uint32_t forget_interval_ms = 10000;
 };
 
 struct ServerConfig {
@@ -60,6 +77,17 @@ struct ServerConfig {
   std::uint32_t max_connections = 2000;
   // 0 = one per core.
   std::uint32_t worker_threads = 0;
+  // Admin requests and survey work (survey frames' decoding, the survey
+  // solver, map uploads, survey checkpoints) run on a pool of their own, so
+  // that a map being solved or stored never takes a positioning worker.
+  std::uint32_t admin_threads = 2;
+  // One memory budget for every survey the server holds, and a cap per
+  // survey (server/survey_budget.h); input beyond either is SURVEY_FULL.
+  std::uint64_t survey_memory_budget_bytes = 1ull << 30;  // 1 GiB
+  std::uint64_t survey_max_bytes = 256ull << 20;          // 256 MiB: ~2.4 million lights
+  // A survey without input for this long is closed and its checkpoint
+  // dropped, so that no survey holds a building, a slot and memory forever.
+  std::uint32_t survey_idle_timeout_s = kDefaultSurveyIdleTimeoutS;
   // After a pass over ready I/O, the I/O thread waits this long before it
   // looks again, so one wake-up serves many robots' writes (server/
   // io_loop.h); 0 wakes it for every write. Adds up to this to an answer.
@@ -77,8 +105,14 @@ struct ServerConfig {
   std::uint32_t map_poll_interval_ms = 1000;
   // At shutdown, how long in-flight frames get to be answered.
   std::uint32_t shutdown_grace_ms = 2000;
-  // A message body must arrive within this once its header has.
-  std::uint32_t body_timeout_ms = 10000;
+  // A connection must present an accepted credential (in a Hello or an
+  // AdminRequest) within this of being accepted.
+  std::uint32_t handshake_timeout_ms = 5000;
+  // A message, header and body, must arrive whole within this of its first
+  // byte (server/read_deadlines.h). JSON also takes its former name,
+  // "body_timeout_ms".
+  std::uint32_t message_timeout_ms = 10000;
+  CredentialThrottleLimits credential_throttle;
   std::string log_level = "info";
 
   std::string effective_database_path() const;

@@ -1,4 +1,4 @@
-// MapStore's credentials table (schema migration 4): one row per credential
+// MapStore's credentials table (schema migration 5): one row per credential
 // with the salted hash of its secret (auth/credential_hash.h). Kept apart
 // from the maps' code in map_store.cpp.
 #include <algorithm>

@@ -91,6 +91,7 @@ inline AdminRun admin(const std::filesystem::path& scratch, std::vector<std::str
 // administer the server with.
 class ServerProcess {
  public:
+  // `extra_args` follow the defaults (and so win over them).
   ServerProcess(const std::filesystem::path& data_dir, const std::string& bootstrap_token,
                 std::vector<std::string> extra_args = {})
       : data_dir_(data_dir), bootstrap_token_(bootstrap_token) {
@@ -103,7 +104,8 @@ class ServerProcess {
       ::close(out[1]);
       // Logs to stderr would interleave with the test's; keep them in a file.
       const std::string log = (data_dir / "server.log").string();
-      const int log_fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      // Appended: a restarted server's log follows the one before it.
+      const int log_fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
       if (log_fd >= 0) ::dup2(log_fd, STDERR_FILENO);
       std::vector<std::string> args = {VLP_SERVER_BINARY, "--listen",      "127.0.0.1",  "--port",
                                        "0",               "--data-dir",    data_dir.string(), "--admin-token",
@@ -115,7 +117,7 @@ class ServerProcess {
     ::close(out[1]);
     out_fd_ = out[0];
     port_ = wait_for_port(std::chrono::seconds(30));
-    if (port_ > 0) admin_credential_ = make_credential("server-admin", "", "test-admin");
+    if (port_ > 0) admin_credential_ = admin_credential_of_data_dir();
   }
 
   // A credential made with the bootstrap token: its token, or "" (then
@@ -154,6 +156,16 @@ class ServerProcess {
     out_fd_ = -1;
   }
 
+  // SIGKILL: no shutdown, no flush, no destructor (the fault tests).
+  void kill_hard() {
+    if (pid_ <= 0) return;
+    ::kill(pid_, SIGKILL);
+    ::waitpid(pid_, nullptr, 0);
+    pid_ = -1;
+    if (out_fd_ >= 0) ::close(out_fd_);
+    out_fd_ = -1;
+  }
+
   int port() const { return port_; }
   std::string address() const { return "127.0.0.1:" + std::to_string(port_); }
 
@@ -176,6 +188,16 @@ class ServerProcess {
       }
     }
     return 0;
+  }
+
+  // A server restarted on the same data keeps its credentials: the one made
+  // at the first start is kept beside the store (its name is taken now).
+  std::string admin_credential_of_data_dir() {
+    const std::filesystem::path kept = data_dir_ / "test-admin.credential";
+    if (std::filesystem::exists(kept)) return slurp(kept);
+    std::string made = make_credential("server-admin", "", "test-admin");
+    if (!made.empty()) std::ofstream(kept) << made;
+    return made;
   }
 
   std::filesystem::path data_dir_;
