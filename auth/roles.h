@@ -7,6 +7,7 @@
 // | robot        | required  | open positioning sessions (Hello) in its building                   |
 // | surveyor     | required  | open survey sessions (Hello, mode SURVEY) in its building; survey    |
 // |              |           | status / finish (also with upload) / discard of its building         |
+// |              |           | (finish and discard only of the survey it started: survey_admin.h)   |
 // | read-only    | optional  | map list / download, sessions, stats, survey status                  |
 // | map-writer   | optional  | what read-only may, and map upload / delete                          |
 // | server-admin | none      | every admin request, including credentials make / list / revoke      |

@@ -146,10 +146,10 @@ v1::AdminReply handle_admin_request(const v1::AdminRequest& request, ServerConte
       answer_survey_status(request.survey_status(), context, reply);
       return reply;
     case v1::AdminRequest::kSurveyFinish:
-      answer_survey_finish(request.survey_finish(), context, reply);
+      answer_survey_finish(request.survey_finish(), principal, context, reply);
       return reply;
     case v1::AdminRequest::kSurveyDiscard:
-      answer_survey_discard(request.survey_discard(), context, reply);
+      answer_survey_discard(request.survey_discard(), principal, context, reply);
       return reply;
     case v1::AdminRequest::kCredentialMake:
       answer_credential_make(request.credential_make(), principal.name, context, reply);

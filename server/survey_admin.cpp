@@ -38,6 +38,19 @@ std::shared_ptr<SurveyState> find_survey(const std::string& building, const char
   return survey;
 }
 
+// A surveyor credential ends only its own survey: the robot it drives may be
+// another team's in the same building. Admin roles end any (their building
+// scope was checked before).
+bool may_end(const Principal& who, const SurveyState& survey, const char* request, v1::AdminReply& reply) {
+  if (who.kind != Principal::Kind::kCredential || who.grant.role != auth::Role::kSurveyor) return true;
+  if (survey.owner().owned_by_credential(who.key_id)) return true;
+  refuse(reply, v1::RESULT_CODE_PERMISSION_DENIED,
+         std::string(request) + ": credential '" + who.name + "' did not start the survey of '" + survey.building() +
+             "' (robot '" + survey.robot_id() +
+             "' feeds it with another credential); a surveyor ends only its own survey, a server-admin any");
+  return false;
+}
+
 // SurveyFinish's placement and count as the solver's options (the same
 // choice `vlp-admin calibrate` offers); the ranges are the solver's own.
 Expected<calibration::SurveyOptions> finish_options(const v1::SurveyFinish& request) {
@@ -109,9 +122,10 @@ void answer_survey_status(const v1::SurveyStatusGet& request, ServerContext& con
   reply.set_result(v1::RESULT_CODE_OK);
 }
 
-void answer_survey_discard(const v1::SurveyDiscard& request, ServerContext& context, v1::AdminReply& reply) {
+void answer_survey_discard(const v1::SurveyDiscard& request, const Principal& who, ServerContext& context,
+                           v1::AdminReply& reply) {
   std::shared_ptr<SurveyState> survey = find_survey(request.building(), "SurveyDiscard", context, reply);
-  if (!survey) return;
+  if (!survey || !may_end(who, *survey, "SurveyDiscard", reply)) return;
   // The status is read before the end detaches the robot, so the reply
   // says whether it was still connected.
   fill_survey_status(*survey, context, reply.mutable_survey_status());
@@ -123,9 +137,10 @@ void answer_survey_discard(const v1::SurveyDiscard& request, ServerContext& cont
   reply.set_result(v1::RESULT_CODE_OK);
 }
 
-void answer_survey_finish(const v1::SurveyFinish& request, ServerContext& context, v1::AdminReply& reply) {
+void answer_survey_finish(const v1::SurveyFinish& request, const Principal& who, ServerContext& context,
+                          v1::AdminReply& reply) {
   std::shared_ptr<SurveyState> survey = find_survey(request.building(), "SurveyFinish", context, reply);
-  if (!survey) return;
+  if (!survey || !may_end(who, *survey, "SurveyFinish", reply)) return;
   Expected<calibration::SurveyOptions> options = finish_options(request);
   if (!options) return refuse(reply, v1::RESULT_CODE_INVALID_VALUE, options.error().message);
   Expected<calibration::SurveyResult> result = survey->finish(*options, context.hooks.before_survey_solve);

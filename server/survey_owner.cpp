@@ -30,6 +30,10 @@ SurveyOwner SurveyOwner::of_shared_token(std::string robot_id, std::string_view 
   return SurveyOwner(std::move(robot_id), fingerprint(token));
 }
 
+bool SurveyOwner::owned_by_credential(std::string_view key_id) const {
+  return !key_id.empty() && key_ == std::string(kCredentialPrefix) + std::string(key_id);
+}
+
 SurveyOwner SurveyOwner::restored(std::string robot_id, std::string key) {
   return SurveyOwner(std::move(robot_id), std::move(key));
 }

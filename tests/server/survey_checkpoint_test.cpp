@@ -295,5 +295,18 @@ TEST(SurveyOwner, TheSharedTokensKeyIsAFingerprintNotTheToken) {
   EXPECT_EQ(SurveyOwner::restored("r1", a.key()), a) << "ownership survives a restart";
 }
 
+TEST(SurveyOwner, AStoredCredentialOwnsByItsKeyId) {
+  const SurveyOwner a = SurveyOwner::of_credential("r1", "0123456789abcdef");
+  EXPECT_EQ(a, SurveyOwner::of_credential("r1", "0123456789abcdef"));
+  EXPECT_FALSE(a == SurveyOwner::of_credential("r1", "fedcba9876543210"));
+  EXPECT_FALSE(a == SurveyOwner::of_credential("r2", "0123456789abcdef"));
+  EXPECT_TRUE(a.owned_by_credential("0123456789abcdef"));
+  EXPECT_FALSE(a.owned_by_credential("fedcba9876543210"));
+  EXPECT_FALSE(a.owned_by_credential(""));
+  EXPECT_FALSE(SurveyOwner::of_shared_token("r1", "0123456789abcdef").owned_by_credential("0123456789abcdef"));
+  EXPECT_TRUE(SurveyOwner::restored("r1", a.key()).owned_by_credential("0123456789abcdef"))
+      << "ownership survives a restart";
+}
+
 }  // namespace
 }  // namespace vlp::server

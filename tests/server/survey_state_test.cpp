@@ -180,7 +180,12 @@ TEST(SurveyRegistry, OneRobotAndOneRigPerBuildingUpToTheLimit) {
 class SurveyAdminTest : public ::testing::Test {
  protected:
   SurveyAdminTest() : context(ServerConfig{}, nullptr, nullptr, 1) {}
+  static Principal credential(auth::Role role, const std::string& name, const std::string& key_id) {
+    return Principal{Principal::Kind::kCredential, auth::Grant{role, role == auth::Role::kServerAdmin ? "" : "lab"},
+                     name, key_id};
+  }
   ServerContext context;
+  const Principal admin = credential(auth::Role::kServerAdmin, "admin", "00000000000000aa");
 };
 
 TEST_F(SurveyAdminTest, NoSurveyIsNamed) {
@@ -195,7 +200,7 @@ TEST_F(SurveyAdminTest, NoSurveyIsNamed) {
   v1::SurveyFinish finish;
   finish.set_building("nowhere");
   finish.set_led_diameter_m(0.15);
-  answer_survey_finish(finish, context, finished);
+  answer_survey_finish(finish, admin, context, finished);
   EXPECT_EQ(finished.result(), v1::RESULT_CODE_INVALID_VALUE);
   EXPECT_NE(finished.message().find("no survey of building 'nowhere'"), std::string::npos) << finished.message();
 }
@@ -206,21 +211,52 @@ TEST_F(SurveyAdminTest, FinishNeedsExactlyOnePlacement) {
   v1::SurveyFinish finish;
   finish.set_building("lab");
   v1::AdminReply neither;
-  answer_survey_finish(finish, context, neither);
+  answer_survey_finish(finish, admin, context, neither);
   EXPECT_EQ(neither.result(), v1::RESULT_CODE_INVALID_VALUE);
   EXPECT_NE(neither.message().find("exactly one of led_diameter_m and ceiling_height_m"), std::string::npos)
       << neither.message();
   finish.set_led_diameter_m(0.15);
   finish.set_ceiling_height_m(2.7);
   v1::AdminReply both;
-  answer_survey_finish(finish, context, both);
+  answer_survey_finish(finish, admin, context, both);
   EXPECT_EQ(both.result(), v1::RESULT_CODE_INVALID_VALUE);
   finish.set_ceiling_height_m(0.0);
   v1::AdminReply no_poses;
-  answer_survey_finish(finish, context, no_poses);
+  answer_survey_finish(finish, admin, context, no_poses);
   EXPECT_EQ(no_poses.result(), v1::RESULT_CODE_INVALID_VALUE);
   EXPECT_NE(no_poses.message().find("no SLAM poses"), std::string::npos) << no_poses.message();
   EXPECT_NE(context.surveys.find("lab"), nullptr) << "a failed finish leaves the survey running";
+}
+
+// A survey belongs to the credential that started it: another surveyor of
+// the building may not finish or discard it; its own and a server-admin may
+// (here the finish then fails on the survey itself, which has no poses).
+TEST_F(SurveyAdminTest, ASurveyorEndsOnlyTheSurveyItStarted) {
+  SurveyJoin join = joining("lab", "r1", 1);
+  join.owner = SurveyOwner::of_credential("r1", "0123456789abcdef");
+  ASSERT_TRUE(std::holds_alternative<std::shared_ptr<SurveyState>>(context.surveys.join(join)));
+  const Principal mine = credential(auth::Role::kSurveyor, "lab-survey", "0123456789abcdef");
+  const Principal other = credential(auth::Role::kSurveyor, "lab-survey-2", "fedcba9876543210");
+  v1::SurveyFinish finish;
+  finish.set_building("lab");
+  finish.set_led_diameter_m(0.15);
+  v1::AdminReply refused;
+  answer_survey_finish(finish, other, context, refused);
+  EXPECT_EQ(refused.result(), v1::RESULT_CODE_PERMISSION_DENIED);
+  EXPECT_NE(refused.message().find("credential 'lab-survey-2' did not start the survey of 'lab'"), std::string::npos)
+      << refused.message();
+  v1::SurveyDiscard discard;
+  discard.set_building("lab");
+  v1::AdminReply not_discarded;
+  answer_survey_discard(discard, other, context, not_discarded);
+  EXPECT_EQ(not_discarded.result(), v1::RESULT_CODE_PERMISSION_DENIED);
+  EXPECT_NE(context.surveys.find("lab"), nullptr) << "the survey goes on";
+  for (const Principal* who : {&mine, &admin}) {
+    v1::AdminReply tried;
+    answer_survey_finish(finish, *who, context, tried);
+    EXPECT_EQ(tried.result(), v1::RESULT_CODE_INVALID_VALUE) << who->name;
+    EXPECT_NE(tried.message().find("no SLAM poses"), std::string::npos) << tried.message();
+  }
 }
 
 }  // namespace
