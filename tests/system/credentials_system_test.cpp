@@ -6,9 +6,6 @@
 // credential ends its live sessions (revoked here and by another process),
 // the legacy shared robot token only when configured. Waits have generous
 // deadlines; nothing asserts on speed.
-#include <poll.h>
-
-#include <array>
 #include <chrono>
 #include <cstdint>
 #include <filesystem>
@@ -16,9 +13,6 @@
 #include <optional>
 #include <string>
 
-#include <boost/asio/io_context.hpp>
-#include <boost/asio/ip/tcp.hpp>
-#include <boost/asio/write.hpp>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -28,6 +22,7 @@
 #include "server/store_credential_source.h"
 #include "server/store_map_source.h"
 #include "storage/map_store.h"
+#include "tests/system/raw_client.h"
 #include "tests/system/simulated_run.h"
 #include "tests/system/test_credentials.h"
 
@@ -35,79 +30,19 @@ namespace vlp {
 namespace {
 
 using namespace std::chrono_literals;
-namespace asio = boost::asio;
 using proto::MessageType;
 using ::testing::HasSubstr;
 
 constexpr const char* kBootstrap = "credentials-test-bootstrap-token";
 constexpr const char* kShared = "credentials-test-shared-robot-token";
 
-struct Received {
-  MessageType type = MessageType::kError;
-  std::string body;
-};
-
-class Client {
- public:
-  explicit Client(std::uint16_t port) : socket_(io_) {
-    boost::system::error_code ec;
-    socket_.connect({asio::ip::address_v4::loopback(), port}, ec);
-    EXPECT_FALSE(ec) << ec.message();
-  }
-  bool send(MessageType type, const google::protobuf::MessageLite& m) {
-    boost::system::error_code ec;
-    asio::write(socket_, asio::buffer(proto::encode_frame(type, m.SerializeAsString())), ec);
-    return !ec;
-  }
-  // The next message, or nullopt on close or after `timeout`.
-  std::optional<Received> read(std::chrono::milliseconds timeout = 10s) {
-    std::array<std::uint8_t, proto::kHeaderBytes> header{};
-    const auto deadline = std::chrono::steady_clock::now() + timeout;
-    if (!read_exact(header.data(), header.size(), deadline)) return std::nullopt;
-    const proto::HeaderResult parsed = proto::parse_header(header, proto::kAbsoluteMaxBodyBytes);
-    if (!parsed.ok) return std::nullopt;
-    Received r;
-    r.type = parsed.header.type;
-    r.body.resize(parsed.header.body_bytes);
-    if (!read_exact(reinterpret_cast<std::uint8_t*>(r.body.data()), r.body.size(), deadline)) return std::nullopt;
-    return r;
-  }
-  template <typename M>
-  std::optional<M> next(MessageType type, std::chrono::milliseconds timeout = 10s) {
-    auto r = read(timeout);
-    if (!r || r->type != type) return std::nullopt;
-    M m;
-    if (!m.ParseFromString(r->body)) return std::nullopt;
-    return m;
-  }
-  // True once the server has closed the connection (skipping what it sends).
-  bool wait_closed(std::chrono::milliseconds timeout = 10s) {
-    const auto deadline = std::chrono::steady_clock::now() + timeout;
-    while (!closed_ && std::chrono::steady_clock::now() < deadline) read(100ms);
-    return closed_;
-  }
-
- private:
-  bool read_exact(std::uint8_t* out, std::size_t n, std::chrono::steady_clock::time_point deadline) {
-    std::size_t got = 0;
-    while (got < n) {
-      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
-      if (left.count() <= 0) return false;
-      pollfd p{socket_.native_handle(), POLLIN, 0};
-      if (::poll(&p, 1, static_cast<int>(left.count())) <= 0) return false;
-      boost::system::error_code ec;
-      got += socket_.read_some(asio::buffer(out + got, n - got), ec);
-      if (ec) {
-        closed_ = true;
-        return false;
-      }
-    }
-    return true;
-  }
-  asio::io_context io_;
-  asio::ip::tcp::socket socket_;
-  bool closed_ = false;
-};
+// The next message, parsed, if it is of `type`.
+template <typename M>
+std::optional<M> next(testing::RawClient& c, MessageType type, std::chrono::milliseconds timeout = 10s) {
+  auto r = c.read(timeout);
+  if (!r || r->type != type) return std::nullopt;
+  return testing::parse_as<M>(*r);
+}
 
 class CredentialsSystemTest : public ::testing::Test {
  protected:
@@ -175,21 +110,21 @@ class CredentialsSystemTest : public ::testing::Test {
   }
 
   // Sends a Hello; returns the client and the HelloReply's code (and message).
-  std::unique_ptr<Client> greet(const v1::Hello& h, v1::ResultCode* code, std::string* message = nullptr) {
-    auto c = std::make_unique<Client>(server_->port());
+  std::unique_ptr<testing::RawClient> greet(const v1::Hello& h, v1::ResultCode* code, std::string* message = nullptr) {
+    auto c = std::make_unique<testing::RawClient>(server_->port());
     EXPECT_TRUE(c->send(MessageType::kHello, h));
-    auto reply = c->next<v1::HelloReply>(MessageType::kHelloReply);
+    auto reply = next<v1::HelloReply>(*c, MessageType::kHelloReply);
     *code = reply ? reply->result() : v1::RESULT_CODE_UNSPECIFIED;
     if (message) *message = reply ? reply->message() : "no HelloReply";
     return c;
   }
 
   v1::AdminReply admin(const std::string& credentials, v1::AdminRequest request) {
-    Client c(server_->port());
+    testing::RawClient c(server_->port());
     request.set_request_id(7);
     request.set_credentials(credentials);
     EXPECT_TRUE(c.send(MessageType::kAdminRequest, request));
-    auto reply = c.next<v1::AdminReply>(MessageType::kAdminReply);
+    auto reply = next<v1::AdminReply>(c, MessageType::kAdminReply);
     EXPECT_TRUE(reply);
     return reply ? *reply : v1::AdminReply();
   }
@@ -217,7 +152,7 @@ TEST_F(CredentialsSystemTest, ARobotCredentialJoinsItsBuildingAndNoOther) {
   auto refused = greet(hello(robot.token, "lab-b"), &code, &message);
   EXPECT_EQ(code, v1::RESULT_CODE_PERMISSION_DENIED) << message;
   EXPECT_THAT(message, HasSubstr("'lab-b'"));
-  EXPECT_TRUE(refused->wait_closed());
+  EXPECT_TRUE(refused->wait_closed(10s));
   // A robot credential is no surveyor's.
   greet(hello(robot.token, building(), v1::SESSION_MODE_SURVEY), &code, &message);
   EXPECT_EQ(code, v1::RESULT_CODE_PERMISSION_DENIED) << message;
@@ -236,7 +171,7 @@ TEST_F(CredentialsSystemTest, WrongMissingAndUnknownCredentialsAreAuthentication
     std::string message;
     auto c = greet(hello(bad, building()), &code, &message);
     EXPECT_EQ(code, v1::RESULT_CODE_AUTHENTICATION_FAILED) << "'" << bad << "': " << message;
-    EXPECT_TRUE(c->wait_closed());
+    EXPECT_TRUE(c->wait_closed(10s));
   }
   EXPECT_EQ(admin("guess", map_list()).result(), v1::RESULT_CODE_AUTHENTICATION_FAILED);
 }
@@ -320,7 +255,7 @@ TEST_F(CredentialsSystemTest, RevokingACredentialEndsItsLiveSessionsAndRefusesIt
   ASSERT_EQ(revoked.result(), v1::RESULT_CODE_OK) << revoked.message();
   EXPECT_GT(revoked.credential().revoked_unix_ns(), 0);
 
-  auto error = session->next<v1::Error>(MessageType::kError, 5s);
+  auto error = next<v1::Error>(*session, MessageType::kError, 5s);
   ASSERT_TRUE(error) << "the revoked session got no Error";
   EXPECT_EQ(error->code(), v1::RESULT_CODE_AUTHENTICATION_FAILED);
   EXPECT_TRUE(error->fatal());
@@ -335,7 +270,7 @@ TEST_F(CredentialsSystemTest, RevokingACredentialEndsItsLiveSessionsAndRefusesIt
   v1::Ping ping;
   ping.set_nonce(1);
   ASSERT_TRUE(bystander->send(MessageType::kPing, ping));
-  EXPECT_TRUE(bystander->next<v1::Pong>(MessageType::kPong));
+  EXPECT_TRUE(next<v1::Pong>(*bystander, MessageType::kPong));
 }
 
 TEST_F(CredentialsSystemTest, ARevocationByAnotherProcessEndsTheSessionToo) {
@@ -348,7 +283,7 @@ TEST_F(CredentialsSystemTest, ARevocationByAnotherProcessEndsTheSessionToo) {
   auto elsewhere = storage::MapStore::open(db_path_);
   ASSERT_TRUE(elsewhere.ok()) << elsewhere.error().message;
   ASSERT_TRUE((*elsewhere)->revoke_credential("robots-a").ok());
-  auto error = session->next<v1::Error>(MessageType::kError, 10s);
+  auto error = next<v1::Error>(*session, MessageType::kError, 10s);
   ASSERT_TRUE(error) << "no Error within the revocation poll";
   EXPECT_EQ(error->code(), v1::RESULT_CODE_AUTHENTICATION_FAILED);
   EXPECT_TRUE(session->wait_closed(5s));

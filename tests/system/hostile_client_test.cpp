@@ -30,11 +30,13 @@
 #include "server/descriptor_budget.h"
 #include "server/metrics_http.h"
 #include "server/server.h"
+#include "server/store_credential_source.h"
 #include "server/store_map_source.h"
 #include "sim/scenario.h"
 #include "storage/map_store.h"
 #include "tests/system/raw_client.h"
 #include "tests/system/simulated_run.h"
+#include "tests/system/test_credentials.h"
 
 namespace vlp {
 namespace {
@@ -47,8 +49,9 @@ using testing::parse_as;
 using testing::RawClient;
 using Clock = std::chrono::steady_clock;
 
-constexpr const char* kAdminToken = "hostile-test-admin";
-constexpr const char* kRobotToken = "hostile-test-robot";
+// The bootstrap token only manages credentials; robots and the admin
+// present stored credentials, checked against the store like any other.
+constexpr const char* kBootstrapToken = "hostile-test-bootstrap-admin";
 
 const sim::ScenarioSpec& scenario() {
   static const sim::ScenarioSpec spec = [] {
@@ -59,6 +62,18 @@ const sim::ScenarioSpec& scenario() {
     return std::move(*s);
   }();
   return spec;
+}
+
+const testing::TestCredential& robot_credential() {
+  static const testing::TestCredential c =
+      testing::make_test_credential("hostile-robot", auth::Role::kRobot, scenario().building);
+  return c;
+}
+
+const testing::TestCredential& admin_credential() {
+  static const testing::TestCredential c =
+      testing::make_test_credential("hostile-admin", auth::Role::kServerAdmin, "");
+  return c;
 }
 
 struct TestServer {
@@ -80,8 +95,7 @@ server::ServerConfig test_config(const std::filesystem::path& dir) {
   config.listen_address = "127.0.0.1";
   config.port = 0;
   config.data_dir = dir.string();
-  config.admin_token = kAdminToken;
-  config.robot_token = kRobotToken;
+  config.admin_token = kBootstrapToken;
   config.worker_threads = 2;
   config.handshake_timeout_ms = 1000;
   config.message_timeout_ms = 1000;
@@ -102,16 +116,20 @@ std::unique_ptr<TestServer> start(const std::string& name,
   map.building = scenario().building;
   auto put = (*store)->put_map(map);
   EXPECT_TRUE(put.ok()) << put.error().message;
+  testing::store_credential(**store, robot_credential());
+  testing::store_credential(**store, admin_credential());
   server::ServerConfig config = test_config(t->dir);
   if (adjust) adjust(config);
-  t->server = std::make_unique<server::Server>(config, std::make_shared<server::StoreMapSource>(std::move(*store)));
+  std::shared_ptr<storage::MapStore> shared = std::move(*store);
+  t->server = std::make_unique<server::Server>(config, std::make_shared<server::StoreMapSource>(shared),
+                                               std::make_shared<server::StoreCredentialSource>(shared));
   const Status started = t->server->start();
   EXPECT_TRUE(started.ok()) << started.error().message;
   if (!started.ok()) return nullptr;
   return t;
 }
 
-v1::Hello hello(const std::string& robot_id, const std::string& token = kRobotToken) {
+v1::Hello hello(const std::string& robot_id, const std::string& token = robot_credential().token) {
   v1::Hello h;
   h.set_protocol_version(1);
   h.set_robot_id(robot_id);
@@ -269,7 +287,7 @@ TEST(HostileClient, AWrongAdminTokenDoesNotMakeAnAdminConnection) {
   ASSERT_TRUE(c.send(MessageType::kAdminRequest, admin_request("wrong")));
   const auto reply = admin_reply(c);
   ASSERT_TRUE(reply);
-  EXPECT_EQ(reply->result(), v1::RESULT_CODE_PERMISSION_DENIED) << reply->message();
+  EXPECT_EQ(reply->result(), v1::RESULT_CODE_AUTHENTICATION_FAILED) << reply->message();
   // Still unauthenticated: a robot's Hello is what it is, not "a Hello on an
   // admin connection".
   EXPECT_TRUE(hello_ok(c, "after-a-wrong-admin-token"));
@@ -300,7 +318,7 @@ TEST(HostileClient, ALargeRequestAfterTheTokenIsReadAndAnswered) {
   auto t = start("large-after-auth");
   ASSERT_TRUE(t);
   RawClient admin(t->port());
-  ASSERT_TRUE(admin.send(MessageType::kAdminRequest, admin_request(kAdminToken, 1)));
+  ASSERT_TRUE(admin.send(MessageType::kAdminRequest, admin_request(admin_credential().token, 1)));
   const auto first = admin_reply(admin);
   ASSERT_TRUE(first);
   EXPECT_EQ(first->result(), v1::RESULT_CODE_OK) << first->message();
@@ -308,7 +326,7 @@ TEST(HostileClient, ALargeRequestAfterTheTokenIsReadAndAnswered) {
   // holds before the token): answered, whatever the store makes of it.
   v1::AdminRequest put;
   put.set_request_id(2);
-  put.set_credentials(kAdminToken);
+  put.set_credentials(admin_credential().token);
   v1::LedMap* map = put.mutable_map_put()->mutable_map();
   map->set_building("huge");
   for (int i = 0; i < 80000; ++i) map->add_leds()->set_id(static_cast<std::uint32_t>(i + 1));
@@ -340,7 +358,7 @@ TEST(HostileClient, WrongTokensSlowDownCloseTheConnectionAndOutliveReconnecting)
       ASSERT_TRUE(c.send(MessageType::kAdminRequest, admin_request("guess-" + std::to_string(i))));
       const auto reply = admin_reply(c);
       ASSERT_TRUE(reply);
-      EXPECT_EQ(reply->result(), v1::RESULT_CODE_PERMISSION_DENIED);
+      EXPECT_EQ(reply->result(), v1::RESULT_CODE_AUTHENTICATION_FAILED);
     }
     EXPECT_GE(Clock::now() - started, 350ms);  // a lower bound: cannot flake on a slow machine
     EXPECT_TRUE(c.wait_closed(5s));
@@ -352,17 +370,17 @@ TEST(HostileClient, WrongTokensSlowDownCloseTheConnectionAndOutliveReconnecting)
       ASSERT_TRUE(c.send(MessageType::kAdminRequest, admin_request("again-" + std::to_string(i))));
       const auto reply = admin_reply(c);
       ASSERT_TRUE(reply);
-      EXPECT_EQ(reply->result(), v1::RESULT_CODE_PERMISSION_DENIED);
+      EXPECT_EQ(reply->result(), v1::RESULT_CODE_AUTHENTICATION_FAILED);
     }
   }
   {
     // ... and the address is locked out: even the right token is not
     // checked, and the reply says when to try again.
     RawClient c(t->port());
-    ASSERT_TRUE(c.send(MessageType::kAdminRequest, admin_request(kAdminToken)));
+    ASSERT_TRUE(c.send(MessageType::kAdminRequest, admin_request(admin_credential().token)));
     const auto reply = admin_reply(c);
     ASSERT_TRUE(reply);
-    EXPECT_EQ(reply->result(), v1::RESULT_CODE_PERMISSION_DENIED);
+    EXPECT_EQ(reply->result(), v1::RESULT_CODE_AUTHENTICATION_FAILED);
     EXPECT_NE(reply->message().find("try again in"), std::string::npos) << reply->message();
     EXPECT_TRUE(c.wait_closed(5s));
     RawClient r(t->port());
@@ -373,6 +391,57 @@ TEST(HostileClient, WrongTokensSlowDownCloseTheConnectionAndOutliveReconnecting)
   }
   // A session admitted before is not affected.
   EXPECT_TRUE(pings(*good, 6));
+}
+
+// The store-backed credentials meet the same throttle: a vlp1 credential
+// whose secret is wrong is a failure like any other (answered late, the 3rd
+// on a connection fatal), and so is a wrong credential in a later request of
+// an admin connection, since each request carries its own. A valid
+// credential refused for its role is no guess and is not slowed.
+TEST(HostileClient, WrongStoredCredentialsAreThrottledOnEveryRequest) {
+  auto t = start("stored-credentials", [](server::ServerConfig& c) {
+    c.credential_throttle.first_delay_ms = 100;
+    c.credential_throttle.max_delay_ms = 400;
+  });
+  ASSERT_TRUE(t);
+  std::string wrong_secret = robot_credential().token;
+  wrong_secret.back() = wrong_secret.back() == 'A' ? 'B' : 'A';
+  {
+    RawClient c(t->port());
+    const auto started = Clock::now();
+    ASSERT_TRUE(c.send(MessageType::kHello, hello("guesser", wrong_secret)));
+    const auto r = c.read();
+    ASSERT_TRUE(r && r->type == MessageType::kHelloReply) << describe(r);
+    EXPECT_EQ(parse_as<v1::HelloReply>(*r)->result(), v1::RESULT_CODE_AUTHENTICATION_FAILED);
+    EXPECT_GE(Clock::now() - started, 90ms) << "a wrong stored credential was answered at once";
+    EXPECT_TRUE(c.wait_closed(5s));
+  }
+  RawClient admin(t->port());
+  ASSERT_TRUE(admin.send(MessageType::kAdminRequest, admin_request(admin_credential().token, 1)));
+  const auto first = admin_reply(admin);
+  ASSERT_TRUE(first);
+  EXPECT_EQ(first->result(), v1::RESULT_CODE_OK) << first->message();
+  // A robot's credential on the admin connection: refused for its role, at once.
+  {
+    const auto started = Clock::now();
+    ASSERT_TRUE(admin.send(MessageType::kAdminRequest, admin_request(robot_credential().token, 2)));
+    const auto reply = admin_reply(admin);
+    ASSERT_TRUE(reply);
+    EXPECT_EQ(reply->result(), v1::RESULT_CODE_PERMISSION_DENIED) << reply->message();
+    EXPECT_LT(Clock::now() - started, 5s);
+  }
+  // Three wrong ones: each answered late (the address remembers the Hello's
+  // failure too), the third fatally.
+  const auto started = Clock::now();
+  for (std::uint64_t id = 3; id <= 5; ++id) {
+    ASSERT_TRUE(admin.send(MessageType::kAdminRequest, admin_request(wrong_secret, id)));
+    const auto reply = admin_reply(admin);
+    ASSERT_TRUE(reply);
+    EXPECT_EQ(reply->request_id(), id);
+    EXPECT_EQ(reply->result(), v1::RESULT_CODE_AUTHENTICATION_FAILED) << reply->message();
+  }
+  EXPECT_GE(Clock::now() - started, 300ms);  // a lower bound: cannot flake on a slow machine
+  EXPECT_TRUE(admin.wait_closed(5s));
 }
 
 // ---- 6. the documented codes for decompression bombs -----------------------------

@@ -46,9 +46,8 @@ using admin::testing::TempDir;
 using proto::MessageType;
 using vlp::testing::RawRobot;
 
-constexpr const char* kToken = "survey-crash-admin";
+constexpr const char* kToken = "survey-crash-bootstrap-admin";
 constexpr const char* kRobot = "surveyor";
-constexpr const char* kCredential = "fleet-token";
 constexpr double kLedDiameterM = 0.15;
 constexpr std::size_t kMaxUnanswered = 8;  // the server's max_frames_in_flight: none dropped
 
@@ -159,7 +158,8 @@ class SurveyCrashTest : public ::testing::Test {
   static fs::path survey_dir() { return root_->path() / "survey"; }
 
   AdminRun run(const ServerProcess& server, std::vector<std::string> args) {
-    args.insert(args.begin(), {"--server", server.address(), "--token", kToken, "--timeout-s", "120"});
+    args.insert(args.begin(),
+                {"--server", server.address(), "--token", server.admin_credential(), "--timeout-s", "120"});
     return admin(scratch_.path(), std::move(args));
   }
 
@@ -169,7 +169,7 @@ class SurveyCrashTest : public ::testing::Test {
     h.set_protocol_version(proto::kProtocolVersion);
     h.set_robot_id(kRobot);
     h.set_building(recording_->meta.building);
-    h.set_credentials(kCredential);
+    h.set_credentials(credential_);
     *h.mutable_camera() = proto::ToProto(recording_->meta.camera);
     *h.mutable_mount() = proto::ToProto(recording_->meta.mount);
     h.set_mode(v1::SESSION_MODE_SURVEY);
@@ -234,6 +234,7 @@ class SurveyCrashTest : public ::testing::Test {
 
   TempDir scratch_{"vlp-survey-crash-run-"};
   std::size_t unanswered_ = 0;
+  std::string credential_;  // the robot's surveyor credential, made at the first start
   static inline TempDir* root_ = nullptr;
   static inline Recording* recording_ = nullptr;
   static inline std::vector<v1::Frame>* frames_ = nullptr;
@@ -253,6 +254,8 @@ TEST_F(SurveyCrashTest, AKilledServerResumesTheSurveyFromItsLastFlush) {
   {
     ServerProcess server(data, kToken);
     ASSERT_GT(server.port(), 0);
+    credential_ = server.make_credential("surveyor", building, "crash-surveyor");
+    ASSERT_FALSE(credential_.empty()) << server.last_make().err;
     auto robot = connect(server.port());
     send(*robot, 0, half);
     drain(*robot);

@@ -23,10 +23,12 @@
 
 #include "proto/conversions.h"
 #include "server/server.h"
+#include "server/store_credential_source.h"
 #include "server/store_map_source.h"
 #include "storage/map_store.h"
 #include "tests/core/solver_test_scene.h"
 #include "tests/system/raw_robot.h"
+#include "tests/system/test_credentials.h"
 #include "vlp/v1/admin.pb.h"
 #include "vlp/v1/robot.pb.h"
 
@@ -34,10 +36,12 @@ namespace vlp {
 namespace {
 
 using proto::MessageType;
+using vlp::testing::make_test_credential;
 using vlp::testing::RawRobot;
+using vlp::testing::TestCredential;
 using Clock = std::chrono::steady_clock;
 
-constexpr const char* kAdminToken = "isolation-admin";
+constexpr const char* kAdminToken = "isolation-bootstrap-admin";
 constexpr int kFramesWhileSolving = 40;
 
 // Lets the test hold the solver and see that it is held.
@@ -76,6 +80,7 @@ class SurveyIsolationTest : public ::testing::Test {
     auto store = storage::MapStore::open(dir_ / "maps.db");
     ASSERT_TRUE(store.ok()) << store.error().message;
     ASSERT_TRUE((*store)->put_map(LedMap{"mapped", {Led{1, 2000.0, Eigen::Vector3d(1.0, 1.0, 2.7), 0.15}}}).ok());
+    for (const TestCredential* c : {&surveyor_, &robot_, &admin_}) testing::store_credential(**store, *c);
     server::ServerConfig config;
     config.listen_address = "127.0.0.1";
     config.port = 0;
@@ -84,7 +89,9 @@ class SurveyIsolationTest : public ::testing::Test {
     config.worker_threads = 1;  // one positioning worker: a solver on it would stop every robot
     config.admin_threads = 2;  // one holds the solver, the other takes the survey's input
     config.log_level = "warn";
-    server_ = std::make_unique<server::Server>(config, std::make_shared<server::StoreMapSource>(std::move(*store)));
+    std::shared_ptr<storage::MapStore> shared = std::move(*store);
+    server_ = std::make_unique<server::Server>(config, std::make_shared<server::StoreMapSource>(shared),
+                                               std::make_shared<server::StoreCredentialSource>(shared));
     server_->context().hooks.before_survey_solve = [this] { gate_.arrive_and_wait(std::chrono::seconds(30)); };
     ASSERT_TRUE(server_->start().ok());
   }
@@ -103,6 +110,7 @@ class SurveyIsolationTest : public ::testing::Test {
     h.set_protocol_version(proto::kProtocolVersion);
     h.set_robot_id(robot);
     h.set_building(building);
+    h.set_credentials(mode == v1::SESSION_MODE_SURVEY ? surveyor_.token : robot_.token);
     *h.mutable_camera() = proto::ToProto(test::scene_camera());
     *h.mutable_mount() = proto::ToProto(Mount{});
     h.set_mode(mode);
@@ -150,6 +158,9 @@ class SurveyIsolationTest : public ::testing::Test {
     }
   }
 
+  const TestCredential surveyor_ = make_test_credential("surveyor", auth::Role::kSurveyor, "svy");
+  const TestCredential robot_ = make_test_credential("robot", auth::Role::kRobot, "mapped");
+  const TestCredential admin_ = make_test_credential("admin", auth::Role::kServerAdmin, "");
   std::filesystem::path dir_;
   Gate gate_;
   std::unique_ptr<server::Server> server_;
@@ -174,7 +185,7 @@ TEST_F(SurveyIsolationTest, PositioningIsAnsweredWhileASurveyFinishSolves) {
   RawRobot admin(server_->port());
   v1::AdminRequest request;
   request.set_request_id(7);
-  request.set_credentials(kAdminToken);
+  request.set_credentials(admin_.token);
   request.mutable_survey_finish()->set_building("svy");
   request.mutable_survey_finish()->set_led_diameter_m(0.15);
   ASSERT_TRUE(admin.send(MessageType::kAdminRequest, request));

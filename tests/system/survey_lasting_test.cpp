@@ -3,7 +3,8 @@
 //  - a survey survives a graceful restart (`survey status` says resumed),
 //    its SLAM order holds across it, and it still belongs to the robot id and
 //    credential that started it (another robot, or the same id with another
-//    credential, is PERMISSION_DENIED, before and after the restart);
+//    credential, is PERMISSION_DENIED, before and after the restart; another
+//    surveyor credential of the building may not discard it, its own may);
 //  - discard drops its checkpoint, so the next restart has no survey;
 //  - a survey without input for survey_idle_timeout_s is closed and its
 //    checkpoint dropped, while the server runs and across a restart;
@@ -13,6 +14,7 @@
 //    tests/server/survey_budget_test.cpp).
 #include <chrono>
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <sstream>
 #include <string>
@@ -38,7 +40,7 @@ using admin::testing::TempDir;
 using proto::MessageType;
 using vlp::testing::RawRobot;
 
-constexpr const char* kToken = "survey-lasting-admin";
+constexpr const char* kToken = "survey-lasting-bootstrap-admin";
 
 std::string table_value(const std::string& out, const std::string& metric) {
   std::istringstream lines(out);
@@ -54,7 +56,10 @@ std::string table_value(const std::string& out, const std::string& metric) {
 class SurveyLastingTest : public ::testing::Test {
  protected:
   AdminRun run(const ServerProcess& server, std::vector<std::string> args) {
-    args.insert(args.begin(), {"--server", server.address(), "--token", kToken, "--timeout-s", "30"});
+    return run_as(server, server.admin_credential(), std::move(args));
+  }
+  AdminRun run_as(const ServerProcess& server, const std::string& token, std::vector<std::string> args) {
+    args.insert(args.begin(), {"--server", server.address(), "--token", token, "--timeout-s", "30"});
     return admin(scratch_.path(), std::move(args));
   }
 
@@ -68,6 +73,16 @@ class SurveyLastingTest : public ::testing::Test {
     *h.mutable_mount() = proto::ToProto(Mount{});
     h.set_mode(v1::SESSION_MODE_SURVEY);
     return h;
+  }
+
+  // The surveyor credential `name` of `building`, made with the bootstrap
+  // token the first time it is asked for (the store keeps it across the
+  // test's restarts).
+  std::string surveyor(ServerProcess& server, const std::string& name, const std::string& building) {
+    std::string& token = credentials_[name];
+    if (token.empty()) token = server.make_credential("surveyor", building, name);
+    EXPECT_FALSE(token.empty()) << server.last_make().err;
+    return token;
   }
 
   // A survey robot past its Hello, or nullptr; the HelloReply in *reply.
@@ -111,6 +126,7 @@ class SurveyLastingTest : public ::testing::Test {
   }
 
   TempDir scratch_{"vlp-survey-lasting-"};
+  std::map<std::string, std::string> credentials_;  // by name
   fs::path data_ = scratch_.path() / "data";
   // The servers' logs go to data_/server.log, one after the other.
   bool data_made_ = fs::create_directories(data_);
@@ -120,16 +136,16 @@ TEST_F(SurveyLastingTest, ASurveyOutlivesARestartAndBelongsToWhoStartedIt) {
   {
     ServerProcess server(data_, kToken);
     ASSERT_GT(server.port(), 0);
-    auto robot = join(server, "owner", "lab", "credential-1");
+    auto robot = join(server, "owner", "lab", surveyor(server, "credential-1", "lab"));
     ASSERT_TRUE(robot);
     for (int i = 1; i <= 3; ++i) ASSERT_TRUE(robot->send(MessageType::kSlamPose, pose(i * 1'000'000'000LL, i)));
     ASSERT_EQ(poses_when(server, "lab", "3"), "3");
 
     v1::HelloReply refused;
-    EXPECT_FALSE(join(server, "squatter", "lab", "credential-1", &refused));
+    EXPECT_FALSE(join(server, "squatter", "lab", surveyor(server, "credential-1", "lab"), &refused));
     EXPECT_EQ(refused.result(), v1::RESULT_CODE_PERMISSION_DENIED);
     EXPECT_NE(refused.message().find("belongs to robot 'owner'"), std::string::npos) << refused.message();
-    EXPECT_FALSE(join(server, "owner", "lab", "credential-2", &refused));
+    EXPECT_FALSE(join(server, "owner", "lab", surveyor(server, "credential-2", "lab"), &refused));
     EXPECT_EQ(refused.result(), v1::RESULT_CODE_PERMISSION_DENIED);
     EXPECT_NE(refused.message().find("another credential"), std::string::npos) << refused.message();
   }  // SIGTERM: a graceful shutdown, whose last flush writes everything
@@ -143,11 +159,12 @@ TEST_F(SurveyLastingTest, ASurveyOutlivesARestartAndBelongsToWhoStartedIt) {
   EXPECT_EQ(table_value(status.out, "resumed after a restart"), "yes") << status.out;
 
   v1::HelloReply refused;
-  EXPECT_FALSE(join(server, "squatter", "lab", "credential-1", &refused)) << "ownership survives the restart";
+  EXPECT_FALSE(join(server, "squatter", "lab", surveyor(server, "credential-1", "lab"), &refused))
+      << "ownership survives the restart";
   EXPECT_EQ(refused.result(), v1::RESULT_CODE_PERMISSION_DENIED);
 
   v1::HelloReply welcome;
-  auto robot = join(server, "owner", "lab", "credential-1", &welcome);
+  auto robot = join(server, "owner", "lab", surveyor(server, "credential-1", "lab"), &welcome);
   ASSERT_TRUE(robot);
   EXPECT_NE(welcome.message().find("resumed after a server restart: 0 frames and 3 SLAM poses so far, the last pose "
                                    "at t_ns 3000000000"),
@@ -160,7 +177,12 @@ TEST_F(SurveyLastingTest, ASurveyOutlivesARestartAndBelongsToWhoStartedIt) {
   ASSERT_TRUE(robot->send(MessageType::kSlamPose, pose(4'000'000'000, 4.0)));
   EXPECT_EQ(poses_when(server, "lab", "4"), "4");
 
-  const AdminRun discarded = run(server, {"survey", "discard", "lab"});
+  // A surveyor ends only the survey its credential started.
+  const AdminRun not_its_own = run_as(server, surveyor(server, "credential-2", "lab"), {"survey", "discard", "lab"});
+  EXPECT_EQ(not_its_own.code, 4);
+  EXPECT_NE(not_its_own.err.find("PERMISSION_DENIED"), std::string::npos) << not_its_own.err;
+  EXPECT_NE(not_its_own.err.find("did not start the survey of 'lab'"), std::string::npos) << not_its_own.err;
+  const AdminRun discarded = run_as(server, surveyor(server, "credential-1", "lab"), {"survey", "discard", "lab"});
   ASSERT_EQ(discarded.code, 0) << discarded.err;
   server.stop();
   ServerProcess after(data_, kToken);
@@ -173,14 +195,14 @@ TEST_F(SurveyLastingTest, AnIdleSurveyIsClosedAndItsCheckpointDropped) {
     ServerProcess server(data_, kToken, {"--survey-idle-timeout-s", "1"});
     ASSERT_GT(server.port(), 0);
     {
-      auto robot = join(server, "r1", "lab", "c");
+      auto robot = join(server, "r1", "lab", surveyor(server, "c", "lab"));
       ASSERT_TRUE(robot);
       ASSERT_TRUE(robot->send(MessageType::kSlamPose, pose(1'000'000'000, 0.0)));
       ASSERT_EQ(poses_when(server, "lab", "1"), "1");
     }  // the robot goes away and sends nothing more
     EXPECT_TRUE(gone_within(server, "lab", std::chrono::seconds(15)));
     // The building is free again: another robot may survey it.
-    auto other = join(server, "r2", "lab", "c");
+    auto other = join(server, "r2", "lab", surveyor(server, "c", "lab"));
     EXPECT_TRUE(other);
   }
   // Idle while the server was down: closed at start-up, its checkpoint dropped.
@@ -204,7 +226,7 @@ TEST_F(SurveyLastingTest, TheCapAndTheBudgetRefuseInputAsSurveyFull) {
   ServerProcess server(data_, kToken,
                        {"--survey-max-bytes", "65536", "--survey-memory-budget-bytes", "98304"});
   ASSERT_GT(server.port(), 0);
-  auto first = join(server, "r1", "lab", "c");
+  auto first = join(server, "r1", "lab", surveyor(server, "c", "lab"));
   ASSERT_TRUE(first);
   // In batches the pipeline's queue takes, each waited for.
   std::int64_t t = 0;
@@ -230,7 +252,7 @@ TEST_F(SurveyLastingTest, TheCapAndTheBudgetRefuseInputAsSurveyFull) {
   EXPECT_NE(e->message().find("survey_max_bytes"), std::string::npos) << e->message();
 
   t = 0;
-  auto second = join(server, "r2", "hall", "c");
+  auto second = join(server, "r2", "hall", surveyor(server, "c-hall", "hall"));
   ASSERT_TRUE(second);
   std::size_t hall = 0;
   for (int batch = 0; batch < 3; ++batch) hall = feed(*second, "hall", 400);
