@@ -3,15 +3,18 @@
 //
 //   vlp-attack-bench --server build/server/vlp-server [--attackers 200] [--seconds 20]
 //
-// Spawns vlp-server on a temporary database (port 0), uploads a map, and
-// connects one robot that sends a Yaw and a Ping every --ping-ms. First
+// Spawns vlp-server on a temporary database (port 0), makes an admin and a
+// robot credential with its bootstrap token, uploads a map, and connects
+// one robot that sends a Yaw and a Ping every --ping-ms. First
 // --baseline-seconds without attackers, then --seconds with --attackers
 // clients split evenly over four kinds, each reconnecting whenever the
 // server closes it:
 //
 //   trickle    a Hello header promising 60000 bytes, then a byte every 200 ms
 //   ping       a Ping every 100 ms and never a Hello
-//   token      AdminRequests with a wrong token, one every 50 ms
+//   token      AdminRequests with a wrong credential (a vlp1 credential of an
+//              unknown key id, so each is looked up in the store), one
+//              every 50 ms
 //   oversize   an AdminRequest header promising 4 MiB, then bytes as fast
 //              as the socket takes them
 //
@@ -32,6 +35,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstring>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -51,8 +55,9 @@ using Clock = std::chrono::steady_clock;
 using vlp::proto::MessageType;
 namespace v1 = vlp::v1;
 
-constexpr const char* kAdminToken = "attack-bench-admin";
-constexpr const char* kRobotToken = "attack-bench-robot";
+constexpr const char* kBootstrapToken = "attack-bench-bootstrap-admin";
+// The form of a credential, of a key id the store does not have.
+constexpr const char* kWrongCredential = "vlp1.0123456789abcdef.AAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAAA";
 
 int connect_to(std::uint16_t port) {
   const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
@@ -115,6 +120,38 @@ bool read_message(int fd, MessageType& type, std::string& body, std::chrono::mil
   return read_exact(reinterpret_cast<std::uint8_t*>(body.data()), body.size());
 }
 
+// One admin request on its own connection; the reply if it came and is OK.
+std::optional<v1::AdminReply> admin_call(std::uint16_t port, v1::AdminRequest request, const std::string& token) {
+  const int fd = connect_to(port);
+  if (fd < 0) return std::nullopt;
+  request.set_request_id(1);
+  request.set_credentials(token);
+  MessageType type{};
+  std::string body;
+  v1::AdminReply reply;
+  const bool ok = send_all(fd, frame(MessageType::kAdminRequest, request)) &&
+                  read_message(fd, type, body, std::chrono::seconds(10)) && type == MessageType::kAdminReply &&
+                  reply.ParseFromString(body);
+  ::close(fd);
+  if (!ok) return std::nullopt;
+  if (reply.result() != v1::RESULT_CODE_OK) {
+    std::fprintf(stderr, "vlp-attack-bench: refused: %s\n", reply.message().c_str());
+    return std::nullopt;
+  }
+  return reply;
+}
+
+// A credential made with the bootstrap token; "" if refused.
+std::string make_credential(std::uint16_t port, const std::string& role, const std::string& building,
+                            const std::string& name) {
+  v1::AdminRequest request;
+  request.mutable_credential_make()->set_role(role);
+  request.mutable_credential_make()->set_building(building);
+  request.mutable_credential_make()->set_name(name);
+  const std::optional<v1::AdminReply> reply = admin_call(port, std::move(request), kBootstrapToken);
+  return reply ? reply->credential_made().token() : std::string();
+}
+
 struct Percentiles {
   double p50_ms = 0, p99_ms = 0, max_ms = 0;
   std::size_t count = 0;
@@ -158,8 +195,7 @@ int main(int argc, char** argv) {
   app.add_option("--ping-ms", ping_ms, "the robot's Ping interval");
   CLI11_PARSE(app, argc, argv);
 
-  auto spawned = vlp::loadgen::SpawnedServer::start(server_binary, kAdminToken, 4000, 0,
-                                                    {"--robot-token", kRobotToken});
+  auto spawned = vlp::loadgen::SpawnedServer::start(server_binary, kBootstrapToken, 4000, 0, {});
   if (!spawned) {
     std::fprintf(stderr, "vlp-attack-bench: %s\n", spawned.error().message.c_str());
     return 1;
@@ -174,22 +210,22 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "vlp-attack-bench: %s\n", scenario.error().message.c_str());
     return 1;
   }
+  // Credentials as an operator makes them, then the map.
+  const std::string admin_credential = make_credential(port, "server-admin", "", "bench-admin");
+  const std::string robot_credential = make_credential(port, "robot", scenario->building, "bench-robot");
+  if (admin_credential.empty() || robot_credential.empty()) {
+    std::fprintf(stderr, "vlp-attack-bench: the credentials could not be made\n");
+    return 1;
+  }
   {
-    const int admin = connect_to(port);
     v1::AdminRequest put;
-    put.set_request_id(1);
-    put.set_credentials(kAdminToken);
     vlp::LedMap map = scenario->map;
     map.building = scenario->building;
     *put.mutable_map_put()->mutable_map() = vlp::proto::ToProto(map);
-    MessageType type{};
-    std::string body;
-    if (admin < 0 || !send_all(admin, frame(MessageType::kAdminRequest, put)) ||
-        !read_message(admin, type, body, std::chrono::seconds(10))) {
+    if (!admin_call(port, std::move(put), admin_credential)) {
       std::fprintf(stderr, "vlp-attack-bench: map upload failed\n");
       return 1;
     }
-    ::close(admin);
   }
 
   // The good robot.
@@ -198,7 +234,7 @@ int main(int argc, char** argv) {
   hello.set_protocol_version(1);
   hello.set_robot_id("good-robot");
   hello.set_building(scenario->building);
-  hello.set_credentials(kRobotToken);
+  hello.set_credentials(robot_credential);
   *hello.mutable_camera() = vlp::proto::ToProto(scenario->camera);
   *hello.mutable_mount() = vlp::proto::ToProto(scenario->mount);
   {
@@ -260,7 +296,7 @@ int main(int argc, char** argv) {
   std::array<std::uint64_t, 4> connects{};
   const std::vector<std::uint8_t> zeros(64 * 1024, 0);
   v1::AdminRequest wrong;
-  wrong.set_credentials("not-the-token");
+  wrong.set_credentials(kWrongCredential);
   wrong.mutable_map_list();
   const auto wrong_bytes = frame(MessageType::kAdminRequest, wrong);
   v1::Ping attacker_ping;
