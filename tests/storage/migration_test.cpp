@@ -109,6 +109,57 @@ TEST(Migrations, AnOldFileIsUpgradedKeepingItsMaps) {
   EXPECT_TRUE((*store)->change_counter().ok());
 }
 
+TEST(Migrations, AFileAtVersion4KeepsItsSurveysAndGainsCredentials) {
+  TempDir dir;
+  const auto path = dir / "maps.db";
+  // A file as the release with survey checkpoints (step 4) left it: a map, a
+  // robot's learning and a survey in progress, no credentials table yet.
+  std::string steps;
+  for (const Migration& m : migrations()) {
+    if (m.version <= 4) steps += std::string(m.sql);
+  }
+  run_sql(path,
+          "CREATE TABLE schema_version (id INTEGER PRIMARY KEY CHECK (id = 1), version INTEGER NOT NULL);" + steps +
+              "INSERT INTO schema_version VALUES (1, 4);"
+              "INSERT INTO buildings (id, name, current_version, latest_version) VALUES (1, 'old', 1, 1);"
+              "INSERT INTO map_versions VALUES (1, 1, 1, 123, NULL);"
+              "INSERT INTO leds VALUES (1, 1, 0, 5, 1500.0, 1.0, 2.0, 3.0, 0.1);"
+              "INSERT INTO robot_learning VALUES ('old', 'r1', 1, 0, 0, 1, 0, 1, 0, 0, 0, 3, 0.01, 4, 456);"
+              "INSERT INTO surveys VALUES (1, 'old', 'r1', 'owner', 640, 480, 500, 500, 320, 240,"
+              " 0, 0, 0, 0, 0, 3e-5, 1e-4, 1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0.2, 789, 790);"
+              "INSERT INTO survey_poses VALUES (1, 1000, 0.5, 0.5, 0, 0);");
+  ASSERT_EQ(query_int(path, "SELECT count(*) FROM sqlite_master WHERE name = 'credentials'"), 0);
+  {
+    Expected<std::unique_ptr<MapStore>> store = MapStore::open(path);
+    ASSERT_TRUE(store.ok()) << store.error().message;
+    EXPECT_EQ((*store)->schema_version(), 5);
+    EXPECT_EQ(latest_schema_version(), 5);
+    Expected<VersionedMap> got = (*store)->get_map("old");
+    ASSERT_TRUE(got.ok()) << got.error().message;
+    EXPECT_EQ(got->map.leds.size(), 1u);
+    Expected<std::vector<CredentialRow>> none = (*store)->list_credentials();
+    ASSERT_TRUE(none.ok()) << none.error().message;
+    EXPECT_TRUE(none->empty());
+    CredentialRow row;
+    row.key_id = "0123456789abcdef";
+    row.name = "robot-1";
+    row.role = "robot";
+    row.building = "old";
+    row.salt_hex = std::string(32, 'a');
+    row.hash_hex = std::string(64, 'b');
+    Expected<CredentialRow> added = (*store)->add_credential(row);
+    ASSERT_TRUE(added.ok()) << added.error().message;
+    Expected<LoadedSurveys> surveys = (*store)->load_survey_checkpoints();
+    ASSERT_TRUE(surveys.ok()) << surveys.error().message;
+    ASSERT_EQ(surveys->surveys.size(), 1u) << (surveys->refused.empty() ? "" : surveys->refused[0]);
+  }
+  EXPECT_EQ(query_int(path, "SELECT version FROM schema_version"), 5);
+  EXPECT_EQ(query_int(path, "SELECT count(*) FROM surveys WHERE building = 'old'"), 1);
+  EXPECT_EQ(query_int(path, "SELECT count(*) FROM survey_poses"), 1);
+  EXPECT_EQ(query_int(path, "SELECT mount_fixes FROM robot_learning WHERE robot_id = 'r1'"), 3);
+  EXPECT_EQ(query_int(path, "SELECT count(*) FROM credentials"), 1);
+}
+
 TEST(Migrations, AFileFromANewerBuildIsRefused) {
   TempDir dir;
   const auto path = dir / "maps.db";
