@@ -597,6 +597,10 @@ TEST(HostileClient, AtTheDescriptorLimitEveryListenerBacksOffAndLogsOnce) {
   auto previous = spdlog::default_logger();
   spdlog::set_default_logger(std::make_shared<spdlog::logger>("counting", sink));
   {
+    // The credentials first: making them may open descriptors (the random
+    // source) that would otherwise come out of the room below.
+    ASSERT_FALSE(robot_credential().token.empty());
+    ASSERT_FALSE(admin_credential().token.empty());
     // Room for the server, the good robot and some 40 connections.
     DescriptorLimit limit(static_cast<rlim_t>(open_descriptors() + 160));
     ASSERT_TRUE(limit.ok());
@@ -613,7 +617,12 @@ TEST(HostileClient, AtTheDescriptorLimitEveryListenerBacksOffAndLogsOnce) {
     // of descriptors.
     std::vector<std::unique_ptr<RawClient>> held;
     for (int i = 0; i < 1000; ++i) {
-      auto c = std::make_unique<RawClient>(t->port());
+      std::unique_ptr<RawClient> c;
+      try {
+        c = std::make_unique<RawClient>(t->port());
+      } catch (const std::exception&) {
+        break;  // out of descriptors already for the client's own io_context
+      }
       if (!c->connected()) break;
       held.push_back(std::move(c));
     }
