@@ -169,8 +169,9 @@ CallResult AdminClient::call(v1::AdminRequest request) {
   if (!body.ok()) return failed(TransportFailure::kProtocolError, body.error().message);
   if (!authenticated_ && body->size() > proto::kMaxBodyBytesBeforeHandshake) {
     // The server takes at most 64 KiB before a credential is accepted: a
-    // large request (a map upload) follows a small one (stats) that carries
-    // the token. A refusal of that one is the answer to this.
+    // large request (a map upload) follows a small one (stats, which every
+    // admin role may read) that carries the credential. A refusal of that
+    // one is the answer to this.
     v1::AdminRequest first;
     first.mutable_stats();
     CallResult authenticated = call(std::move(first));

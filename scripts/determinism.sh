@@ -57,8 +57,9 @@ cleanup() {
 }
 trap cleanup EXIT
 
-admin_token=determinism-admin
-robot_token=determinism-robot
+# A bootstrap admin token made for this run; the server-admin and robot
+# credentials are made from it, as an operator would (docs/admin-cli.md).
+bootstrap_token=$(od -An -tx1 -N24 /dev/urandom | tr -d ' \n')
 # Prints the first match of sed script $1 in file $2 within 10 s; fails if none.
 first_match() {
   local found=""
@@ -73,7 +74,7 @@ first_match() {
 start_server() {
   : >"$work/server.log"
   "$build/server/vlp-server" --database "$work/maps.db" --port "$1" --http-port 0 \
-    --admin-token "$admin_token" --robot-token "$robot_token" --log-level warn >"$work/server.log" 2>&1 &
+    --admin-token "$bootstrap_token" --log-level warn >"$work/server.log" 2>&1 &
   server_pid=$!
   local endpoint
   endpoint=$(first_match 's/^listening on \([^ ]*\).*/\1/p' "$work/server.log") ||
@@ -81,8 +82,16 @@ start_server() {
   server="127.0.0.1:${endpoint##*:}"
 }
 start_server 0
+admin_token=$("$build/admin/vlp-admin" --server "$server" --token "$bootstrap_token" \
+  credentials make --role server-admin --name determinism-operator 2>/dev/null)
 # $via, when set, is where the robot connects instead (vlp-netcut).
 admin() { "$build/admin/vlp-admin" --server "${via:-$server}" --token "$admin_token" --timeout-s 30 "$@"; }
+# A robot credential of the recording's building (from its map.json).
+robot_credential() {
+  local building
+  building=$(sed -n 's/.*"building": *"\([^"]*\)".*/\1/p' "$1/map.json" | head -n 1)
+  admin credentials make --role robot --building "$building" --name "det-robots-$(basename "$1")" 2>/dev/null
+}
 # Starts vlp-netcut in front of the server and sets netcut_pid and via.
 start_netcut() {
   "$build/tools/netcut/vlp-netcut" --to "${server##*:}" --cut-every-ms 300 --max-cuts 3 >"$work/netcut.log" 2>&1 &
@@ -112,6 +121,7 @@ for rec in "${recordings[@]}"; do
   "$build/tools/replay/vlp-replay" "$rec" --out "$out/offline" >"$out/offline.log" 2>&1 ||
     { echo "$name: vlp-replay failed:"; cat "$out/offline.log"; exit 1; }
   admin map upload "$rec/map.json" >/dev/null
+  robot_token=$(robot_credential "$rec")
   modes=()
   for i in $(seq 1 "$runs"); do modes+=("fast-$i:--fast"); done
   modes+=("fast-no-hold:--fast --sample-hold-ms 0")

@@ -20,19 +20,7 @@ bool printable(std::string_view s) {
 
 }  // namespace
 
-bool tokens_equal(std::string_view a, std::string_view b) {
-  unsigned char diff = a.size() == b.size() ? 0 : 1;
-  const std::size_t n = std::max(a.size(), b.size());
-  for (std::size_t i = 0; i < n; ++i) {
-    const unsigned char x = i < a.size() ? static_cast<unsigned char>(a[i]) : 0;
-    const unsigned char y = i < b.size() ? static_cast<unsigned char>(b[i]) : 0;
-    diff = static_cast<unsigned char>(diff | (x ^ y));
-  }
-  return diff == 0;
-}
-
-std::variant<AcceptedHello, Refusal> check_hello(const v1::Hello& hello, std::string_view robot_token,
-                                                 SyncPolicy default_policy) {
+std::variant<AcceptedHello, Refusal> check_hello(const v1::Hello& hello, SyncPolicy default_policy) {
   if (hello.protocol_version() != proto::kProtocolVersion) {
     return refuse(v1::RESULT_CODE_UNSUPPORTED_VERSION,
                   "Hello.protocol_version " + std::to_string(hello.protocol_version()) +
@@ -53,10 +41,6 @@ std::variant<AcceptedHello, Refusal> check_hello(const v1::Hello& hello, std::st
   if (hello.client_version().size() > kMaxClientVersionBytes) {
     return refuse(v1::RESULT_CODE_INVALID_VALUE, "Hello.client_version is longer than " +
                                                      std::to_string(kMaxClientVersionBytes) + " bytes");
-  }
-  if (!robot_token.empty() && !tokens_equal(hello.credentials(), robot_token)) {
-    return refuse(v1::RESULT_CODE_AUTHENTICATION_FAILED,
-                  "Hello.credentials do not match the server's robot token for robot '" + hello.robot_id() + "'");
   }
   if (!hello.has_camera()) return refuse(v1::RESULT_CODE_INVALID_CAMERA, "Hello.camera is missing");
   Expected<CameraModel> camera = proto::FromProto(hello.camera());

@@ -11,7 +11,7 @@ std::optional<Refusal> HandshakeBudget::admit(std::size_t body_bytes) {
     return Refusal{v1::RESULT_CODE_MESSAGE_TOO_LARGE,
                    "a body of " + std::to_string(body_bytes) + " bytes before a credential is accepted; the limit is " +
                        std::to_string(kMaxBodyBytesBeforeHandshake) +
-                       " bytes until a Hello or an AdminRequest with the admin token has been accepted",
+                       " bytes until a Hello or an AdminRequest with an accepted credential has come",
                    0, true};
   }
   if (messages_ > kMaxMessagesBeforeHandshake) {

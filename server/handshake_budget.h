@@ -1,7 +1,7 @@
 #pragma once
 // What a connection may spend before it has presented an accepted
-// credential (a Hello, or an AdminRequest with the admin token), as values,
-// so the rules are unit-testable (tests/server/handshake_budget_test.cpp):
+// credential (in a Hello or an AdminRequest), as values, so the rules are
+// unit-testable (tests/server/handshake_budget_test.cpp):
 //
 //   - at most kMaxMessagesBeforeHandshake messages of any kind (Ping, Pong,
 //     Error, unparseable bodies and failed credentials count too); the

@@ -1,8 +1,7 @@
 #include "server/http_auth.h"
 
 #include <cctype>
-
-#include "server/handshake.h"
+#include <variant>
 
 namespace vlp::server {
 
@@ -19,13 +18,31 @@ std::string_view bearer_token(std::string_view authorization) {
   return token;
 }
 
-ReadAccess check_read_credential(std::string_view authorization, std::string_view building,
-                                 const ServerConfig& config) {
-  (void)building;  // every building, until per-building credentials
-  if (authorization.empty()) return ReadAccess::kMissing;
+ReadDecision check_read_credential(std::string_view authorization, auth::Action action, std::string_view building,
+                                   Authenticator& authenticator) {
+  if (authorization.empty()) {
+    return {ReadAccess::kMissing, "", "this endpoint needs 'Authorization: Bearer <credential>'"};
+  }
   const std::string_view token = bearer_token(authorization);
-  if (token.empty()) return ReadAccess::kMalformed;
-  return tokens_equal(token, config.admin_token) ? ReadAccess::kGranted : ReadAccess::kDenied;
+  if (token.empty()) return {ReadAccess::kMalformed, "", "the Authorization header must be 'Bearer <credential>'"};
+  Authentication who = authenticator.identify_admin(token);
+  if (const auto* refusal = std::get_if<Refusal>(&who)) {
+    switch (refusal->code) {
+      case v1::RESULT_CODE_AUTHENTICATION_FAILED: return {ReadAccess::kDenied, "", refusal->message};
+      case v1::RESULT_CODE_PERMISSION_DENIED: return {ReadAccess::kForbidden, "", refusal->message};
+      default: return {ReadAccess::kUnavailable, "", refusal->message};
+    }
+  }
+  const Principal& principal = std::get<Principal>(who);
+  if (principal.kind != Principal::Kind::kCredential) {
+    return {ReadAccess::kForbidden, "",
+            "the " + principal.name + " reads nothing; make a read-only credential (vlp-admin credentials make "
+                                      "--role read-only)"};
+  }
+  if (std::optional<std::string> why = auth::denial(principal.grant, action, building)) {
+    return {ReadAccess::kForbidden, "", "credential '" + principal.name + "': " + *why};
+  }
+  return {ReadAccess::kGranted, principal.grant.building, ""};
 }
 
 }  // namespace vlp::server

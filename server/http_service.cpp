@@ -1,6 +1,7 @@
 #include "server/http_service.h"
 
 #include <algorithm>
+#include <vector>
 
 #include <spdlog/spdlog.h>
 
@@ -26,6 +27,23 @@ HttpResponse unauthorized(std::string_view message) {
   return response;
 }
 
+// What a route reads, as the robot port's admin requests name it (auth/roles.h).
+auth::Action read_action(HttpRoute route) {
+  switch (route) {
+    case HttpRoute::kBuildings:
+    case HttpRoute::kBuildingMap: return auth::Action::kReadMaps;
+    default: return auth::Action::kReadSessions;  // sessions, a building's robots
+  }
+}
+
+// A listing as a credential limited to `scope` may see it.
+template <typename T, typename BuildingOf>
+std::vector<T> within(std::vector<T> rows, const std::string& scope, BuildingOf building_of) {
+  if (scope.empty()) return rows;
+  std::erase_if(rows, [&](const T& row) { return building_of(row) != scope; });
+  return rows;
+}
+
 }  // namespace
 
 HttpService::HttpService(ServerContext& context, std::function<bool()> draining)
@@ -46,8 +64,8 @@ std::string HttpService::metrics_text() const {
   return out;
 }
 
-std::optional<HttpReply> HttpService::check_credential(const HttpRequest& request, const std::string& building,
-                                                       HttpPeer& peer) {
+std::optional<HttpReply> HttpService::check_credential(const HttpRequest& request, const RouteMatch& match,
+                                                       HttpPeer& peer, std::string& scope) {
   CredentialThrottle& throttle = context_.credential_throttle;
   if (const auto lockout = throttle.locked_out(peer.address, Clock::now())) {
     const auto wait_s = std::chrono::ceil<std::chrono::seconds>(lockout->wait).count();
@@ -64,20 +82,23 @@ std::optional<HttpReply> HttpService::check_credential(const HttpRequest& reques
   const auto header = request.find(http::field::authorization);
   std::string_view authorization;
   if (header != request.end()) authorization = header->value();
-  switch (check_read_credential(authorization, building, context_.config)) {
-    case ReadAccess::kGranted: return std::nullopt;
-    case ReadAccess::kMissing: return reply(unauthorized("this endpoint needs 'Authorization: Bearer <token>'"));
-    case ReadAccess::kMalformed:
-      return reply(unauthorized("the Authorization header must be 'Bearer <token>'"));
+  ReadDecision decision =
+      check_read_credential(authorization, read_action(match.route), match.building, *context_.authenticator);
+  switch (decision.access) {
+    case ReadAccess::kGranted: scope = std::move(decision.scope); return std::nullopt;
+    case ReadAccess::kMissing:
+    case ReadAccess::kMalformed: return reply(unauthorized(decision.message));
+    case ReadAccess::kForbidden: return reply(error_response(http::status::forbidden, decision.message));
+    case ReadAccess::kUnavailable: return reply(error_response(http::status::service_unavailable, decision.message));
     case ReadAccess::kDenied: break;
   }
   ++peer.credential_failures;
   const Clock::duration delay = throttle.failed(peer.address, peer.credential_failures, Clock::now());
   const bool last = peer.credential_failures >= kMaxCredentialFailuresPerConnection;
-  spdlog::warn("http: wrong token from {} ({} on this connection{}); answered after {} ms", peer.address,
+  spdlog::warn("http: wrong credential from {} ({} on this connection{}); answered after {} ms", peer.address,
                peer.credential_failures, last ? ", closed after it" : "",
                std::chrono::duration_cast<std::chrono::milliseconds>(delay).count());
-  return HttpReply{unauthorized("the token is not valid for this endpoint"), delay, last};
+  return HttpReply{unauthorized(decision.message), delay, last};
 }
 
 bool HttpService::has_map(const std::string& building) const {
@@ -118,20 +139,31 @@ HttpReply HttpService::handle(const HttpRequest& request, HttpPeer& peer) {
     return reply(std::move(response));
   }
   const RouteMatch& match = std::get<RouteMatch>(routed);
+  std::string scope;  // the building a credential is limited to
   if (route_needs_credential(match.route)) {
-    if (std::optional<HttpReply> refused = check_credential(request, match.building, peer)) return std::move(*refused);
+    if (std::optional<HttpReply> refused = check_credential(request, match, peer, scope)) return std::move(*refused);
   }
+  const auto robots = [&] {
+    return within(context_.robots.all(), scope, [](const RobotSnapshot& r) -> const std::string& { return r.building; });
+  };
   switch (match.route) {
     case HttpRoute::kMetrics:
       return reply(text_response(http::status::ok, metrics_text(), "text/plain; version=0.0.4; charset=utf-8"));
     case HttpRoute::kHealthz: return reply(json_response(http::status::ok, health_json()));
     case HttpRoute::kReadyz: return reply(readiness());
     case HttpRoute::kBuildings:
-      return reply(json_response(http::status::ok, buildings_json(context_.maps.catalogue(), context_.robots.all())));
+      return reply(json_response(
+          http::status::ok,
+          buildings_json(within(context_.maps.catalogue(), scope,
+                                [](const MapVersionInfo& m) -> const std::string& { return m.building; }),
+                         robots())));
     case HttpRoute::kBuildingMap: return reply(building_map(match.building));
     case HttpRoute::kSessions:
-      return reply(json_response(http::status::ok, sessions_json(context_.sessions.describe_all(),
-                                                                 context_.robots.all(), server_time_ns())));
+      return reply(json_response(
+          http::status::ok,
+          sessions_json(within(context_.sessions.describe_all(), scope,
+                               [](const v1::SessionInfo& s) -> const std::string& { return s.building(); }),
+                        robots(), server_time_ns())));
     case HttpRoute::kBuildingRobots: return reply(building_robots(match.building));
   }
   return reply(error_response(http::status::internal_server_error, "unrouted endpoint"));

@@ -15,6 +15,7 @@
 
 #include "server/http_request.h"
 #include "server/http_response.h"
+#include "server/http_router.h"
 #include "server/server_context.h"
 
 namespace vlp::server {
@@ -31,8 +32,10 @@ class HttpService {
   std::string metrics_text() const;
 
  private:
-  // A refusal if the request may not read; nullopt to go on.
-  std::optional<HttpReply> check_credential(const HttpRequest& request, const std::string& building, HttpPeer& peer);
+  // A refusal if the request may not read; nullopt if the request's credential may read `match`; then `scope` is
+  // the building it is limited to ("" = every building).
+  std::optional<HttpReply> check_credential(const HttpRequest& request, const RouteMatch& match, HttpPeer& peer,
+                                            std::string& scope);
   HttpResponse readiness() const;
   HttpResponse building_map(const std::string& building);
   HttpResponse building_robots(const std::string& building) const;

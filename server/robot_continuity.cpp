@@ -36,8 +36,9 @@ RobotContinuity::Taken RobotContinuity::take(const RobotKey& key, bool supersede
   std::function<void()> release;
   {
     std::lock_guard lock(mutex_);
-    auto it = entries_.lower_bound(RobotKey{key.building, key.robot_id, ""});
-    while (it != entries_.end() && it->first.building == key.building && it->first.robot_id == key.robot_id) {
+    auto it = entries_.lower_bound(RobotKey{key.building, key.robot_id, key.credential, ""});
+    while (it != entries_.end() && it->first.building == key.building && it->first.robot_id == key.robot_id &&
+           it->first.credential == key.credential) {
       if (!key.resume_token.empty() && it->first.resume_token == key.resume_token) {
         taken.same = std::move(it->second.pipeline);
         release = std::move(it->second.release);

@@ -49,9 +49,11 @@ inline constexpr std::chrono::seconds kResumeWindow{30};
 struct RobotKey {
   std::string building;
   std::string robot_id;
+  std::string credential;    // the stored credential's key id; empty: a configured token
   std::string resume_token;  // the SDK instance; empty: never continued
   friend bool operator<(const RobotKey& a, const RobotKey& b) {
-    return std::tie(a.building, a.robot_id, a.resume_token) < std::tie(b.building, b.robot_id, b.resume_token);
+    return std::tie(a.building, a.robot_id, a.credential, a.resume_token) <
+           std::tie(b.building, b.robot_id, b.credential, b.resume_token);
   }
 };
 

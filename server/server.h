@@ -39,7 +39,9 @@
 
 #include "core/expected.h"
 #include "server/http_service.h"
+#include "server/credential_source.h"
 #include "server/map_source.h"
+#include "server/revocation_watch.h"
 #include "server/server_config.h"
 #include "server/server_context.h"
 
@@ -47,8 +49,10 @@ namespace vlp::server {
 
 class Server {
  public:
-  // The config must pass validate().
-  Server(ServerConfig config, std::shared_ptr<MapSource> maps);
+  // The config must pass validate(). `credentials` (usually the same store
+  // as `maps`: store_credential_source.h) may be null: then only the
+  // configured tokens are accepted.
+  Server(ServerConfig config, std::shared_ptr<MapSource> maps, std::shared_ptr<CredentialSource> credentials = nullptr);
   ~Server();
   Server(const Server&) = delete;
   Server& operator=(const Server&) = delete;
@@ -89,6 +93,7 @@ class Server {
   std::thread http_thread_;
   boost::asio::steady_timer poll_timer_{io_};
   boost::asio::steady_timer learning_timer_{io_};
+  std::optional<RevocationWatch> revocations_;  // made once context_ is
   boost::asio::steady_timer survey_timer_{io_};
   std::optional<boost::asio::signal_set> signals_;
   std::thread io_thread_;

@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "core/expected.h"
 #include "core/robot_localizer.h"
@@ -67,11 +68,17 @@ struct ServerConfig {
   // A request (line, headers, body) must arrive whole within this of the
   // server starting to wait for it; also the keep-alive idle time.
   std::uint32_t http_request_timeout_ms = 5000;
-  // Robots present robot_token in Hello, admin tools admin_token. An empty
-  // robot token accepts any robot (a lab setting); the admin token may not
-  // be empty, or anyone on the network could replace maps.
+  // Robots and operators present credentials kept in the store (made with
+  // `vlp-admin credentials make`; server/credential_authenticator.h). The
+  // bootstrap admin_token may only make, list and revoke them; it may not
+  // be empty. robot_token is the legacy shared robot token: if set, any
+  // robot that presents it may open any session in any building (warned at
+  // start); empty (the default) turns it off. Both must be at least
+  // auth::kMinConfiguredTokenChars long and no placeholder
+  // (auth/token_strength.h) unless allow_test_tokens says this is a test.
   std::string robot_token;
   std::string admin_token;
+  bool allow_test_tokens = false;
   SessionLimits limits;
   std::uint32_t max_connections = 2000;
   // 0 = one per core.
@@ -104,8 +111,8 @@ struct ServerConfig {
   std::uint32_t map_poll_interval_ms = 1000;
   // At shutdown, how long in-flight frames get to be answered.
   std::uint32_t shutdown_grace_ms = 2000;
-  // A connection must present an accepted credential (a Hello, or an
-  // AdminRequest with the admin token) within this of being accepted.
+  // A connection must present an accepted credential (in a Hello or an
+  // AdminRequest) within this of being accepted.
   std::uint32_t handshake_timeout_ms = 5000;
   // A message, header and body, must arrive whole within this of its first
   // byte (server/read_deadlines.h). JSON also takes its former name,
@@ -117,8 +124,14 @@ struct ServerConfig {
   std::string effective_database_path() const;
 };
 
-// Every field within its ceiling; names the field and the value.
+// Every field within its ceiling; names the field and the value. Tokens
+// that are empty (admin_token), short or placeholders are refused unless
+// allow_test_tokens.
 Status validate(const ServerConfig& config);
+
+// What the server says loudly at start about its tokens: test tokens
+// allowed, the legacy shared robot token in use. Empty if nothing.
+std::vector<std::string> token_warnings(const ServerConfig& config);
 
 // Parses JSON text into `base` (fields not in the text keep base's values).
 // Unknown keys are errors: a misspelt limit must not silently fall back.

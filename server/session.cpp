@@ -384,8 +384,7 @@ std::optional<Refusal> Session::credential_locked_out(const char* what) {
               "{} {} not checked: {} has failed {} credentials lately; it may try again in {} ms{}", tag(), what,
               peer_address_, context_.config.credential_throttle.max_failures_per_address, wait_ms,
               lockout->first ? " (further refusals of this lockout are logged at debug)" : "");
-  return Refusal{what == std::string_view("Hello") ? v1::RESULT_CODE_AUTHENTICATION_FAILED
-                                                   : v1::RESULT_CODE_PERMISSION_DENIED,
+  return Refusal{v1::RESULT_CODE_AUTHENTICATION_FAILED,
                  std::string(what) + " credentials not checked: too many wrong credentials from " + peer_address_ +
                      " lately; try again in " + std::to_string(wait_ms) + " ms",
                  0, true};
@@ -499,10 +498,13 @@ std::shared_ptr<AnswerSink> Session::answer_sink(AnswerTaps taps) {
                                        std::move(taps));
 }
 
-bool Session::start_survey(const AcceptedHello& accepted, std::string_view credential) {
+bool Session::start_survey(const AcceptedHello& accepted, const Principal& principal, std::string_view presented) {
   // The survey belongs to what this session authenticated as (survey_owner.h).
-  std::variant<std::shared_ptr<SurveyState>, Refusal> joined = context_.surveys.join(SurveyJoin{
-      accepted.building, SurveyOwner::of_session(accepted.robot_id, credential), accepted.camera, accepted.mount, id_});
+  SurveyOwner owner = principal.kind == Principal::Kind::kCredential
+                          ? SurveyOwner::of_credential(accepted.robot_id, principal.key_id)
+                          : SurveyOwner::of_shared_token(accepted.robot_id, presented);
+  std::variant<std::shared_ptr<SurveyState>, Refusal> joined = context_.surveys.join(
+      SurveyJoin{accepted.building, std::move(owner), accepted.camera, accepted.mount, id_});
   if (auto* refusal = std::get_if<Refusal>(&joined)) {
     refuse_hello(*refusal);
     return false;
@@ -532,24 +534,38 @@ void Session::refuse_hello(const Refusal& refusal) {
 }
 
 awaitable<void> Session::handle_hello(const v1::Hello& hello) {
-  if (!context_.config.robot_token.empty()) {
-    if (std::optional<Refusal> locked = credential_locked_out("Hello")) {
-      refuse_hello(*locked);
-      co_return;
-    }
+  if (std::optional<Refusal> locked = credential_locked_out("Hello")) {
+    refuse_hello(*locked);
+    co_return;
   }
-  std::variant<AcceptedHello, Refusal> checked =
-      check_hello(hello, context_.config.robot_token, context_.config.default_sync_policy);
+  std::variant<AcceptedHello, Refusal> checked = check_hello(hello, context_.config.default_sync_policy);
   if (auto* refusal = std::get_if<Refusal>(&checked)) {
-    // A refused Hello always closes; a wrong token first waits its delay.
+    refuse_hello(*refusal);
+    co_return;
+  }
+  AcceptedHello accepted = std::move(std::get<AcceptedHello>(checked));
+  // Credentials before the building is looked at; the store is disk I/O.
+  // The handshake deadline runs on meanwhile.
+  const auto admit = [this, &hello, &accepted] {
+    return context_.authenticator->admit_robot(hello.credentials(), accepted.building, accepted.mode);
+  };
+  Authentication admitted = co_await run_on(context_.workers, admit);
+  if (closed_ || closing_) co_return;
+  if (auto* refusal = std::get_if<Refusal>(&admitted)) {
+    // A refused Hello always closes; a wrong credential first waits its delay.
     if (refusal->code == v1::RESULT_CODE_AUTHENTICATION_FAILED) co_await credential_failed("Hello");
     if (!closed_ && !closing_) refuse_hello(*refusal);
+    co_return;
+  }
+  const Principal& principal = std::get<Principal>(admitted);
+  if (!principal.key_id.empty() && !context_.sessions.attach_credential(id_, principal.key_id)) {
+    refuse_hello(Refusal{v1::RESULT_CODE_AUTHENTICATION_FAILED,
+                         "credential '" + principal.name + "' has been revoked", 0, true});
     co_return;
   }
   // The credential is accepted (the building is looked up next): no
   // handshake deadline or budget from here.
   authenticated();
-  AcceptedHello accepted = std::move(std::get<AcceptedHello>(checked));
   // The registry may ask the store (disk I/O): on the pool, not here.
   const std::string building = accepted.building;
   const bool survey = accepted.mode == v1::SESSION_MODE_SURVEY;
@@ -577,13 +593,13 @@ awaitable<void> Session::handle_hello(const v1::Hello& hello) {
   const char* learning_use = "none";  // for the log line below
   if (survey) {
     // A survey is how a building gets its first map: no map needed.
-    if (!start_survey(accepted, hello.credentials())) co_return;
+    if (!start_survey(accepted, principal, hello.credentials())) co_return;
   } else {
     learning_use = !accepted.store_learning ? "ephemeral"
                    : !accepted.load_learning ? "fresh"
                    : learning                ? "continued"
                                              : "new";
-    if (!start_positioning(accepted, slot, std::move(learning))) co_return;
+    if (!start_positioning(accepted, principal, slot, std::move(learning))) co_return;
   }
   {
     std::lock_guard lock(info_mutex_);
@@ -591,6 +607,7 @@ awaitable<void> Session::handle_hello(const v1::Hello& hello) {
     building_ = accepted.building;
     sync_policy_ = proto::ToProto(accepted.sync_policy);
     mode_ = accepted.mode;
+    if (principal.kind == Principal::Kind::kCredential) credential_name_ = principal.name;
   }
   checks_.emplace(accepted.camera, context_.config.limits);
   phase_ = Phase::kRobot;
@@ -615,7 +632,8 @@ awaitable<void> Session::handle_hello(const v1::Hello& hello) {
                learning_use, hello.client_version());
 }
 
-bool Session::start_positioning(const AcceptedHello& accepted, std::shared_ptr<BuildingMapSlot> slot,
+bool Session::start_positioning(const AcceptedHello& accepted, const Principal& principal,
+                                std::shared_ptr<BuildingMapSlot> slot,
                                 std::optional<RobotLearning> learning) {
   RobotPipeline::Settings settings;
   settings.localizer.camera = accepted.camera;
@@ -642,7 +660,9 @@ bool Session::start_positioning(const AcceptedHello& accepted, std::shared_ptr<B
   const auto sink = [&] { return answer_sink(AnswerTaps{track, context_.building_counts.of(accepted.building)}); };
   // The same robot's earlier connection, parked or still looking alive
   // (robot_continuity.h): continued if it may be, else finished.
-  RobotKey key{accepted.building, accepted.robot_id, accepted.resume_token};
+  // Keyed by the credential too: a robot id presented with another
+  // credential is not this robot, and may neither continue nor supersede it.
+  RobotKey key{accepted.building, accepted.robot_id, principal.key_id, accepted.resume_token};
   // A session that stores what it learns is the robot itself: another
   // instance's parked pipelines of its id are from before it restarted.
   RobotContinuity::Taken taken = context_.continuity.take(key, /*supersede_others=*/accepted.store_learning);
@@ -727,13 +747,24 @@ awaitable<void> Session::handle_admin_credential(const v1::AdminRequest& request
     refuse(*locked, true);
     co_return;
   }
-  // Checked here, on the strand (a constant-time compare), so that a wrong
-  // token neither reaches the pool nor makes this an admin connection.
-  if (!tokens_equal(request.credentials(), context_.config.admin_token)) {
+  // Who sent it, before this becomes an admin connection: a stored
+  // credential is a store read, so on the positioning pool (a short one),
+  // not the admin pool, where a survey solve could hold it past the
+  // handshake deadline. A wrong credential never reaches the admin pool.
+  const auto identify = [this, &request] { return context_.authenticator->identify_admin(request.credentials()); };
+  Authentication who = co_await run_on(context_.workers, identify);
+  if (closed_ || closing_) co_return;
+  if (auto* refusal = std::get_if<Refusal>(&who)) {
+    if (refusal->code != v1::RESULT_CODE_AUTHENTICATION_FAILED) {
+      // A credential that is no admin's (the shared robot token), or a store
+      // that cannot be read: not a guess, but no admin connection either.
+      refuse(*refusal, budget_.exhausted());
+      co_return;
+    }
     const bool last = co_await credential_failed("AdminRequest");
     if (closed_ || closing_) co_return;
-    refuse(Refusal{v1::RESULT_CODE_PERMISSION_DENIED,
-                   "AdminRequest.credentials are not the admin token" +
+    refuse(Refusal{refusal->code,
+                   refusal->message +
                        std::string(last ? "; too many wrong credentials on this connection, closing" : ""),
                    0, last},
            last);
@@ -751,6 +782,17 @@ awaitable<void> Session::handle_admin(const v1::AdminRequest& request) {
   if (reply.result() != v1::RESULT_CODE_OK) {
     spdlog::info("{} admin request {} refused ({}): {}", tag(), request.request_id(),
                  v1::ResultCode_Name(reply.result()), reply.message());
+  }
+  // Each request carries its own credential: a wrong one on an admin
+  // connection is slowed and counted like one before it.
+  if (reply.result() == v1::RESULT_CODE_AUTHENTICATION_FAILED && !closed_ && !closing_) {
+    const bool last = co_await credential_failed("AdminRequest");
+    if (closed_ || closing_) co_return;
+    if (last) {
+      reply.set_message(reply.message() + "; too many wrong credentials on this connection, closing");
+      close_after(encode_message(proto::MessageType::kAdminReply, reply));
+      co_return;
+    }
   }
   enqueue(encode_message(proto::MessageType::kAdminReply, reply));
 }
@@ -948,6 +990,14 @@ awaitable<void> Session::graceful_close() {
   close_after(encode_error(v1::RESULT_CODE_SHUTTING_DOWN, "server is shutting down", 0, true));
 }
 
+void Session::end_for_revoked_credential(std::string message) {
+  asio::post(strand_, [self = shared_from_this(), message = std::move(message)] {
+    if (self->closed_ || self->closing_) return;
+    spdlog::info("{} {}", self->tag(), message);
+    self->send_refusal(Refusal{v1::RESULT_CODE_AUTHENTICATION_FAILED, message, 0, true});
+  });
+}
+
 // ---- admin listing -----------------------------------------------------------------
 
 bool Session::describe(v1::SessionInfo& out) const {
@@ -974,6 +1024,7 @@ bool Session::describe(v1::SessionInfo& out) const {
   }
   out.set_sync_policy(sync_policy_);
   out.set_mode(mode_);
+  out.set_credential(credential_name_);
   return true;
 }
 

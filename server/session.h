@@ -21,7 +21,8 @@
 // outgoing queue (kMaxOutgoingMessages / kMaxOutgoingBytes) and is closed.
 //
 // Thread safety: the coroutines and all state run on the strand; deliver(),
-// describe() and shut_down() are safe from any thread.
+// describe(), shut_down() and end_for_revoked_credential() are safe from any
+// thread.
 
 #include <atomic>
 #include <chrono>
@@ -43,6 +44,7 @@
 #include <boost/asio/strand.hpp>
 
 #include "proto/framing.h"
+#include "server/authenticator.h"
 #include "server/client_message.h"
 #include "server/handshake.h"
 #include "server/handshake_budget.h"
@@ -101,6 +103,7 @@ class Session : public SessionHandle, public ReplySink, public std::enable_share
 
   bool describe(v1::SessionInfo& out) const override;
   void shut_down() override;
+  void end_for_revoked_credential(std::string message) override;
   void deliver(std::vector<std::uint8_t> encoded_frame) override;
 
  private:
@@ -117,7 +120,7 @@ class Session : public SessionHandle, public ReplySink, public std::enable_share
   boost::asio::awaitable<void> handle_before_handshake(proto::MessageType type, ParsedClientMessage& parsed,
                                                        std::int64_t received_ns);
   boost::asio::awaitable<void> handle_hello(const v1::Hello& hello);
-  // The first AdminRequest with the admin token makes this an admin session.
+  // The first AdminRequest with an accepted credential makes this an admin session.
   boost::asio::awaitable<void> handle_admin_credential(const v1::AdminRequest& request);
   boost::asio::awaitable<void> handle_admin(const v1::AdminRequest& request);
   // Refusal if the peer's address may not try a credential now (throttle).
@@ -132,10 +135,12 @@ class Session : public SessionHandle, public ReplySink, public std::enable_share
   bool accept_frame(const v1::Frame& frame);
   std::shared_ptr<AnswerSink> answer_sink(AnswerTaps taps = {});
   boost::asio::awaitable<void> wait_for_sample_backlog();
-  // Joins the building's survey; false if refused (the HelloReply is sent).
-  bool start_survey(const AcceptedHello& accepted, std::string_view credential);
+  // Joins the building's survey as `principal` (`presented`: the Hello's
+  // credentials); false if refused (the HelloReply is sent).
+  bool start_survey(const AcceptedHello& accepted, const Principal& principal, std::string_view presented);
   // Creates the robot's RobotPipeline; false if refused (the HelloReply is sent).
-  bool start_positioning(const AcceptedHello& accepted, std::shared_ptr<BuildingMapSlot> slot,
+  bool start_positioning(const AcceptedHello& accepted, const Principal& principal,
+                         std::shared_ptr<BuildingMapSlot> slot,
                          std::optional<RobotLearning> learning);
   // The robot's new connection took the pipeline over: close (strand).
   void release_pipeline();
@@ -215,6 +220,7 @@ class Session : public SessionHandle, public ReplySink, public std::enable_share
   std::string building_;
   v1::SyncPolicy sync_policy_ = v1::SYNC_POLICY_UNSPECIFIED;
   v1::SessionMode mode_ = v1::SESSION_MODE_UNSPECIFIED;
+  std::string credential_name_;  // empty: the legacy shared robot token
   std::atomic<std::uint64_t> frames_received_{0};
 };
 

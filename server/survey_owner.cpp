@@ -6,7 +6,9 @@
 namespace vlp::server {
 namespace {
 
-// FNV-1a, 64 bits: an equality key for "the same credential", stable across
+constexpr std::string_view kCredentialPrefix = "credential:";
+
+// FNV-1a, 64 bits: an equality key for "the same token", stable across
 // builds (std::hash is not). It does not protect the token: that sits in the
 // server's configuration in the clear already, and the store is as private.
 std::string fingerprint(std::string_view credential) {
@@ -20,8 +22,16 @@ std::string fingerprint(std::string_view credential) {
 
 }  // namespace
 
-SurveyOwner SurveyOwner::of_session(std::string robot_id, std::string_view credential) {
-  return SurveyOwner(std::move(robot_id), fingerprint(credential));
+SurveyOwner SurveyOwner::of_credential(std::string robot_id, std::string_view key_id) {
+  return SurveyOwner(std::move(robot_id), std::string(kCredentialPrefix) + std::string(key_id));
+}
+
+SurveyOwner SurveyOwner::of_shared_token(std::string robot_id, std::string_view token) {
+  return SurveyOwner(std::move(robot_id), fingerprint(token));
+}
+
+bool SurveyOwner::owned_by_credential(std::string_view key_id) const {
+  return !key_id.empty() && key_ == std::string(kCredentialPrefix) + std::string(key_id);
 }
 
 SurveyOwner SurveyOwner::restored(std::string robot_id, std::string key) {

@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <chrono>
 #include <filesystem>
+#include <map>
 #include <fstream>
 #include <random>
 #include <regex>
@@ -45,7 +46,7 @@ using vlp::admin::testing::TempDir;
 using vlp::admin::testing::admin;
 using vlp::admin::testing::slurp;
 
-const std::string kToken = "replay-e2e-admin-token";
+const std::string kToken = "replay-e2e-bootstrap-admin-token";
 
 
 // A simulated recording of `scenario` with `size` frames (stops for grid).
@@ -65,10 +66,25 @@ void simulate(const std::string& scenario, int size, bool crops, const std::file
 
 class ReplayCommandTest : public ::testing::Test {
  protected:
-  void SetUp() override { ASSERT_GT(server_.port(), 0) << "vlp-server did not start; see " << dir_.path(); }
+  void SetUp() override {
+    ASSERT_GT(server_.port(), 0) << "vlp-server did not start; see " << dir_.path();
+    ASSERT_FALSE(server_.admin_credential().empty()) << server_.last_make().err;
+  }
 
-  AdminRun run(std::vector<std::string> args) {
-    args.insert(args.begin(), {"--server", server_.address(), "--token", kToken, "--timeout-s", "30"});
+  // A replay presents a robot credential of the recording's building (made
+  // once per building); other commands the server-admin one.
+  // `server`: where vlp-admin connects ("": the server itself).
+  AdminRun run(std::vector<std::string> args, std::string server = "") {
+    if (args.size() > 1 && args[0] == "replay") {
+      auto recording = vlp::read_recording(args[1]);
+      if (recording.ok()) {
+        std::string& token = robot_credentials_[recording->meta.building];
+        if (token.empty()) token = server_.make_credential("robot", recording->meta.building, "robots-" + recording->meta.building);
+        args.insert(args.end(), {"--credentials", token});
+      }
+    }
+    if (server.empty()) server = server_.address();
+    args.insert(args.begin(), {"--server", server, "--token", server_.admin_credential(), "--timeout-s", "30"});
     return admin(dir_.path(), std::move(args));
   }
 
@@ -120,6 +136,7 @@ class ReplayCommandTest : public ::testing::Test {
 
   TempDir dir_{"vlp-admin-replay-"};
   ServerProcess server_{dir_.path(), kToken};
+  std::map<std::string, std::string> robot_credentials_;
 };
 
 TEST_F(ReplayCommandTest, CropsOfAMovingRobotGivePositionsCloseToTruth) {
@@ -178,9 +195,8 @@ TEST_F(ReplayCommandTest, AReconnectInTheMiddleGivesTheOfflineAnswers) {
   AdminRun r = run({"map", "upload", (rec_dir / "map.json").string()});
   ASSERT_EQ(r.code, 0) << r.err;
   const auto replay_through = [&](vlp::netcut::CuttingProxy& proxy, const std::string& out) {
-    return admin(dir_.path(), {"--server", "127.0.0.1:" + std::to_string(proxy.port()), "--token", kToken,
-                               "--timeout-s", "30", "replay", rec_dir.string(), "--fast", "-o",
-                               (dir_.path() / out).string()});
+    return run({"replay", rec_dir.string(), "--fast", "-o", (dir_.path() / out).string()},
+               "127.0.0.1:" + std::to_string(proxy.port()));
   };
   const auto same_as_offline = [&](const std::string& out) {
     auto online = vlp::read_positions_csv(dir_.path() / out / "positions.csv");

@@ -31,7 +31,7 @@ v1::Hello valid_hello(v1::LearningUse learning) {
 }
 
 AcceptedHello accepted(v1::LearningUse learning) {
-  auto checked = check_hello(valid_hello(learning), "", SyncPolicy::kInterpolate);
+  auto checked = check_hello(valid_hello(learning), SyncPolicy::kInterpolate);
   const auto* refusal = std::get_if<Refusal>(&checked);
   EXPECT_EQ(refusal, nullptr) << (refusal ? refusal->message : "");
   return refusal ? AcceptedHello{} : std::get<AcceptedHello>(checked);
@@ -58,7 +58,7 @@ TEST(HelloLearning, EphemeralNeitherLoadsNorStores) {
 }
 
 TEST(HelloLearning, AnUnknownValueIsRefusedByName) {
-  auto checked = check_hello(valid_hello(static_cast<v1::LearningUse>(9)), "", SyncPolicy::kInterpolate);
+  auto checked = check_hello(valid_hello(static_cast<v1::LearningUse>(9)), SyncPolicy::kInterpolate);
   const auto* refusal = std::get_if<Refusal>(&checked);
   ASSERT_NE(refusal, nullptr);
   EXPECT_EQ(refusal->code, v1::RESULT_CODE_INVALID_VALUE);

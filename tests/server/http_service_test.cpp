@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "server/wire_answers.h"
+#include "tests/server/fake_credentials.h"
 #include "tests/server/fake_map_source.h"
 
 namespace vlp::server {
@@ -15,11 +16,13 @@ namespace {
 namespace http = boost::beast::http;
 using nlohmann::json;
 
-constexpr const char* kToken = "http-test-admin-token";
+using test_support::FakeCredentials;
+
+constexpr const char* kBootstrapToken = "http-test-bootstrap-admin-token";
 
 ServerConfig test_config() {
   ServerConfig c;
-  c.admin_token = kToken;
+  c.admin_token = kBootstrapToken;
   c.credential_throttle.first_delay_ms = 100;
   c.credential_throttle.max_failures_per_address = 4;
   return c;
@@ -39,11 +42,14 @@ class HttpServiceTest : public ::testing::Test {
  protected:
   HttpServiceTest()
       : source(source_with_lab()),
-        context(test_config(), source, 1),
+        credentials(std::make_shared<FakeCredentials>()),
+        reader(credentials->make("every-building-reader", auth::Role::kReadOnly, "")),
+        context(test_config(), source, credentials, 1),
         service(context, [this] { return draining; }) {}
 
-  HttpReply get(std::string target, std::string authorization = std::string("Bearer ") + kToken,
-                http::verb method = http::verb::get) {
+  // With the read-only credential of every building.
+  HttpReply get(std::string target) { return get(std::move(target), "Bearer " + reader); }
+  HttpReply get(std::string target, std::string authorization, http::verb method = http::verb::get) {
     HttpRequest request(method, target, 11);
     if (!authorization.empty()) request.set(http::field::authorization, authorization);
     return service.handle(request, peer);
@@ -58,6 +64,8 @@ class HttpServiceTest : public ::testing::Test {
   }
 
   std::shared_ptr<FakeSource> source;
+  std::shared_ptr<FakeCredentials> credentials;
+  std::string reader;
   ServerContext context;
   bool draining = false;
   HttpService service;
@@ -136,7 +144,7 @@ TEST_F(HttpServiceTest, AnswersSentFeedTheRobotBoardAndTheBuildingCounts) {
   EXPECT_GE(r1["position"]["age_s"].get<double>(), 0.0);
 }
 
-TEST_F(HttpServiceTest, TheApiNeedsTheTokenAsABearerCredential) {
+TEST_F(HttpServiceTest, TheApiNeedsAReadCredentialAsABearerToken) {
   ASSERT_TRUE(context.maps.refresh().ok());
   for (const char* target : {"/api/v1/buildings", "/api/v1/sessions", "/api/v1/buildings/lab/map",
                              "/api/v1/buildings/lab/robots"}) {
@@ -146,8 +154,33 @@ TEST_F(HttpServiceTest, TheApiNeedsTheTokenAsABearerCredential) {
     EXPECT_EQ(missing.delay.count(), 0) << "no credential is no guess";
     expect_error(get(target, "Basic YWRtaW46YWRtaW4="), http::status::unauthorized);
     EXPECT_EQ(get(target).response.result(), http::status::ok) << target;
+    // The bootstrap token only makes credentials: it proves who it is
+    // (no guess, not slowed) but reads nothing.
+    const HttpReply bootstrap = get(target, std::string("Bearer ") + kBootstrapToken);
+    expect_error(bootstrap, http::status::forbidden);
+    EXPECT_EQ(bootstrap.delay.count(), 0);
   }
   EXPECT_EQ(peer.credential_failures, 0);
+}
+
+TEST_F(HttpServiceTest, ACredentialOfOneBuildingSeesThatBuildingOnly) {
+  LedMap other;
+  other.building = "annex";
+  other.leds.push_back({7, 3500.0, Eigen::Vector3d(1.0, 1.0, 3.0), 0.15});
+  ASSERT_TRUE(source->put(other).ok());
+  ASSERT_TRUE(context.maps.refresh().ok());
+  const std::string lab_reader = "Bearer " + credentials->make("lab-reader", auth::Role::kReadOnly, "lab");
+  const json everything = body(get("/api/v1/buildings"));
+  ASSERT_EQ(everything["buildings"].size(), 2u) << everything;
+  const json mine = body(get("/api/v1/buildings", lab_reader));
+  ASSERT_EQ(mine["buildings"].size(), 1u) << mine;
+  EXPECT_EQ(mine["buildings"][0]["building"], "lab");
+  EXPECT_EQ(get("/api/v1/buildings/lab/map", lab_reader).response.result(), http::status::ok);
+  expect_error(get("/api/v1/buildings/annex/map", lab_reader), http::status::forbidden);
+  expect_error(get("/api/v1/buildings/annex/robots", lab_reader), http::status::forbidden);
+  const std::string robot = "Bearer " + credentials->make("lab-robots", auth::Role::kRobot, "lab");
+  expect_error(get("/api/v1/buildings/lab/robots", robot), http::status::forbidden);
+  EXPECT_EQ(peer.credential_failures, 0) << "a valid credential without the right is no guess";
 }
 
 TEST_F(HttpServiceTest, WrongTokensAreSlowedThenTheConnectionClosedThenTheAddressLockedOut) {

@@ -17,7 +17,7 @@
 namespace vlp::server {
 namespace {
 
-SurveyOwner owner(const std::string& robot = "r1") { return SurveyOwner::of_session(robot, "token"); }
+SurveyOwner owner(const std::string& robot = "r1") { return SurveyOwner::of_shared_token(robot, "token"); }
 
 std::shared_ptr<SurveyState> make_survey(SurveyBudget& budget, const std::string& building = "lab") {
   auto s = SurveyState::create(SurveyState::Identity{1, building, owner()}, test::scene_camera(), Mount{},

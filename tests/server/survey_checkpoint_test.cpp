@@ -24,7 +24,7 @@ namespace {
 constexpr std::int64_t kSecondNs = 1'000'000'000;
 
 SurveyOwner owner(const std::string& robot = "r1", const std::string& credential = "token") {
-  return SurveyOwner::of_session(robot, credential);
+  return SurveyOwner::of_shared_token(robot, credential);
 }
 
 SurveyJoin joining(const std::string& building, const std::string& robot, std::uint64_t session,
@@ -286,13 +286,26 @@ TEST_F(SurveyCheckpointerTest, IdleSurveysExpireAndTheirCheckpointsAreDropped) {
   EXPECT_EQ(source->dropped_ids, std::vector<std::uint64_t>{lab->survey_id()});
 }
 
-TEST(SurveyOwner, TheKeyIsAFingerprintOfTheCredentialNotTheCredential) {
-  const SurveyOwner a = SurveyOwner::of_session("r1", "secret-token");
-  EXPECT_EQ(a, SurveyOwner::of_session("r1", "secret-token"));
-  EXPECT_FALSE(a == SurveyOwner::of_session("r1", "other-token"));
-  EXPECT_FALSE(a == SurveyOwner::of_session("r2", "secret-token"));
+TEST(SurveyOwner, TheSharedTokensKeyIsAFingerprintNotTheToken) {
+  const SurveyOwner a = SurveyOwner::of_shared_token("r1", "secret-token");
+  EXPECT_EQ(a, SurveyOwner::of_shared_token("r1", "secret-token"));
+  EXPECT_FALSE(a == SurveyOwner::of_shared_token("r1", "other-token"));
+  EXPECT_FALSE(a == SurveyOwner::of_shared_token("r2", "secret-token"));
   EXPECT_EQ(a.key().find("secret"), std::string::npos) << a.key();
   EXPECT_EQ(SurveyOwner::restored("r1", a.key()), a) << "ownership survives a restart";
+}
+
+TEST(SurveyOwner, AStoredCredentialOwnsByItsKeyId) {
+  const SurveyOwner a = SurveyOwner::of_credential("r1", "0123456789abcdef");
+  EXPECT_EQ(a, SurveyOwner::of_credential("r1", "0123456789abcdef"));
+  EXPECT_FALSE(a == SurveyOwner::of_credential("r1", "fedcba9876543210"));
+  EXPECT_FALSE(a == SurveyOwner::of_credential("r2", "0123456789abcdef"));
+  EXPECT_TRUE(a.owned_by_credential("0123456789abcdef"));
+  EXPECT_FALSE(a.owned_by_credential("fedcba9876543210"));
+  EXPECT_FALSE(a.owned_by_credential(""));
+  EXPECT_FALSE(SurveyOwner::of_shared_token("r1", "0123456789abcdef").owned_by_credential("0123456789abcdef"));
+  EXPECT_TRUE(SurveyOwner::restored("r1", a.key()).owned_by_credential("0123456789abcdef"))
+      << "ownership survives a restart";
 }
 
 }  // namespace

@@ -53,6 +53,13 @@ if(TARGET vlp-server)
   add_dependencies(survey_lasting_test vlp-server vlp-admin)
 endif()
 
+# Credentials over loopback: building scopes, roles, the bootstrap token,
+# revocation ending live sessions (docs/server.md, "Credentials").
+vlp_add_test(credentials_system_test SOURCES credentials_system_test.cpp
+  LIBS vlp_server vlp_proto vlp_storage vlp_sim vlp_recording)
+set_property(SOURCE credentials_system_test.cpp APPEND PROPERTY
+  COMPILE_OPTIONS -Wno-null-dereference -Wno-mismatched-new-delete)
+
 # Positioning answered while a survey finish is held in its solver (the
 # admin pool apart from the positioning workers).
 vlp_add_test(survey_isolation_test SOURCES survey_isolation_test.cpp LIBS vlp_server vlp_proto vlp_storage)

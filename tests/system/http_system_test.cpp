@@ -21,6 +21,7 @@
 #include "proto/conversions.h"
 #include "server/http_request.h"
 #include "server/server.h"
+#include "server/store_credential_source.h"
 #include "server/store_map_source.h"
 #include "storage/map_store.h"
 #include "tests/core/solver_test_scene.h"
@@ -28,6 +29,7 @@
 #include "tests/system/http_client.h"
 #include "tests/system/raw_robot.h"
 #include "tests/system/simulated_run.h"
+#include "tests/system/test_credentials.h"
 #include "vlp/v1/admin.pb.h"
 #include "vlp/v1/robot.pb.h"
 
@@ -44,7 +46,7 @@ using testing::RawRobot;
 using Clock = std::chrono::steady_clock;
 namespace http = boost::beast::http;
 
-constexpr const char* kAdminToken = "http-system-admin";
+constexpr const char* kBootstrapToken = "http-system-bootstrap-admin";  // makes credentials only
 
 constexpr std::uint32_t kRequestTimeoutMs = 700;
 
@@ -55,11 +57,14 @@ class HttpSystemTest : public ::testing::Test {
     auto store = storage::MapStore::open(dir_ / "maps.db");
     ASSERT_TRUE(store.ok()) << store.error().message;
     ASSERT_TRUE((*store)->put_map(LedMap{"lab", {test::scene_led(1, 1.0, 1.0), test::scene_led(2, 3.0, 1.0)}}).ok());
+    for (const testing::TestCredential* c : {&reader_, &robots_, &surveyor_, &operator_}) {
+      testing::store_credential(**store, *c);
+    }
     server::ServerConfig config;
     config.listen_address = "127.0.0.1";
     config.port = 0;
     config.data_dir = dir_.string();
-    config.admin_token = kAdminToken;
+    config.admin_token = kBootstrapToken;
     config.worker_threads = 2;
     config.log_level = "warn";
     config.http_enabled = true;
@@ -69,7 +74,9 @@ class HttpSystemTest : public ::testing::Test {
     config.credential_throttle.first_delay_ms = 20;
     config.credential_throttle.max_delay_ms = 100;
     config.admin_threads = 1;  // the draining case holds it
-    server_ = std::make_unique<server::Server>(config, std::make_shared<server::StoreMapSource>(std::move(*store)));
+    std::shared_ptr<storage::MapStore> shared = std::move(*store);
+    server_ = std::make_unique<server::Server>(config, std::make_shared<server::StoreMapSource>(shared),
+                                               std::make_shared<server::StoreCredentialSource>(shared));
     server_->context().hooks.before_survey_solve = [this] { solver_.arrive_and_wait(30s); };
     ASSERT_TRUE(server_->start().ok());
     robot_ = connect("r1");
@@ -96,6 +103,7 @@ class HttpSystemTest : public ::testing::Test {
     h.set_protocol_version(proto::kProtocolVersion);
     h.set_robot_id(robot_id);
     h.set_building("lab");
+    h.set_credentials(robots_.token);
     *h.mutable_camera() = proto::ToProto(test::scene_camera());
     *h.mutable_mount() = proto::ToProto(Mount{});
     EXPECT_TRUE(r->send(MessageType::kHello, h));
@@ -124,7 +132,9 @@ class HttpSystemTest : public ::testing::Test {
     return robot.next<v1::NoFix>(MessageType::kNoFix).has_value();
   }
 
-  std::optional<HttpAnswer> get(std::string_view target, std::string_view token = kAdminToken) {
+  // With the read-only credential of every building by default.
+  std::optional<HttpAnswer> get(std::string_view target) { return get(target, reader_.token); }
+  std::optional<HttpAnswer> get(std::string_view target, std::string_view token) {
     return testing::http_get(server_->http_port(), target, token);
   }
   static json json_of(const HttpAnswer& a) { return json::parse(a.body()); }
@@ -138,6 +148,12 @@ class HttpSystemTest : public ::testing::Test {
     EXPECT_TRUE(doc["error"]["message"].is_string()) << a->body();
   }
 
+  // Made as `vlp-admin credentials make` would, stored before the server starts.
+  const testing::TestCredential reader_ = testing::make_test_credential("reader", auth::Role::kReadOnly, "");
+  const testing::TestCredential robots_ = testing::make_test_credential("lab-robots", auth::Role::kRobot, "lab");
+  const testing::TestCredential surveyor_ =
+      testing::make_test_credential("new-hall-surveyor", auth::Role::kSurveyor, "new-hall");
+  const testing::TestCredential operator_ = testing::make_test_credential("operator", auth::Role::kServerAdmin, "");
   std::filesystem::path dir_;
   Gate solver_;
   std::unique_ptr<server::Server> server_;
@@ -247,7 +263,7 @@ TEST_F(HttpSystemTest, UnknownPathsWrongMethodsAndTokensAreJsonErrors) {
   expect_json_error(get("/api/v1/buildings/elsewhere/robots"), 404);
   {
     HttpClient client(server_->http_port());
-    ASSERT_TRUE(client.send_get("/api/v1/buildings", kAdminToken, "DELETE"));
+    ASSERT_TRUE(client.send_get("/api/v1/buildings", reader_.token, "DELETE"));
     auto a = client.read();
     expect_json_error(a, 405);
     EXPECT_EQ(a->header(http::field::allow), "GET, HEAD");
@@ -319,7 +335,7 @@ TEST_F(HttpSystemTest, AClientSendingItsHeadersSlowlyIsClosedAtTheDeadline) {
 TEST_F(HttpSystemTest, KeepAliveAndHeadOnOneConnection) {
   HttpClient client(server_->http_port());
   for (int i = 0; i < 3; ++i) {
-    ASSERT_TRUE(client.send_get("/api/v1/buildings", kAdminToken));
+    ASSERT_TRUE(client.send_get("/api/v1/buildings", reader_.token));
     auto a = client.read();
     ASSERT_TRUE(a) << "request " << i;
     EXPECT_EQ(a->status, 200u);
@@ -346,6 +362,7 @@ TEST_F(HttpSystemTest, ReadyzSaysDrainingWhileTheServerShutsDown) {
   h.set_protocol_version(proto::kProtocolVersion);
   h.set_robot_id("surveyor");
   h.set_building("new-hall");
+  h.set_credentials(surveyor_.token);
   h.set_mode(v1::SESSION_MODE_SURVEY);
   *h.mutable_camera() = proto::ToProto(test::scene_camera());
   *h.mutable_mount() = proto::ToProto(Mount{});
@@ -367,7 +384,7 @@ TEST_F(HttpSystemTest, ReadyzSaysDrainingWhileTheServerShutsDown) {
   RawRobot admin(server_->port());
   v1::AdminRequest finish;
   finish.set_request_id(1);
-  finish.set_credentials(kAdminToken);
+  finish.set_credentials(operator_.token);
   finish.mutable_survey_finish()->set_building("new-hall");
   finish.mutable_survey_finish()->set_led_diameter_m(0.15);
   ASSERT_TRUE(admin.send(MessageType::kAdminRequest, finish));

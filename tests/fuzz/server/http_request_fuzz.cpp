@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <string_view>
 
+#include "server/credential_authenticator.h"
 #include "server/http_auth.h"
 #include "server/http_request.h"
 #include "server/http_router.h"
@@ -28,12 +29,14 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const auto routed = vlp::server::route_request(parsed.request.method(), parsed.request.target());
   if (const auto* match = std::get_if<vlp::server::RouteMatch>(&routed)) {
     if (match->building.size() > vlp::server::kMaxRoutedBuildingBytes) std::abort();
-    vlp::server::ServerConfig config;
-    config.admin_token = "fuzz-token";
+    // No stored credentials: any token is checked as the configured ones
+    // would be, and a vlp1-shaped one is parsed.
+    static vlp::server::CredentialAuthenticator authenticator("fuzz-bootstrap-token", "", nullptr);
     const auto header = parsed.request.find(http::field::authorization);
     std::string_view authorization;
     if (header != parsed.request.end()) authorization = header->value();
-    (void)vlp::server::check_read_credential(authorization, match->building, config);
+    (void)vlp::server::check_read_credential(authorization, vlp::auth::Action::kReadMaps, match->building,
+                                             authenticator);
   }
   return 0;
 }
