@@ -304,6 +304,7 @@ int main(int argc, char** argv) {
   std::optional<ProcessSample> server_before, server_after;
   std::optional<ProcessSample> self_before, self_after;
   std::uint64_t answers_before = 0;
+  std::uint64_t answers_at_end = 0;  // the robots' drain after it is not measured
   Clock::time_point window_start;
   asio::steady_timer window(io);
   window.expires_at(start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(warmup_s)));
@@ -319,6 +320,7 @@ int main(int argc, char** argv) {
     window.expires_at(settings.stop_at);
     window.async_wait([&](const boost::system::error_code&) {
       stats.recording = false;
+      answers_at_end = stats.positions_vlp + stats.positions_odom + stats.no_fixes;
       if (server_pid > 0) {
         if (auto s = sample_process(server_pid)) server_after = *s;
       }
@@ -327,7 +329,7 @@ int main(int argc, char** argv) {
   });
   io.run();
   const double window_s = std::max(1e-9, duration_s);
-  const std::uint64_t answers = stats.positions_vlp + stats.positions_odom + stats.no_fixes - answers_before;
+  const std::uint64_t answers = answers_at_end - answers_before;
 
   std::vector<std::uint32_t> sorted = stats.latencies_us;
   std::sort(sorted.begin(), sorted.end());
@@ -340,6 +342,8 @@ int main(int argc, char** argv) {
               static_cast<unsigned long long>(stats.frames_sent), static_cast<unsigned long long>(stats.positions_vlp),
               static_cast<unsigned long long>(stats.positions_odom), static_cast<unsigned long long>(stats.no_fixes),
               static_cast<unsigned long long>(stats.dropped), static_cast<unsigned long long>(stats.errors));
+  // Warm-up included, like the line above: sent = answered + dropped + this.
+  std::printf("frames neither answered nor dropped: %llu\n", static_cast<unsigned long long>(stats.unanswered));
   std::printf("answers per second %.0f (expected %.0f); max VLP position error %.3f m\n",
               static_cast<double>(answers) / window_s, robots * rate_hz, stats.max_position_error_m);
   std::printf("latency frame->answer: p50 %.2f ms, p99 %.2f ms, max %.2f ms (%zu samples)\n",
@@ -366,5 +370,5 @@ int main(int argc, char** argv) {
                 100.0 * (self_after->cpu_s - self_before->cpu_s) / window_s, self_after->rss_kib / 1024.0);
   }
   if (spawned) spawned->stop();
-  return stats.dropped == 0 && stats.connect_failures == 0 ? 0 : 3;
+  return stats.dropped == 0 && stats.unanswered == 0 && stats.connect_failures == 0 ? 0 : 3;
 }

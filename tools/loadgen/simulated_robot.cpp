@@ -84,6 +84,8 @@ TimeNs clock_ns(Clock::time_point t) {
 
 struct Shared {
   std::array<Clock::time_point, kSendRing> sent{};
+  std::uint64_t frames_sent = 0;
+  std::uint64_t frames_settled = 0;  // answered, or dropped by the server
   bool done = false;
 };
 
@@ -134,6 +136,7 @@ awaitable<void> read_replies(tcp::socket& socket, Shared& shared, const Prepared
         v1::Position position;
         if (!position.ParseFromArray(body.data(), static_cast<int>(body.size()))) break;
         record(position.frame_id());
+        ++shared.frames_settled;
         if (stats.recording) stats.server_latencies_us.push_back(static_cast<std::uint32_t>(position.processing_ns() / 1000));
         if (position.source() == v1::POSITION_SOURCE_VLP) {
           ++stats.positions_vlp;
@@ -148,6 +151,7 @@ awaitable<void> read_replies(tcp::socket& socket, Shared& shared, const Prepared
         v1::NoFix no_fix;
         if (!no_fix.ParseFromArray(body.data(), static_cast<int>(body.size()))) break;
         record(no_fix.frame_id());
+        ++shared.frames_settled;
         ++stats.no_fixes;
         break;
       }
@@ -155,6 +159,7 @@ awaitable<void> read_replies(tcp::socket& socket, Shared& shared, const Prepared
         v1::Error error;
         if (!error.ParseFromArray(body.data(), static_cast<int>(body.size()))) break;
         if (error.code() == v1::RESULT_CODE_FRAME_DROPPED) {
+          ++shared.frames_settled;
           ++stats.dropped;
         } else if (error.code() != v1::RESULT_CODE_SHUTTING_DOWN) {
           ++stats.errors;
@@ -282,6 +287,7 @@ awaitable<void> run_robot(int index, const PreparedScene& scene, const RobotSett
       if (out.empty()) continue;
       if (frame_due) {
         shared.sent[frame_id % kSendRing] = Clock::now();
+        ++shared.frames_sent;
         ++stats.frames_sent;
       }
       // Every sample up to now is in this write (ahead of any frame in it).
@@ -290,9 +296,17 @@ awaitable<void> run_robot(int index, const PreparedScene& scene, const RobotSett
       if (wec2) break;
     }
   }
-  // Let the last answers arrive, then close.
+  // Let the last answers arrive, then close: every frame sent is answered
+  // or dropped by the server, unless the drain time runs out first (then
+  // it is counted as unanswered, so that no frame goes uncounted).
+  const auto drain_until = Clock::now() + settings.drain;
   timer.expires_after(std::chrono::milliseconds(300));
   co_await timer.async_wait(kTuple);
+  while (!shared.done && shared.frames_settled < shared.frames_sent && Clock::now() < drain_until) {
+    timer.expires_after(std::chrono::milliseconds(10));
+    co_await timer.async_wait(kTuple);
+  }
+  stats.unanswered += shared.frames_sent - std::min(shared.frames_settled, shared.frames_sent);
   boost::system::error_code ignored;
   socket.shutdown(tcp::socket::shutdown_both, ignored);
   socket.close(ignored);

@@ -27,6 +27,7 @@ struct LoadStats {
   std::uint64_t positions_odom = 0;
   std::uint64_t no_fixes = 0;
   std::uint64_t dropped = 0;
+  std::uint64_t unanswered = 0;  // neither answered nor dropped when the robot closed
   std::uint64_t errors = 0;
   std::uint64_t connect_failures = 0;
   double max_position_error_m = 0.0;
@@ -51,6 +52,8 @@ struct RobotSettings {
   // Frames are stamped this long before they are sent: exposure start to
   // the end of readout and on-robot cropping, as on a real camera.
   std::chrono::nanoseconds frame_age{std::chrono::milliseconds(34)};
+  // After stop_at, how long a robot waits for the answers to its last frames.
+  std::chrono::milliseconds drain{std::chrono::seconds(10)};
   // As the SDK's ClientConfig::sample_hold: yaw samples wait up to this long
   // for the next frame and go out in its write; 0 writes each at once.
   std::chrono::nanoseconds sample_hold{std::chrono::milliseconds(50)};
