@@ -40,6 +40,9 @@ find_package(nlohmann_json 3.11 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(libdeflate REQUIRED IMPORTED_TARGET libdeflate>=1.14)
 pkg_check_modules(libzstd REQUIRED IMPORTED_TARGET libzstd>=1.5)
+# sd_notify, the watchdog and the journal for vlp-server under systemd
+# (server/systemd_notifier.h, server/journal_sink.h); libsystemd-dev.
+pkg_check_modules(libsystemd REQUIRED IMPORTED_TARGET libsystemd)
 find_package(Protobuf REQUIRED)
 find_package(SQLite3 REQUIRED)
 find_package(Boost 1.81 EXACT REQUIRED)

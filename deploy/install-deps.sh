@@ -11,6 +11,8 @@ packages=(
   libeigen3-dev
   libsqlite3-dev sqlite3
   libcli11-dev libspdlog-dev nlohmann-json3-dev
+  libsystemd-dev  # sd_notify and the journal (server/systemd_notifier.h)
+  file curl  # cpack's DEB generator; tests/packaging
   libgtest-dev libgmock-dev libbenchmark-dev
   prometheus
   clang libclang-rt-14-dev

@@ -1,6 +1,10 @@
 # server: the Boost.Asio positioning service (docs/server.md).
 set(vlp_server_sources
   server_config.cpp
+  log_fields.cpp
+  journal_sink.cpp
+  log_target.cpp
+  systemd_notifier.cpp
   prometheus_text.cpp
   metrics.cpp
   process_metrics.cpp
@@ -70,9 +74,9 @@ endfunction()
 set_property(SOURCE ${vlp_server_sources} main.cpp APPEND PROPERTY COMPILE_OPTIONS -Wno-null-dereference)
 target_link_libraries(vlp_server
   PUBLIC vlp_core vlp_codec vlp_proto vlp_storage vlp_calibration Boost::headers Threads::Threads spdlog::spdlog
-  PRIVATE nlohmann_json::nlohmann_json)
+  PRIVATE nlohmann_json::nlohmann_json PkgConfig::libsystemd)
 
 add_executable(vlp-server main.cpp)
 vlp_target_defaults(vlp-server)
 target_link_libraries(vlp-server PRIVATE vlp_server CLI11::CLI11)
-install(TARGETS vlp-server RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS vlp-server RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT server)

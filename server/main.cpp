@@ -5,6 +5,10 @@
 // Flags override the file. Prints "listening on HOST:PORT" (and, with the
 // HTTP side on, "http on HOST:PORT" and the former "metrics on HOST:PORT")
 // to stdout once bound, so scripts and tests can find a port 0 server.
+// Under systemd (Type=notify, deploy/vlp-server.service) it reports
+// READY=1, its status, STOPPING=1 and watchdog pings (server/
+// systemd_notifier.h), and logs to the journal with the session and robot
+// as fields (server/log_target.h).
 // Exit codes: 0 after a clean shutdown, 2 bad configuration (including a
 // max_connections the descriptor limit cannot hold), 3 the map store
 // cannot be opened, 4 a port cannot be bound.
@@ -15,14 +19,15 @@
 #include <memory>
 
 #include <CLI/CLI.hpp>
-#include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
 #include "server/build_info.h"
 #include "server/descriptor_budget.h"
+#include "server/log_target.h"
 #include "server/server.h"
 #include "server/server_config.h"
 #include "server/store_map_source.h"
+#include "server/systemd_notifier.h"
 #include "storage/map_store.h"
 
 namespace {
@@ -83,6 +88,8 @@ int main(int argc, char** argv) {
                                      "identify LEDs only this near the last fix (0: off)");
   auto* hint_age = app.add_option("--hint-max-age-ms", flags.hint_max_age_ms, "oldest fix that still gives a hint");
   auto* level = app.add_option("--log-level", flags.log_level, "trace, debug, info, warn, error, critical, off");
+  auto* log_target = app.add_option("--log-target", flags.log_target,
+                                    "auto (the journal when systemd connected stderr to it), stderr, journal");
   app.set_version_flag("--version", std::string("vlp-server ") + vlp::server::build_version() + " (" +
                                          vlp::server::build_git_describe() + ")");
   CLI11_PARSE(app, argc, argv);
@@ -129,6 +136,7 @@ int main(int argc, char** argv) {
   if (given(hint_radius)) config.hint_radius_mm = flags.hint_radius_mm;
   if (given(hint_age)) config.hint_max_age_ms = flags.hint_max_age_ms;
   if (given(level)) config.log_level = flags.log_level;
+  if (given(log_target)) config.log_target = flags.log_target;
   if (given(policy)) {
     vlp::Expected<vlp::SyncPolicy> parsed = vlp::parse_sync_policy(sync_policy);
     if (!parsed) {
@@ -142,11 +150,11 @@ int main(int argc, char** argv) {
     return kExitConfig;
   }
 
-  // Logs go to stderr; stdout carries only the "listening on" lines.
-  auto logger = spdlog::stderr_color_mt("vlp-server");
-  spdlog::set_default_logger(logger);
+  // Logs go to stderr or the journal; stdout carries only the "listening
+  // on" lines.
+  spdlog::set_default_logger(
+      vlp::server::make_server_logger("vlp-server", vlp::server::resolve_log_target(config.log_target)));
   spdlog::set_level(spdlog::level::from_str(config.log_level));
-  spdlog::set_pattern("%Y-%m-%dT%H:%M:%S.%e %^%l%$ %v");
 
   // A server may raise its own soft descriptor limit to the hard one
   // (systemd's LimitNOFILE sets both); Server::start then checks that
@@ -168,7 +176,10 @@ int main(int argc, char** argv) {
   }
   spdlog::info("map store {}", database_file.string());
 
+  // Declared before the server, which calls its hooks until it is destroyed.
+  vlp::server::SystemdNotifier notifier = vlp::server::SystemdNotifier::from_environment();
   vlp::server::Server server(config, std::make_shared<vlp::server::StoreMapSource>(std::move(*store)));
+  server.set_supervisor_hooks(notifier.hooks());
   server.stop_on_signals();
   if (vlp::Status s = server.start(); !s.ok()) {
     std::cerr << "vlp-server: " << s.error().message << "\n";
@@ -181,6 +192,9 @@ int main(int argc, char** argv) {
     std::printf("metrics on %s:%u\n", config.http_address.c_str(), bound);  // the former line, for older scripts
   }
   std::fflush(stdout);
+  std::string listening = "listening on " + config.listen_address + ":" + std::to_string(server.port());
+  if (config.http_enabled) listening += ", http on " + config.http_address + ":" + std::to_string(server.http_port());
+  notifier.ready(listening);
   server.wait();
   return 0;
 }

@@ -8,6 +8,7 @@
 
 #include "core/time_range.h"
 #include "server/crop_decoding.h"
+#include "server/log_fields.h"
 
 namespace vlp::server {
 namespace {
@@ -59,12 +60,12 @@ Expected<std::shared_ptr<RobotPipeline>> RobotPipeline::create(Executor executor
   if (!localizer) return localizer.error();
   if (settings.learning) {
     if (Status s = localizer->restore(*settings.learning); !s) {
-      spdlog::warn("robot {}: stored learning not used: {}", settings.robot_id, s.error().message);
+      spdlog::warn("{} stored learning not used: {}", robot_log_tag(settings.robot_id), s.error().message);
     } else {
       const MountCorrection& c = localizer->mount_correction();
-      spdlog::info("robot {}: goes on from what it learnt before: mount roll {:+.3f} deg, pitch {:+.3f} deg, "
+      spdlog::info("{} goes on from what it learnt before: mount roll {:+.3f} deg, pitch {:+.3f} deg, "
                    "disc scale {:+.2f} % ({} fixes), yaw bias over {} fixes",
-                   settings.robot_id, c.roll_rad * 180.0 / 3.14159265358979323846,
+                   robot_log_tag(settings.robot_id), c.roll_rad * 180.0 / 3.14159265358979323846,
                    c.pitch_rad * 180.0 / 3.14159265358979323846, c.diameter_scale * 100.0, c.fixes_used,
                    settings.learning->yaw_bias_fixes);
     }
@@ -267,7 +268,7 @@ void RobotPipeline::process(const QueuedSample& queued) {
     if (Status s = localizer_.add_yaw(*yaw); !s.ok()) {
       // The I/O thread checked order and finiteness; a refusal here means the
       // localizer is stricter, which is worth a log line but not a reply.
-      spdlog::debug("robot {}: yaw refused by the localizer: {}", settings_.robot_id, s.error().message);
+      spdlog::debug("{} yaw refused by the localizer: {}", robot_log_tag(settings_.robot_id), s.error().message);
       return;
     }
     emit(localizer_.take_outputs());
@@ -281,7 +282,7 @@ void RobotPipeline::process(const QueuedSample& queued) {
   }
   note_robot_time(odom.t_ns, queued.received);
   if (Status s = localizer_.add_odometry(odom); !s.ok()) {
-    spdlog::debug("robot {}: odometry refused by the localizer: {}", settings_.robot_id, s.error().message);
+    spdlog::debug("{} odometry refused by the localizer: {}", robot_log_tag(settings_.robot_id), s.error().message);
     return;
   }
   emit(localizer_.take_outputs());
@@ -293,7 +294,7 @@ void RobotPipeline::refresh_map() {
   const bool has = snapshot.map != nullptr;
   if (has == have_map_ && snapshot.version == applied_map_version_) return;
   if (has != have_map_ || applied_map_version_ != 0) {
-    spdlog::info("robot {}: map version {} -> {}", settings_.robot_id, applied_map_version_, snapshot.version);
+    spdlog::info("{} map version {} -> {}", robot_log_tag(settings_.robot_id), applied_map_version_, snapshot.version);
   }
   localizer_.set_map(std::move(snapshot.map));
   applied_map_version_ = snapshot.version;
@@ -410,7 +411,7 @@ void RobotPipeline::emit(std::vector<LocalizerOutput> outputs) {
     auto it = waiting_.begin();
     while (it != waiting_.end() && it->key != output.key) ++it;
     if (it == waiting_.end()) {
-      spdlog::warn("robot {}: localizer output for unknown frame key {}", settings_.robot_id, output.key);
+      spdlog::warn("{} localizer output for unknown frame key {}", robot_log_tag(settings_.robot_id), output.key);
       continue;
     }
     const WaitingFrame waiting = *it;

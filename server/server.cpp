@@ -111,6 +111,9 @@ Status Server::start() {
   asio::co_spawn(io_, map_poll_loop(), log_failure("map poll"));
   asio::co_spawn(io_, learning_flush_loop(), log_failure("learning flush"));
   asio::co_spawn(io_, survey_flush_loop(), log_failure("survey flush"));
+  if (supervisor_.heartbeat && supervisor_.heartbeat_interval.count() > 0) {
+    asio::co_spawn(io_, heartbeat_loop(), log_failure("supervisor heartbeat"));
+  }
   io_thread_ = std::thread([this] {
     run_io_loop(io_, std::chrono::microseconds(context_->config.io_batch_window_us));
   });
@@ -155,6 +158,7 @@ void Server::stop_on_signals() {
 
 void Server::request_stop() {
   if (stop_requested_.exchange(true)) return;
+  if (supervisor_.stopping) supervisor_.stopping(context_->sessions.size());
   asio::co_spawn(io_, shutdown_sequence(), log_failure("shutdown"));
 }
 
@@ -271,6 +275,18 @@ awaitable<void> Server::survey_flush_loop() {
       flush_surveys();
       return true;
     });
+  }
+}
+
+// Beats on through the shutdown (harmless: systemd stops watching once
+// STOPPING=1 arrives and bounds the stop by TimeoutStopSec= instead); ends
+// when the I/O loop stops.
+awaitable<void> Server::heartbeat_loop() {
+  for (;;) {
+    heartbeat_timer_.expires_after(supervisor_.heartbeat_interval);
+    auto [ec] = co_await heartbeat_timer_.async_wait(kTuple);
+    if (ec) co_return;
+    supervisor_.heartbeat(context_->sessions.size());
   }
 }
 

@@ -23,6 +23,10 @@
 // threads end. The HTTP side serves until then (/readyz answers 503
 // from the start of the shutdown).
 //
+// Its supervisor (systemd, through vlp-server's main) hears of it through
+// SupervisorHooks: a heartbeat from a timer on the I/O loop, and the start
+// of the shutdown.
+//
 // Thread safety: start/wait from the owning thread; request_stop from any.
 
 #include <atomic>
@@ -42,6 +46,7 @@
 #include "server/map_source.h"
 #include "server/server_config.h"
 #include "server/server_context.h"
+#include "server/supervisor_hooks.h"
 
 namespace vlp::server {
 
@@ -59,6 +64,8 @@ class Server {
   Status start();
   // SIGINT and SIGTERM start the graceful shutdown (vlp-server's main).
   void stop_on_signals();
+  // Before start(): the heartbeat runs from start() until the I/O thread ends.
+  void set_supervisor_hooks(SupervisorHooks hooks) { supervisor_ = std::move(hooks); }
   void request_stop();
   // Blocks until the shutdown has finished and the threads have ended.
   void wait();
@@ -72,6 +79,7 @@ class Server {
   boost::asio::awaitable<void> map_poll_loop();
   boost::asio::awaitable<void> learning_flush_loop();
   boost::asio::awaitable<void> survey_flush_loop();
+  boost::asio::awaitable<void> heartbeat_loop();
   void flush_surveys();  // on the calling thread: expiry and the store's I/O
   void flush_learnings();  // on the calling thread: the store's I/O
   boost::asio::awaitable<void> shutdown_sequence();
@@ -90,6 +98,8 @@ class Server {
   boost::asio::steady_timer poll_timer_{io_};
   boost::asio::steady_timer learning_timer_{io_};
   boost::asio::steady_timer survey_timer_{io_};
+  boost::asio::steady_timer heartbeat_timer_{io_};
+  SupervisorHooks supervisor_;
   std::optional<boost::asio::signal_set> signals_;
   std::thread io_thread_;
   std::atomic<bool> stop_requested_{false};

@@ -119,6 +119,10 @@ Status validate(const ServerConfig& config) {
   if (Status s = check_range("credential_throttle.forget_interval_ms", t.forget_interval_ms, 1, 86'400'000); !s) return s;
   static const std::set<std::string> kLevels = {"trace", "debug", "info", "warn", "error", "critical", "off"};
   if (!kLevels.contains(config.log_level)) return invalid("log_level", "is '" + config.log_level + "'");
+  static const std::set<std::string> kTargets = {"auto", "stderr", "journal"};
+  if (!kTargets.contains(config.log_target)) {
+    return invalid("log_target", "is '" + config.log_target + "' (auto, stderr or journal)");
+  }
   return Status::Ok();
 }
 
@@ -134,7 +138,8 @@ Expected<ServerConfig> parse_server_config_json(std::string_view json_text, Serv
        "robot_token", "admin_token", "limits", "max_connections", "worker_threads", "admin_threads",
        "survey_memory_budget_bytes", "survey_max_bytes", "survey_idle_timeout_s", "io_batch_window_us",
        "default_sync_policy", "hint_radius_mm", "hint_max_age_ms", "map_poll_interval_ms", "shutdown_grace_ms",
-       "body_timeout_ms", "message_timeout_ms", "handshake_timeout_ms", "credential_throttle", "log_level"},
+       "body_timeout_ms", "message_timeout_ms", "handshake_timeout_ms", "credential_throttle", "log_level",
+       "log_target"},
       ""));
   ServerConfig c = std::move(base);
   VLP_RETURN_IF_ERROR(read_string(root, "listen_address", "", c.listen_address));
@@ -190,6 +195,7 @@ Expected<ServerConfig> parse_server_config_json(std::string_view json_text, Serv
     VLP_RETURN_IF_ERROR(read_unsigned(throttle, "forget_interval_ms", "credential_throttle.", t.forget_interval_ms));
   }
   VLP_RETURN_IF_ERROR(read_string(root, "log_level", "", c.log_level));
+  VLP_RETURN_IF_ERROR(read_string(root, "log_target", "", c.log_target));
   if (root.contains("default_sync_policy")) {
     std::string text;
     VLP_RETURN_IF_ERROR(read_string(root, "default_sync_policy", "", text));

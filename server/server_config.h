@@ -113,6 +113,9 @@ struct ServerConfig {
   std::uint32_t message_timeout_ms = 10000;
   CredentialThrottleLimits credential_throttle;
   std::string log_level = "info";
+  // "auto" (the journal when systemd connected stderr to it), "stderr" or
+  // "journal" (server/log_target.h).
+  std::string log_target = "auto";
 
   std::string effective_database_path() const;
 };

@@ -22,6 +22,7 @@
 #include "proto/conversions.h"
 #include "server/admin_handler.h"
 #include "server/handshake.h"
+#include "server/log_fields.h"
 #include "server/run_on_pool.h"
 #include "server/survey_checks.h"
 #include "server/wire_answers.h"
@@ -78,11 +79,7 @@ Session::Session(asio::ip::tcp::socket socket, Executor strand, ServerContext& c
 
 Session::~Session() = default;
 
-std::string Session::tag() const {
-  std::string t = "[session " + std::to_string(id_) + " " + peer_;
-  if (!robot_id_.empty()) t += " robot " + robot_id_;
-  return t + "]";
-}
+std::string Session::tag() const { return session_log_tag(id_, peer_, robot_id_); }
 
 void Session::start() {
   peer_ = peer_of(socket_);

@@ -13,3 +13,9 @@ vlp_add_test(robot_pipeline_test
   SOURCES robot_pipeline_test.cpp ${PROJECT_SOURCE_DIR}/tools/loadgen/prepared_scene.cpp
   LIBS vlp_server vlp_sim)
 set_property(SOURCE robot_pipeline_test.cpp APPEND PROPERTY COMPILE_OPTIONS -Wno-null-dereference)
+
+# vlp-server under systemd: sd_notify messages on a socket the test binds,
+# the journal's fields, the choice of log target.
+vlp_add_test(server_systemd_test
+  SOURCES systemd_notifier_test.cpp log_fields_test.cpp journal_sink_test.cpp log_target_test.cpp
+  LIBS vlp_server)

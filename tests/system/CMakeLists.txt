@@ -58,3 +58,12 @@ endif()
 vlp_add_test(survey_isolation_test SOURCES survey_isolation_test.cpp LIBS vlp_server vlp_proto vlp_storage)
 set_property(SOURCE survey_isolation_test.cpp APPEND PROPERTY
   COMPILE_OPTIONS -Wno-null-dereference -Wno-mismatched-new-delete)
+
+# The real vlp-server with NOTIFY_SOCKET and WATCHDOG_USEC set, as systemd
+# runs it (deploy/vlp-server.service): READY=1, watchdog pings, STOPPING=1.
+if(TARGET vlp-server)
+  vlp_add_test(systemd_notify_test SOURCES systemd_notify_test.cpp)
+  target_compile_definitions(systemd_notify_test PRIVATE
+    VLP_SERVER_BINARY="$<TARGET_FILE:vlp-server>" VLP_ADMIN_BINARY="$<TARGET_FILE:vlp-admin>")
+  add_dependencies(systemd_notify_test vlp-server)
+endif()
