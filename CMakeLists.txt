@@ -69,6 +69,9 @@ add_subdirectory(sdk)
 # Top: tools for people.
 add_subdirectory(admin)
 add_subdirectory(tools)
+# What the Debian packages install besides the binaries, and the packages.
+add_subdirectory(deploy)
+include(VlpPackaging)
 
 if(VLP_BUILD_TESTS)
   enable_testing()

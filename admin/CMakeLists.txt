@@ -26,4 +26,4 @@ set_property(SOURCE admin_client.cpp cli.cpp commands/map_commands.cpp commands/
 add_executable(vlp-admin main.cpp)
 vlp_target_defaults(vlp-admin)
 target_link_libraries(vlp-admin PRIVATE vlp_admin)
-install(TARGETS vlp-admin RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS vlp-admin RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT admin)

@@ -79,10 +79,14 @@ vlp_target_defaults(vlp-minimal-robot)
 target_link_libraries(vlp-minimal-robot PRIVATE vlp::sdk)
 
 # Install: find_package(vlp REQUIRED) + target_link_libraries(app PRIVATE vlp::sdk).
+# Two components, as Debian splits a library (cmake/VlpPackaging.cmake):
+# sdk_runtime, the versioned library a robot needs to run firmware
+# (libvlp-sdk0); sdk, what building firmware needs besides: headers, the
+# libvlp_sdk.so link, the CMake package, the example (libvlp-sdk-dev).
 include(CMakePackageConfigHelpers)
 set(vlp_cmake_dir ${CMAKE_INSTALL_LIBDIR}/cmake/vlp)
 install(TARGETS vlp_sdk EXPORT vlpTargets
-  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT sdk NAMELINK_COMPONENT sdk
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT sdk_runtime NAMELINK_COMPONENT sdk
   INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(FILES ${vlp_sdk_public_headers} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/vlp COMPONENT sdk)
 install(EXPORT vlpTargets NAMESPACE vlp:: DESTINATION ${vlp_cmake_dir} COMPONENT sdk)

@@ -14,3 +14,5 @@ endfunction()
 foreach(dir core codec recording sim proto storage evaluation calibration server sdk admin tools system fuzz bench)
   add_subdirectory(${dir})
 endforeach()
+# The Debian packages, built and unpacked (tests/packaging/package_test.sh).
+add_subdirectory(packaging)

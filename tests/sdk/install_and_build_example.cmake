@@ -1,4 +1,4 @@
-# ctest driver: cmake --install the sdk component into a fresh prefix, then
+# ctest driver: cmake --install the sdk components into a fresh prefix, then
 # configure and build sdk/examples out of tree with find_package(vlp) and
 # run the result (no server: it must start, retry, stop and exit 0).
 file(REMOVE_RECURSE ${VLP_WORK_DIR})
@@ -13,6 +13,8 @@ function(run)
   set(last_output "${out}" PARENT_SCOPE)
 endfunction()
 
+# The library (sdk_runtime) and what building against it needs (sdk).
+run(${CMAKE_COMMAND} --install ${VLP_BUILD_DIR} --prefix ${prefix} --component sdk_runtime)
 run(${CMAKE_COMMAND} --install ${VLP_BUILD_DIR} --prefix ${prefix} --component sdk)
 foreach(f include/vlp/client.h lib/cmake/vlp/vlpConfig.cmake lib/cmake/vlp/vlpTargets.cmake)
   if(NOT EXISTS ${prefix}/${f})
