@@ -14,6 +14,8 @@
 #
 #   package_test.sh BUILD_DIR SOURCE_DIR WORK_DIR
 set -euo pipefail
+# pipefail: no `cmd | grep -q` below, whose early exit would fail the
+# pipeline with SIGPIPE now and then; grep reads captured output instead.
 
 build=$1
 source=$2
@@ -59,7 +61,7 @@ for p in vlp-server vlp-admin libvlp-sdk0 libvlp-sdk-dev; do
   [ "$(field "$p" Architecture)" = "$arch" ] || fail "$p: Architecture is '$(field "$p" Architecture)'"
   [ -n "$(field "$p" Maintainer)" ] || fail "$p: no Maintainer"
   # Every file root-owned, whoever built the package.
-  if dpkg-deb -c "$(deb "$p")" | awk '{ print $2 }' | grep -qv '^root/root$'; then
+  if awk '{ print $2 }' <<<"$(dpkg-deb -c "$(deb "$p")")" | grep -v '^root/root$' >/dev/null; then
     fail "$p: files not owned by root/root"
   fi
   dpkg -x "$(deb "$p")" "$root"
@@ -69,13 +71,13 @@ done
 server_depends=$(field vlp-server Depends)
 # From dpkg-shlibdeps: the libraries vlp-server links.
 for lib in libc6 libstdc++6 libspdlog1 libsqlite3-0 libsystemd0 libprotobuf; do
-  echo "$server_depends" | grep -q "$lib" || fail "vlp-server Depends lacks $lib: $server_depends"
+  grep -q "$lib" <<<"$server_depends" || fail "vlp-server Depends lacks $lib: $server_depends"
 done
-echo "$server_depends" | grep -qF 'systemd-sysusers | adduser' || fail "vlp-server Depends lacks the user tools: $server_depends"
-field vlp-server Recommends | grep -qF "vlp-admin (= $full)" || fail "vlp-server does not recommend vlp-admin"
-field vlp-admin Depends | grep -q libc6 || fail "vlp-admin Depends lacks libc6: $(field vlp-admin Depends)"
-field libvlp-sdk0 Depends | grep -q libc6 || fail "libvlp-sdk0 Depends lacks libc6"
-field libvlp-sdk-dev Depends | grep -qF "libvlp-sdk0 (= $full)" ||
+grep -qF 'systemd-sysusers | adduser' <<<"$server_depends" || fail "vlp-server Depends lacks the user tools: $server_depends"
+grep -qF "vlp-admin (= $full)" <<<"$(field vlp-server Recommends)" || fail "vlp-server does not recommend vlp-admin"
+grep -q libc6 <<<"$(field vlp-admin Depends)" || fail "vlp-admin Depends lacks libc6: $(field vlp-admin Depends)"
+grep -q libc6 <<<"$(field libvlp-sdk0 Depends)" || fail "libvlp-sdk0 Depends lacks libc6"
+grep -qF "libvlp-sdk0 (= $full)" <<<"$(field libvlp-sdk-dev Depends)" ||
   fail "libvlp-sdk-dev must depend on libvlp-sdk0 (= $full): $(field libvlp-sdk-dev Depends)"
 [ "$(field libvlp-sdk0 Section)" = libs ] || fail "libvlp-sdk0 Section is '$(field libvlp-sdk0 Section)'"
 [ "$(field libvlp-sdk-dev Section)" = libdevel ] || fail "libvlp-sdk-dev Section is '$(field libvlp-sdk-dev Section)'"
@@ -108,27 +110,29 @@ expect_file usr/lib/sysusers.d/vlp-server.conf
 expect_file usr/lib/tmpfiles.d/vlp-server.conf
 expect_file usr/share/vlp-server/vlp-server.json
 expect_file usr/share/doc/vlp-server/server.md
-config_cmake=$(find "$root/usr/lib" -path '*/cmake/vlp/vlpConfig.cmake' | head -1)
+config_cmake=$(find "$root/usr/lib" -path '*/cmake/vlp/vlpConfig.cmake' -print -quit)
 [ -n "$config_cmake" ] || fail "not installed: /usr/lib/.../cmake/vlp/vlpConfig.cmake"
-library=$(find "$root/usr/lib" -name 'libvlp_sdk.so.0' | head -1)
+library=$(find "$root/usr/lib" -name 'libvlp_sdk.so.0' -print -quit)
 [ -n "$library" ] || fail "not installed: libvlp_sdk.so.0"
 [ ! -e "$root/usr/bin/vlp-demo-fleet" ] || fail "the demo robots are packaged"
 # Each file in its own package: the library in libvlp-sdk0, its link and
 # the headers in libvlp-sdk-dev.
-dpkg-deb -c "$(deb libvlp-sdk0)" | grep -q 'libvlp_sdk\.so\.0\.' || fail "libvlp-sdk0 lacks the library"
-if dpkg-deb -c "$(deb libvlp-sdk0)" | grep -q 'include/\|libvlp_sdk\.so ->'; then fail "libvlp-sdk0 has development files"; fi
-dpkg-deb -c "$(deb libvlp-sdk-dev)" | grep -q 'libvlp_sdk\.so ->' || fail "libvlp-sdk-dev lacks the libvlp_sdk.so link"
+runtime_files=$(dpkg-deb -c "$(deb libvlp-sdk0)")
+dev_files=$(dpkg-deb -c "$(deb libvlp-sdk-dev)")
+grep -q 'libvlp_sdk\.so\.0\.' <<<"$runtime_files" || fail "libvlp-sdk0 lacks the library"
+if grep -q 'include/\|libvlp_sdk\.so ->' <<<"$runtime_files"; then fail "libvlp-sdk0 has development files"; fi
+grep -q 'libvlp_sdk\.so ->' <<<"$dev_files" || fail "libvlp-sdk-dev lacks the libvlp_sdk.so link"
 
 for elf in "$root/usr/bin/vlp-server" "$root/usr/bin/vlp-admin" "$library"; do
-  file -L "$elf" | grep -q 'not stripped' && fail "$elf is not stripped"
-  if readelf -d "$elf" | grep -E 'RPATH|RUNPATH' | grep -qF "$build"; then
+  grep -q 'not stripped' <<<"$(file -L "$elf")" && fail "$elf is not stripped"
+  if grep -E 'RPATH|RUNPATH' <<<"$(readelf -d "$elf")" | grep -F "$build" >/dev/null; then
     fail "$elf has a run path into the build tree: $(readelf -d "$elf" | grep -E 'RPATH|RUNPATH')"
   fi
-  if ldd "$elf" | grep -q 'not found'; then fail "$elf: $(ldd "$elf" | grep 'not found')"; fi
+  if grep -q 'not found' <<<"$(ldd "$elf")"; then fail "$elf: $(ldd "$elf" | grep 'not found')"; fi
 done
 
 # --- the installed server ----------------------------------------------
-"$root/usr/bin/vlp-server" --version | grep -qF "vlp-server $version" ||
+grep -qF "vlp-server $version" <<<"$("$root/usr/bin/vlp-server" --version)" ||
   fail "vlp-server --version: $("$root/usr/bin/vlp-server" --version 2>&1)"
 "$root/usr/bin/vlp-admin" --help >/dev/null || fail "vlp-admin --help"
 
@@ -223,7 +227,7 @@ else
   export DPKG_ROOT="$root"
   "$ctrl/server/postinst" configure "" >"$work/postinst.log" 2>&1 || fail "postinst configure: $(cat "$work/postinst.log")"
   passwd_line=$(grep '^vlp:' "$root/etc/passwd") || fail "postinst made no vlp user"
-  echo "$passwd_line" | grep -qE ':/var/lib/vlp:/(usr/)?s?bin/nologin$' || fail "vlp user: $passwd_line"
+  grep -qE ':/var/lib/vlp:/(usr/)?s?bin/nologin$' <<<"$passwd_line" || fail "vlp user: $passwd_line"
   gid=$(awk -F: '$1 == "vlp" { print $3 }' "$root/etc/group")
   uid=$(echo "$passwd_line" | cut -d: -f3)
   [ -n "$gid" ] || fail "postinst made no vlp group"
