@@ -52,7 +52,6 @@ set(vlp_server_sources
   admin_handler.cpp
   session.cpp
   io_loop.cpp
-  thread_priority.cpp
   server.cpp
 )
 # build_info.h's values: `git describe` of the tree at every build, written

@@ -65,8 +65,6 @@ int main(int argc, char** argv) {
                                    "accept short and placeholder tokens (tests only; logged loudly)");
   auto* max_connections = app.add_option("--max-connections", flags.max_connections, "connection cap");
   auto* workers = app.add_option("--worker-threads", flags.worker_threads, "decode/solve threads (0: one per core)");
-  auto* worker_nice = app.add_option("--worker-nice", flags.worker_nice,
-                                     "the worker pools run this much nicer than the I/O thread (0..19)");
   auto* admin_threads = app.add_option("--admin-threads", flags.admin_threads,
                                        "admin and survey threads (map uploads, survey decoding and solving)");
   auto* survey_budget = app.add_option("--survey-memory-budget-bytes", flags.survey_memory_budget_bytes,
@@ -125,7 +123,6 @@ int main(int argc, char** argv) {
   if (test_tokens->count() > 0) config.allow_test_tokens = true;
   if (given(max_connections)) config.max_connections = flags.max_connections;
   if (given(workers)) config.worker_threads = flags.worker_threads;
-  if (given(worker_nice)) config.worker_nice = flags.worker_nice;
   if (given(admin_threads)) config.admin_threads = flags.admin_threads;
   if (given(survey_budget)) config.survey_memory_budget_bytes = flags.survey_memory_budget_bytes;
   if (given(survey_max)) config.survey_max_bytes = flags.survey_max_bytes;

@@ -1,7 +1,6 @@
 #include "server/server.h"
 
 #include <atomic>
-#include <tuple>
 
 #include <boost/asio/as_tuple.hpp>
 #include <boost/asio/co_spawn.hpp>
@@ -17,7 +16,6 @@
 #include "server/http_server.h"
 #include "server/run_on_pool.h"
 #include "server/session.h"
-#include "server/thread_priority.h"
 #include "server/wire_replies.h"
 
 namespace vlp::server {
@@ -91,13 +89,6 @@ Status Server::start() {
   Expected<std::uint64_t> descriptors = descriptor_soft_limit();
   if (!descriptors) return descriptors.error();
   if (Status s = check_descriptor_budget(config.max_connections, *descriptors); !s.ok()) return s;
-  const int nice = static_cast<int>(config.worker_nice);
-  for (auto [pool, threads, what] : {std::tuple{&context_->workers, worker_count(config), "positioning"},
-                                     std::tuple{&context_->admin_workers, std::size_t{config.admin_threads}, "admin"}}) {
-    if (Status s = lower_pool_priority(*pool, threads, nice); !s.ok()) {
-      spdlog::warn("the {} workers keep the I/O thread's priority: {}", what, s.error().message);
-    }
-  }
   // Surveys in progress before the restart are back before any robot is.
   const std::int64_t idle_ns = std::int64_t{config.survey_idle_timeout_s} * 1'000'000'000;
   Expected<SurveyRestoreStats> restored = context_->survey_checkpoints.restore(server_time_ns(), idle_ns);

@@ -12,8 +12,6 @@
 //     frame decoding and solving (one strand per robot), store access.
 //   admin pool (config.admin_threads): admin requests, survey sessions'
 //     frames, the survey solver, survey checkpoints (server_context.h).
-//   Both pools run config.worker_nice nicer than the I/O thread, so that
-//   the I/O thread keeps up under overload (thread_priority.h).
 //
 // Start-up loads the surveys' checkpoints (survey_checkpointer.h) before
 // the first connection is accepted; they are flushed every

@@ -13,7 +13,6 @@
 #include "auth/token_strength.h"
 #include "proto/framing.h"
 #include "server/io_loop.h"
-#include "server/thread_priority.h"
 
 namespace vlp::server {
 namespace {
@@ -116,7 +115,6 @@ Status validate(const ServerConfig& config) {
   if (Status s = check_range("max_connections", config.max_connections, 1, kMaxConfigurableConnections); !s) return s;
   if (Status s = check_range("worker_threads", config.worker_threads, 0, kMaxWorkerThreads); !s) return s;
   if (Status s = check_range("admin_threads", config.admin_threads, 1, kMaxAdminThreads); !s) return s;
-  if (Status s = check_range("worker_nice", config.worker_nice, 0, kMaxWorkerNice); !s) return s;
   // At least a few hundred poses; at most what the configuration bounds.
   if (Status s = check_range("survey_memory_budget_bytes", config.survey_memory_budget_bytes, 1u << 16,
                              kMaxConfigurableSurveyBytes);
@@ -180,8 +178,7 @@ Expected<ServerConfig> parse_server_config_json(std::string_view json_text, Serv
       root,
       {"listen_address", "port", "data_dir", "database_path", "metrics_address", "metrics_port", "http_address",
        "http_port", "http_request_timeout_ms",
-       "robot_token", "admin_token", "allow_test_tokens", "limits", "max_connections", "worker_threads", "worker_nice",
-       "admin_threads",
+       "robot_token", "admin_token", "allow_test_tokens", "limits", "max_connections", "worker_threads", "admin_threads",
        "survey_memory_budget_bytes", "survey_max_bytes", "survey_idle_timeout_s", "io_batch_window_us",
        "default_sync_policy", "hint_radius_mm", "hint_max_age_ms", "map_poll_interval_ms", "shutdown_grace_ms",
        "body_timeout_ms", "message_timeout_ms", "handshake_timeout_ms", "credential_throttle", "log_level",
@@ -213,7 +210,6 @@ Expected<ServerConfig> parse_server_config_json(std::string_view json_text, Serv
   VLP_RETURN_IF_ERROR(read_bool(root, "allow_test_tokens", "", c.allow_test_tokens));
   VLP_RETURN_IF_ERROR(read_unsigned(root, "max_connections", "", c.max_connections));
   VLP_RETURN_IF_ERROR(read_unsigned(root, "worker_threads", "", c.worker_threads));
-  VLP_RETURN_IF_ERROR(read_unsigned(root, "worker_nice", "", c.worker_nice));
   VLP_RETURN_IF_ERROR(read_unsigned(root, "admin_threads", "", c.admin_threads));
   VLP_RETURN_IF_ERROR(read_unsigned(root, "survey_memory_budget_bytes", "", c.survey_memory_budget_bytes));
   VLP_RETURN_IF_ERROR(read_unsigned(root, "survey_max_bytes", "", c.survey_max_bytes));

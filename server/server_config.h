@@ -83,10 +83,6 @@ struct ServerConfig {
   std::uint32_t max_connections = 2000;
   // 0 = one per core.
   std::uint32_t worker_threads = 0;
-  // The worker pools run this much nicer than the I/O thread (0..19), so
-  // that under overload reading, dropping the oldest frames and writing
-  // answers keep up with the robots (server/thread_priority.h).
-  std::uint32_t worker_nice = 5;
   // Admin requests and survey work (survey frames' decoding, the survey
   // solver, map uploads, survey checkpoints) run on a pool of their own, so
   // that a map being solved or stored never takes a positioning worker.

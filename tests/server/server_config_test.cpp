@@ -132,19 +132,6 @@ TEST(ServerConfig, SurveyLimitsAndTheAdminPoolAreReadAndBounded) {
   EXPECT_TRUE(validate(defaults).ok()) << "the defaults are valid";
 }
 
-TEST(ServerConfig, TheWorkersNiceIsReadAndBounded) {
-  EXPECT_EQ(ServerConfig{}.worker_nice, 5u) << "the workers yield to the I/O thread by default";
-  Expected<ServerConfig> c =
-      parse_server_config_json(R"({"admin_token": "a-bootstrap-token-of-32-characters", "worker_nice": 0})");
-  ASSERT_TRUE(c.ok()) << c.error().message;
-  EXPECT_EQ(c->worker_nice, 0u);
-  EXPECT_TRUE(validate(*c).ok());
-  c->worker_nice = 20;
-  const Status over = validate(*c);
-  ASSERT_FALSE(over.ok());
-  EXPECT_NE(over.error().message.find("worker_nice"), std::string::npos) << over.error().message;
-}
-
 TEST(ServerConfig, DeadlinesAndTheCredentialThrottleAreConfigurable) {
   Expected<ServerConfig> c = parse_server_config_json(
       R"({"admin_token": "a-bootstrap-token-of-32-characters",
