@@ -41,6 +41,7 @@ std::optional<ConnectionStatus> ConnectionStateMachine::attempt_failed(Result er
 std::optional<ConnectionStatus> ConnectionStateMachine::session_ended(Result error,
                                                                       const std::string& message) {
   if (status_.state != ConnectionState::kConnected) return std::nullopt;
+  if (error == Result::kShuttingDown) backoff_.expect_restart(kRestartBackoffCap, kRestartBackoffWaits);
   status_.state = ConnectionState::kDisconnected;
   status_.last_error = error;
   status_.message = message;

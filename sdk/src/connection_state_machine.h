@@ -24,6 +24,13 @@
 
 namespace vlp::sdk::internal {
 
+// After the server's SHUTTING_DOWN (a restart, usually) the reconnect waits
+// are at most this, for this many waits (~45 s of a restart at their mean
+// of ~0.4 s), so robots are back within about half a second of the
+// restarted server listening (Backoff::expect_restart).
+inline constexpr std::chrono::milliseconds kRestartBackoffCap{500};
+inline constexpr std::uint32_t kRestartBackoffWaits = 120;
+
 class ConnectionStateMachine {
  public:
   explicit ConnectionStateMachine(Backoff backoff) : backoff_(std::move(backoff)) {}

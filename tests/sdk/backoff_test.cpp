@@ -17,6 +17,34 @@ TEST(Backoff, CeilingDoublesFromMinUpToMax) {
   }
 }
 
+TEST(Backoff, AnExpectedRestartCapsTheNextWaitsThenTheScheduleGoesOn) {
+  Backoff backoff(milliseconds(100), milliseconds(10'000), 3);
+  for (int i = 0; i < 6; ++i) (void)backoff.next();  // ceiling 6400 ms by now
+  ASSERT_EQ(backoff.ceiling(), milliseconds(6400));
+  backoff.expect_restart(milliseconds(500), 4);
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_EQ(backoff.ceiling(), milliseconds(500)) << "wait " << i;
+    EXPECT_LE(backoff.next(), milliseconds(500)) << "wait " << i;
+  }
+  // Four more failures counted meanwhile: the ceiling is where it would be.
+  EXPECT_EQ(backoff.ceiling(), milliseconds(10'000));
+  backoff.expect_restart(milliseconds(500), 4);
+  backoff.reset();  // connected: the cap is spent with the schedule
+  (void)backoff.next();
+  (void)backoff.next();
+  (void)backoff.next();
+  EXPECT_EQ(backoff.ceiling(), milliseconds(800));
+}
+
+TEST(Backoff, ARestartCapAboveTheCeilingChangesNothing) {
+  Backoff backoff(milliseconds(100), milliseconds(300), 3);
+  backoff.expect_restart(milliseconds(500), 10);
+  EXPECT_EQ(backoff.ceiling(), milliseconds(100));
+  (void)backoff.next();
+  (void)backoff.next();
+  EXPECT_EQ(backoff.ceiling(), milliseconds(300)) << "max still bounds it";
+}
+
 TEST(Backoff, EveryWaitLiesInTheJitterBand) {
   Backoff backoff(milliseconds(50), milliseconds(5000), 42);
   for (int i = 0; i < 200; ++i) {

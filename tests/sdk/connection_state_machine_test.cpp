@@ -26,6 +26,32 @@ TEST(ConnectionStateMachine, ConnectsThroughConnecting) {
   EXPECT_EQ(s->map_version, 4u);
 }
 
+// A server that says SHUTTING_DOWN is usually restarting: the robot tries
+// again at most kRestartBackoffCap apart, however long it was backing off.
+TEST(ConnectionStateMachine, AfterShuttingDownTheWaitsAreShortForARestart) {
+  ConnectionStateMachine m(Backoff(milliseconds(200), milliseconds(10'000), 5));
+  for (int round = 0; round < 2; ++round) {
+    (void)m.begin_attempt("a:1");
+    (void)m.connected("s", 1);
+    ASSERT_TRUE(m.session_ended(round == 0 ? Result::kConnectionFailed : Result::kShuttingDown, "closed"));
+    for (int attempt = 0; attempt < 8; ++attempt) {
+      std::optional<ConnectionStatus> s;
+      if (attempt == 0) {
+        s = m.wait();
+      } else {
+        (void)m.begin_attempt("a:1");
+        s = m.attempt_failed(Result::kConnectionFailed, "refused", true);
+      }
+      ASSERT_TRUE(s);
+      if (round == 1) {
+        EXPECT_LE(s->retry_in_ms, kRestartBackoffCap.count()) << "attempt " << attempt;
+      } else if (attempt == 7) {
+        EXPECT_GT(s->retry_in_ms, 10'000 / 2 - 1) << "an ordinary loss backs off to max";
+      }
+    }
+  }
+}
+
 TEST(ConnectionStateMachine, TriesEveryEndpointBeforeBackingOff) {
   auto m = make_machine();
   (void)m.begin_attempt("a:1");

@@ -8,6 +8,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <functional>
 #include <map>
@@ -213,7 +214,12 @@ TEST_F(SdkServerTest, ReconnectsAfterTheServerRestarts) {
   auto server = start_server(*root_ / "server-restart-1", 0);
   ASSERT_TRUE(server);
   const std::uint16_t port = server->port();
-  sdk::Client client(client_config(port));
+  // The SDK's own reconnect schedule (200 ms doubling up to 10 s), not the
+  // fixture's short one: what a robot in the field runs.
+  sdk::ClientConfig config = client_config(port);
+  config.reconnect_backoff_min = sdk::ClientConfig{}.reconnect_backoff_min;
+  config.reconnect_backoff_max = sdk::ClientConfig{}.reconnect_backoff_max;
+  sdk::Client client(config);
   std::mutex mutex;
   std::vector<sdk::ConnectionState> states;
   sdk::Subscription sub = client.subscribe_connection_state([&](const sdk::ConnectionStatus& s) {
@@ -231,11 +237,20 @@ TEST_F(SdkServerTest, ReconnectsAfterTheServerRestarts) {
   server->wait();
   server.reset();
   ASSERT_TRUE(wait_until([&] { return count(sdk::ConnectionState::kBackoff) >= 1; }));
+  // Down for 6 s, as a restart of a real server may be: without the
+  // restart cap the robot's wait would have grown to 3.2-6.4 s by now.
+  std::this_thread::sleep_for(6s);
 
   auto restarted = start_server(*root_ / "server-restart-2", port);
   ASSERT_TRUE(restarted);
+  const auto listening = std::chrono::steady_clock::now();
   ASSERT_TRUE(wait_until([&] { return count(sdk::ConnectionState::kConnected) >= 2; }))
       << client.connection_status().message;
+  const auto back_ms =
+      std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::steady_clock::now() - listening).count();
+  std::printf("the session was back %lld ms after the restarted server listened\n", static_cast<long long>(back_ms));
+  // The waits are at most 0.5 s after SHUTTING_DOWN: back within 1 s.
+  EXPECT_LT(back_ms, 1000);
   {
     std::lock_guard lock(mutex);
     const auto backoff = std::find(states.begin(), states.end(), sdk::ConnectionState::kBackoff);
