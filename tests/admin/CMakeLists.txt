@@ -13,6 +13,11 @@ if(TARGET vlp-server)
   target_compile_definitions(admin_end_to_end_test PRIVATE
     VLP_SERVER_BINARY="$<TARGET_FILE:vlp-server>" VLP_ADMIN_BINARY="$<TARGET_FILE:vlp-admin>")
   add_dependencies(admin_end_to_end_test vlp-server vlp-admin)
+  # The disk fills up during an upload (a tmpfs of its own; needs root).
+  vlp_add_test(admin_full_disk_test SOURCES full_disk_test.cpp LIBS vlp_recording)
+  target_compile_definitions(admin_full_disk_test PRIVATE
+    VLP_SERVER_BINARY="$<TARGET_FILE:vlp-server>" VLP_ADMIN_BINARY="$<TARGET_FILE:vlp-admin>")
+  add_dependencies(admin_full_disk_test vlp-server vlp-admin)
 endif()
 
 # vlp-admin replay (the binary) against vlp-server on port 0: a simulated
