@@ -15,7 +15,12 @@ set(vlp_server_sources
   http_response.cpp
   http_router.cpp
   http_auth.cpp
+  position_json.cpp
   http_api.cpp
+  feed_messages.cpp
+  feed_subprotocol.cpp
+  position_feed.cpp
+  feed_session.cpp
   http_service.cpp
   http_server.cpp
   map_registry.cpp

@@ -5,46 +5,16 @@
 #include <nlohmann/json.hpp>
 
 #include "server/http_response.h"
+#include "server/position_json.h"
 
 namespace vlp::server {
 namespace {
 
 using nlohmann::json;
 
-// Robot ids and buildings are checked printable at the handshake; anything
-// else that is not UTF-8 becomes a replacement character, not an exception.
-std::string dump(const json& document) { return document.dump(-1, ' ', false, json::error_handler_t::replace); }
-
 double seconds_between(std::int64_t from_ns, std::int64_t to_ns) { return static_cast<double>(to_ns - from_ns) * 1e-9; }
 
-const char* source_name(FixSource source) { return source == FixSource::kVlp ? "vlp" : "odometry"; }
-
-json counts_json(const RobotAnswerCounts& counts) {
-  const std::uint64_t answered = counts.answered();
-  return {{"frames_answered", answered},
-          {"vlp_fixes", counts.vlp_fixes},
-          {"odometry_fixes", counts.odometry_fixes},
-          {"no_fixes", counts.no_fixes},
-          // VLP fixes per frame answered; null before the first answer.
-          {"fix_rate", answered == 0 ? json(nullptr)
-                                     : json(static_cast<double>(counts.vlp_fixes) / static_cast<double>(answered))}};
-}
-
-json position_json(const LatestPosition& p, std::int64_t now_unix_ns) {
-  json covariance = json::array();
-  for (int r = 0; r < 6; ++r) {
-    for (int c = 0; c < 6; ++c) covariance.push_back(p.fix.covariance(r, c));
-  }
-  return {{"t_ns", p.t_ns},
-          {"answered_unix_ns", p.answered_unix_ns},
-          {"age_s", seconds_between(p.answered_unix_ns, now_unix_ns)},
-          {"source", source_name(p.fix.source)},
-          {"pose", {{"x_m", p.fix.pose.x_m}, {"y_m", p.fix.pose.y_m}, {"z_m", p.fix.pose.z_m},
-                    {"yaw_rad", p.fix.pose.yaw_rad}}},
-          {"covariance", std::move(covariance)},
-          {"led_ids", p.fix.led_ids},
-          {"map_version", p.map_version}};
-}
+std::string dump(const json& document) { return dump_json(document); }
 
 std::string mode_name(v1::SessionMode mode) {
   return mode == v1::SESSION_MODE_SURVEY ? "survey" : "positioning";
@@ -106,7 +76,7 @@ std::string sessions_json(const std::vector<v1::SessionInfo>& sessions, const st
                   {"frames_dropped", s.frames_dropped()},
                   {"map_version", s.map_version()}};
     const auto it = by_session.find(s.session_id());
-    entry.update(counts_json(it == by_session.end() ? RobotAnswerCounts{} : it->second->counts));
+    entry.update(answer_counts_json(it == by_session.end() ? RobotAnswerCounts{} : it->second->counts));
     list.push_back(std::move(entry));
   }
   return dump({{"sessions", std::move(list)}});
@@ -115,15 +85,7 @@ std::string sessions_json(const std::vector<v1::SessionInfo>& sessions, const st
 std::string building_robots_json(const std::string& building, const std::vector<RobotSnapshot>& robots,
                                  std::int64_t now_unix_ns) {
   json list = json::array();
-  for (const RobotSnapshot& r : robots) {
-    json entry = {{"robot_id", r.robot_id},
-                  {"session_id", std::to_string(r.session_id)},
-                  {"session_open", r.session_open},
-                  {"connected_unix_ns", r.connected_unix_ns},
-                  {"position", r.latest ? position_json(*r.latest, now_unix_ns) : json(nullptr)}};
-    entry.update(counts_json(r.counts));
-    list.push_back(std::move(entry));
-  }
+  for (const RobotSnapshot& r : robots) list.push_back(robot_entry_json(r, now_unix_ns));
   return dump({{"building", building}, {"frame_id", "map"}, {"robots", std::move(list)}});
 }
 

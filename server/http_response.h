@@ -7,14 +7,19 @@
 // Thread safety: pure functions.
 
 #include <chrono>
+#include <functional>
 #include <string>
 #include <string_view>
 
 #include <ostream>  // before Beast: Boost 1.81's core/detail/string_view.hpp needs it and lacks it
 
+#include <boost/asio/awaitable.hpp>
+#include <boost/beast/core/tcp_stream.hpp>
 #include <boost/beast/http/message.hpp>
 #include <boost/beast/http/status.hpp>
 #include <boost/beast/http/string_body.hpp>
+
+#include "server/http_request.h"
 
 namespace vlp::server {
 
@@ -27,12 +32,18 @@ struct HttpPeer {
   int credential_failures = 0;  // wrong tokens on this connection
 };
 
+// Takes a connection over after its request was accepted for an upgrade
+// (a WebSocket: feed_session.h); the connection is then its alone.
+using HttpUpgrade = std::function<boost::asio::awaitable<void>(boost::beast::tcp_stream, HttpRequest)>;
+
 // A response, and what the connection does around it.
 struct HttpReply {
   HttpResponse response;
   // Sent only after this (a wrong credential's throttle delay).
   std::chrono::steady_clock::duration delay{};
   bool close = false;  // the connection closes after the response
+  // Set: `response` is not sent; the connection goes to `upgrade`.
+  HttpUpgrade upgrade;
 };
 
 HttpResponse json_response(HttpStatus status, std::string body);

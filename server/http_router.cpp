@@ -41,6 +41,7 @@ std::variant<RouteMatch, RouteRefusal> match_path(std::string_view path) {
       std::optional<HttpRoute> route;
       if (what == "map") route = HttpRoute::kBuildingMap;
       if (what == "robots") route = HttpRoute::kBuildingRobots;
+      if (what == "feed") route = HttpRoute::kBuildingFeed;
       if (route) {
         std::string building;
         if (!percent_decode(rest.substr(0, slash), building)) {
@@ -104,7 +105,8 @@ bool route_needs_credential(HttpRoute route) {
     case HttpRoute::kBuildings:
     case HttpRoute::kBuildingMap:
     case HttpRoute::kSessions:
-    case HttpRoute::kBuildingRobots: return true;
+    case HttpRoute::kBuildingRobots:
+    case HttpRoute::kBuildingFeed: return true;
   }
   return true;
 }

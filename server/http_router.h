@@ -8,6 +8,7 @@
 //   GET /api/v1/buildings/{b}/map         a building's LEDs
 //   GET /api/v1/sessions                  live sessions
 //   GET /api/v1/buildings/{b}/robots      each robot's latest position
+//   GET /api/v1/buildings/{b}/feed        the live feed (a WebSocket upgrade)
 //
 // HEAD is allowed wherever GET is. The query string is ignored; {b} is
 // percent-decoded. An unknown path is 404, a known path with another
@@ -33,11 +34,11 @@ inline constexpr std::size_t kMaxRoutedBuildingBytes = 256;
 // What a 405 names as allowed.
 inline constexpr std::string_view kAllowedMethods = "GET, HEAD";
 
-enum class HttpRoute { kMetrics, kHealthz, kReadyz, kBuildings, kBuildingMap, kSessions, kBuildingRobots };
+enum class HttpRoute { kMetrics, kHealthz, kReadyz, kBuildings, kBuildingMap, kSessions, kBuildingRobots, kBuildingFeed };
 
 struct RouteMatch {
   HttpRoute route = HttpRoute::kHealthz;
-  std::string building;  // kBuildingMap, kBuildingRobots: decoded
+  std::string building;  // kBuildingMap, kBuildingRobots, kBuildingFeed: decoded
 };
 
 struct RouteRefusal {

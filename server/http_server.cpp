@@ -64,8 +64,28 @@ void finish(HttpResponse& response, unsigned version, bool head, bool keep_alive
   if (head) response.body().clear();
 }
 
+// A place among max_connections, given back when the connection ends or
+// is upgraded. All on the acceptor's thread.
+class ConnectionSlot {
+ public:
+  explicit ConnectionSlot(std::shared_ptr<std::size_t> open) : open_(std::move(open)) { ++*open_; }
+  ConnectionSlot(ConnectionSlot&& other) noexcept : open_(std::move(other.open_)) {}
+  ConnectionSlot& operator=(ConnectionSlot&&) = delete;
+  ~ConnectionSlot() { release(); }
+  void release() {
+    if (open_) --*open_;
+    open_.reset();
+  }
+
+ private:
+  std::shared_ptr<std::size_t> open_;
+};
+
 awaitable<void> serve_connection(tcp::socket socket, std::shared_ptr<const HttpHandler> handler,
-                                 HttpServerLimits limits) {
+                                 HttpServerLimits limits, HttpStatusCounter count_status, ConnectionSlot slot) {
+  const auto counted = [&](unsigned status) {
+    if (count_status) count_status(status);
+  };
   HttpPeer peer{address_of(socket), 0};
   beast::tcp_stream stream(std::move(socket));
   beast::flat_buffer buffer(kMaxHttpHeaderBytes + kMaxHttpBodyBytes);
@@ -84,6 +104,7 @@ awaitable<void> serve_connection(tcp::socket socket, std::shared_ptr<const HttpH
                     error.message);
       HttpResponse response = error_response(error.status, error.message);
       finish(response, 11, false, false);
+      counted(static_cast<unsigned>(error.status));
       stream.expires_after(kHttpWriteTimeout);
       auto [write_ec, written] = co_await http::async_write(stream, response, kTuple);
       if (!write_ec) co_await linger_and_close(stream);
@@ -91,6 +112,14 @@ awaitable<void> serve_connection(tcp::socket socket, std::shared_ptr<const HttpH
     }
     const HttpRequest& request = parser.get();
     HttpReply reply = (*handler)(request, peer);
+    if (reply.upgrade) {
+      counted(101);
+      spdlog::debug("http: {} {} {} -> upgrade", peer.address, std::string(request.method_string()),
+                    std::string(request.target()));
+      slot.release();
+      co_await reply.upgrade(std::move(stream), parser.release());
+      co_return;
+    }
     if (reply.delay > std::chrono::steady_clock::duration::zero()) {
       asio::steady_timer wait(co_await asio::this_coro::executor);
       wait.expires_after(reply.delay);
@@ -100,6 +129,7 @@ awaitable<void> serve_connection(tcp::socket socket, std::shared_ptr<const HttpH
     spdlog::debug("http: {} {} {} -> {}", peer.address, std::string(request.method_string()),
                   std::string(request.target()), static_cast<unsigned>(reply.response.result()));
     finish(reply.response, request.version(), request.method() == http::verb::head, keep_alive);
+    counted(static_cast<unsigned>(reply.response.result_int()));
     stream.expires_after(kHttpWriteTimeout);
     auto [write_ec, written] = co_await http::async_write(stream, reply.response, kTuple);
     if (write_ec) co_return;
@@ -112,10 +142,11 @@ awaitable<void> serve_connection(tcp::socket socket, std::shared_ptr<const HttpH
 
 }  // namespace
 
-awaitable<void> serve_http(tcp::acceptor& acceptor, HttpHandler handler, HttpServerLimits limits) {
+awaitable<void> serve_http(tcp::acceptor& acceptor, HttpHandler handler, HttpServerLimits limits,
+                           HttpStatusCounter count_status) {
   AcceptBackoff backoff("http");
   const auto shared_handler = std::make_shared<const HttpHandler>(std::move(handler));
-  // Shared with the connections' completion handlers; all on one thread.
+  // Shared with the connections' slots; all on one thread.
   auto open = std::make_shared<std::size_t>(0);
   bool refusing = false;  // logged once per spell at the cap
   for (;;) {
@@ -130,10 +161,9 @@ awaitable<void> serve_http(tcp::acceptor& acceptor, HttpHandler handler, HttpSer
       continue;
     }
     refusing = false;
-    ++*open;
-    asio::co_spawn(acceptor.get_executor(), serve_connection(std::move(socket), shared_handler, limits),
-                   [open](std::exception_ptr e) {
-                     --*open;
+    asio::co_spawn(acceptor.get_executor(),
+                   serve_connection(std::move(socket), shared_handler, limits, count_status, ConnectionSlot(open)),
+                   [](std::exception_ptr e) {
                      if (!e) return;
                      try {
                        std::rethrow_exception(e);

@@ -16,6 +16,10 @@
 //     sends (at most kMaxHttpLingerBytes for kHttpLingerTimeout), so the
 //     answer is not lost to a reset.
 //   - at most max_connections at once; more are closed at once, unanswered.
+//     A connection the handler upgrades (a WebSocket, HttpReply::upgrade)
+//     leaves this count: the upgrade's owner bounds its own (the live
+//     feed: kMaxFeedSubscribers), and a dashboard's feeds never lock
+//     scrapers and probes out.
 //   - accept failures back off (accept_backoff.h).
 //
 // Thread safety: serve_http and the connections run on the acceptor's
@@ -42,6 +46,8 @@ inline constexpr std::chrono::seconds kHttpLingerTimeout{1};
 inline constexpr std::size_t kMaxHttpLingerBytes = 64 * 1024;
 
 using HttpHandler = std::function<HttpReply(const HttpRequest&, HttpPeer&)>;
+// Told each response's status (101 for an upgrade), for the metrics.
+using HttpStatusCounter = std::function<void(unsigned status)>;
 
 struct HttpServerLimits {
   std::chrono::milliseconds request_timeout{5000};
@@ -50,6 +56,6 @@ struct HttpServerLimits {
 
 // Accepts until the acceptor is closed.
 boost::asio::awaitable<void> serve_http(boost::asio::ip::tcp::acceptor& acceptor, HttpHandler handler,
-                                        HttpServerLimits limits);
+                                        HttpServerLimits limits, HttpStatusCounter count_status = {});
 
 }  // namespace vlp::server

@@ -3,9 +3,13 @@
 #include <algorithm>
 #include <vector>
 
+#include <boost/beast/websocket/rfc6455.hpp>
 #include <spdlog/spdlog.h>
 
 #include "server/build_info.h"
+#include "server/feed_messages.h"
+#include "server/feed_session.h"
+#include "server/feed_subprotocol.h"
 #include "server/handshake_budget.h"
 #include "server/http_api.h"
 #include "server/http_auth.h"
@@ -19,7 +23,7 @@ namespace {
 namespace http = boost::beast::http;
 using Clock = std::chrono::steady_clock;
 
-HttpReply reply(HttpResponse response) { return HttpReply{std::move(response), {}, false}; }
+HttpReply reply(HttpResponse response) { return HttpReply{std::move(response), {}, false, {}}; }
 
 HttpResponse unauthorized(std::string_view message) {
   HttpResponse response = error_response(http::status::unauthorized, message);
@@ -32,7 +36,7 @@ auth::Action read_action(HttpRoute route) {
   switch (route) {
     case HttpRoute::kBuildings:
     case HttpRoute::kBuildingMap: return auth::Action::kReadMaps;
-    default: return auth::Action::kReadSessions;  // sessions, a building's robots
+    default: return auth::Action::kReadSessions;  // sessions, a building's robots and its feed
   }
 }
 
@@ -64,7 +68,7 @@ std::string HttpService::metrics_text() const {
   return out;
 }
 
-std::optional<HttpReply> HttpService::check_credential(const HttpRequest& request, const RouteMatch& match,
+std::optional<HttpReply> HttpService::check_credential(std::string_view authorization, const RouteMatch& match,
                                                        HttpPeer& peer, std::string& scope) {
   CredentialThrottle& throttle = context_.credential_throttle;
   if (const auto lockout = throttle.locked_out(peer.address, Clock::now())) {
@@ -77,11 +81,8 @@ std::optional<HttpReply> HttpService::check_credential(const HttpRequest& reques
         error_response(http::status::too_many_requests, "too many wrong credentials from " + peer.address +
                                                             " lately; try again in " + std::to_string(wait_s) + " s");
     response.set(http::field::retry_after, std::to_string(wait_s));
-    return HttpReply{std::move(response), {}, true};
+    return HttpReply{std::move(response), {}, true, {}};
   }
-  const auto header = request.find(http::field::authorization);
-  std::string_view authorization;
-  if (header != request.end()) authorization = header->value();
   ReadDecision decision =
       check_read_credential(authorization, read_action(match.route), match.building, *context_.authenticator);
   switch (decision.access) {
@@ -98,7 +99,7 @@ std::optional<HttpReply> HttpService::check_credential(const HttpRequest& reques
   spdlog::warn("http: wrong credential from {} ({} on this connection{}); answered after {} ms", peer.address,
                peer.credential_failures, last ? ", closed after it" : "",
                std::chrono::duration_cast<std::chrono::milliseconds>(delay).count());
-  return HttpReply{unauthorized(decision.message), delay, last};
+  return HttpReply{unauthorized(decision.message), delay, last, {}};
 }
 
 bool HttpService::has_map(const std::string& building) const {
@@ -131,6 +132,36 @@ HttpResponse HttpService::building_robots(const std::string& building) const {
                        building_robots_json(building, context_.robots.building(building), server_time_ns()));
 }
 
+HttpReply HttpService::building_feed(const HttpRequest& request, const std::string& building, bool answer_subprotocol,
+                                     const HttpPeer& peer) {
+  if (!has_map(building)) return reply(error_response(http::status::not_found, "building '" + building + "' has no map"));
+  if (!boost::beast::websocket::is_upgrade(request)) {
+    HttpResponse response = error_response(
+        http::status::upgrade_required,
+        "the feed is a WebSocket: send GET with Upgrade: websocket (docs/server.md \"Live feed\")");
+    response.set(http::field::upgrade, "websocket");
+    return reply(std::move(response));
+  }
+  // The snapshot first, so that a page starts populated; a position answered
+  // between it and the subscription comes with the robot's next one.
+  std::string snapshot = feed_snapshot_json(building, context_.robots.building(building), server_time_ns());
+  std::string refusal;
+  std::shared_ptr<FeedSubscription> subscription = context_.feed.subscribe(building, std::move(snapshot), refusal);
+  if (!subscription) {
+    spdlog::warn("http: feed of '{}' refused to {}: {}", building, peer.address, refusal);
+    HttpResponse response = error_response(http::status::service_unavailable, refusal);
+    response.set(http::field::retry_after, "5");
+    return reply(std::move(response));
+  }
+  HttpReply upgrade = reply(HttpResponse{});
+  upgrade.upgrade = [subscription, feed = &context_.feed, metrics = &context_.metrics,
+                     feed_peer = FeedPeer{peer.address, answer_subprotocol}](boost::beast::tcp_stream stream,
+                                                                             HttpRequest upgrade_request) {
+    return serve_feed(std::move(stream), std::move(upgrade_request), subscription, *feed, *metrics, feed_peer);
+  };
+  return upgrade;
+}
+
 HttpReply HttpService::handle(const HttpRequest& request, HttpPeer& peer) {
   std::variant<RouteMatch, RouteRefusal> routed = route_request(request.method(), request.target());
   if (auto* refusal = std::get_if<RouteRefusal>(&routed)) {
@@ -140,8 +171,23 @@ HttpReply HttpService::handle(const HttpRequest& request, HttpPeer& peer) {
   }
   const RouteMatch& match = std::get<RouteMatch>(routed);
   std::string scope;  // the building a credential is limited to
+  const auto header = request.find(http::field::authorization);
+  std::string authorization(header == request.end() ? std::string_view{} : std::string_view(header->value()));
+  bool answer_subprotocol = false;
+  if (match.route == HttpRoute::kBuildingFeed) {
+    // A browser's WebSocket sends its credential as a subprotocol (feed_subprotocol.h).
+    const auto offered = request.find(http::field::sec_websocket_protocol);
+    if (offered != request.end()) {
+      FeedSubprotocols protocols = parse_feed_subprotocols(offered->value());
+      if (!protocols.error.empty()) return reply(error_response(http::status::bad_request, protocols.error));
+      answer_subprotocol = protocols.offered_feed;
+      if (authorization.empty() && !protocols.credential.empty()) authorization = "Bearer " + protocols.credential;
+    }
+  }
   if (route_needs_credential(match.route)) {
-    if (std::optional<HttpReply> refused = check_credential(request, match, peer, scope)) return std::move(*refused);
+    if (std::optional<HttpReply> refused = check_credential(authorization, match, peer, scope)) {
+      return std::move(*refused);
+    }
   }
   const auto robots = [&] {
     return within(context_.robots.all(), scope, [](const RobotSnapshot& r) -> const std::string& { return r.building; });
@@ -165,6 +211,7 @@ HttpReply HttpService::handle(const HttpRequest& request, HttpPeer& peer) {
                                [](const v1::SessionInfo& s) -> const std::string& { return s.building(); }),
                         robots(), server_time_ns())));
     case HttpRoute::kBuildingRobots: return reply(building_robots(match.building));
+    case HttpRoute::kBuildingFeed: return building_feed(request, match.building, answer_subprotocol, peer);
   }
   return reply(error_response(http::status::internal_server_error, "unrouted endpoint"));
 }

@@ -5,7 +5,9 @@
 // credentials: credential_throttle.h), and renders the answer from the
 // server's thread-safe snapshots: the metrics' atomics, the map registry's
 // catalogue and slots, the session registry's descriptions and the robot
-// board. Nothing here waits for a session, a pipeline or the I/O thread.
+// board; GET /api/v1/buildings/{b}/feed upgrades to the live feed
+// (feed_session.h) after the same credential check. Nothing here waits for
+// a session, a pipeline or the I/O thread.
 //
 // Thread safety: handle() may be called from any thread; the HTTP server
 // calls it on its own thread (http_server.h).
@@ -34,8 +36,12 @@ class HttpService {
  private:
   // A refusal if the request may not read; nullopt if the request's credential may read `match`; then `scope` is
   // the building it is limited to ("" = every building).
-  std::optional<HttpReply> check_credential(const HttpRequest& request, const RouteMatch& match, HttpPeer& peer,
+  std::optional<HttpReply> check_credential(std::string_view authorization, const RouteMatch& match, HttpPeer& peer,
                                             std::string& scope);
+  // 426 without an Upgrade; else a subscription of the hub and the upgrade
+  // that serves it (feed_session.h).
+  HttpReply building_feed(const HttpRequest& request, const std::string& building, bool answer_subprotocol,
+                          const HttpPeer& peer);
   HttpResponse readiness() const;
   HttpResponse building_map(const std::string& building);
   HttpResponse building_robots(const std::string& building) const;

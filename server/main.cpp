@@ -57,6 +57,8 @@ int main(int argc, char** argv) {
   auto* http_address = app.add_option("--http-address,--metrics-address", flags.http_address, "HTTP listen address");
   auto* http_timeout = app.add_option("--http-request-timeout-ms", flags.http_request_timeout_ms,
                                       "an HTTP request must arrive whole within this");
+  auto* feed_rate = app.add_option("--feed-rate-hz", flags.feed_rate_hz,
+                                   "the live feed sends each robot's position at most this often (0.1..100)");
   auto* robot_token = app.add_option("--robot-token", flags.robot_token, "token robots present in Hello")
                           ->envname("VLP_ROBOT_TOKEN");
   auto* admin_token = app.add_option("--admin-token", flags.admin_token, "token admin tools present")
@@ -120,6 +122,7 @@ int main(int argc, char** argv) {
   }
   if (given(http_address)) config.http_address = flags.http_address;
   if (given(http_timeout)) config.http_request_timeout_ms = flags.http_request_timeout_ms;
+  if (given(feed_rate)) config.feed_rate_hz = flags.feed_rate_hz;
   if (given(robot_token)) config.robot_token = flags.robot_token;
   if (given(admin_token)) config.admin_token = flags.admin_token;
   if (test_tokens->count() > 0) config.allow_test_tokens = true;

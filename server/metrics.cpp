@@ -83,6 +83,12 @@ void Metrics::count_no_fix(int reason) {
   if (reason >= 0 && static_cast<std::size_t>(reason) < no_fix_by_reason.size()) add(no_fix_by_reason[reason]);
 }
 
+void Metrics::count_http_response(unsigned status) {
+  std::size_t i = 0;
+  while (i < kHttpStatusesCounted.size() && kHttpStatusesCounted[i] != status) ++i;
+  add(http_responses_by_code[i]);
+}
+
 std::uint64_t Metrics::positions_total() const {
   std::uint64_t n = 0;
   for (const auto& a : positions_by_source) n += load(a);
@@ -174,6 +180,19 @@ std::string Metrics::render_prometheus(
     prometheus_sample(out, "vlp_errors_sent_total",
                       prometheus_label("code", label_of(v1::ResultCode_Name(code), "RESULT_CODE_")),
                       load(errors_by_code[i]));
+  }
+  prometheus_header(out, "vlp_http_requests_total", "counter", "HTTP responses sent, by status code.");
+  for (std::size_t i = 0; i < http_responses_by_code.size(); ++i) {
+    const std::string code = i < kHttpStatusesCounted.size() ? std::to_string(kHttpStatusesCounted[i]) : "other";
+    prometheus_sample(out, "vlp_http_requests_total", prometheus_label("code", code), load(http_responses_by_code[i]));
+  }
+  gauge("vlp_feed_subscribers", "Live feed WebSocket subscribers connected.", load(feed_subscribers));
+  counter("vlp_feed_messages_total", "Live feed messages queued for subscribers.", load(feed_messages));
+  prometheus_header(out, "vlp_feed_subscribers_dropped_total", "counter",
+                    "Live feed subscribers the server closed, by reason.");
+  for (std::size_t i = 0; i < feed_dropped_by_reason.size(); ++i) {
+    prometheus_sample(out, "vlp_feed_subscribers_dropped_total", prometheus_label("reason", kFeedDropReasonLabels[i]),
+                      load(feed_dropped_by_reason[i]));
   }
   frame_latency.render("vlp_frame_latency_seconds", "Frame received to its answer queued.", out);
   prometheus_header(out, "vlp_map_version", "gauge", "Current map version per building.");

@@ -26,6 +26,12 @@ inline constexpr std::array<double, 14> kLatencyBucketsS = {
 inline constexpr std::size_t kResultCodeCount = 31;
 inline constexpr std::size_t kNoFixReasonCount = 10;
 inline constexpr std::size_t kPositionSourceCount = 4;
+// vlp_http_requests_total{code}: the statuses the HTTP side answers with
+// (docs/server.md "HTTP"); anything else counts as "other".
+inline constexpr std::array<unsigned, 15> kHttpStatusesCounted = {101, 200, 400, 401, 403, 404, 405, 413,
+                                                                  426, 429, 431, 500, 503, 504, 505};
+// vlp_feed_subscribers_dropped_total{reason}: index = FeedDropReason (position_feed.h).
+inline constexpr std::array<const char*, 3> kFeedDropReasonLabels = {"slow", "timeout", "client_message"};
 
 class LatencyHistogram {
  public:
@@ -81,10 +87,17 @@ struct Metrics {
   std::array<std::atomic<std::uint64_t>, kResultCodeCount> errors_by_code{};
   // Frame received (body complete) to answer queued for writing.
   LatencyHistogram frame_latency;
+  // The HTTP side: every response by status (last: any other status).
+  std::array<std::atomic<std::uint64_t>, kHttpStatusesCounted.size() + 1> http_responses_by_code{};
+  // The live feed (position_feed.h, feed_session.h).
+  std::atomic<std::uint64_t> feed_subscribers{0};  // a gauge
+  std::atomic<std::uint64_t> feed_messages{0};     // queued for subscribers
+  std::array<std::atomic<std::uint64_t>, kFeedDropReasonLabels.size()> feed_dropped_by_reason{};
 
   void count_error(int result_code);
   void count_position(int position_source);
   void count_no_fix(int reason);
+  void count_http_response(unsigned status);
   std::uint64_t positions_total() const;
   std::uint64_t no_fix_total() const;
   std::uint64_t errors_total() const;

@@ -14,6 +14,7 @@
 #include "server/accept_backoff.h"
 #include "server/descriptor_budget.h"
 #include "server/io_loop.h"
+#include "server/feed_session.h"
 #include "server/http_server.h"
 #include "server/run_on_pool.h"
 #include "server/session.h"
@@ -146,8 +147,11 @@ Status Server::start_http() {
                             [service = http_service_.get()](const HttpRequest& request, HttpPeer& peer) {
                               return service->handle(request, peer);
                             },
-                            limits),
+                            limits,
+                            [metrics = &context_->metrics](unsigned status) { metrics->count_http_response(status); }),
                  log_failure("http endpoint"));
+  // Sends the feed's pending positions and wakes its subscribers' writers.
+  asio::co_spawn(http_io_, run_feed_ticker(context_->feed, context_->maps), log_failure("feed ticker"));
   return Status::Ok();
 }
 

@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "auth/token_strength.h"
+#include "server/position_feed.h"
 #include "proto/framing.h"
 #include "server/io_loop.h"
 #include "server/thread_priority.h"
@@ -46,6 +47,14 @@ Status read_unsigned(const json& object, const char* key, const std::string& pat
                                    std::to_string(std::numeric_limits<T>::max()));
   }
   out = static_cast<T>(wide);
+  return Status::Ok();
+}
+
+Status read_number(const json& object, const char* key, const std::string& path, double& out) {
+  if (!object.contains(key)) return Status::Ok();
+  const json& value = object.at(key);
+  if (!value.is_number()) return invalid(path + key, "must be a number, got " + value.dump());
+  out = value.get<double>();
   return Status::Ok();
 }
 
@@ -135,6 +144,11 @@ Status validate(const ServerConfig& config) {
   if (Status s = check_range("handshake_timeout_ms", config.handshake_timeout_ms, 100, 600'000); !s) return s;
   if (Status s = check_range("message_timeout_ms", config.message_timeout_ms, 100, 600'000); !s) return s;
   if (Status s = check_range("http_request_timeout_ms", config.http_request_timeout_ms, 100, 600'000); !s) return s;
+  // Written so that NaN fails too.
+  if (!(config.feed_rate_hz >= kMinFeedRateHz && config.feed_rate_hz <= kMaxFeedRateHz)) {
+    return invalid("feed_rate_hz", "is " + std::to_string(config.feed_rate_hz) + ", must be in [" +
+                                       std::to_string(kMinFeedRateHz) + ", " + std::to_string(kMaxFeedRateHz) + "]");
+  }
   if (config.http_enabled && config.http_address.empty()) return invalid("http_address", "is empty");
   const CredentialThrottleLimits& t = config.credential_throttle;
   if (Status s = check_range("credential_throttle.first_delay_ms", t.first_delay_ms, 0, 60'000); !s) return s;
@@ -179,7 +193,7 @@ Expected<ServerConfig> parse_server_config_json(std::string_view json_text, Serv
   VLP_RETURN_IF_ERROR(reject_unknown_keys(
       root,
       {"listen_address", "port", "data_dir", "database_path", "metrics_address", "metrics_port", "http_address",
-       "http_port", "http_request_timeout_ms",
+       "http_port", "http_request_timeout_ms", "feed_rate_hz",
        "robot_token", "admin_token", "allow_test_tokens", "limits", "max_connections", "worker_threads", "worker_nice",
        "admin_threads",
        "survey_memory_budget_bytes", "survey_max_bytes", "survey_idle_timeout_s", "io_batch_window_us",
@@ -208,6 +222,7 @@ Expected<ServerConfig> parse_server_config_json(std::string_view json_text, Serv
     c.http_enabled = true;
   }
   VLP_RETURN_IF_ERROR(read_unsigned(root, "http_request_timeout_ms", "", c.http_request_timeout_ms));
+  VLP_RETURN_IF_ERROR(read_number(root, "feed_rate_hz", "", c.feed_rate_hz));
   VLP_RETURN_IF_ERROR(read_string(root, "robot_token", "", c.robot_token));
   VLP_RETURN_IF_ERROR(read_string(root, "admin_token", "", c.admin_token));
   VLP_RETURN_IF_ERROR(read_bool(root, "allow_test_tokens", "", c.allow_test_tokens));

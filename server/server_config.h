@@ -68,6 +68,9 @@ struct ServerConfig {
   // A request (line, headers, body) must arrive whole within this of the
   // server starting to wait for it; also the keep-alive idle time.
   std::uint32_t http_request_timeout_ms = 5000;
+  // The live feed sends each robot's position at most this often
+  // (position_feed.h); kMinFeedRateHz..kMaxFeedRateHz.
+  double feed_rate_hz = 10.0;
   // Robots and operators present credentials kept in the store (made with
   // `vlp-admin credentials make`; server/credential_authenticator.h). The
   // bootstrap admin_token may only make, list and revoke them; it may not

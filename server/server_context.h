@@ -28,6 +28,7 @@
 #include "server/learning_saver.h"
 #include "server/map_registry.h"
 #include "server/metrics.h"
+#include "server/position_feed.h"
 #include "server/robot_continuity.h"
 #include "server/robot_board.h"
 #include "server/server_config.h"
@@ -52,6 +53,7 @@ struct ServerContext {
   MapRegistry maps;
   SessionRegistry sessions;
   RobotBoard robots;  // each robot's latest position, for the HTTP API
+  PositionFeed feed;  // the live feed's hub (GET /api/v1/buildings/{b}/feed)
   SurveyBudget survey_budget;  // one memory budget across all surveys
   SurveyRegistry surveys;      // one survey per building (survey_registry.h)
   SurveyCheckpointer survey_checkpoints;
@@ -70,6 +72,7 @@ struct ServerContext {
                 std::size_t worker_threads)
       : config(std::move(c)),
         maps(std::move(source)),
+        feed(FeedLimits{config.feed_rate_hz}, &metrics),
         survey_budget(config.survey_memory_budget_bytes, config.survey_max_bytes),
         surveys(SurveyEnvironment{&survey_budget, {}}, &metrics.surveys_open),
         survey_checkpoints(surveys, maps, metrics),

@@ -654,7 +654,12 @@ bool Session::start_positioning(const AcceptedHello& accepted, const Principal& 
   // per-building metrics on their way out.
   std::shared_ptr<RobotTrack> track =
       context_.robots.open(accepted.building, accepted.robot_id, id_, connected_unix_ns_);
-  const auto sink = [&] { return answer_sink(AnswerTaps{track, context_.building_counts.of(accepted.building)}); };
+  // ... and the live feed's subscribers see it join, then its positions.
+  const FeedRobot feed_robot{accepted.building, accepted.robot_id, id_};
+  context_.feed.session_joined(feed_robot, connected_unix_ns_);
+  const auto sink = [&] {
+    return answer_sink(AnswerTaps{track, context_.building_counts.of(accepted.building), &context_.feed, feed_robot});
+  };
   // The same robot's earlier connection, parked or still looking alive
   // (robot_continuity.h): continued if it may be, else finished.
   // Keyed by the credential too: a robot id presented with another
@@ -687,6 +692,7 @@ bool Session::start_positioning(const AcceptedHello& accepted, const Principal& 
         context_.workers.get_executor(), std::move(settings), slot, sink(), context_.metrics);
     if (!created) {
       context_.robots.close(track);
+      context_.feed.session_left(feed_robot, server_time_ns());
       refuse_hello(Refusal{v1::RESULT_CODE_INVALID_CAMERA, "Hello: " + created.error().message, 0, true});
       return false;
     }
@@ -942,6 +948,10 @@ void Session::close_now() {
   if (phase_ == Phase::kRobot) context_.metrics.robot_sessions_open.fetch_sub(1, std::memory_order_relaxed);
   if (survey_pipeline_) survey_pipeline_->detach();  // the robot may carry on from a new connection
   context_.robots.close(track_);  // its latest position stays readable
+  if (track_) {
+    const RobotSnapshot left = track_->snapshot();
+    context_.feed.session_left(FeedRobot{left.building, left.robot_id, left.session_id}, server_time_ns());
+  }
   leave_pipeline();  // ... and so may a positioning robot
   spdlog::debug("{} closed", tag());
 }

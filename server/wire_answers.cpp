@@ -57,8 +57,14 @@ void WireAnswers::position(const PositionAnswer& answer) {
   position.set_processing_ns(answer.processing_ns);
   metrics_.count_position(position.source());
   if (taps_.building) taps_.building->positions.fetch_add(1, std::memory_order_relaxed);
-  if (taps_.robot) taps_.robot->position(answer.t_ns, fix, answer.map_version, server_time_ns());
+  const std::int64_t answered_unix_ns = server_time_ns();
+  if (taps_.robot) taps_.robot->position(answer.t_ns, fix, answer.map_version, answered_unix_ns);
   send(encode_message(proto::MessageType::kPosition, position));
+  // After the robot's answer left: the feed never delays it.
+  if (taps_.feed) {
+    taps_.feed->position(taps_.feed_robot, LatestPosition{answer.t_ns, fix, answer.map_version, answered_unix_ns},
+                         std::chrono::steady_clock::now().time_since_epoch());
+  }
 }
 
 void WireAnswers::no_fix(const NoFixAnswer& answer) {

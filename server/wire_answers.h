@@ -5,7 +5,8 @@
 //
 // A positioning session's answers are also noted for the HTTP side on the
 // way out (AnswerTaps): the robot's latest position and counts
-// (robot_board.h) and its building's counters (building_counters.h).
+// (robot_board.h), its building's counters (building_counters.h) and the
+// live feed (position_feed.h), with the same answered_unix_ns.
 //
 // Thread safety: every member is safe from any thread (encoding is pure,
 // ReplySink::deliver, the metrics and the taps are thread-safe).
@@ -15,15 +16,19 @@
 #include "server/building_counters.h"
 #include "server/metrics.h"
 #include "server/pipeline_answers.h"
+#include "server/position_feed.h"
 #include "server/reply_sink.h"
 #include "server/robot_board.h"
 
 namespace vlp::server {
 
-// Where else a session's answers are noted; both null for survey sessions.
+// Where else a session's answers are noted; all null for survey sessions.
 struct AnswerTaps {
   std::shared_ptr<RobotTrack> robot;
   std::shared_ptr<BuildingAnswerCounts> building;
+  // The live feed (rate-limited there): who the positions are of.
+  PositionFeed* feed = nullptr;
+  FeedRobot feed_robot;
 };
 
 class WireAnswers final : public AnswerSink {

@@ -116,7 +116,7 @@ TEST_F(HttpServiceTest, MetricsHaveProcessBuildAndZeroInitialisedSeries) {
 TEST_F(HttpServiceTest, AnswersSentFeedTheRobotBoardAndTheBuildingCounts) {
   ASSERT_TRUE(context.maps.refresh().ok());
   auto track = context.robots.open("lab", "r1", 7, 1);
-  WireAnswers answers(std::weak_ptr<ReplySink>(), context.metrics, {track, context.building_counts.of("lab")});
+  WireAnswers answers(std::weak_ptr<ReplySink>(), context.metrics, {track, context.building_counts.of("lab"), nullptr, {}});
   PositionAnswer p;
   p.frame_id = 1;
   p.t_ns = 1'000;

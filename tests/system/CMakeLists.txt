@@ -24,7 +24,12 @@ vlp_add_test(hostile_client_test SOURCES hostile_client_test.cpp
 vlp_add_test(http_system_test SOURCES http_system_test.cpp
   LIBS vlp_server vlp_proto vlp_storage vlp_sim vlp_recording nlohmann_json::nlohmann_json)
 
-set_property(SOURCE server_system_test.cpp sdk_server_test.cpp hostile_client_test.cpp http_system_test.cpp APPEND PROPERTY
+# The live feed: a WebSocket subscriber while a robot streams (issue 14).
+vlp_add_test(feed_system_test SOURCES feed_system_test.cpp
+  LIBS vlp_server vlp_proto vlp_storage vlp_sim vlp_recording nlohmann_json::nlohmann_json)
+
+set_property(SOURCE server_system_test.cpp sdk_server_test.cpp hostile_client_test.cpp http_system_test.cpp
+  feed_system_test.cpp APPEND PROPERTY
   COMPILE_OPTIONS -Wno-null-dereference -Wno-mismatched-new-delete)
 
 # A survey streamed to the real vlp-server by `vlp-admin replay --survey`,
