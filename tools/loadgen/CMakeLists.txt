@@ -1,5 +1,6 @@
 # vlp-loadgen: simulated robots against a server (docs/benchmarks.md).
-set(vlp_loadgen_sources main.cpp late_answers.cpp prepared_scene.cpp simulated_robot.cpp server_process.cpp)
+set(vlp_loadgen_sources main.cpp late_answers.cpp prepared_scene.cpp simulated_robot.cpp server_process.cpp
+  feed_subscriber.cpp)
 add_executable(vlp-loadgen ${vlp_loadgen_sources})
 vlp_target_defaults(vlp-loadgen)
 # See server/CMakeLists.txt: GCC 12 false positives inside inlined Asio code

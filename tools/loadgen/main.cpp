@@ -33,6 +33,7 @@
 
 #include "proto/conversions.h"
 #include "proto/framing.h"
+#include "tools/loadgen/feed_subscriber.h"
 #include "tools/loadgen/late_answers.h"
 #include "tools/loadgen/prepared_scene.h"
 #include "tools/loadgen/server_process.h"
@@ -173,6 +174,7 @@ int main(int argc, char** argv) {
   std::uint32_t worker_threads = 0;
   std::vector<std::string> server_args;
   bool spawn = false;
+  int feed_subscribers = 0;
   bool upload = true;
   std::string encoding = "zstd";  // the SDK's default (RoiExtractionOptions::crop_encoding)
   double late_ms = 20.0;
@@ -186,6 +188,9 @@ int main(int argc, char** argv) {
   app.add_option("--credentials", credentials,
                  "the robots' credential: a robot credential of the scene's building (with --spawn-server: made)");
   app.add_option("--robots", robots, "streaming robots")->check(CLI::Range(0, 5000));
+  app.add_option("--feed-subscribers", feed_subscribers,
+                 "live feed WebSocket subscribers of the scene's building (with --spawn-server; read-only credential)")
+      ->check(CLI::Range(0, 64));
   app.add_option("--idle-connections", idle_connections, "robots that only say Hello and ping")
       ->check(CLI::Range(0, 20000));
   app.add_option("--rate-hz", rate_hz, "frames per second per robot")->check(CLI::Range(1.0, 200.0));
@@ -227,11 +232,13 @@ int main(int argc, char** argv) {
 
   std::optional<SpawnedServer> spawned;
   std::string bootstrap_token;  // set when spawning
+  std::string feed_credential;  // read-only, made when spawning with --feed-subscribers
   if (spawn) {
     const auto connections = static_cast<std::uint32_t>(robots + idle_connections + 100);
     // A fresh bootstrap token; the credentials are made from it below, as an operator would.
     bootstrap_token = random_token();
-    Expected<SpawnedServer> started = SpawnedServer::start(server_binary, bootstrap_token, connections, worker_threads, server_args);
+    Expected<SpawnedServer> started = SpawnedServer::start(server_binary, bootstrap_token, connections, worker_threads,
+                                                           server_args, /*http=*/feed_subscribers > 0);
     if (!started) {
       std::cerr << "vlp-loadgen: " << started.error().message << "\n";
       return 1;
@@ -267,6 +274,18 @@ int main(int argc, char** argv) {
     }
     admin_token = *operator_credential;
     credentials = *robot_credential;
+    if (feed_subscribers > 0) {
+      Expected<std::string> reader = make_credential(endpoint, bootstrap_token, "read-only", "", "loadgen-feed");
+      if (!reader) {
+        std::cerr << "vlp-loadgen: " << reader.error().message << "\n";
+        return 1;
+      }
+      feed_credential = *reader;
+    }
+  }
+  if (feed_subscribers > 0 && (!spawned || feed_credential.empty())) {
+    std::cerr << "vlp-loadgen: --feed-subscribers needs --spawn-server\n";
+    return 2;
   }
   if (upload) {
     if (Status s = upload_map(endpoint, admin_token, scene->map); !s.ok()) {
@@ -296,6 +315,12 @@ int main(int argc, char** argv) {
   for (int i = 0; i < robots; ++i) {
     asio::co_spawn(io, run_robot(i, *scene, settings, stats), [](std::exception_ptr) {});
   }
+  FeedStats feed_stats;
+  for (int i = 0; i < feed_subscribers; ++i) {
+    const tcp::endpoint http(address, spawned->http_port());
+    asio::co_spawn(io, run_feed_subscriber(http, scene->map.building, feed_credential, settings.stop_at, feed_stats),
+                   [](std::exception_ptr) {});
+  }
   for (int i = 0; i < idle_connections; ++i) {
     asio::co_spawn(io, run_robot(robots + i, *scene, idle_settings, stats), [](std::exception_ptr) {});
   }
@@ -310,6 +335,7 @@ int main(int argc, char** argv) {
   window.expires_at(start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(warmup_s)));
   window.async_wait([&](const boost::system::error_code&) {
     stats.recording = true;
+    feed_stats.recording = true;
     window_start = Clock::now();
     stats.epoch = window_start;
     answers_before = stats.positions_vlp + stats.positions_odom + stats.no_fixes;
@@ -320,6 +346,7 @@ int main(int argc, char** argv) {
     window.expires_at(settings.stop_at);
     window.async_wait([&](const boost::system::error_code&) {
       stats.recording = false;
+      feed_stats.recording = false;
       answers_at_end = stats.positions_vlp + stats.positions_odom + stats.no_fixes;
       if (server_pid > 0) {
         if (auto s = sample_process(server_pid)) server_after = *s;
@@ -355,6 +382,17 @@ int main(int argc, char** argv) {
               percentile_ms(server_sorted, 0.5), percentile_ms(server_sorted, 0.99),
               server_sorted.empty() ? 0.0 : server_sorted.back() * 1e-3);
   print_late_answers(stats, late_ms);
+  if (feed_subscribers > 0) {
+    std::sort(feed_stats.delays_us.begin(), feed_stats.delays_us.end());
+    std::printf("feed: %llu of %d subscribed, %.0f messages/s (%.0f positions/s) to all; position answered -> "
+                "subscriber read: p50 %.2f ms, p99 %.2f ms, max %.2f ms (%zu samples); failures %llu%s%s\n",
+                static_cast<unsigned long long>(feed_stats.subscribed), feed_subscribers,
+                static_cast<double>(feed_stats.messages) / window_s, static_cast<double>(feed_stats.positions) / window_s,
+                percentile_ms(feed_stats.delays_us, 0.5), percentile_ms(feed_stats.delays_us, 0.99),
+                feed_stats.delays_us.empty() ? 0.0 : feed_stats.delays_us.back() * 1e-3, feed_stats.delays_us.size(),
+                static_cast<unsigned long long>(feed_stats.failures), feed_stats.last_failure.empty() ? "" : ": ",
+                feed_stats.last_failure.c_str());
+  }
   if (!latency_csv.empty() && !write_latency_csv(stats, latency_csv)) {
     std::fprintf(stderr, "vlp-loadgen: cannot write %s\n", latency_csv.c_str());
     if (spawned) spawned->stop();

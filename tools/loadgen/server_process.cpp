@@ -36,7 +36,7 @@ Expected<ProcessSample> sample_process(pid_t pid) {
 
 Expected<SpawnedServer> SpawnedServer::start(const std::string& binary, const std::string& admin_token,
                                              std::uint32_t max_connections, std::uint32_t worker_threads,
-                                             const std::vector<std::string>& extra_args) {
+                                             const std::vector<std::string>& extra_args, bool http) {
   char pattern[] = "/tmp/vlp-loadgen-XXXXXX";
   if (mkdtemp(pattern) == nullptr) return make_error(ErrorCode::kIoError, "mkdtemp failed");
   SpawnedServer server;
@@ -52,6 +52,10 @@ Expected<SpawnedServer> SpawnedServer::start(const std::string& binary, const st
                                    database.c_str(), "--admin-token",  admin_token.c_str(),
                                    "--max-connections", connections.c_str(), "--worker-threads",
                                    workers.c_str(), "--log-level",     "warn"};
+  if (http) {
+    argv.push_back("--http-port");
+    argv.push_back("0");
+  }
   for (const std::string& arg : extra_args) argv.push_back(arg.c_str());
   argv.push_back(nullptr);
   const pid_t pid = fork();
@@ -70,20 +74,23 @@ Expected<SpawnedServer> SpawnedServer::start(const std::string& binary, const st
   char buffer[256];
   while (out != nullptr && std::fgets(buffer, sizeof buffer, out) != nullptr) {
     const std::string text(buffer);
-    const auto at = text.find("listening on ");
-    if (at == std::string::npos) continue;
     const auto colon = text.rfind(':');
-    server.port_ = static_cast<std::uint16_t>(std::stoul(text.substr(colon + 1)));
-    break;
+    if (colon == std::string::npos) continue;
+    if (text.rfind("listening on ", 0) == 0) server.port_ = static_cast<std::uint16_t>(std::stoul(text.substr(colon + 1)));
+    if (text.rfind("http on ", 0) == 0) server.http_port_ = static_cast<std::uint16_t>(std::stoul(text.substr(colon + 1)));
+    if (server.port_ != 0 && (!http || server.http_port_ != 0)) break;
   }
   // The pipe stays open in the child; closing our end is fine once the port is known.
   if (out != nullptr) std::fclose(out);
   if (server.port_ == 0) return make_error(ErrorCode::kIoError, "vlp-server (" + binary + ") did not report its port");
+  if (http && server.http_port_ == 0) {
+    return make_error(ErrorCode::kIoError, "vlp-server (" + binary + ") did not report its HTTP port (\"http on\")");
+  }
   return server;
 }
 
 SpawnedServer::SpawnedServer(SpawnedServer&& other) noexcept
-    : pid_(other.pid_), port_(other.port_), temp_dir_(std::move(other.temp_dir_)) {
+    : pid_(other.pid_), port_(other.port_), http_port_(other.http_port_), temp_dir_(std::move(other.temp_dir_)) {
   other.pid_ = -1;
   other.temp_dir_.clear();
 }
