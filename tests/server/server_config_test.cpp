@@ -2,6 +2,8 @@
 
 #include "server/io_loop.h"
 
+#include <cmath>
+
 #include <gtest/gtest.h>
 
 namespace vlp::server {
@@ -213,6 +215,23 @@ TEST(ServerConfig, TheHttpSideIsOffUntilAPortIsGivenUnderEitherName) {
   bad.admin_token = "a";
   bad.http_request_timeout_ms = 10;
   EXPECT_FALSE(validate(bad).ok());
+}
+
+TEST(ServerConfigTest, FeedRateIsANumberInItsRange) {
+  Expected<ServerConfig> c = parse_server_config_json(R"({"feed_rate_hz": 2.5})");
+  ASSERT_TRUE(c.ok()) << c.error().message;
+  EXPECT_DOUBLE_EQ(c->feed_rate_hz, 2.5);
+  EXPECT_DOUBLE_EQ(ServerConfig{}.feed_rate_hz, 10.0);
+  EXPECT_FALSE(parse_server_config_json(R"({"feed_rate_hz": "fast"})").ok());
+  for (double rate : {0.05, 100.5, std::nan("")}) {
+    ServerConfig bad;
+    bad.admin_token = "a-long-enough-admin-token-for-tests";
+    bad.allow_test_tokens = true;
+    bad.feed_rate_hz = rate;
+    const Status s = validate(bad);
+    ASSERT_FALSE(s.ok()) << rate;
+    EXPECT_NE(s.error().message.find("feed_rate_hz"), std::string::npos) << s.error().message;
+  }
 }
 
 }  // namespace
