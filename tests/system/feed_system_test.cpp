@@ -222,19 +222,7 @@ class FeedSystemTest : public ::testing::Test {
     f.set_t_ns(t_ns + s.offset_ns);
     f.set_sensor_width_px(static_cast<std::uint32_t>(rec.meta.camera.width_px));
     f.set_sensor_height_px(static_cast<std::uint32_t>(rec.meta.camera.height_px));
-    for (std::size_t j = index; j < rec.frames.size() && rec.frames[j].t_ns == t_ns; ++j) {
-      auto image = load_frame_image(rec, rec.frames[j]);
-      if (!image.ok()) return std::nullopt;
-      std::ifstream in(rec.dir / rec.frames[j].image, std::ios::binary);
-      std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-      v1::Crop* c = f.add_crops();
-      c->set_roi_x(rec.frames[j].roi_x);
-      c->set_roi_y(rec.frames[j].roi_y);
-      c->set_width_px(static_cast<std::uint32_t>(image->width_px));
-      c->set_height_px(static_cast<std::uint32_t>(image->height_px));
-      c->set_encoding(v1::IMAGE_ENCODING_PNG);
-      c->set_data(bytes);
-    }
+    if (!testing::add_recording_crops(rec, index, f)) return std::nullopt;
     const auto sent = Clock::now();
     if (!robot.send(MessageType::kFrame, f)) return std::nullopt;
     for (;;) {

@@ -342,19 +342,7 @@ class ServerSystemTest : public ::testing::Test {
     const Recording& rec = *recording_;
     const TimeNs t_ns = rec.frames[index].t_ns;
     v1::Frame f = empty_frame(frame_id, t_ns);
-    for (std::size_t j = index; j < rec.frames.size() && rec.frames[j].t_ns == t_ns; ++j) {
-      auto image = load_frame_image(rec, rec.frames[j]);
-      EXPECT_TRUE(image.ok()) << image.error().message;
-      std::ifstream in(rec.dir / rec.frames[j].image, std::ios::binary);
-      std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-      v1::Crop* c = f.add_crops();
-      c->set_roi_x(rec.frames[j].roi_x);
-      c->set_roi_y(rec.frames[j].roi_y);
-      c->set_width_px(static_cast<std::uint32_t>(image->width_px));
-      c->set_height_px(static_cast<std::uint32_t>(image->height_px));
-      c->set_encoding(v1::IMAGE_ENCODING_PNG);
-      c->set_data(bytes);
-    }
+    EXPECT_TRUE(testing::add_recording_crops(rec, index, f)) << "the recording's crops cannot be read";
     return f;
   }
 
