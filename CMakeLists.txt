@@ -47,7 +47,7 @@ find_package(spdlog REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
 # SHA-256 and random bytes for credentials (auth/); libssl-dev on Debian.
-find_package(OpenSSL 3 REQUIRED COMPONENTS Crypto)
+find_package(OpenSSL 3 REQUIRED COMPONENTS Crypto SSL)
 
 # Every module includes headers by their path from the repository root:
 # #include "core/camera_model.h". The SDK's public headers are the exception
@@ -63,6 +63,7 @@ add_subdirectory(proto)
 add_subdirectory(storage)
 add_subdirectory(evaluation)
 add_subdirectory(calibration)
+add_subdirectory(transport)
 # Middle: the service and the library robots link.
 add_subdirectory(server)
 add_subdirectory(sdk)

@@ -73,7 +73,7 @@ function(vlp_asio_sources)
 endfunction()
 set_property(SOURCE ${vlp_server_sources} main.cpp APPEND PROPERTY COMPILE_OPTIONS -Wno-null-dereference)
 target_link_libraries(vlp_server
-  PUBLIC vlp_core vlp_auth vlp_codec vlp_proto vlp_storage vlp_calibration Boost::headers Threads::Threads spdlog::spdlog
+  PUBLIC vlp_core vlp_auth vlp_codec vlp_proto vlp_storage vlp_calibration vlp_transport Boost::headers Threads::Threads spdlog::spdlog
   PRIVATE nlohmann_json::nlohmann_json)
 
 add_executable(vlp-server main.cpp)

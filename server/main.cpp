@@ -6,13 +6,15 @@
 // HTTP side on, "http on HOST:PORT" and the former "metrics on HOST:PORT")
 // to stdout once bound, so scripts and tests can find a port 0 server.
 // Exit codes: 0 after a clean shutdown, 2 bad configuration (including a
-// max_connections the descriptor limit cannot hold), 3 the map store
+// max_connections the descriptor limit cannot hold, and TLS files that are
+// missing, unreadable or do not match), 3 the map store
 // cannot be opened, 4 a port cannot be bound.
 
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <optional>
 
 #include <CLI/CLI.hpp>
 #include <spdlog/sinks/stdout_color_sinks.h>
@@ -25,6 +27,7 @@
 #include "server/store_credential_source.h"
 #include "server/store_map_source.h"
 #include "storage/map_store.h"
+#include "transport/tls_context.h"
 
 namespace {
 
@@ -40,6 +43,7 @@ int main(int argc, char** argv) {
   std::string config_path;
   ServerConfig flags;
   std::string sync_policy;
+  std::string transport_text;
   app.add_option("-c,--config", config_path, "JSON configuration file (deploy/vlp-server.json)");
   auto* listen = app.add_option("--listen", flags.listen_address, "address to listen on");
   auto* port = app.add_option("-p,--port", flags.port, "TCP port for robots and admin tools (0: ephemeral)");
@@ -52,6 +56,16 @@ int main(int argc, char** argv) {
   auto* http_address = app.add_option("--http-address,--metrics-address", flags.http_address, "HTTP listen address");
   auto* http_timeout = app.add_option("--http-request-timeout-ms", flags.http_request_timeout_ms,
                                       "an HTTP request must arrive whole within this");
+  auto* transport = app.add_option("--transport", transport_text,
+                                   "tls (the default: needs --tls-certificate-file and --tls-private-key-file) or "
+                                   "plain (unencrypted; only on a network you trust, logged at start)");
+  auto* tls_certificate = app.add_option("--tls-certificate-file", flags.tls.certificate_file,
+                                         "PEM: the server's certificate (and intermediates)");
+  auto* tls_key = app.add_option("--tls-private-key-file", flags.tls.private_key_file, "PEM: its private key");
+  auto* tls_client_ca = app.add_option("--tls-client-ca-file", flags.tls.client_ca_file,
+                                       "PEM: CA(s) that client certificates must chain to (asks clients for one)");
+  auto* tls_require = app.add_flag("--tls-require-client-certificate", flags.tls.require_client_certificate,
+                                   "refuse clients without a valid certificate (needs --tls-client-ca-file)");
   auto* robot_token = app.add_option("--robot-token", flags.robot_token, "token robots present in Hello")
                           ->envname("VLP_ROBOT_TOKEN");
   auto* admin_token = app.add_option("--admin-token", flags.admin_token, "token admin tools present")
@@ -111,6 +125,18 @@ int main(int argc, char** argv) {
   }
   if (given(http_address)) config.http_address = flags.http_address;
   if (given(http_timeout)) config.http_request_timeout_ms = flags.http_request_timeout_ms;
+  if (given(transport)) {
+    const std::optional<vlp::transport::Kind> kind = vlp::transport::parse_kind(transport_text);
+    if (!kind) {
+      std::cerr << "vlp-server: --transport is '" << transport_text << "', must be tls or plain\n";
+      return kExitConfig;
+    }
+    config.transport = *kind;
+  }
+  if (given(tls_certificate)) config.tls.certificate_file = flags.tls.certificate_file;
+  if (given(tls_key)) config.tls.private_key_file = flags.tls.private_key_file;
+  if (given(tls_client_ca)) config.tls.client_ca_file = flags.tls.client_ca_file;
+  if (tls_require->count() > 0) config.tls.require_client_certificate = true;
   if (given(robot_token)) config.robot_token = flags.robot_token;
   if (given(admin_token)) config.admin_token = flags.admin_token;
   if (test_tokens->count() > 0) config.allow_test_tokens = true;
@@ -144,6 +170,16 @@ int main(int argc, char** argv) {
   if (vlp::Status s = vlp::server::validate(config); !s.ok()) {
     std::cerr << "vlp-server: " << s.error().message << "\n";
     return kExitConfig;
+  }
+  // The certificate, key and client CA are read here too, so that a file
+  // that is missing, unreadable or not the key's certificate is a
+  // configuration error (exit 2) before the store is opened; Server::start
+  // reads them again for library users.
+  if (config.transport == vlp::transport::Kind::kTls) {
+    if (auto context = vlp::transport::make_server_context(config.tls); !context) {
+      std::cerr << "vlp-server: " << context.error().message << "\n";
+      return kExitConfig;
+    }
   }
 
   // Logs go to stderr; stdout carries only the "listening on" lines.

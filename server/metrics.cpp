@@ -115,6 +115,8 @@ std::string Metrics::render_prometheus(
   gauge("vlp_robot_sessions_open", "Robot sessions past the handshake.", load(robot_sessions_open));
   counter("vlp_connections_total", "Connections accepted since start.", load(connections_total));
   counter("vlp_connections_rejected_total", "Connections refused over max_connections.", load(connections_rejected));
+  counter("vlp_tls_handshake_failures_total", "Connections closed before their TLS handshake finished.",
+          load(tls_handshake_failures));
   counter("vlp_frames_received_total", "Frame messages received.", load(frames_received));
   counter("vlp_frames_answered_total", "Frames answered with a Position or a NoFix.", load(frames_answered));
   counter("vlp_frames_dropped_total", "Frames dropped because frames in flight were full.", load(frames_dropped));

@@ -49,6 +49,7 @@ struct Metrics {
   std::atomic<std::uint64_t> connections_open{0};
   std::atomic<std::uint64_t> connections_total{0};
   std::atomic<std::uint64_t> connections_rejected{0};  // over max_connections
+  std::atomic<std::uint64_t> tls_handshake_failures{0};  // garbage, plain TCP, a refused certificate, the deadline
   std::atomic<std::uint64_t> robot_sessions_open{0};
   std::atomic<std::uint64_t> frames_received{0};
   std::atomic<std::uint64_t> frames_answered{0};  // Position or NoFix sent

@@ -17,6 +17,7 @@
 #include "server/run_on_pool.h"
 #include "server/session.h"
 #include "server/wire_replies.h"
+#include "transport/make_transport.h"
 
 namespace vlp::server {
 namespace {
@@ -84,6 +85,7 @@ Server::~Server() {
 
 Status Server::start() {
   const ServerConfig& config = context_->config;
+  if (Status s = start_transport(); !s.ok()) return s;
   for (const std::string& warning : token_warnings(config)) spdlog::warn("{}", warning);
   if (!context_->credentials) spdlog::warn("no credential store: only the configured tokens are accepted");
   Expected<std::uint64_t> descriptors = descriptor_soft_limit();
@@ -119,6 +121,26 @@ Status Server::start() {
     run_io_loop(io_, std::chrono::microseconds(context_->config.io_batch_window_us));
   });
   if (http_service_) http_thread_ = std::thread([this] { http_io_.run(); });
+  return Status::Ok();
+}
+
+Status Server::start_transport() {
+  const ServerConfig& config = context_->config;
+  if (config.transport == transport::Kind::kPlain) {
+    spdlog::warn("{}", transport_warning(config));
+    return Status::Ok();
+  }
+  if (config.tls.certificate_file.empty() || config.tls.private_key_file.empty()) {
+    return validate(config);  // says what to set, or how to choose plain TCP
+  }
+  Expected<std::shared_ptr<transport::TlsContext>> made = transport::make_server_context(config.tls);
+  if (!made) return made.error();
+  tls_context_ = std::move(*made);
+  const char* clients = config.tls.client_ca_file.empty()      ? "not asked for"
+                        : config.tls.require_client_certificate ? "required"
+                                                                : "asked for, optional";
+  spdlog::info("robots and admin tools connect over TLS 1.3 (certificate {}; client certificates {})",
+               config.tls.certificate_file, clients);
   return Status::Ok();
 }
 
@@ -193,18 +215,25 @@ awaitable<void> Server::accept_loop() {
       continue;
     }
     rejecting_ = false;
-    std::make_shared<Session>(std::move(socket), strand, *context_)->start();
+    std::make_shared<Session>(transport::make_server_transport(std::move(socket), tls_context_), strand, *context_)
+        ->start();
   }
 }
 
 awaitable<void> Server::reject(tcp::socket socket) {
   context_->metrics.count_error(v1::RESULT_CODE_TOO_MANY_CONNECTIONS);
+  boost::system::error_code ignored;
+  if (tls_context_) {
+    // A TLS client cannot read a plain Error, and a handshake to say it in
+    // TLS would spend the CPU the cap protects: closed unanswered.
+    socket.close(ignored);
+    co_return;
+  }
   const std::vector<std::uint8_t> error =
       encode_error(v1::RESULT_CODE_TOO_MANY_CONNECTIONS,
                    "the server is at its limit of " + std::to_string(context_->config.max_connections) + " connections",
                    0, true);
   co_await asio::async_write(socket, asio::buffer(error), kTuple);
-  boost::system::error_code ignored;
   socket.shutdown(tcp::socket::shutdown_both, ignored);
   socket.close(ignored);
 }

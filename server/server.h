@@ -44,6 +44,7 @@
 #include "server/revocation_watch.h"
 #include "server/server_config.h"
 #include "server/server_context.h"
+#include "transport/tls_context.h"
 
 namespace vlp::server {
 
@@ -57,8 +58,9 @@ class Server {
   Server(const Server&) = delete;
   Server& operator=(const Server&) = delete;
 
-  // Reads the map store's catalogue, binds the listeners and starts the
-  // threads. After it, port() and http_port() are the bound ports (useful
+  // Loads the TLS certificate and key (config.transport tls; a missing or
+  // mismatched file is an error), reads the map store's catalogue, binds
+  // the listeners and starts the threads. After it, port() and http_port() are the bound ports (useful
   // with port 0).
   Status start();
   // SIGINT and SIGTERM start the graceful shutdown (vlp-server's main).
@@ -80,6 +82,7 @@ class Server {
   void flush_learnings();  // on the calling thread: the store's I/O
   boost::asio::awaitable<void> shutdown_sequence();
   boost::asio::awaitable<void> reject(boost::asio::ip::tcp::socket socket);
+  Status start_transport();  // the TLS context, or the plain-TCP warning
   Status start_http();
   void stop_http();  // from any thread: closes the listener, ends the HTTP thread
 
@@ -94,6 +97,8 @@ class Server {
   boost::asio::steady_timer poll_timer_{io_};
   boost::asio::steady_timer learning_timer_{io_};
   std::optional<RevocationWatch> revocations_;  // made once context_ is
+  // The robots' listener's TLS context (start()); null for plain TCP.
+  std::shared_ptr<transport::TlsContext> tls_context_;
   boost::asio::steady_timer survey_timer_{io_};
   std::optional<boost::asio::signal_set> signals_;
   std::thread io_thread_;

@@ -83,8 +83,39 @@ std::string ServerConfig::effective_database_path() const {
   return (std::filesystem::path(data_dir) / "maps.db").string();
 }
 
+namespace {
+
+Status validate_transport(const ServerConfig& config) {
+  const transport::TlsServerSettings& tls = config.tls;
+  const bool any_tls = !tls.certificate_file.empty() || !tls.private_key_file.empty() || !tls.client_ca_file.empty() ||
+                       tls.require_client_certificate;
+  if (config.transport == transport::Kind::kPlain) {
+    if (any_tls) {
+      return invalid("transport", "is \"plain\" but tls settings are given; choose one: remove the tls settings, or "
+                                  "set transport to \"tls\"");
+    }
+    return Status::Ok();
+  }
+  if (tls.certificate_file.empty() || tls.private_key_file.empty()) {
+    return invalid("tls", "has no certificate_file and private_key_file, and TLS is the transport unless plain TCP is "
+                          "chosen explicitly. Make a certificate and key for the server's name (for a test: "
+                          "scripts/make-test-certificates.sh DIR; for a deployment: from your CA) and set "
+                          "tls.certificate_file and tls.private_key_file (--tls-certificate-file, "
+                          "--tls-private-key-file), or, on a network you trust, set \"transport\": \"plain\" "
+                          "(--transport plain)");
+  }
+  if (tls.require_client_certificate && tls.client_ca_file.empty()) {
+    return invalid("tls.require_client_certificate", "needs tls.client_ca_file: the CA that client certificates "
+                                                     "must chain to");
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
 Status validate(const ServerConfig& config) {
   if (config.listen_address.empty()) return invalid("listen_address", "is empty");
+  if (Status s = validate_transport(config); !s) return s;
   if (config.database_path.empty() && config.data_dir.empty()) {
     return invalid("data_dir", "and database_path are both empty");
   }
@@ -144,6 +175,13 @@ Status validate(const ServerConfig& config) {
   return Status::Ok();
 }
 
+std::string transport_warning(const ServerConfig& config) {
+  if (config.transport != transport::Kind::kPlain) return {};
+  return "PLAIN TCP (transport \"plain\"): robots' and operators' credentials, crops and positions cross the network "
+         "unencrypted, and clients cannot tell this server from another; use it only on a network you trust, or "
+         "configure tls.certificate_file and tls.private_key_file";
+}
+
 std::vector<std::string> token_warnings(const ServerConfig& config) {
   std::vector<std::string> warnings;
   if (config.allow_test_tokens) {
@@ -177,7 +215,8 @@ Expected<ServerConfig> parse_server_config_json(std::string_view json_text, Serv
        "robot_token", "admin_token", "allow_test_tokens", "limits", "max_connections", "worker_threads", "admin_threads",
        "survey_memory_budget_bytes", "survey_max_bytes", "survey_idle_timeout_s", "io_batch_window_us",
        "default_sync_policy", "hint_radius_mm", "hint_max_age_ms", "map_poll_interval_ms", "shutdown_grace_ms",
-       "body_timeout_ms", "message_timeout_ms", "handshake_timeout_ms", "credential_throttle", "log_level"},
+       "body_timeout_ms", "message_timeout_ms", "handshake_timeout_ms", "credential_throttle", "log_level",
+       "transport", "tls"},
       ""));
   ServerConfig c = std::move(base);
   VLP_RETURN_IF_ERROR(read_string(root, "listen_address", "", c.listen_address));
@@ -234,6 +273,23 @@ Expected<ServerConfig> parse_server_config_json(std::string_view json_text, Serv
     VLP_RETURN_IF_ERROR(read_unsigned(throttle, "forget_interval_ms", "credential_throttle.", t.forget_interval_ms));
   }
   VLP_RETURN_IF_ERROR(read_string(root, "log_level", "", c.log_level));
+  if (root.contains("transport")) {
+    std::string text;
+    VLP_RETURN_IF_ERROR(read_string(root, "transport", "", text));
+    const std::optional<transport::Kind> kind = transport::parse_kind(text);
+    if (!kind) return invalid("transport", "is '" + text + "', must be \"tls\" or \"plain\"");
+    c.transport = *kind;
+  }
+  if (root.contains("tls")) {
+    const json& tls = root.at("tls");
+    if (!tls.is_object()) return invalid("tls", "must be an object");
+    VLP_RETURN_IF_ERROR(reject_unknown_keys(
+        tls, {"certificate_file", "private_key_file", "client_ca_file", "require_client_certificate"}, "tls."));
+    VLP_RETURN_IF_ERROR(read_string(tls, "certificate_file", "tls.", c.tls.certificate_file));
+    VLP_RETURN_IF_ERROR(read_string(tls, "private_key_file", "tls.", c.tls.private_key_file));
+    VLP_RETURN_IF_ERROR(read_string(tls, "client_ca_file", "tls.", c.tls.client_ca_file));
+    VLP_RETURN_IF_ERROR(read_bool(tls, "require_client_certificate", "tls.", c.tls.require_client_certificate));
+  }
   if (root.contains("default_sync_policy")) {
     std::string text;
     VLP_RETURN_IF_ERROR(read_string(root, "default_sync_policy", "", text));

@@ -14,6 +14,8 @@
 #include "core/expected.h"
 #include "core/robot_localizer.h"
 #include "core/yaw_synchronizer.h"
+#include "transport/kind.h"
+#include "transport/tls_settings.h"
 
 namespace vlp::server {
 
@@ -56,6 +58,13 @@ struct CredentialThrottleLimits {
 struct ServerConfig {
   std::string listen_address = "0.0.0.0";
   std::uint16_t port = 7700;  // 0 = ephemeral; the chosen port is printed
+  // How robots and admin tools connect (docs/server.md "TLS"): TLS 1.3 with
+  // tls's certificate and key unless plain TCP is chosen explicitly (JSON
+  // "transport": "plain", --transport plain), which is logged loudly at
+  // start. There is no silent default: TLS without a certificate refuses to
+  // start, saying how to make one or how to choose plain.
+  transport::Kind transport = transport::Kind::kTls;
+  transport::TlsServerSettings tls;
   // The SQLite map database; empty means <data_dir>/maps.db.
   std::string data_dir = "/var/lib/vlp";
   std::string database_path;
@@ -128,6 +137,10 @@ struct ServerConfig {
 // that are empty (admin_token), short or placeholders are refused unless
 // allow_test_tokens.
 Status validate(const ServerConfig& config);
+
+// The warning a plain-TCP server logs at start ("PLAIN TCP: ..."); empty
+// for TLS.
+std::string transport_warning(const ServerConfig& config);
 
 // What the server says loudly at start about its tokens: test tokens
 // allowed, the legacy shared robot token in use. Empty if nothing.

@@ -6,8 +6,6 @@
 #include <string_view>
 #include <tuple>
 
-#include <sys/socket.h>
-
 #include <boost/asio/as_tuple.hpp>
 #include <boost/asio/bind_cancellation_slot.hpp>
 #include <boost/asio/co_spawn.hpp>
@@ -68,9 +66,9 @@ std::string address_of(const asio::ip::tcp::socket& socket) {
 
 }  // namespace
 
-Session::Session(asio::ip::tcp::socket socket, Executor strand, ServerContext& context)
+Session::Session(std::unique_ptr<transport::Transport> transport, Executor strand, ServerContext& context)
     : context_(context),
-      socket_(std::move(socket)),
+      transport_(std::move(transport)),
       strand_(std::move(strand)),
       deadlines_(read_deadline_durations(context.config), Clock::now()),
       write_signal_(strand_),
@@ -85,16 +83,16 @@ std::string Session::tag() const {
 }
 
 void Session::start() {
-  peer_ = peer_of(socket_);
-  peer_address_ = address_of(socket_);
+  asio::ip::tcp::socket& socket = transport_->socket();
+  peer_ = peer_of(socket);
+  peer_address_ = address_of(socket);
   connected_unix_ns_ = unix_ns_now();
   id_ = context_.sessions.add(weak_from_this());
   context_.metrics.connections_open.fetch_add(1, std::memory_order_relaxed);
   context_.metrics.connections_total.fetch_add(1, std::memory_order_relaxed);
   boost::system::error_code ec;
-  socket_.set_option(asio::ip::tcp::no_delay(true), ec);  // answers are small and latency-bound
-  socket_.set_option(asio::socket_base::send_buffer_size(kSocketSendBufferBytes), ec);
-  native_socket_ = socket_.native_handle();
+  socket.set_option(asio::ip::tcp::no_delay(true), ec);  // answers are small and latency-bound
+  socket.set_option(asio::socket_base::send_buffer_size(kSocketSendBufferBytes), ec);
   spdlog::debug("{} connected", tag());
   auto self = shared_from_this();
   const auto log_exception = [self](const char* what) {
@@ -115,12 +113,35 @@ void Session::start() {
 
 // ---- reading -----------------------------------------------------------------
 
+awaitable<bool> Session::secure() {
+  // The handshake deadline runs from the accept (the watchdog closes a
+  // client that stalls here), and OpenSSL bounds what a client may send
+  // before it finishes (transport/tls_settings.h): a TLS handshake costs
+  // what any message before a credential may.
+  const boost::system::error_code ec = co_await transport_->handshake();
+  if (closed_) co_return false;
+  if (ec) {
+    context_.metrics.tls_handshake_failures.fetch_add(1, std::memory_order_relaxed);
+    const std::optional<transport::TlsFailure> failure = transport_->tls_failure(ec);
+    spdlog::info("{} TLS handshake failed: {}", tag(), failure ? failure->reason : ec.message());
+    close_now();
+    co_return false;
+  }
+  secured_ = true;
+  if (transport_->kind() == transport::Kind::kTls) spdlog::debug("{} {}", tag(), transport_->describe());
+  co_return true;
+}
+
 awaitable<void> Session::read_loop() {
   auto self = shared_from_this();
   std::vector<std::uint8_t> buffer(kInitialReadBufferBytes);
   std::size_t begin = 0;
   std::size_t end = 0;
   reading_ = true;
+  if (!co_await secure()) {
+    reading_ = false;
+    co_return;
+  }
 
   // Reads at least `need` bytes past `begin` into the buffer; false on EOF or error.
   const auto fill = [&](std::size_t need) -> awaitable<bool> {
@@ -134,9 +155,8 @@ awaitable<void> Session::read_loop() {
         end -= begin;
         begin = 0;
       }
-      auto [ec, n] = co_await socket_.async_read_some(
-          asio::buffer(buffer.data() + end, buffer.size() - end),
-          asio::bind_cancellation_slot(read_cancel_.slot(), kTuple));
+      auto [ec, n] = co_await transport_->read_some(asio::buffer(buffer.data() + end, buffer.size() - end),
+                                                    read_cancel_.slot());
       if (ec) {
         if (ec == asio::error::operation_aborted || stop_reading_ || closed_) co_return false;
         if (end > begin && !closing_) {
@@ -200,9 +220,8 @@ awaitable<void> Session::read_loop() {
       while (have < body_bytes) {
         if (have == large_body.size()) large_body.resize(std::min(body_bytes, 2 * large_body.size()));
         std::size_t n = 0;
-        std::tie(ec, n) = co_await socket_.async_read_some(
-            asio::buffer(large_body.data() + have, large_body.size() - have),
-            asio::bind_cancellation_slot(read_cancel_.slot(), kTuple));
+        std::tie(ec, n) = co_await transport_->read_some(
+            asio::buffer(large_body.data() + have, large_body.size() - have), read_cancel_.slot());
         if (ec) break;
         have += n;
       }
@@ -239,6 +258,12 @@ awaitable<void> Session::read_loop() {
 
 void Session::enforce_read_deadline(ReadDeadline expired) {
   const auto limit_ms = std::to_string(deadlines_.duration(expired).count());
+  if (expired != ReadDeadline::kNone && !secured_) {
+    context_.metrics.tls_handshake_failures.fetch_add(1, std::memory_order_relaxed);
+    spdlog::info("{} TLS handshake not finished within {} ms of connecting; closing", tag(), limit_ms);
+    close_now();
+    return;
+  }
   switch (expired) {
     case ReadDeadline::kHandshake:
       spdlog::info("{} no credential accepted within {} ms of connecting; closing", tag(), limit_ms);
@@ -813,13 +838,14 @@ void Session::deliver(std::vector<std::uint8_t> encoded_frame) {
   {
     std::lock_guard lock(send_mutex_);
     if (writer_idle_) {
-      const ssize_t sent = ::send(native_socket_, encoded_frame.data(), encoded_frame.size(), MSG_DONTWAIT | MSG_NOSIGNAL);
-      if (sent == static_cast<ssize_t>(encoded_frame.size())) return;
-      // The socket's buffer is full (or the send failed): the rest goes
-      // through the writer, which writes it before anything else (or meets
-      // the error itself and closes).
+      const std::size_t sent = transport_->try_write_now(encoded_frame).value_or(0);
+      if (sent == encoded_frame.size()) return;
+      // The socket's buffer is full (or the send failed, or the transport
+      // writes only from the strand: TLS): the rest goes through the
+      // writer, which writes it before anything else (or meets the error
+      // itself and closes).
       writer_idle_ = false;
-      if (sent > 0) encoded_frame.erase(encoded_frame.begin(), encoded_frame.begin() + sent);
+      if (sent > 0) encoded_frame.erase(encoded_frame.begin(), encoded_frame.begin() + static_cast<std::ptrdiff_t>(sent));
     }
     first_handed_off = handed_off_.empty();
     handed_off_.push_back(std::move(encoded_frame));
@@ -867,6 +893,10 @@ void Session::wake_writer() { write_signal_.cancel(); }
 
 void Session::close_after(std::vector<std::uint8_t> last) {
   if (closed_ || closing_) return;
+  if (!secured_) {
+    close_now();  // no TLS yet: nothing the client could read
+    return;
+  }
   enqueue(std::move(last));
   closing_ = true;
   stop_reading();
@@ -913,7 +943,7 @@ awaitable<void> Session::write_loop() {
     }
     writing_ = true;
     write_deadline_ = Clock::now() + kWriteTimeout;
-    auto [ec, n] = co_await asio::async_write(socket_, buffers, kTuple);
+    auto [ec, n] = co_await transport_->write(buffers);
     writing_ = false;
     write_deadline_ = Clock::time_point::max();
     if (ec) {
@@ -933,9 +963,7 @@ void Session::close_now() {
     handed_off_.clear();
   }
   stop_reading();
-  boost::system::error_code ec;
-  socket_.shutdown(asio::ip::tcp::socket::shutdown_both, ec);
-  socket_.close(ec);
+  transport_->close();
   write_signal_.cancel();
   watchdog_timer_.cancel();
   outgoing_.clear();

@@ -1,7 +1,13 @@
 #pragma once
-// One TCP connection: a robot (Hello first) or an admin tool (AdminRequest
-// first). Three coroutines share the connection's strand:
+// One connection: a robot (Hello first) or an admin tool (AdminRequest
+// first), over the transport the server was configured with (TLS 1.3 or
+// plain TCP: transport/transport.h; this class is the protocol part, the
+// transport the byte stream under it). Three coroutines share the
+// connection's strand:
 //
+//   (first)   the reader finishes the TLS handshake, within the handshake
+//             deadline: a client that never completes it is closed when
+//             the deadline passes, like one that never says Hello.
 //   reader    reads an 8-byte header, checks it (parse_header: magic,
 //             version, type, length <= the limit; before a credential is
 //             accepted also the HandshakeBudget's 64 KiB and message count)
@@ -56,6 +62,7 @@
 #include "server/session_registry.h"
 #include "server/survey_pipeline.h"
 #include "server/wire_answers.h"
+#include "transport/transport.h"
 
 namespace vlp::server {
 
@@ -95,8 +102,8 @@ class Session : public SessionHandle, public ReplySink, public std::enable_share
   using Executor = boost::asio::strand<boost::asio::io_context::executor_type>;
   using Clock = std::chrono::steady_clock;
 
-  // `socket` was accepted on `strand` (a strand of the I/O context).
-  Session(boost::asio::ip::tcp::socket socket, Executor strand, ServerContext& context);
+  // `transport`'s socket was accepted on `strand` (a strand of the I/O context).
+  Session(std::unique_ptr<transport::Transport> transport, Executor strand, ServerContext& context);
   ~Session() override;
 
   void start();
@@ -110,6 +117,8 @@ class Session : public SessionHandle, public ReplySink, public std::enable_share
   enum class Phase { kAwaitingHandshake, kRobot, kAdmin };
 
   boost::asio::awaitable<void> read_loop();
+  // The TLS handshake (nothing for plain TCP); false: closed.
+  boost::asio::awaitable<bool> secure();
   boost::asio::awaitable<void> write_loop();
   boost::asio::awaitable<void> watchdog();
   boost::asio::awaitable<void> graceful_close();
@@ -164,7 +173,7 @@ class Session : public SessionHandle, public ReplySink, public std::enable_share
   std::string tag() const;  // "[session 12 10.0.0.5:51234 robot r7]" for logs
 
   ServerContext& context_;
-  boost::asio::ip::tcp::socket socket_;
+  const std::unique_ptr<transport::Transport> transport_;
   Executor strand_;
   std::uint64_t id_ = 0;
   std::string peer_;
@@ -180,6 +189,9 @@ class Session : public SessionHandle, public ReplySink, public std::enable_share
   bool closed_ = false;
   bool shutting_down_ = false;
   bool reading_ = false;
+  // The TLS handshake has finished (at once for plain TCP): until then
+  // nothing can be said to the client, so a refusal just closes.
+  bool secured_ = false;
   bool writing_ = false;
   Clock::time_point write_deadline_ = Clock::time_point::max();
   boost::asio::cancellation_signal read_cancel_;
@@ -201,8 +213,9 @@ class Session : public SessionHandle, public ReplySink, public std::enable_share
   std::shared_ptr<RobotTrack> track_;  // positioning sessions: this session's entry on the robot board
 
   // Answers from the worker pool go straight to the socket (one non-blocking
-  // send on the worker) while the writer has nothing queued, in flight or
-  // handed off, instead of a hand-over to the I/O thread per answer. Anything
+  // send on the worker, Transport::try_write_now: plain TCP only; TLS's
+  // stream belongs to the strand) while the writer has nothing queued, in
+  // flight or handed off, instead of a hand-over to the I/O thread per answer. Anything
   // else joins handed_off_ (in the order deliver() was called, a partly sent
   // answer's rest first) and reaches outgoing_ on the strand. send_mutex_
   // orders the two: enqueue() and close_now() clear writer_idle_ under it
@@ -212,7 +225,6 @@ class Session : public SessionHandle, public ReplySink, public std::enable_share
   std::mutex send_mutex_;
   bool writer_idle_ = false;                               // guarded by send_mutex_
   std::vector<std::vector<std::uint8_t>> handed_off_;      // guarded by send_mutex_
-  int native_socket_ = -1;    // set in start(), before any answer can exist
 
   // Written once at the handshake (strand), read by describe() from any thread.
   mutable std::mutex info_mutex_;
