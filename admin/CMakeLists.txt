@@ -16,12 +16,12 @@ add_library(vlp_admin STATIC
 )
 vlp_target_defaults(vlp_admin)
 target_link_libraries(vlp_admin
-  PUBLIC vlp_core vlp_proto
+  PUBLIC vlp_core vlp_proto vlp_transport
   PRIVATE vlp_auth vlp_recording vlp_calibration vlp_evaluation vlp_sdk_static Boost::headers Threads::Threads CLI11::CLI11)
 # GCC 12 reports -Wnull-dereference false positives from code it inlines
 # out of Asio and CLI11 (std::string internals; see server/CMakeLists.txt).
 # Only the files that include those headers opt out.
-set_property(SOURCE admin_client.cpp cli.cpp commands/map_commands.cpp commands/session_commands.cpp
+set_property(SOURCE admin_client.cpp cli.cpp commands/command_context.cpp commands/map_commands.cpp commands/session_commands.cpp
   commands/plan_command.cpp commands/calibrate_command.cpp commands/replay_command.cpp commands/survey_commands.cpp commands/credential_commands.cpp main.cpp APPEND PROPERTY COMPILE_OPTIONS -Wno-null-dereference)
 
 add_executable(vlp-admin main.cpp)

@@ -6,14 +6,16 @@
 #include <variant>
 #include <vector>
 
+#include <boost/asio/as_tuple.hpp>
+#include <boost/asio/co_spawn.hpp>
 #include <boost/asio/connect.hpp>
 #include <boost/asio/io_context.hpp>
 #include <boost/asio/ip/tcp.hpp>
-#include <boost/asio/read.hpp>
-#include <boost/asio/write.hpp>
+#include <boost/asio/use_awaitable.hpp>
 
 #include "proto/conversions.h"
 #include "proto/framing.h"
+#include "transport/make_transport.h"
 
 namespace vlp::admin {
 namespace {
@@ -21,6 +23,7 @@ namespace {
 namespace asio = boost::asio;
 using tcp = asio::ip::tcp;
 using Clock = std::chrono::steady_clock;
+constexpr auto kTuple = asio::as_tuple(asio::use_awaitable);
 
 CallResult failed(TransportFailure failure, std::string message) {
   CallResult result;
@@ -35,94 +38,116 @@ const char* to_string(TransportFailure failure) {
     case TransportFailure::kConnectionFailed: return "connection failed";
     case TransportFailure::kTimeout: return "timed out";
     case TransportFailure::kProtocolError: return "protocol error";
+    case TransportFailure::kTlsFailed: return "TLS failed";
+    case TransportFailure::kCertificateRejected: return "certificate rejected";
   }
   return "unknown transport failure";
 }
 
 // Blocking operations with deadlines, the way Asio's blocking_tcp_client
 // example does it: start the asynchronous operation, run the io_context
-// until the deadline, and on expiry close the socket, which completes the
-// operation with operation_aborted.
+// until the deadline, and on expiry close the connection, which completes
+// the operation with operation_aborted.
 struct AdminClient::Connection {
   asio::io_context io;
-  tcp::socket socket{io};
+  std::unique_ptr<transport::Transport> stream;
   std::string peer;
 
-  // Runs until `done` or the deadline; true if done in time.
-  bool run_until(Clock::time_point deadline, const bool& done) {
+  // Runs `operation` until it finishes or the deadline passes; its result,
+  // or nullopt on expiry.
+  template <typename T>
+  std::optional<T> run(asio::awaitable<T> operation, Clock::time_point deadline) {
+    std::optional<T> result;
+    bool done = false;
+    asio::co_spawn(io, std::move(operation), [&](std::exception_ptr error, T value) {
+      if (!error) result = std::move(value);
+      done = true;
+    });
     io.restart();
     while (!done && Clock::now() < deadline) {
       io.run_one_until(deadline);
       if (io.stopped()) io.restart();
     }
-    if (done) return true;
-    boost::system::error_code ignored;
-    socket.close(ignored);
+    if (!done && stream) stream->close();
     io.restart();
-    io.run();  // let the aborted handler run before its captures go away
-    return false;
+    io.run();  // let the aborted operation finish before its captures go away
+    if (!done || !result) return std::nullopt;
+    return result;
   }
 
-  std::optional<CallError> connect(const Endpoint& endpoint, Clock::time_point deadline) {
+  // A TLS refusal, with its reason, else a connection failure.
+  CallError failed_read(const boost::system::error_code& ec, const std::string& what) const {
+    if (std::optional<transport::TlsFailure> tls = stream->tls_failure(ec)) {
+      return CallError{tls->certificate ? TransportFailure::kCertificateRejected : TransportFailure::kTlsFailed,
+                       what + ": " + tls->reason};
+    }
+    if (transport::is_end_of_stream(ec)) return CallError{TransportFailure::kConnectionFailed, peer + " closed the connection"};
+    return CallError{TransportFailure::kConnectionFailed, what + " failed: " + ec.message()};
+  }
+
+  std::optional<CallError> connect(const AdminClientOptions& options, Clock::time_point deadline) {
+    const Endpoint& endpoint = options.endpoint;
     peer = to_string(endpoint);
-    tcp::resolver resolver(io);
-    bool done = false;
-    boost::system::error_code ec;
-    tcp::resolver::results_type results;
-    resolver.async_resolve(endpoint.host, std::to_string(endpoint.port),
-                           [&](const boost::system::error_code& e, tcp::resolver::results_type r) {
-                             ec = e;
-                             results = std::move(r);
-                             done = true;
-                           });
-    if (!run_until(deadline, done)) {
-      resolver.cancel();
-      io.restart();
-      io.run();
-      return CallError{TransportFailure::kTimeout, "resolving " + peer + " timed out"};
+    std::shared_ptr<transport::TlsContext> context;
+    if (!options.plaintext) {
+      Expected<std::shared_ptr<transport::TlsContext>> made = transport::make_client_context(options.tls, "--");
+      if (!made) return CallError{TransportFailure::kTlsFailed, made.error().message};
+      context = std::move(*made);
     }
-    if (ec) return CallError{TransportFailure::kConnectionFailed, "cannot resolve " + peer + ": " + ec.message()};
-    done = false;
-    asio::async_connect(socket, results, [&](const boost::system::error_code& e, const tcp::endpoint&) {
-      ec = e;
-      done = true;
-    });
-    if (!run_until(deadline, done)) {
-      return CallError{TransportFailure::kTimeout, "connecting to " + peer + " timed out"};
-    }
-    if (ec) return CallError{TransportFailure::kConnectionFailed, "cannot connect to " + peer + ": " + ec.message()};
-    socket.set_option(tcp::no_delay(true), ec);  // small requests; no reason to wait for more
-    return std::nullopt;
+    const std::string server_name = options.tls.server_name.empty() ? endpoint.host : options.tls.server_name;
+    Expected<std::unique_ptr<transport::Transport>> made =
+        transport::make_client_transport(tcp::socket(io), std::move(context), server_name);
+    if (!made) return CallError{TransportFailure::kTlsFailed, made.error().message};
+    stream = std::move(*made);
+    std::string step = "resolving " + peer;  // what timed out, if anything
+    const auto steps = [&]() -> asio::awaitable<std::optional<CallError>> {
+      tcp::resolver resolver(io);
+      auto [resolve_error, results] = co_await resolver.async_resolve(endpoint.host, std::to_string(endpoint.port), kTuple);
+      if (resolve_error) {
+        co_return CallError{TransportFailure::kConnectionFailed, "cannot resolve " + peer + ": " + resolve_error.message()};
+      }
+      step = "connecting to " + peer;
+      auto [connect_error, ignored_endpoint] = co_await asio::async_connect(stream->socket(), results, kTuple);
+      if (connect_error) {
+        co_return CallError{TransportFailure::kConnectionFailed, "cannot connect to " + peer + ": " + connect_error.message()};
+      }
+      boost::system::error_code ignored;
+      stream->socket().set_option(tcp::no_delay(true), ignored);  // small requests; no reason to wait for more
+      step = "the TLS handshake with " + peer;
+      if (const boost::system::error_code tls_error = co_await stream->handshake()) {
+        co_return failed_read(tls_error, "the TLS handshake with " + peer);
+      }
+      co_return std::nullopt;
+    };
+    std::optional<std::optional<CallError>> outcome = run(steps(), deadline);
+    if (!outcome) return CallError{TransportFailure::kTimeout, step + " timed out"};
+    return *outcome;
   }
 
   std::optional<CallError> write(const std::vector<std::uint8_t>& bytes, Clock::time_point deadline) {
-    bool done = false;
-    boost::system::error_code ec;
-    asio::async_write(socket, asio::buffer(bytes), [&](const boost::system::error_code& e, std::size_t) {
-      ec = e;
-      done = true;
-    });
-    if (!run_until(deadline, done)) {
-      return CallError{TransportFailure::kTimeout, "sending to " + peer + " timed out"};
-    }
-    if (ec) return CallError{TransportFailure::kConnectionFailed, "sending to " + peer + " failed: " + ec.message()};
+    const auto send = [&]() -> asio::awaitable<boost::system::error_code> {
+      const std::array<asio::const_buffer, 1> buffers{asio::buffer(bytes)};
+      auto [ec, n] = co_await stream->write(buffers);
+      co_return ec;
+    };
+    std::optional<boost::system::error_code> ec = run(send(), deadline);
+    if (!ec) return CallError{TransportFailure::kTimeout, "sending to " + peer + " timed out"};
+    if (*ec) return CallError{TransportFailure::kConnectionFailed, "sending to " + peer + " failed: " + ec->message()};
     return std::nullopt;
   }
 
   std::optional<CallError> read_exactly(std::uint8_t* data, std::size_t size, Clock::time_point deadline) {
-    bool done = false;
-    boost::system::error_code ec;
-    asio::async_read(socket, asio::buffer(data, size), [&](const boost::system::error_code& e, std::size_t) {
-      ec = e;
-      done = true;
-    });
-    if (!run_until(deadline, done)) {
-      return CallError{TransportFailure::kTimeout, "no reply from " + peer + " within the timeout"};
-    }
-    if (ec == asio::error::eof) {
-      return CallError{TransportFailure::kConnectionFailed, peer + " closed the connection"};
-    }
-    if (ec) return CallError{TransportFailure::kConnectionFailed, "reading from " + peer + " failed: " + ec.message()};
+    const auto receive = [&]() -> asio::awaitable<boost::system::error_code> {
+      for (std::size_t have = 0; have < size;) {
+        auto [ec, n] = co_await stream->read_some(asio::buffer(data + have, size - have));
+        if (ec) co_return ec;
+        have += n;
+      }
+      co_return boost::system::error_code{};
+    };
+    std::optional<boost::system::error_code> ec = run(receive(), deadline);
+    if (!ec) return CallError{TransportFailure::kTimeout, "no reply from " + peer + " within the timeout"};
+    if (*ec) return failed_read(*ec, "reading from " + peer);
     return std::nullopt;
   }
 
@@ -157,7 +182,7 @@ CallResult AdminClient::call(v1::AdminRequest request) {
   const Clock::time_point deadline = Clock::now() + options_.timeout;
   if (!connection_) {
     auto connection = std::make_unique<Connection>();
-    if (auto e = connection->connect(options_.endpoint, deadline)) return failed(e->failure, e->message);
+    if (auto e = connection->connect(options_, deadline)) return failed(e->failure, e->message);
     connection_ = std::move(connection);
     authenticated_ = false;
   }

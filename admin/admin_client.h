@@ -1,6 +1,7 @@
 #pragma once
 // A small blocking client for the admin session (docs/protocol.md): connect
-// to the server, send AdminRequest frames, read the matching AdminReply.
+// to the server (TLS 1.3 unless plain TCP is asked for), send AdminRequest
+// frames, read the matching AdminReply.
 // Every step (resolve, connect, write, read) has a deadline, so an operator
 // never waits on a server that hangs.
 //
@@ -14,6 +15,7 @@
 
 #include "admin/endpoint.h"
 #include "core/expected.h"
+#include "transport/tls_settings.h"
 #include "vlp/v1/admin.pb.h"
 
 namespace vlp::admin {
@@ -28,6 +30,10 @@ struct AdminClientOptions {
   Endpoint endpoint;
   std::string token;  // the credential every request carries
   std::chrono::milliseconds timeout = kDefaultTimeout;  // per call, and for connecting
+  // TLS 1.3 unless plaintext: the server's certificate must chain to
+  // tls.ca_file and name tls.server_name (empty: the endpoint's host).
+  bool plaintext = false;
+  transport::TlsClientSettings tls;
 };
 
 // Why a call produced no reply. The CLI turns all of these into exit code 3.
@@ -35,6 +41,8 @@ enum class TransportFailure {
   kConnectionFailed,  // resolve or connect failed, or the server closed the connection
   kTimeout,           // no answer within the timeout
   kProtocolError,     // the bytes that came back were not a reply to our request
+  kTlsFailed,         // the TLS handshake failed (or the TLS files could not be used)
+  kCertificateRejected,  // the server's certificate (or ours, by the server) was refused
 };
 const char* to_string(TransportFailure failure);
 

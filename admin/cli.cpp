@@ -18,6 +18,17 @@ int run_cli(int argc, const char* const* argv, std::ostream& out, std::ostream& 
       ->envname("VLP_SERVER")
       ->capture_default_str();
   app.add_option("-t,--token", ctx.global.token, "an admin credential (vlp1....) or the server's bootstrap admin token")->envname("VLP_ADMIN_TOKEN");
+  app.add_option("--ca-file", ctx.global.ca_file, "PEM: the CA the server's TLS certificate must chain to")
+      ->envname("VLP_CA_FILE");
+  app.add_option("--server-name", ctx.global.server_name,
+                 "the name the server's certificate must carry (default: --server's host)")
+      ->envname("VLP_SERVER_NAME");
+  app.add_option("--client-certificate", ctx.global.client_certificate,
+                 "PEM: a client certificate, for a server that asks for one (with --client-key)")
+      ->envname("VLP_CLIENT_CERTIFICATE");
+  app.add_option("--client-key", ctx.global.client_key, "PEM: the client certificate's key")->envname("VLP_CLIENT_KEY");
+  app.add_flag("--plain", ctx.global.plain, "plain TCP, no TLS: only for a server configured with transport plain")
+      ->envname("VLP_PLAIN");
   app.add_option("--timeout-s", ctx.global.timeout_s, "give up on the server after this many seconds")
       ->check(CLI::Range(0.001, kMaxTimeoutS))
       ->capture_default_str();

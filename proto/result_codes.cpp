@@ -57,7 +57,9 @@ bool is_client_side(v1::ResultCode code) {
     case v1::RESULT_CODE_NOT_CONNECTED:
     case v1::RESULT_CODE_TIMEOUT:
     case v1::RESULT_CODE_QUEUE_FULL:
-    case v1::RESULT_CODE_INVALID_ARGUMENT: return true;
+    case v1::RESULT_CODE_INVALID_ARGUMENT:
+    case v1::RESULT_CODE_TLS_FAILED:
+    case v1::RESULT_CODE_CERTIFICATE_REJECTED: return true;
     default: return false;
   }
 }

@@ -41,8 +41,8 @@ v1::ResultCode to_result_code(ErrorCode code, ResultContext context = ResultCont
 std::string to_string(v1::ResultCode code);
 
 // True for the codes only a client produces (CONNECTION_FAILED,
-// NOT_CONNECTED, TIMEOUT, QUEUE_FULL, INVALID_ARGUMENT); a server never
-// sends them. INTERNAL may come from either side.
+// NOT_CONNECTED, TIMEOUT, QUEUE_FULL, INVALID_ARGUMENT, TLS_FAILED,
+// CERTIFICATE_REJECTED); a server never sends them. INTERNAL may come from either side.
 bool is_client_side(v1::ResultCode code);
 
 }  // namespace vlp::proto

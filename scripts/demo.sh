@@ -1,10 +1,13 @@
 #!/usr/bin/env bash
 # The README's demo command. Installs what is missing and builds, then:
 #   1. renders (once, cached) the simulated robots' camera stream,
-#   2. starts vlp-server on a SQLite map database in data/demo/,
+#   2. makes a test CA and a server certificate for localhost with openssl
+#      (scripts/make-test-certificates.sh, into data/demo/certs/) and starts
+#      vlp-server over TLS 1.3 on a SQLite map database in data/demo/,
 #   3. makes an operator's and the robots' credentials with the bootstrap
 #      token and uploads the sample building map with vlp-admin,
-#   4. streams several simulated robots through the SDK, showing their
+#   4. streams several simulated robots through the SDK (over TLS, checking
+#      the server's certificate against that CA), showing their
 #      positions live with the error against ground truth, then a summary.
 # Options (environment): VLP_DEMO_ROBOTS (default 4), VLP_DEMO_SECONDS (30).
 set -euo pipefail
@@ -33,9 +36,14 @@ echo "== 1/4 simulated camera stream (rendered once, then cached in $data/fleet)
 map_file=$("$fleet_bin" --prepare-only --data-dir "$data/fleet" | tail -n 1)
 [ -f "$map_file" ] || { echo "demo: no map file at '$map_file'" >&2; exit 1; }
 
-echo "== 2/4 vlp-server on $data/maps.db"
+echo "== 2/4 vlp-server over TLS on $data/maps.db"
+# Test certificates (the CA's key lies beside them): for this machine's
+# demo only; a deployment uses its own CA (docs/server.md, "TLS").
+certs="$data/certs"
+"$root/scripts/make-test-certificates.sh" "$certs"
 server_log="$data/server.log"
 "$server_bin" --data-dir "$data" --port 0 --http-port 0 \
+  --tls-certificate-file "$certs/server.pem" --tls-private-key-file "$certs/server.key" \
   --admin-token "$bootstrap_token" >"$server_log" 2>&1 &
 server_pid=$!
 cleanup() {
@@ -55,10 +63,12 @@ for _ in $(seq 1 100); do
 done
 [ -n "$endpoint" ] || { echo "demo: server did not start" >&2; cat "$server_log" >&2; exit 1; }
 port=${endpoint##*:}
-echo "   listening on 127.0.0.1:$port (log: $server_log)"
+echo "   listening on 127.0.0.1:$port, TLS 1.3, certificate for localhost / 127.0.0.1 from $certs/ca.pem (log: $server_log)"
 http=$(sed -n 's/^http on \([^ ]*\).*/\1/p' "$server_log" | head -n 1)
 [ -n "$http" ] && echo "   metrics at http://$http/metrics, readiness at http://$http/readyz"
 
+# vlp-admin and the robots verify the server against the demo CA.
+export VLP_CA_FILE="$certs/ca.pem"
 bootstrap() { "$admin_bin" --server "127.0.0.1:$port" --token "$bootstrap_token" "$@"; }
 building=$(sed -n 's/.*"building": *"\([^"]*\)".*/\1/p' "$map_file" | head -n 1)
 run_id=$(date +%Y%m%dT%H%M%S)  # names are unique in the store, which data/demo keeps
@@ -77,7 +87,7 @@ fi
 
 echo "== 4/4 $robots simulated robots streaming through the SDK for ${seconds} s"
 "$fleet_bin" --server "127.0.0.1:$port" --robots "$robots" --duration-s "$seconds" \
-  --data-dir "$data/fleet" --credentials "$robot_token"
+  --data-dir "$data/fleet" --credentials "$robot_token" --ca-file "$certs/ca.pem"
 
 echo "== server statistics"
 admin stats

@@ -60,6 +60,11 @@ trap cleanup EXIT
 # A bootstrap admin token made for this run; the server-admin and robot
 # credentials are made from it, as an operator would (docs/admin-cli.md).
 bootstrap_token=$(od -An -tx1 -N24 /dev/urandom | tr -d ' \n')
+# The server speaks TLS 1.3 with a test certificate made for this run;
+# vlp-admin (and the SDK in its replay) verify it against the test CA,
+# through vlp-netcut too (it relays bytes).
+"$root/scripts/make-test-certificates.sh" "$work/certs" >/dev/null
+export VLP_CA_FILE="$work/certs/ca.pem"
 # Prints the first match of sed script $1 in file $2 within 10 s; fails if none.
 first_match() {
   local found=""
@@ -74,7 +79,9 @@ first_match() {
 start_server() {
   : >"$work/server.log"
   "$build/server/vlp-server" --database "$work/maps.db" --port "$1" --http-port 0 \
-    --admin-token "$bootstrap_token" --log-level warn >"$work/server.log" 2>&1 &
+    --admin-token "$bootstrap_token" --log-level warn \
+    --tls-certificate-file "$work/certs/server.pem" --tls-private-key-file "$work/certs/server.key" \
+    >"$work/server.log" 2>&1 &
   server_pid=$!
   local endpoint
   endpoint=$(first_match 's/^listening on \([^ ]*\).*/\1/p' "$work/server.log") ||

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The 300-robot target, run again and again: the p99 of one run depends on
+# The 300-robot target over TLS (plain TCP with --plain), run again and again: the p99 of one run depends on
 # the minute it ran in (docs/benchmarks.md: this VM's host caps and shares
 # its CPU time), so the target is judged over a series. Prints one line per
 # run and how many met "0 dropped and p99 < 20 ms".
@@ -15,14 +15,20 @@ loadgen="${VLP_BUILD_DIR:-$root/build}/tools/loadgen/vlp-loadgen"
 case "$runs" in ''|*[!0-9]*) echo "loadgen-series: RUNS must be a number, got '$runs'" >&2; exit 2;; esac
 
 log=$(mktemp)
-trap 'rm -f "$log"' EXIT
+certs=$(mktemp -d)
+trap 'rm -rf "$log" "$certs"' EXIT
+# The spawned server's certificate and the robots' CA (ignored with --plain).
+"$root/scripts/make-test-certificates.sh" "$certs" >/dev/null
 met=0
-echo "loadgen-series: $runs runs at $(git -C "$root" rev-parse --short HEAD), $(date -u +%FT%TZ)"
+transport=TLS
+for a in "$@"; do [ "$a" = --plain ] && transport="plain TCP"; done
+echo "loadgen-series: $runs runs over $transport at $(git -C "$root" rev-parse --short HEAD), $(date -u +%FT%TZ)"
 for i in $(seq 1 "$runs"); do
   # Exit 3 is a finished run that dropped frames or lost a robot: a miss,
   # judged below like any other; anything else is a failure of the run.
   rc=0
-  "$loadgen" --spawn-server --robots 300 --rate-hz 30 --yaw-hz 100 --duration-s 20 "$@" > "$log" 2>&1 || rc=$?
+  "$loadgen" --spawn-server --certificates "$certs" --robots 300 --rate-hz 30 --yaw-hz 100 --duration-s 20 "$@" \
+    > "$log" 2>&1 || rc=$?
   if [ "$rc" != 0 ] && [ "$rc" != 3 ]; then
     echo "run $i: vlp-loadgen failed (exit $rc):"; tail -3 "$log"; continue
   fi

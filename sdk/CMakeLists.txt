@@ -32,7 +32,7 @@ set(vlp_sdk_public_headers
 
 # GCC 12 reports -Wnull-dereference false positives from Asio internals it
 # inlines into the network thread (as in server/CMakeLists.txt).
-set_property(SOURCE src/network_link.cpp APPEND PROPERTY COMPILE_OPTIONS -Wno-null-dereference)
+set_property(SOURCE src/network_link.cpp src/client.cpp APPEND PROPERTY COMPILE_OPTIONS -Wno-null-dereference)
 
 add_library(vlp_sdk_objects OBJECT ${vlp_sdk_sources} ${vlp_sdk_public_headers})
 vlp_target_defaults(vlp_sdk_objects)
@@ -42,12 +42,12 @@ set_target_properties(vlp_sdk_objects PROPERTIES
   CXX_VISIBILITY_PRESET hidden
   VISIBILITY_INLINES_HIDDEN ON)
 target_link_libraries(vlp_sdk_objects
-  PUBLIC vlp_core vlp_codec vlp_proto vlp_recording Boost::headers Threads::Threads)
+  PUBLIC vlp_core vlp_codec vlp_proto vlp_recording vlp_transport Boost::headers Threads::Threads)
 
 add_library(vlp_sdk SHARED)
 add_library(vlp::sdk ALIAS vlp_sdk)
 target_sources(vlp_sdk PRIVATE $<TARGET_OBJECTS:vlp_sdk_objects>)
-target_link_libraries(vlp_sdk PRIVATE vlp_core vlp_codec vlp_proto vlp_recording Threads::Threads)
+target_link_libraries(vlp_sdk PRIVATE vlp_core vlp_codec vlp_proto vlp_recording vlp_transport Threads::Threads)
 target_include_directories(vlp_sdk PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
@@ -70,7 +70,7 @@ set_target_properties(vlp_sdk PROPERTIES
 add_library(vlp_sdk_static STATIC $<TARGET_OBJECTS:vlp_sdk_objects>)
 target_include_directories(vlp_sdk_static PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(vlp_sdk_static
-  PUBLIC vlp_core vlp_codec vlp_proto vlp_recording Boost::headers Threads::Threads)
+  PUBLIC vlp_core vlp_codec vlp_proto vlp_recording vlp_transport Boost::headers Threads::Threads)
 
 # The example firmware, built in the tree against the same target name an
 # installed package provides (vlp::sdk).

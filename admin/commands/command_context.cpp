@@ -8,6 +8,24 @@
 
 namespace vlp::admin {
 
+std::string tls_options_problem(const GlobalOptions& global) {
+  if (global.plain) {
+    if (!global.ca_file.empty() || !global.server_name.empty() || !global.client_certificate.empty() ||
+        !global.client_key.empty()) {
+      return "--plain goes with none of --ca-file, --server-name, --client-certificate, --client-key";
+    }
+    return {};
+  }
+  if (global.ca_file.empty()) {
+    return "no CA file to verify the server's certificate with: pass --ca-file (or set VLP_CA_FILE), or --plain "
+           "(VLP_PLAIN=1) for a server configured with transport \"plain\"";
+  }
+  if (global.client_certificate.empty() != global.client_key.empty()) {
+    return "--client-certificate and --client-key go together";
+  }
+  return {};
+}
+
 int call_server(CommandContext& ctx, const v1::AdminRequest& request, v1::AdminReply* reply) {
   if (!ctx.send) {
     Expected<Endpoint> endpoint = parse_endpoint(ctx.global.server);
@@ -15,9 +33,16 @@ int call_server(CommandContext& ctx, const v1::AdminRequest& request, v1::AdminR
       ctx.err << "vlp-admin: --server: " << endpoint.error().message << "\n";
       return kExitUsage;
     }
+    if (const std::string problem = tls_options_problem(ctx.global); !problem.empty()) {
+      ctx.err << "vlp-admin: " << problem << "\n";
+      return kExitUsage;
+    }
     AdminClientOptions options;
     options.endpoint = *endpoint;
     options.token = ctx.global.token;
+    options.plaintext = ctx.global.plain;
+    options.tls = transport::TlsClientSettings{ctx.global.ca_file, ctx.global.server_name,
+                                               ctx.global.client_certificate, ctx.global.client_key};
     options.timeout = std::chrono::milliseconds(static_cast<std::int64_t>(std::llround(ctx.global.timeout_s * 1e3)));
     std::shared_ptr<AdminClient> client = AdminClient::create(std::move(options));
     ctx.send = [client](const v1::AdminRequest& r) { return client->call(r); };

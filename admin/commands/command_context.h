@@ -28,7 +28,19 @@ struct GlobalOptions {
   std::string server{kDefaultServer};  // --server or VLP_SERVER
   std::string token;                   // --token or VLP_ADMIN_TOKEN: a credential or the bootstrap token
   double timeout_s = kDefaultTimeoutS;  // --timeout-s
+  // How the connection is secured: TLS 1.3, the server's certificate
+  // verified against ca_file and server_name (empty: --server's host),
+  // unless plain (a server with transport "plain").
+  std::string ca_file;             // --ca-file or VLP_CA_FILE
+  std::string server_name;         // --server-name or VLP_SERVER_NAME
+  std::string client_certificate;  // --client-certificate or VLP_CLIENT_CERTIFICATE
+  std::string client_key;          // --client-key or VLP_CLIENT_KEY
+  bool plain = false;              // --plain or VLP_PLAIN=1
 };
+
+// The global TLS options checked together; empty if they can be used,
+// else what is wrong (the caller exits with kExitUsage).
+std::string tls_options_problem(const GlobalOptions& global);
 
 struct CommandContext {
   CommandContext(std::ostream& out_stream, std::ostream& err_stream) : out(out_stream), err(err_stream) {}

@@ -117,6 +117,11 @@ sdk::ClientConfig client_config(const Recording& rec, const ReplayFlags& flags, 
                                 SyncPolicy sync) {
   sdk::ClientConfig config;
   config.endpoints = {global.server};
+  config.tls.plaintext = global.plain;
+  config.tls.ca_file = global.ca_file;
+  config.tls.server_name = global.server_name;
+  config.tls.certificate_file = global.client_certificate;
+  config.tls.private_key_file = global.client_key;
   config.robot_id = flags.robot_id;
   config.building = rec.meta.building;
   config.credentials = flags.credentials;
@@ -202,6 +207,7 @@ class Replayer {
     auto sync = parse_sync_policy(flags_.sync);
     if (!sync) return usage(sync.error().message);
     if (!parse_endpoint(ctx_.global.server)) return usage("--server '" + ctx_.global.server + "' is not HOST:PORT");
+    if (const std::string problem = tls_options_problem(ctx_.global); !problem.empty()) return usage(problem);
 
     sdk::ClientConfig config = client_config(rec_, flags_, ctx_.global, *sync);
     std::string problem;

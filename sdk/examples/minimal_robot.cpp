@@ -51,6 +51,13 @@ int main(int argc, char** argv) {
   }
   vlp::sdk::ClientConfig config;
   config.endpoints = {argv[1]};
+  // TLS 1.3: the server's certificate is checked against this CA file
+  // (VLP_CA_FILE); VLP_PLAIN=1 for a server configured with plain TCP.
+  if (const char* plain = std::getenv("VLP_PLAIN"); plain != nullptr && std::string(plain) == "1") {
+    config.tls.plaintext = true;
+  } else if (const char* ca = std::getenv("VLP_CA_FILE")) {
+    config.tls.ca_file = ca;
+  }
   config.building = argc > 2 ? argv[2] : "lab-a";
   const double duration_s = argc > 3 ? std::atof(argv[3]) : 10.0;
   config.robot_id = "minimal-robot";

@@ -12,6 +12,7 @@
 #include "sdk/src/outbox.h"
 #include "sdk/src/recorder.h"
 #include "sdk/src/wire_messages.h"
+#include "transport/tls_context.h"
 
 namespace vlp::sdk {
 
@@ -92,6 +93,21 @@ struct Client::Impl {
       status.message = why;
       return valid;
     }
+    // The CA, and the client certificate if any, are read once, here: a
+    // file that is missing or no PEM fails start() rather than every
+    // connection attempt.
+    std::shared_ptr<transport::TlsContext> tls;
+    if (!config.tls.plaintext) {
+      transport::TlsClientSettings settings{config.tls.ca_file, config.tls.server_name, config.tls.certificate_file,
+                                            config.tls.private_key_file};
+      auto made = transport::make_client_context(settings, "tls.");
+      if (!made) {
+        status.last_error = Result::kInvalidArgument;
+        status.message = made.error().message;
+        return Result::kInvalidArgument;
+      }
+      tls = std::move(*made);
+    }
     if (!config.recording_dir.empty()) {
       auto created = internal::Recorder::create(config);
       if (!created.ok()) {
@@ -108,7 +124,7 @@ struct Client::Impl {
       };
     }
     link = std::make_unique<internal::NetworkLink>(
-        config, outbox, limits, link_counters,
+        config, std::move(tls), outbox, limits, link_counters,
         internal::LinkCallbacks{[this](const ConnectionStatus& s) { on_status(s); },
                                 [this](const Position& p) { on_position(p); },
                                 [this](const NoFix& n) { no_fixes->call(n); }});

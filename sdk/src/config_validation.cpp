@@ -32,6 +32,31 @@ Result validate(const ClientConfig& config, std::string* message) {
       return fail(Result::kInvalidArgument, "endpoints: \"" + endpoint + "\" is not host:port", message);
     }
   }
+  const TlsOptions& tls = config.tls;
+  if (tls.plaintext) {
+    if (!tls.ca_file.empty() || !tls.server_name.empty() || !tls.certificate_file.empty() ||
+        !tls.private_key_file.empty()) {
+      return fail(Result::kInvalidArgument, "tls: plaintext is set together with TLS files or a server name; choose one",
+                  message);
+    }
+  } else {
+    if (tls.ca_file.empty()) {
+      return fail(Result::kInvalidArgument,
+                  "tls.ca_file: empty; the server's certificate is verified against this CA file (or set "
+                  "tls.plaintext for a server configured with transport \"plain\")",
+                  message);
+    }
+    if (tls.server_name.size() > kMaxServerNameBytes) {
+      return fail(Result::kInvalidArgument,
+                  "tls.server_name: " + std::to_string(tls.server_name.size()) + " bytes exceeds " +
+                      std::to_string(kMaxServerNameBytes),
+                  message);
+    }
+    if (tls.certificate_file.empty() != tls.private_key_file.empty()) {
+      return fail(Result::kInvalidArgument, "tls.certificate_file and tls.private_key_file: give both or neither",
+                  message);
+    }
+  }
   if (config.robot_id.empty()) return fail(Result::kInvalidArgument, "robot_id: empty", message);
   if (config.building.empty()) return fail(Result::kInvalidArgument, "building: empty", message);
   if (Status camera = vlp::validate(internal::to_core(config.camera)); !camera.ok()) {

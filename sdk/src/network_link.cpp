@@ -24,6 +24,7 @@
 #include "sdk/src/connection_state_machine.h"
 #include "sdk/src/result_mapping.h"
 #include "sdk/src/wire_messages.h"
+#include "transport/make_transport.h"
 
 namespace vlp::sdk::internal {
 
@@ -80,9 +81,11 @@ std::optional<HostPort> parse_endpoint(const std::string& endpoint) {
 }
 
 struct NetworkLink::Impl {
-  Impl(const ClientConfig& config, Outbox& outbox_ref, ServerLimits& limits_ref, LinkCounters& counters_ref,
-       LinkCallbacks callbacks_in)
+  Impl(const ClientConfig& config, std::shared_ptr<transport::TlsContext> tls_context, Outbox& outbox_ref,
+       ServerLimits& limits_ref, LinkCounters& counters_ref, LinkCallbacks callbacks_in)
       : endpoints(config.endpoints),
+        tls(std::move(tls_context)),
+        tls_server_name(config.tls.server_name),
         hello(make_hello(config, kClientVersion, new_resume_token())),
         connect_timeout(config.connect_timeout),
         ping_interval(config.ping_interval),
@@ -95,7 +98,6 @@ struct NetworkLink::Impl {
         counters(counters_ref),
         callbacks(std::move(callbacks_in)),
         machine(Backoff(config.reconnect_backoff_min, config.reconnect_backoff_max, std::random_device{}())),
-        socket(io),
         resolver(io),
         deadline(io),
         backoff_timer(io),
@@ -104,6 +106,8 @@ struct NetworkLink::Impl {
 
   // --- configuration (read-only after construction) ---
   const std::vector<std::string> endpoints;
+  const std::shared_ptr<transport::TlsContext> tls;  // null: plain TCP
+  const std::string tls_server_name;                 // empty: each endpoint's host
   const vlp::v1::Hello hello;
   const std::chrono::milliseconds connect_timeout;
   const std::chrono::milliseconds ping_interval;
@@ -120,7 +124,9 @@ struct NetworkLink::Impl {
   // --- network thread only ---
   asio::io_context io;
   ConnectionStateMachine machine;
-  tcp::socket socket;
+  // The connection being made or used; a new one per attempt (a TLS
+  // stream cannot be reused).
+  std::unique_ptr<transport::Transport> connection;
   tcp::resolver resolver;
   asio::steady_timer deadline;
   asio::steady_timer backoff_timer;
@@ -157,10 +163,23 @@ struct NetworkLink::Impl {
     if (status && callbacks.on_status) callbacks.on_status(*status);
   }
 
+  void close_transport() {
+    if (connection) connection->close();
+  }
+
+  // A read or handshake error as the attempt's or session's end: a TLS
+  // refusal is told apart from a dropped connection, with its reason.
+  std::pair<Result, std::string> failure(const boost::system::error_code& error, const std::string& what) const {
+    if (std::optional<transport::TlsFailure> tls_failure = connection->tls_failure(error)) {
+      return {tls_failure->certificate ? Result::kCertificateRejected : Result::kTlsFailed,
+              what + ": " + tls_failure->reason};
+    }
+    return {Result::kConnectionFailed, what + ": " + error.message()};
+  }
+
   void end_session(Result result, std::string message) {
     if (!session_end) session_end.emplace(result, std::move(message));
-    boost::system::error_code ignored;
-    socket.close(ignored);  // wakes the reader and the writer
+    close_transport();  // wakes the reader and the writer
     writer_signal.cancel();
     stop_flush_timer.cancel();
   }
@@ -187,14 +206,12 @@ struct NetworkLink::Impl {
       backoff_timer.expires_after(machine.retry_in());
       co_await backoff_timer.async_wait(kUseTuple);
     }
-    boost::system::error_code ignored;
-    socket.close(ignored);
+    close_transport();
     announce(machine.stop());
   }
 
   asio::awaitable<std::pair<Result, std::string>> connect_and_handshake(const std::string& endpoint) {
-    boost::system::error_code ignored;
-    socket.close(ignored);
+    close_transport();
     splitter = proto::FrameSplitter();
     early_messages.clear();
     control.clear();
@@ -216,8 +233,7 @@ struct NetworkLink::Impl {
       if (ec || serial != attempt_serial || stopping) return;
       attempt_timed_out = true;
       resolver.cancel();
-      boost::system::error_code e;
-      socket.close(e);
+      close_transport();
     });
     auto result = co_await connect_and_handshake_steps(endpoint, *host_port);
     deadline.cancel();
@@ -230,25 +246,31 @@ struct NetworkLink::Impl {
 
   asio::awaitable<std::pair<Result, std::string>> connect_and_handshake_steps(const std::string& endpoint,
                                                                               const HostPort& host_port) {
+    auto made = transport::make_client_transport(
+        tcp::socket(io), tls, tls_server_name.empty() ? host_port.host : tls_server_name);
+    if (!made) co_return std::pair{Result::kInvalidArgument, endpoint + ": " + made.error().message};
+    connection = std::move(*made);
     auto [resolve_error, results] = co_await resolver.async_resolve(host_port.host, host_port.port, kUseTuple);
     if (resolve_error) co_return std::pair{Result::kConnectionFailed, "resolve " + endpoint + ": " + resolve_error.message()};
-    auto [connect_error, peer] = co_await asio::async_connect(socket, results, kUseTuple);
+    auto [connect_error, peer] = co_await asio::async_connect(connection->socket(), results, kUseTuple);
     if (connect_error) co_return std::pair{Result::kConnectionFailed, "connect " + endpoint + ": " + connect_error.message()};
     boost::system::error_code ignored;
-    socket.set_option(tcp::no_delay(true), ignored);
+    connection->socket().set_option(tcp::no_delay(true), ignored);
+    if (const boost::system::error_code tls_error = co_await connection->handshake()) {
+      co_return failure(tls_error, "TLS handshake with " + endpoint);
+    }
 
     auto hello_bytes = encode_message(proto::MessageType::kHello, hello, proto::kDefaultMaxBodyBytes);
     if (!hello_bytes.ok()) co_return std::pair{Result::kInvalidArgument, hello_bytes.error().message};
-    auto [write_error, written] = co_await asio::async_write(socket, asio::buffer(*hello_bytes), kUseTuple);
+    const std::array<asio::const_buffer, 1> hello_buffer{asio::buffer(*hello_bytes)};
+    auto [write_error, written] = co_await connection->write(hello_buffer);
     if (write_error) co_return std::pair{Result::kConnectionFailed, "send Hello to " + endpoint + ": " + write_error.message()};
     counters.bytes_sent.fetch_add(written, std::memory_order_relaxed);
 
     std::array<std::uint8_t, kReadChunkBytes> buffer;
     for (;;) {
-      auto [read_error, n] = co_await socket.async_read_some(asio::buffer(buffer), kUseTuple);
-      if (read_error) {
-        co_return std::pair{Result::kConnectionFailed, "await HelloReply from " + endpoint + ": " + read_error.message()};
-      }
+      auto [read_error, n] = co_await connection->read_some(asio::buffer(buffer));
+      if (read_error) co_return failure(read_error, "await HelloReply from " + endpoint);
       counters.bytes_received.fetch_add(n, std::memory_order_relaxed);
       if (!splitter.feed(std::span<const std::uint8_t>(buffer.data(), n)).ok()) {
         co_return std::pair{Result::kMalformedMessage, endpoint + ": the server's reply breaks the framing"};
@@ -301,17 +323,20 @@ struct NetworkLink::Impl {
     co_await (reader() || writer() || pinger());
     session_running = false;
     if (!session_end) session_end.emplace(Result::kConnectionFailed, "session ended");
-    boost::system::error_code ignored;
-    socket.close(ignored);
+    close_transport();
   }
 
   asio::awaitable<void> reader() {
     std::array<std::uint8_t, kReadChunkBytes> buffer;
     while (!session_end) {
-      auto [error, n] = co_await socket.async_read_some(asio::buffer(buffer), kUseTuple);
+      auto [error, n] = co_await connection->read_some(asio::buffer(buffer));
       if (error) {
-        end_session(Result::kConnectionFailed, error == asio::error::eof ? "the server closed the connection"
-                                                                         : "read: " + error.message());
+        if (transport::is_end_of_stream(error)) {
+          end_session(Result::kConnectionFailed, "the server closed the connection");
+        } else {
+          auto [result, message] = failure(error, "read");
+          end_session(result, std::move(message));
+        }
         co_return;
       }
       counters.bytes_received.fetch_add(n, std::memory_order_relaxed);
@@ -428,7 +453,7 @@ struct NetworkLink::Impl {
     std::vector<asio::const_buffer> buffers;
     for (const OutgoingMessage& m : recent_samples) buffers.emplace_back(asio::buffer(m.bytes));
     for (const OutgoingMessage& m : unanswered_frames) buffers.emplace_back(asio::buffer(m.bytes));
-    auto [error, written] = co_await asio::async_write(socket, buffers, kUseTuple);
+    auto [error, written] = co_await connection->write(buffers);
     if (error) {
       end_session(Result::kConnectionFailed, "write: " + error.message());
       co_return false;
@@ -496,7 +521,7 @@ struct NetworkLink::Impl {
       buffers.clear();
       for (const WireBytes& bytes : batch) buffers.emplace_back(asio::buffer(bytes));
       for (const OutgoingMessage& message : sent) buffers.emplace_back(asio::buffer(message.bytes));
-      auto [error, written] = co_await asio::async_write(socket, buffers, kUseTuple);
+      auto [error, written] = co_await connection->write(buffers);
       if (error) {
         // Part of it may have reached the server, part not: all of it is
         // written again after the reconnect (the server skips what it has).
@@ -575,9 +600,9 @@ struct NetworkLink::Impl {
   }
 };
 
-NetworkLink::NetworkLink(const ClientConfig& config, Outbox& outbox, ServerLimits& limits, LinkCounters& counters,
-                         LinkCallbacks callbacks)
-    : impl_(std::make_unique<Impl>(config, outbox, limits, counters, std::move(callbacks))) {}
+NetworkLink::NetworkLink(const ClientConfig& config, std::shared_ptr<transport::TlsContext> tls, Outbox& outbox,
+                         ServerLimits& limits, LinkCounters& counters, LinkCallbacks callbacks)
+    : impl_(std::make_unique<Impl>(config, std::move(tls), outbox, limits, counters, std::move(callbacks))) {}
 
 NetworkLink::~NetworkLink() { stop(); }
 

@@ -1,6 +1,8 @@
 #pragma once
 // The network thread: one Boost.Asio io_context running one coroutine that
-// connects to the endpoints in order, handshakes (Hello / HelloReply), then
+// connects to the endpoints in order, secures the connection (TLS 1.3
+// unless plain TCP was configured: transport/transport.h), handshakes
+// (Hello / HelloReply), then
 // runs the session as three coroutines racing to the first failure (reader,
 // writer, pinger) and, when it ends, backs off and starts over. Only this
 // thread touches the socket. Thread-safe: start/stop/wake from any thread.
@@ -18,6 +20,7 @@
 #include "sdk/src/clock_offset.h"
 #include "sdk/src/frame_pipeline.h"
 #include "sdk/src/outbox.h"
+#include "transport/tls_context.h"
 
 namespace vlp::sdk::internal {
 
@@ -50,8 +53,10 @@ std::optional<HostPort> parse_endpoint(const std::string& endpoint);
 
 class NetworkLink {
  public:
-  NetworkLink(const ClientConfig& config, Outbox& outbox, ServerLimits& limits, LinkCounters& counters,
-              LinkCallbacks callbacks);
+  // `tls`: the context connections verify the server with (from
+  // config.tls); null for plain TCP (config.tls.plaintext).
+  NetworkLink(const ClientConfig& config, std::shared_ptr<transport::TlsContext> tls, Outbox& outbox,
+              ServerLimits& limits, LinkCounters& counters, LinkCallbacks callbacks);
   ~NetworkLink();  // stop()
 
   void start();

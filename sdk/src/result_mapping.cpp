@@ -55,6 +55,9 @@ constexpr std::array<Row, kResultCount> kRows{{
     {Result::kSurveyFull, vlp::v1::RESULT_CODE_SURVEY_FULL, "kSurveyFull", "survey full"},
     {Result::kSessionReplaced, vlp::v1::RESULT_CODE_SESSION_REPLACED, "kSessionReplaced",
      "session replaced by the robot's new connection"},
+    {Result::kTlsFailed, vlp::v1::RESULT_CODE_TLS_FAILED, "kTlsFailed", "TLS handshake failed"},
+    {Result::kCertificateRejected, vlp::v1::RESULT_CODE_CERTIFICATE_REJECTED, "kCertificateRejected",
+     "certificate rejected"},
 }};
 
 constexpr bool rows_in_order() {

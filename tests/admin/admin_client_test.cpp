@@ -80,6 +80,7 @@ AdminClientOptions options_for(std::uint16_t port, std::chrono::milliseconds tim
   o.endpoint = Endpoint{"127.0.0.1", port};
   o.token = "tok";
   o.timeout = timeout;
+  o.plaintext = true;  // the fake server speaks plain TCP
   return o;
 }
 

@@ -1,7 +1,9 @@
 #pragma once
 // Test helpers shared by the end-to-end admin tests: a scratch folder, the
 // real vlp-server started on port 0, and vlp-admin run as a child process.
-// VLP_SERVER_BINARY and VLP_ADMIN_BINARY come from tests/admin/CMakeLists.txt.
+// VLP_SERVER_BINARY and VLP_ADMIN_BINARY come from tests/admin/CMakeLists.txt,
+// VLP_TEST_CERTIFICATES_DIR (the test CA and server certificate) from
+// tests/CMakeLists.txt: servers speak TLS unless a test asks for plain TCP.
 #include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
@@ -44,6 +46,18 @@ inline std::vector<char*> c_args(std::vector<std::string>& args) {
   return out;
 }
 
+inline std::string test_certificate_file(const std::string& name) {
+  return std::string(VLP_TEST_CERTIFICATES_DIR) + "/" + name;
+}
+
+// A ServerProcess's extra arguments for plain TCP (then vlp-admin needs
+// VLP_PLAIN=1), followed by `more`.
+inline std::vector<std::string> plain_tcp(std::vector<std::string> more = {}) {
+  std::vector<std::string> args = {"--transport", "plain"};
+  args.insert(args.end(), more.begin(), more.end());
+  return args;
+}
+
 struct AdminRun {
   int code = -1;
   std::string out;
@@ -57,9 +71,12 @@ inline std::string slurp(const std::filesystem::path& path) {
   return s.str();
 }
 
-// Runs vlp-admin with `args`, no VLP_* variables inherited unless given.
+// Runs vlp-admin with `args`, no VLP_* variables inherited unless given;
+// VLP_CA_FILE is the test CA unless `env` says VLP_PLAIN or VLP_CA_FILE.
 inline AdminRun admin(const std::filesystem::path& scratch, std::vector<std::string> args,
                const std::vector<std::string>& env = {}) {
+  bool transport_given = false;
+  for (const std::string& e : env) transport_given |= e.rfind("VLP_PLAIN=", 0) == 0 || e.rfind("VLP_CA_FILE=", 0) == 0;
   const std::filesystem::path out = scratch / "admin.out";
   const std::filesystem::path err = scratch / "admin.err";
   args.insert(args.begin(), VLP_ADMIN_BINARY);
@@ -70,6 +87,7 @@ inline AdminRun admin(const std::filesystem::path& scratch, std::vector<std::str
     ::dup2(o, STDOUT_FILENO);
     ::dup2(e, STDERR_FILENO);
     std::vector<std::string> environment = env;
+    if (!transport_given) environment.push_back("VLP_CA_FILE=" + test_certificate_file("ca.pem"));
     environment.push_back("PATH=/usr/bin:/bin");
     ::execve(VLP_ADMIN_BINARY, c_args(args).data(), c_args(environment).data());
     ::_exit(127);
@@ -95,8 +113,9 @@ inline std::string table_value(const std::string& out, const std::string& metric
   return "";
 }
 
-// vlp-server on 127.0.0.1, port 0; the port comes from its "listening on"
-// line. Stopped with SIGTERM (a graceful shutdown) when the test ends.
+// vlp-server on 127.0.0.1, port 0, over TLS with the test server
+// certificate unless extra_args has plain_tcp(); the port comes from its
+// "listening on" line. Stopped with SIGTERM (a graceful shutdown) when the test ends.
 // Started with `bootstrap_token` as its bootstrap admin token, with which
 // it then makes a server-admin credential, as an operator's first step
 // (docs/admin-cli.md, "credentials"): admin_credential() is what the tests
@@ -107,6 +126,13 @@ class ServerProcess {
   ServerProcess(const std::filesystem::path& data_dir, const std::string& bootstrap_token,
                 std::vector<std::string> extra_args = {})
       : data_dir_(data_dir), bootstrap_token_(bootstrap_token) {
+    for (std::size_t i = 0; i + 1 < extra_args.size(); ++i) {
+      plain_ |= extra_args[i] == "--transport" && extra_args[i + 1] == "plain";
+    }
+    if (!plain_) {
+      extra_args.insert(extra_args.begin(), {"--tls-certificate-file", test_certificate_file("server.pem"),
+                                             "--tls-private-key-file", test_certificate_file("server.key")});
+    }
     int out[2];
     if (::pipe(out) != 0) return;
     pid_ = ::fork();
@@ -138,7 +164,7 @@ class ServerProcess {
     std::vector<std::string> args = {"--server", address(), "--token", bootstrap_token_, "credentials", "make",
                                      "--role", role, "--name", name};
     if (!building.empty()) args.insert(args.end(), {"--building", building});
-    last_make_ = admin(data_dir_, args);
+    last_make_ = admin(data_dir_, args, client_env());
     if (last_make_.code != 0 || last_make_.out.size() < 2) return "";
     return last_make_.out.substr(0, last_make_.out.find('\n'));
   }
@@ -176,6 +202,12 @@ class ServerProcess {
     pid_ = -1;
     if (out_fd_ >= 0) ::close(out_fd_);
     out_fd_ = -1;
+  }
+
+  // What vlp-admin needs in its environment to reach this server.
+  std::vector<std::string> client_env() const {
+    if (plain_) return {"VLP_PLAIN=1"};
+    return {"VLP_CA_FILE=" + test_certificate_file("ca.pem")};
   }
 
   int port() const { return port_; }
@@ -219,6 +251,7 @@ class ServerProcess {
   pid_t pid_ = -1;
   int out_fd_ = -1;
   int port_ = 0;
+  bool plain_ = false;
 };
 
 }  // namespace vlp::admin::testing

@@ -27,7 +27,9 @@ namespace {
 using ::testing::HasSubstr;
 using ::testing::ContainsRegex;
 using vlp::admin::testing::AdminRun;
+using vlp::admin::testing::plain_tcp;
 using vlp::admin::testing::ServerProcess;
+using vlp::admin::testing::test_certificate_file;
 using vlp::admin::testing::TempDir;
 using vlp::admin::testing::admin;
 using vlp::admin::testing::slurp;
@@ -129,6 +131,50 @@ TEST_F(AdminEndToEnd, AStoppedServerIsExitThree) {
   AdminRun r = admin(dir_.path(), {"--server", address, "--token", server_.admin_credential(), "--timeout-s", "2", "map", "list"});
   EXPECT_EQ(r.code, 3);
   EXPECT_THAT(r.err, HasSubstr("connection failed"));
+}
+
+// The server speaks TLS (ServerProcess's default); vlp-admin verifies it.
+TEST_F(AdminEndToEnd, TheServersCertificateIsVerifiedAndARejectedOneIsNamed) {
+  const std::vector<std::string> list = {"--server", server_.address(), "--token", server_.admin_credential(),
+                                         "--timeout-s", "5", "map", "list"};
+  AdminRun r = admin(dir_.path(), list);  // the test CA (admin()'s default environment)
+  EXPECT_EQ(r.code, 0) << r.err;
+  // No CA and no --plain: a usage error that says what to give.
+  r = admin(dir_.path(), list, {"VLP_CA_FILE="});
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("--ca-file"));
+  // Another CA: the certificate is rejected, with the reason.
+  r = admin(dir_.path(), list, {"VLP_CA_FILE=" + test_certificate_file("other-ca.pem")});
+  EXPECT_EQ(r.code, 3);
+  EXPECT_THAT(r.err, HasSubstr("certificate rejected"));
+  EXPECT_THAT(r.err, HasSubstr("unable to get local issuer certificate"));
+  // The right CA, another name.
+  std::vector<std::string> named = list;
+  named.insert(named.begin(), {"--server-name", "vlp.example.org"});
+  r = admin(dir_.path(), named);
+  EXPECT_EQ(r.code, 3);
+  EXPECT_THAT(r.err, HasSubstr("Hostname mismatch"));
+  // Plain TCP against TLS: refused by the server's handshake.
+  r = admin(dir_.path(), list, {"VLP_PLAIN=1"});
+  EXPECT_EQ(r.code, 3);
+  EXPECT_THAT(r.err, HasSubstr("connection failed"));
+}
+
+// A server configured for plain TCP: vlp-admin needs --plain, and says so.
+TEST(AdminPlainTcp, APlainServerNeedsPlainOnTheClient) {
+  TempDir dir("vlp-admin-e2e-plain-");
+  ServerProcess server(dir.path(), kBootstrapToken, plain_tcp());
+  ASSERT_GT(server.port(), 0) << "see " << dir.path();
+  ASSERT_FALSE(server.admin_credential().empty()) << server.last_make().err;
+  EXPECT_THAT(slurp(dir.path() / "server.log"), HasSubstr("PLAIN TCP"));
+  const std::vector<std::string> list = {"--server", server.address(), "--token", server.admin_credential(),
+                                         "--timeout-s", "5", "map", "list"};
+  AdminRun r = admin(dir.path(), list, {"VLP_PLAIN=1"});
+  EXPECT_EQ(r.code, 0) << r.err;
+  r = admin(dir.path(), list);  // TLS with the test CA
+  EXPECT_EQ(r.code, 3);
+  EXPECT_THAT(r.err, HasSubstr("TLS failed"));
+  EXPECT_THAT(r.err, HasSubstr("plain-TCP server"));
 }
 
 }  // namespace

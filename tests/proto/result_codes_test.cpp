@@ -54,6 +54,8 @@ TEST(ResultCodes, NamesAreTheProtoNamesAndUnknownNumbersStillPrint) {
 TEST(ResultCodes, ClientSideCodes) {
   EXPECT_TRUE(is_client_side(v1::RESULT_CODE_TIMEOUT));
   EXPECT_TRUE(is_client_side(v1::RESULT_CODE_CONNECTION_FAILED));
+  EXPECT_TRUE(is_client_side(v1::RESULT_CODE_TLS_FAILED));
+  EXPECT_TRUE(is_client_side(v1::RESULT_CODE_CERTIFICATE_REJECTED));
   EXPECT_FALSE(is_client_side(v1::RESULT_CODE_INTERNAL));
   EXPECT_FALSE(is_client_side(v1::RESULT_CODE_AUTHENTICATION_FAILED));
 }

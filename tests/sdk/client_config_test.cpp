@@ -12,6 +12,7 @@ namespace {
 ClientConfig valid_config() {
   ClientConfig config;
   config.endpoints = {"127.0.0.1:7400"};
+  config.tls.plaintext = true;
   config.robot_id = "r1";
   config.building = "lab-a";
   config.camera = {640, 480, 600.0, 600.0, 319.5, 239.5, {}, 2e-5, 5e-5};

@@ -43,6 +43,7 @@ bool wait_until(const std::function<bool()>& done, std::chrono::milliseconds dea
 ClientConfig config_for(std::uint16_t port) {
   ClientConfig config;
   config.endpoints = {"127.0.0.1:" + std::to_string(port)};
+  config.tls.plaintext = true;  // the fake server speaks plain TCP
   config.robot_id = "r1";
   config.building = "lab-a";
   config.camera = {kWidthPx, kHeightPx, 600.0, 600.0, 319.5, 239.5, {}, 2e-5, 5e-5};

@@ -7,9 +7,16 @@
 namespace vlp::server {
 namespace {
 
+// The cases below are about other settings: the transport is chosen
+// explicitly (plain TCP), as validate() requires.
+ServerConfig plain() {
+  ServerConfig c;
+  c.transport = transport::Kind::kPlain;
+  return c;
+}
+
 TEST(ServerConfig, JsonOverridesDefaultsAndKeepsTheRest) {
-  Expected<ServerConfig> c = parse_server_config_json(
-      R"({"port": 0, "admin_token": "a-bootstrap-token-of-32-characters", "limits": {"max_frames_in_flight": 3}, "default_sync_policy": "latest"})");
+  Expected<ServerConfig> c = parse_server_config_json(R"({"port": 0, "admin_token": "a-bootstrap-token-of-32-characters", "limits": {"max_frames_in_flight": 3}, "default_sync_policy": "latest"})", plain());
   ASSERT_TRUE(c.ok()) << c.error().message;
   EXPECT_EQ(c->port, 0);
   EXPECT_EQ(c->limits.max_frames_in_flight, 3u);
@@ -19,20 +26,20 @@ TEST(ServerConfig, JsonOverridesDefaultsAndKeepsTheRest) {
 }
 
 TEST(ServerConfig, UnknownKeyIsAnErrorNamingIt) {
-  Expected<ServerConfig> c = parse_server_config_json(R"({"limits": {"max_frames_in_fligth": 3}})");
+  Expected<ServerConfig> c = parse_server_config_json(R"({"limits": {"max_frames_in_fligth": 3}})", plain());
   ASSERT_FALSE(c.ok());
   EXPECT_NE(c.error().message.find("max_frames_in_fligth"), std::string::npos);
 }
 
 TEST(ServerConfig, WrongTypesAndOverflowAreRefused) {
-  EXPECT_FALSE(parse_server_config_json(R"({"port": "7700"})").ok());
-  EXPECT_FALSE(parse_server_config_json(R"({"port": 70000})").ok());
-  EXPECT_FALSE(parse_server_config_json(R"({"port": -1})").ok());
+  EXPECT_FALSE(parse_server_config_json(R"({"port": "7700"})", plain()).ok());
+  EXPECT_FALSE(parse_server_config_json(R"({"port": 70000})", plain()).ok());
+  EXPECT_FALSE(parse_server_config_json(R"({"port": -1})", plain()).ok());
   EXPECT_FALSE(parse_server_config_json("not json").ok());
 }
 
 TEST(ServerConfig, ValidateRefusesOutOfRangeLimitsAndEmptyAdminToken) {
-  ServerConfig c;
+  ServerConfig c = plain();
   c.admin_token = "";
   EXPECT_FALSE(validate(c).ok());
   c.admin_token = "a-bootstrap-token-of-32-characters";
@@ -45,7 +52,7 @@ TEST(ServerConfig, ValidateRefusesOutOfRangeLimitsAndEmptyAdminToken) {
 
 TEST(ServerConfig, IoBatchWindowIsReadAndBounded) {
   EXPECT_EQ(ServerConfig{}.io_batch_window_us, 1000u);
-  Expected<ServerConfig> c = parse_server_config_json(R"({"admin_token": "a-bootstrap-token-of-32-characters", "io_batch_window_us": 0})");
+  Expected<ServerConfig> c = parse_server_config_json(R"({"admin_token": "a-bootstrap-token-of-32-characters", "io_batch_window_us": 0})", plain());
   ASSERT_TRUE(c.ok()) << c.error().message;
   EXPECT_EQ(c->io_batch_window_us, 0u);
   EXPECT_TRUE(validate(*c).ok());
@@ -60,7 +67,7 @@ TEST(ServerConfig, IoBatchWindowIsReadAndBounded) {
 // The tokens of the deploy/ example, empty and short ones: the server does
 // not start on them, unless the configuration says it is a test.
 TEST(ServerConfig, WeakTokensAreRefusedUnlessTestTokensAreAllowed) {
-  ServerConfig c;
+  ServerConfig c = plain();
   for (const char* weak : {"change-me-admin", "short", "PLACEHOLDER-placeholder-placeholder"}) {
     c.admin_token = weak;
     const Status s = validate(c);
@@ -82,7 +89,7 @@ TEST(ServerConfig, WeakTokensAreRefusedUnlessTestTokensAreAllowed) {
 }
 
 TEST(ServerConfig, TestTokensAndTheSharedRobotTokenAreWarnedAbout) {
-  ServerConfig c;
+  ServerConfig c = plain();
   c.admin_token = "a-bootstrap-token-of-32-characters";
   EXPECT_TRUE(token_warnings(c).empty());
   c.robot_token = "a-shared-robot-token-of-32-chars";
@@ -98,18 +105,17 @@ TEST(ServerConfig, TestTokensAndTheSharedRobotTokenAreWarnedAbout) {
 }
 
 TEST(ServerConfig, AllowTestTokensIsReadFromJsonAsABoolean) {
-  Expected<ServerConfig> c = parse_server_config_json(R"({"admin_token": "t", "allow_test_tokens": true})");
+  Expected<ServerConfig> c = parse_server_config_json(R"({"admin_token": "t", "allow_test_tokens": true})", plain());
   ASSERT_TRUE(c.ok()) << c.error().message;
   EXPECT_TRUE(c->allow_test_tokens);
   EXPECT_TRUE(validate(*c).ok());
-  EXPECT_FALSE(parse_server_config_json(R"({"allow_test_tokens": "yes"})").ok());
+  EXPECT_FALSE(parse_server_config_json(R"({"allow_test_tokens": "yes"})", plain()).ok());
 }
 
 TEST(ServerConfig, SurveyLimitsAndTheAdminPoolAreReadAndBounded) {
-  Expected<ServerConfig> c = parse_server_config_json(
-      R"({"admin_token": "a-bootstrap-token-of-32-characters",
+  Expected<ServerConfig> c = parse_server_config_json(R"({"admin_token": "a-bootstrap-token-of-32-characters",
           "admin_threads": 3, "survey_memory_budget_bytes": 1048576,
-          "survey_max_bytes": 524288, "survey_idle_timeout_s": 600})");
+          "survey_max_bytes": 524288, "survey_idle_timeout_s": 600})", plain());
   ASSERT_TRUE(c.ok()) << c.error().message;
   EXPECT_EQ(c->admin_threads, 3u);
   EXPECT_EQ(c->survey_memory_budget_bytes, 1048576u);
@@ -133,11 +139,10 @@ TEST(ServerConfig, SurveyLimitsAndTheAdminPoolAreReadAndBounded) {
 }
 
 TEST(ServerConfig, DeadlinesAndTheCredentialThrottleAreConfigurable) {
-  Expected<ServerConfig> c = parse_server_config_json(
-      R"({"admin_token": "a-bootstrap-token-of-32-characters",
+  Expected<ServerConfig> c = parse_server_config_json(R"({"admin_token": "a-bootstrap-token-of-32-characters",
           "handshake_timeout_ms": 300, "message_timeout_ms": 400,
           "credential_throttle": {"first_delay_ms": 10, "max_delay_ms": 50, "max_failures_per_address": 3,
-                                  "forget_interval_ms": 1000}})");
+                                  "forget_interval_ms": 1000}})", plain());
   ASSERT_TRUE(c.ok()) << c.error().message;
   EXPECT_EQ(c->handshake_timeout_ms, 300u);
   EXPECT_EQ(c->message_timeout_ms, 400u);
@@ -147,19 +152,19 @@ TEST(ServerConfig, DeadlinesAndTheCredentialThrottleAreConfigurable) {
   EXPECT_EQ(c->credential_throttle.forget_interval_ms, 1000u);
   EXPECT_TRUE(validate(*c).ok());
   // The former name of message_timeout_ms still works, but not both at once.
-  Expected<ServerConfig> old = parse_server_config_json(R"({"body_timeout_ms": 1234})");
+  Expected<ServerConfig> old = parse_server_config_json(R"({"body_timeout_ms": 1234})", plain());
   ASSERT_TRUE(old.ok()) << old.error().message;
   EXPECT_EQ(old->message_timeout_ms, 1234u);
-  Expected<ServerConfig> both = parse_server_config_json(R"({"body_timeout_ms": 1, "message_timeout_ms": 2})");
+  Expected<ServerConfig> both = parse_server_config_json(R"({"body_timeout_ms": 1, "message_timeout_ms": 2})", plain());
   ASSERT_FALSE(both.ok());
   EXPECT_NE(both.error().message.find("body_timeout_ms"), std::string::npos);
-  Expected<ServerConfig> typo = parse_server_config_json(R"({"credential_throttle": {"first_delay": 1}})");
+  Expected<ServerConfig> typo = parse_server_config_json(R"({"credential_throttle": {"first_delay": 1}})", plain());
   ASSERT_FALSE(typo.ok());
   EXPECT_NE(typo.error().message.find("credential_throttle.first_delay"), std::string::npos);
 }
 
 TEST(ServerConfig, ValidateRefusesDeadlinesAndDelaysOutOfRange) {
-  ServerConfig c;
+  ServerConfig c = plain();
   c.admin_token = "a-bootstrap-token-of-32-characters";
   c.handshake_timeout_ms = 10;
   Status s = validate(c);
@@ -178,28 +183,78 @@ TEST(ServerConfig, ValidateRefusesDeadlinesAndDelaysOutOfRange) {
 }
 
 TEST(ServerConfig, TheHttpSideIsOffUntilAPortIsGivenUnderEitherName) {
-  Expected<ServerConfig> none = parse_server_config_json(R"({"admin_token": "a"})");
+  Expected<ServerConfig> none = parse_server_config_json(R"({"admin_token": "a"})", plain());
   ASSERT_TRUE(none.ok());
   EXPECT_FALSE(none->http_enabled);
-  Expected<ServerConfig> c = parse_server_config_json(
-      R"({"http_port": 9470, "http_address": "0.0.0.0", "http_request_timeout_ms": 2500})");
+  Expected<ServerConfig> c = parse_server_config_json(R"({"http_port": 9470, "http_address": "0.0.0.0", "http_request_timeout_ms": 2500})", plain());
   ASSERT_TRUE(c.ok()) << c.error().message;
   EXPECT_TRUE(c->http_enabled);
   EXPECT_EQ(c->http_port, 9470);
   EXPECT_EQ(c->http_address, "0.0.0.0");
   EXPECT_EQ(c->http_request_timeout_ms, 2500u);
-  Expected<ServerConfig> former = parse_server_config_json(R"({"metrics_port": 0, "metrics_address": "::1"})");
+  Expected<ServerConfig> former = parse_server_config_json(R"({"metrics_port": 0, "metrics_address": "::1"})", plain());
   ASSERT_TRUE(former.ok()) << former.error().message;
   EXPECT_TRUE(former->http_enabled);
   EXPECT_EQ(former->http_port, 0);
   EXPECT_EQ(former->http_address, "::1");
-  Expected<ServerConfig> both = parse_server_config_json(R"({"metrics_port": 1, "http_port": 2})");
+  Expected<ServerConfig> both = parse_server_config_json(R"({"metrics_port": 1, "http_port": 2})", plain());
   ASSERT_FALSE(both.ok());
   EXPECT_NE(both.error().message.find("metrics_port"), std::string::npos) << both.error().message;
   ServerConfig bad;
   bad.admin_token = "a";
   bad.http_request_timeout_ms = 10;
   EXPECT_FALSE(validate(bad).ok());
+}
+
+TEST(ServerConfig, TlsIsTheDefaultAndNeedsACertificateOrAnExplicitPlainChoice) {
+  ServerConfig c;
+  c.admin_token = "a-bootstrap-token-of-32-characters";
+  EXPECT_EQ(c.transport, transport::Kind::kTls);
+  const Status missing = validate(c);
+  ASSERT_FALSE(missing.ok());
+  // The message says how to make a certificate and how to choose plain TCP.
+  EXPECT_NE(missing.error().message.find("make-test-certificates.sh"), std::string::npos) << missing.error().message;
+  EXPECT_NE(missing.error().message.find("\"transport\": \"plain\""), std::string::npos) << missing.error().message;
+  c.tls.certificate_file = "server.pem";
+  c.tls.private_key_file = "server.key";
+  EXPECT_TRUE(validate(c).ok());  // the files themselves are read at start (transport/tls_context.h)
+  EXPECT_TRUE(transport_warning(c).empty());
+  c.tls.require_client_certificate = true;
+  EXPECT_NE(validate(c).error().message.find("client_ca_file"), std::string::npos);
+  c.tls.client_ca_file = "ca.pem";
+  EXPECT_TRUE(validate(c).ok());
+
+  c.transport = transport::Kind::kPlain;  // plain with TLS settings: which one was meant?
+  EXPECT_NE(validate(c).error().message.find("choose one"), std::string::npos);
+  c.tls = {};
+  EXPECT_TRUE(validate(c).ok());
+  EXPECT_NE(transport_warning(c).find("PLAIN TCP"), std::string::npos);
+}
+
+TEST(ServerConfig, TransportAndTlsAreReadFromJsonAndChecked) {
+  Expected<ServerConfig> c = parse_server_config_json(
+      R"({"admin_token": "a-bootstrap-token-of-32-characters", "transport": "tls",
+          "tls": {"certificate_file": "/etc/vlp/server.pem", "private_key_file": "/etc/vlp/server.key",
+                  "client_ca_file": "/etc/vlp/robots-ca.pem", "require_client_certificate": true}})");
+  ASSERT_TRUE(c.ok()) << c.error().message;
+  EXPECT_EQ(c->transport, transport::Kind::kTls);
+  EXPECT_EQ(c->tls.certificate_file, "/etc/vlp/server.pem");
+  EXPECT_EQ(c->tls.private_key_file, "/etc/vlp/server.key");
+  EXPECT_EQ(c->tls.client_ca_file, "/etc/vlp/robots-ca.pem");
+  EXPECT_TRUE(c->tls.require_client_certificate);
+  EXPECT_TRUE(validate(*c).ok());
+  Expected<ServerConfig> plain_json = parse_server_config_json(R"({"transport": "plain"})");
+  ASSERT_TRUE(plain_json.ok());
+  EXPECT_EQ(plain_json->transport, transport::Kind::kPlain);
+
+  const Expected<ServerConfig> bogus = parse_server_config_json(R"({"transport": "ssl"})");
+  ASSERT_FALSE(bogus.ok());
+  EXPECT_NE(bogus.error().message.find("\"tls\" or \"plain\""), std::string::npos) << bogus.error().message;
+  const Expected<ServerConfig> misspelt = parse_server_config_json(R"({"tls": {"certificate": "x"}})");
+  ASSERT_FALSE(misspelt.ok());
+  EXPECT_NE(misspelt.error().message.find("tls.certificate"), std::string::npos) << misspelt.error().message;
+  EXPECT_FALSE(parse_server_config_json(R"({"tls": "server.pem"})").ok());
+  EXPECT_FALSE(parse_server_config_json(R"({"tls": {"require_client_certificate": "yes"}})").ok());
 }
 
 }  // namespace

@@ -24,7 +24,12 @@ vlp_add_test(hostile_client_test SOURCES hostile_client_test.cpp
 vlp_add_test(http_system_test SOURCES http_system_test.cpp
   LIBS vlp_server vlp_proto vlp_storage vlp_sim vlp_recording nlohmann_json::nlohmann_json)
 
-set_property(SOURCE server_system_test.cpp sdk_server_test.cpp hostile_client_test.cpp http_system_test.cpp APPEND PROPERTY
+# TLS before any credential: wrong CA, wrong name, plain TCP either way,
+# garbage, a handshake that never starts, required client certificates.
+vlp_add_test(tls_system_test SOURCES tls_system_test.cpp
+  LIBS vlp_sdk_static vlp_server vlp_storage)
+
+set_property(SOURCE server_system_test.cpp sdk_server_test.cpp hostile_client_test.cpp http_system_test.cpp tls_system_test.cpp APPEND PROPERTY
   COMPILE_OPTIONS -Wno-null-dereference -Wno-mismatched-new-delete)
 
 # A survey streamed to the real vlp-server by `vlp-admin replay --survey`,

@@ -70,6 +70,9 @@ class CredentialsSystemTest : public ::testing::Test {
     ASSERT_TRUE(store_->put_map(other).ok());
     db_path_ = dir / "maps.db";
     server::ServerConfig config;
+    // Plain TCP, chosen explicitly: these cases are about the wire protocol;
+    // TLS has its own (tls_system_test.cpp).
+    config.transport = transport::Kind::kPlain;
     config.listen_address = "127.0.0.1";
     config.port = 0;
     config.data_dir = dir.string();

@@ -92,6 +92,9 @@ struct TestServer {
 // Short deadlines: handshake 1 s, message 1 s; the throttle fast.
 server::ServerConfig test_config(const std::filesystem::path& dir) {
   server::ServerConfig config;
+  // Plain TCP, chosen explicitly: these cases are about the wire protocol;
+  // TLS has its own (tls_system_test.cpp).
+  config.transport = transport::Kind::kPlain;
   config.listen_address = "127.0.0.1";
   config.port = 0;
   config.data_dir = dir.string();

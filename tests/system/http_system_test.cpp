@@ -61,6 +61,9 @@ class HttpSystemTest : public ::testing::Test {
       testing::store_credential(**store, *c);
     }
     server::ServerConfig config;
+    // Plain TCP, chosen explicitly: these cases are about the wire protocol;
+    // TLS has its own (tls_system_test.cpp).
+    config.transport = transport::Kind::kPlain;
     config.listen_address = "127.0.0.1";
     config.port = 0;
     config.data_dir = dir_.string();

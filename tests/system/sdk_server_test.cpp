@@ -28,6 +28,7 @@
 #include "storage/map_store.h"
 #include "tests/system/simulated_run.h"
 #include "tests/system/test_credentials.h"
+#include "tests/system/test_tls.h"
 
 namespace vlp {
 namespace {
@@ -83,6 +84,7 @@ class SdkServerTest : public ::testing::Test {
     config.admin_token = "system-test-bootstrap-admin";
     config.worker_threads = 2;
     config.log_level = "warn";
+    testing::use_test_tls(config);
     auto s = std::make_unique<server::Server>(config, std::make_shared<server::StoreMapSource>(store),
                                               std::make_shared<server::StoreCredentialSource>(store));
     const Status started = s->start();
@@ -93,6 +95,7 @@ class SdkServerTest : public ::testing::Test {
   static sdk::ClientConfig client_config(std::uint16_t port) {
     sdk::ClientConfig config;
     config.endpoints = {"127.0.0.1:" + std::to_string(port)};
+    config.tls.ca_file = testing::test_certificate("ca.pem");  // verified by IP: 127.0.0.1 is in its subjectAltName
     config.robot_id = "system-test-robot";
     config.credentials = robot_credential_->token;
     config.building = recording_->meta.building;

@@ -42,8 +42,10 @@
 #include "server/store_map_source.h"
 #include "storage/map_store.h"
 #include "tests/system/http_client.h"
+#include "tests/system/raw_client.h"
 #include "tests/system/simulated_run.h"
 #include "tests/system/test_credentials.h"
+#include "tests/system/test_tls.h"
 
 namespace vlp {
 namespace {
@@ -54,132 +56,16 @@ using proto::MessageType;
 
 constexpr int kFrames = 30;  // 1 s of the moving scenario at 30 Hz
 constexpr const char* kAdminToken = "system-test-bootstrap-admin";  // makes credentials only
-constexpr auto kReadTimeout = 10s;
 
 std::filesystem::path temp_dir(const std::string& name) { return testing::temp_dir("vlp-server-system-", name); }
 
-struct Received {
-  MessageType type = MessageType::kError;
-  std::string body;
-};
-
-// A blocking client of the raw protocol: frames out, frames in, with a
-// read deadline. Not thread-safe.
-class RawClient {
- public:
-  // receive_buffer_bytes > 0: a small socket receive buffer (set before
-  // connecting, so the window starts small), for a client slow to read.
-  explicit RawClient(std::uint16_t port, int receive_buffer_bytes = 0) : socket_(io_) {
-    boost::system::error_code ec;
-    socket_.open(asio::ip::tcp::v4(), ec);
-    if (!ec && receive_buffer_bytes > 0) socket_.set_option(asio::socket_base::receive_buffer_size(receive_buffer_bytes), ec);
-    if (!ec) socket_.connect({asio::ip::address_v4::loopback(), port}, ec);
-    connected_ = !ec;
-  }
-  bool connected() const { return connected_; }
-
-  bool send_bytes(const std::vector<std::uint8_t>& bytes) {
-    boost::system::error_code ec;
-    asio::write(socket_, asio::buffer(bytes), ec);
-    return !ec;
-  }
-  bool send_raw(MessageType type, std::string_view body) { return send_bytes(proto::encode_frame(type, body)); }
-  bool send(MessageType type, const google::protobuf::MessageLite& message) {
-    return send_raw(type, message.SerializeAsString());
-  }
-  void shutdown_send() {
-    boost::system::error_code ec;
-    socket_.shutdown(asio::ip::tcp::socket::shutdown_send, ec);
-  }
-
-  // The next message, or nullopt on close, error or timeout (closed() tells).
-  std::optional<Received> read(std::chrono::milliseconds timeout = kReadTimeout) {
-    const auto deadline = std::chrono::steady_clock::now() + timeout;
-    std::array<std::uint8_t, proto::kHeaderBytes> header{};
-    if (!read_exact(header.data(), header.size(), deadline)) return std::nullopt;
-    const proto::HeaderResult parsed = proto::parse_header(header, proto::kAbsoluteMaxBodyBytes);
-    if (!parsed.ok) {
-      ADD_FAILURE() << "server sent bad framing: " << parsed.error.message;
-      return std::nullopt;
-    }
-    Received r;
-    r.type = parsed.header.type;
-    r.body.resize(parsed.header.body_bytes);
-    if (!read_exact(reinterpret_cast<std::uint8_t*>(r.body.data()), r.body.size(), deadline)) return std::nullopt;
-    return r;
-  }
-  bool closed() const { return closed_; }
-
-  // True if the server closes the connection (EOF or reset) within timeout,
-  // skipping whatever it still sends.
-  bool wait_closed(std::chrono::milliseconds timeout = kReadTimeout) {
-    const auto deadline = std::chrono::steady_clock::now() + timeout;
-    while (std::chrono::steady_clock::now() < deadline) {
-      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
-      if (!read(left) && closed_) return true;
-    }
-    return closed_;
-  }
-
- private:
-  bool read_exact(std::uint8_t* out, std::size_t n, std::chrono::steady_clock::time_point deadline) {
-    std::size_t got = 0;
-    while (got < n) {
-      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
-      if (left.count() <= 0) return false;
-      pollfd p{socket_.native_handle(), POLLIN, 0};
-      const int ready = ::poll(&p, 1, static_cast<int>(left.count()));
-      if (ready <= 0) return false;
-      boost::system::error_code ec;
-      const std::size_t k = socket_.read_some(asio::buffer(out + got, n - got), ec);
-      if (ec) {
-        closed_ = true;
-        return false;
-      }
-      got += k;
-    }
-    return true;
-  }
-
-  asio::io_context io_;
-  asio::ip::tcp::socket socket_;
-  bool connected_ = false;
-  bool closed_ = false;
-};
-
-template <typename Message>
-std::optional<Message> parse_as(const Received& r) {
-  auto parsed = proto::parse<Message>({reinterpret_cast<const std::uint8_t*>(r.body.data()), r.body.size()});
-  if (!parsed.ok()) return std::nullopt;
-  return std::move(*parsed);
-}
-
-std::string describe(const std::optional<Received>& r) {
-  if (!r) return "nothing (closed or timed out)";
-  std::string s = proto::to_string(r->type);
-  if (r->type == MessageType::kError) {
-    if (auto e = parse_as<v1::Error>(*r)) s += " " + proto::to_string(e->code()) + ": " + e->message();
-  }
-  return s;
-}
-
-// Reads the next message, which must be an Error with `code`.
-::testing::AssertionResult expect_error(RawClient& client, v1::ResultCode code, bool fatal,
-                                        std::uint64_t frame_id = 0) {
-  const auto r = client.read();
-  if (!r || r->type != MessageType::kError) {
-    return ::testing::AssertionFailure() << "expected Error " << proto::to_string(code) << ", got " << describe(r);
-  }
-  const auto e = parse_as<v1::Error>(*r);
-  if (!e) return ::testing::AssertionFailure() << "Error body does not parse";
-  if (e->code() != code) {
-    return ::testing::AssertionFailure() << "expected " << proto::to_string(code) << ", got "
-                                         << proto::to_string(e->code()) << ": " << e->message();
-  }
-  if (e->fatal() != fatal) return ::testing::AssertionFailure() << "fatal is " << e->fatal();
-  if (e->frame_id() != frame_id) return ::testing::AssertionFailure() << "frame_id is " << e->frame_id();
-  return ::testing::AssertionSuccess();
-}
+using testing::describe;
+using testing::expect_error;
+using testing::expect_frame_error;
+using testing::parse_as;
+using testing::RawClient;
+using testing::Received;
+using testing::tls_client;
 
 class ServerSystemTest : public ::testing::Test {
  protected:
@@ -247,6 +133,7 @@ class ServerSystemTest : public ::testing::Test {
     config.http_enabled = true;  // the JSON API's view of the same robots
     config.http_address = "127.0.0.1";
     config.http_port = 0;
+    testing::use_test_tls(config);  // robots as deployed: TLS 1.3
     auto s = std::make_unique<server::Server>(config, std::make_shared<server::StoreMapSource>(store),
                                               std::make_shared<server::StoreCredentialSource>(store));
     const Status started = s->start();
@@ -269,7 +156,7 @@ class ServerSystemTest : public ::testing::Test {
   // Connects and handshakes; the HelloReply must be OK.
   static std::unique_ptr<RawClient> robot(std::uint16_t port, const std::string& robot_id,
                                           v1::HelloReply* reply_out = nullptr, int receive_buffer_bytes = 0) {
-    auto client = std::make_unique<RawClient>(port, receive_buffer_bytes);
+    auto client = std::make_unique<RawClient>(port, tls_client(receive_buffer_bytes));
     EXPECT_TRUE(client->connected());
     EXPECT_TRUE(client->send(MessageType::kHello, hello(robot_id, recording_->meta.building)));
     const auto r = client->read();
@@ -434,7 +321,7 @@ class ServerSystemTest : public ::testing::Test {
 // ---- framing: fatal, the connection closes ----------------------------------
 
 TEST_F(ServerSystemTest, TruncatedFrameIsRefusedAndClosed) {
-  RawClient bad(server_->port());
+  RawClient bad(server_->port(), tls_client());
   ASSERT_TRUE(bad.connected());
   auto header = proto::encode_header(MessageType::kPing, 100);
   std::vector<std::uint8_t> bytes(header.begin(), header.end());
@@ -446,7 +333,7 @@ TEST_F(ServerSystemTest, TruncatedFrameIsRefusedAndClosed) {
 }
 
 TEST_F(ServerSystemTest, LengthOverTheLimitIsMessageTooLarge) {
-  RawClient bad(server_->port());
+  RawClient bad(server_->port(), tls_client());
   ASSERT_TRUE(bad.connected());
   // The default limit is 4 MiB; promise one byte more and send nothing else.
   auto header = proto::encode_header(MessageType::kFrame, (4u << 20) + 1);
@@ -456,7 +343,7 @@ TEST_F(ServerSystemTest, LengthOverTheLimitIsMessageTooLarge) {
 }
 
 TEST_F(ServerSystemTest, WrongMagicIsBadMagic) {
-  RawClient bad(server_->port());
+  RawClient bad(server_->port(), tls_client());
   ASSERT_TRUE(bad.connected());
   ASSERT_TRUE(bad.send_bytes({'X', 'L', 1, 10, 0, 0, 0, 0}));
   EXPECT_TRUE(expect_error(bad, v1::RESULT_CODE_BAD_MAGIC, true));
@@ -464,7 +351,7 @@ TEST_F(ServerSystemTest, WrongMagicIsBadMagic) {
 }
 
 TEST_F(ServerSystemTest, WrongVersionIsUnsupportedVersion) {
-  RawClient bad(server_->port());
+  RawClient bad(server_->port(), tls_client());
   ASSERT_TRUE(bad.connected());
   ASSERT_TRUE(bad.send_bytes({'V', 'L', 2, 10, 0, 0, 0, 0}));
   EXPECT_TRUE(expect_error(bad, v1::RESULT_CODE_UNSUPPORTED_VERSION, true));
@@ -472,7 +359,7 @@ TEST_F(ServerSystemTest, WrongVersionIsUnsupportedVersion) {
 }
 
 TEST_F(ServerSystemTest, UnknownMessageTypeIsRefused) {
-  RawClient bad(server_->port());
+  RawClient bad(server_->port(), tls_client());
   ASSERT_TRUE(bad.connected());
   ASSERT_TRUE(bad.send_bytes({'V', 'L', 1, 99, 0, 0, 0, 0}));
   EXPECT_TRUE(expect_error(bad, v1::RESULT_CODE_UNKNOWN_MESSAGE_TYPE, true));
@@ -491,7 +378,7 @@ TEST_F(ServerSystemTest, MalformedBodyIsRefusedAndTheSessionGoesOn) {
 }
 
 TEST_F(ServerSystemTest, UnknownBuildingIsRefusedInHelloReply) {
-  RawClient bad(server_->port());
+  RawClient bad(server_->port(), tls_client());
   ASSERT_TRUE(bad.connected());
   ASSERT_TRUE(bad.send(MessageType::kHello, hello("lost-robot", "no-such-building")));
   const auto r = bad.read();
@@ -503,7 +390,7 @@ TEST_F(ServerSystemTest, UnknownBuildingIsRefusedInHelloReply) {
 }
 
 TEST_F(ServerSystemTest, FrameBeforeHandshakeIsHandshakeRequired) {
-  RawClient bad(server_->port());
+  RawClient bad(server_->port(), tls_client());
   ASSERT_TRUE(bad.connected());
   ASSERT_TRUE(bad.send(MessageType::kFrame, empty_frame(1, 1'000'000'000)));
   EXPECT_TRUE(expect_error(bad, v1::RESULT_CODE_HANDSHAKE_REQUIRED, false));
@@ -526,7 +413,7 @@ TEST_F(ServerSystemTest, CorruptPngCropIsBadImage) {
   c->set_encoding(v1::IMAGE_ENCODING_PNG);
   c->set_data("this is not a PNG file at all, just some text");
   ASSERT_TRUE(bad->send(MessageType::kFrame, f));
-  EXPECT_TRUE(expect_error(*bad, v1::RESULT_CODE_BAD_IMAGE, false, 7));
+  EXPECT_TRUE(expect_frame_error(*bad, v1::RESULT_CODE_BAD_IMAGE, false, 7));
 }
 
 TEST_F(ServerSystemTest, PngWithDamagedImageDataIsBadImage) {
@@ -540,7 +427,7 @@ TEST_F(ServerSystemTest, PngWithDamagedImageDataIsBadImage) {
   ASSERT_GT(data.size(), 100u);
   for (std::size_t i = 60; i < data.size() - 20; i += 7) data[i] = static_cast<char>(data[i] ^ 0x5A);
   ASSERT_TRUE(bad->send(MessageType::kFrame, f));
-  EXPECT_TRUE(expect_error(*bad, v1::RESULT_CODE_BAD_IMAGE, false, 9));
+  EXPECT_TRUE(expect_frame_error(*bad, v1::RESULT_CODE_BAD_IMAGE, false, 9));
   // And the session goes on: the next frame is served.
   Streamer stream;
   stream.next_id = 10;
@@ -580,7 +467,7 @@ TEST_F(ServerSystemTest, ZstdCropsAreServedAndDamagedOnesAreBadImage) {
   ASSERT_GT(data.size(), 100u);
   for (std::size_t i = 40; i < data.size() - 20; i += 7) data[i] = static_cast<char>(data[i] ^ 0x5A);
   ASSERT_TRUE(robot_client->send(MessageType::kFrame, damaged));
-  EXPECT_TRUE(expect_error(*robot_client, v1::RESULT_CODE_BAD_IMAGE, false, 12));
+  EXPECT_TRUE(expect_frame_error(*robot_client, v1::RESULT_CODE_BAD_IMAGE, false, 12));
 
   // A crop whose frame states more bytes than declared is the oversized
   // image attack, refused on the I/O thread before anything is decoded.
@@ -589,7 +476,7 @@ TEST_F(ServerSystemTest, ZstdCropsAreServedAndDamagedOnesAreBadImage) {
   v1::Crop* crop = larger.mutable_crops(0);
   crop->set_height_px(crop->height_px() - 1);
   ASSERT_TRUE(robot_client->send(MessageType::kFrame, larger));
-  EXPECT_TRUE(expect_error(*robot_client, v1::RESULT_CODE_IMAGE_TOO_LARGE, false, 13));
+  EXPECT_TRUE(expect_frame_error(*robot_client, v1::RESULT_CODE_IMAGE_TOO_LARGE, false, 13));
 
   Streamer stream;
   stream.next_id = 14;
@@ -611,7 +498,7 @@ TEST_F(ServerSystemTest, OversizedCropIsImageTooLarge) {
   c->set_encoding(v1::IMAGE_ENCODING_RAW_GRAY8);
   c->set_data(std::string(side * side, '\0'));
   ASSERT_TRUE(bad->send(MessageType::kFrame, f));
-  EXPECT_TRUE(expect_error(*bad, v1::RESULT_CODE_IMAGE_TOO_LARGE, false, 8));
+  EXPECT_TRUE(expect_frame_error(*bad, v1::RESULT_CODE_IMAGE_TOO_LARGE, false, 8));
 }
 
 TEST_F(ServerSystemTest, NanYawIsInvalidValue) {
@@ -781,7 +668,7 @@ TEST_F(ServerSystemTest, MapUploadWhileStreamingSwitchesTheSessionToTheNewVersio
   const std::size_t half = groups.size() / 2;
   for (std::size_t k = 0; k < groups.size(); ++k) {
     if (k == half) {
-      RawClient admin(server_->port());
+      RawClient admin(server_->port(), tls_client());
       ASSERT_TRUE(admin.connected());
       v1::AdminRequest request;
       request.set_request_id(77);
@@ -864,7 +751,7 @@ int fixes_naming_the_twinned_led_after_upload(server::Server& server, const std:
     twin.id = 900;
     twin.position_m.x() += 8.0;
     map.leds.push_back(twin);
-    RawClient admin(server.port());
+    RawClient admin(server.port(), tls_client());
     v1::AdminRequest request;
     request.set_request_id(1);
     request.set_credentials(admin_token);
@@ -987,13 +874,14 @@ TEST(ServerIdleTest, SilentClientIsClosedAfterTheIdleTimeout) {
   config.worker_threads = 1;
   config.log_level = "warn";
   config.limits.idle_timeout_ms = 300;
+  testing::use_test_tls(config);
   server::Server server(config, std::make_shared<server::StoreMapSource>(shared),
                         std::make_shared<server::StoreCredentialSource>(shared));
   ASSERT_TRUE(server.start().ok());
 
   // A client that keeps pinging stays connected all along.
-  RawClient lively(server.port());
-  RawClient silent(server.port());
+  RawClient lively(server.port(), tls_client());
+  RawClient silent(server.port(), tls_client());
   ASSERT_TRUE(lively.connected());
   ASSERT_TRUE(silent.connected());
   const auto start = std::chrono::steady_clock::now();

@@ -41,6 +41,7 @@ namespace {
 namespace fs = std::filesystem;
 using admin::testing::admin;
 using admin::testing::AdminRun;
+using admin::testing::plain_tcp;
 using admin::testing::ServerProcess;
 using admin::testing::table_value;
 using admin::testing::TempDir;
@@ -150,7 +151,7 @@ class SurveyCrashTest : public ::testing::Test {
   AdminRun run(const ServerProcess& server, std::vector<std::string> args) {
     args.insert(args.begin(),
                 {"--server", server.address(), "--token", server.admin_credential(), "--timeout-s", "120"});
-    return admin(scratch_.path(), std::move(args));
+    return admin(scratch_.path(), std::move(args), {"VLP_PLAIN=1"});  // the RawRobots speak plain TCP
   }
 
   std::unique_ptr<RawRobot> connect(int port) {
@@ -242,7 +243,7 @@ TEST_F(SurveyCrashTest, AKilledServerResumesTheSurveyFromItsLastFlush) {
   std::size_t stored_frames = 0;
   std::size_t stored_poses = 0;
   {
-    ServerProcess server(data, kToken);
+    ServerProcess server(data, kToken, plain_tcp());
     ASSERT_GT(server.port(), 0);
     credential_ = server.make_credential("surveyor", building, "crash-surveyor");
     ASSERT_FALSE(credential_.empty()) << server.last_make().err;
@@ -278,7 +279,7 @@ TEST_F(SurveyCrashTest, AKilledServerResumesTheSurveyFromItsLastFlush) {
 
   fs::path map_path = scratch_.path() / "surveyed.json";
   {
-    ServerProcess server(data, kToken);
+    ServerProcess server(data, kToken, plain_tcp());
     ASSERT_GT(server.port(), 0);
     const AdminRun status = run(server, {"survey", "status", building});
     ASSERT_EQ(status.code, 0) << status.err;
@@ -329,7 +330,7 @@ TEST_F(SurveyCrashTest, AKilledServerResumesTheSurveyFromItsLastFlush) {
 
   // Uploaded: its checkpoint went with it, also across a restart.
   EXPECT_EQ(query_int(db, "SELECT count(*) FROM surveys"), 0);
-  ServerProcess again(data, kToken);
+  ServerProcess again(data, kToken, plain_tcp());
   ASSERT_GT(again.port(), 0);
   EXPECT_EQ(run(again, {"survey", "status", building}).code, 4);
 }

@@ -58,6 +58,9 @@ class SurveyIsolationTest : public ::testing::Test {
     ASSERT_TRUE((*store)->put_map(LedMap{"mapped", {Led{1, 2000.0, Eigen::Vector3d(1.0, 1.0, 2.7), 0.15}}}).ok());
     for (const TestCredential* c : {&surveyor_, &robot_, &admin_}) testing::store_credential(**store, *c);
     server::ServerConfig config;
+    // Plain TCP, chosen explicitly: these cases are about the wire protocol;
+    // TLS has its own (tls_system_test.cpp).
+    config.transport = transport::Kind::kPlain;
     config.listen_address = "127.0.0.1";
     config.port = 0;
     config.data_dir = dir_.string();

@@ -35,6 +35,7 @@ namespace {
 namespace fs = std::filesystem;
 using admin::testing::admin;
 using admin::testing::AdminRun;
+using admin::testing::plain_tcp;
 using admin::testing::ServerProcess;
 using admin::testing::table_value;
 using admin::testing::TempDir;
@@ -50,7 +51,7 @@ class SurveyLastingTest : public ::testing::Test {
   }
   AdminRun run_as(const ServerProcess& server, const std::string& token, std::vector<std::string> args) {
     args.insert(args.begin(), {"--server", server.address(), "--token", token, "--timeout-s", "30"});
-    return admin(scratch_.path(), std::move(args));
+    return admin(scratch_.path(), std::move(args), {"VLP_PLAIN=1"});  // the RawRobots speak plain TCP
   }
 
   static v1::Hello hello(const std::string& robot, const std::string& building, const std::string& credential) {
@@ -124,7 +125,7 @@ class SurveyLastingTest : public ::testing::Test {
 
 TEST_F(SurveyLastingTest, ASurveyOutlivesARestartAndBelongsToWhoStartedIt) {
   {
-    ServerProcess server(data_, kToken);
+    ServerProcess server(data_, kToken, plain_tcp());
     ASSERT_GT(server.port(), 0);
     auto robot = join(server, "owner", "lab", surveyor(server, "credential-1", "lab"));
     ASSERT_TRUE(robot);
@@ -140,7 +141,7 @@ TEST_F(SurveyLastingTest, ASurveyOutlivesARestartAndBelongsToWhoStartedIt) {
     EXPECT_NE(refused.message().find("another credential"), std::string::npos) << refused.message();
   }  // SIGTERM: a graceful shutdown, whose last flush writes everything
 
-  ServerProcess server(data_, kToken);
+  ServerProcess server(data_, kToken, plain_tcp());
   ASSERT_GT(server.port(), 0);
   const AdminRun status = run(server, {"survey", "status", "lab"});
   ASSERT_EQ(status.code, 0) << status.err;
@@ -175,14 +176,14 @@ TEST_F(SurveyLastingTest, ASurveyOutlivesARestartAndBelongsToWhoStartedIt) {
   const AdminRun discarded = run_as(server, surveyor(server, "credential-1", "lab"), {"survey", "discard", "lab"});
   ASSERT_EQ(discarded.code, 0) << discarded.err;
   server.stop();
-  ServerProcess after(data_, kToken);
+  ServerProcess after(data_, kToken, plain_tcp());
   ASSERT_GT(after.port(), 0);
   EXPECT_EQ(run(after, {"survey", "status", "lab"}).code, 4) << "a discarded survey does not come back";
 }
 
 TEST_F(SurveyLastingTest, AnIdleSurveyIsClosedAndItsCheckpointDropped) {
   {
-    ServerProcess server(data_, kToken, {"--survey-idle-timeout-s", "1"});
+    ServerProcess server(data_, kToken, plain_tcp({"--survey-idle-timeout-s", "1"}));
     ASSERT_GT(server.port(), 0);
     {
       auto robot = join(server, "r1", "lab", surveyor(server, "c", "lab"));
@@ -197,24 +198,23 @@ TEST_F(SurveyLastingTest, AnIdleSurveyIsClosedAndItsCheckpointDropped) {
   }
   // Idle while the server was down: closed at start-up, its checkpoint dropped.
   {
-    ServerProcess server(data_, kToken);  // r2's survey is checkpointed at the shutdown
+    ServerProcess server(data_, kToken, plain_tcp());  // r2's survey is checkpointed at the shutdown
     ASSERT_GT(server.port(), 0);
     EXPECT_EQ(run(server, {"survey", "status", "lab"}).code, 0) << "r2's survey is back";
   }
   std::this_thread::sleep_for(std::chrono::milliseconds(1500));
-  ServerProcess server(data_, kToken, {"--survey-idle-timeout-s", "1"});
+  ServerProcess server(data_, kToken, plain_tcp({"--survey-idle-timeout-s", "1"}));
   ASSERT_GT(server.port(), 0);
   EXPECT_EQ(run(server, {"survey", "status", "lab"}).code, 4);
   server.stop();
-  ServerProcess last(data_, kToken);
+  ServerProcess last(data_, kToken, plain_tcp());
   ASSERT_GT(last.port(), 0);
   EXPECT_EQ(run(last, {"survey", "status", "lab"}).code, 4) << "its checkpoint was dropped, not kept";
 }
 
 TEST_F(SurveyLastingTest, TheCapAndTheBudgetRefuseInputAsSurveyFull) {
   // 64 KiB per survey, 96 KiB for all: ~1600 poses for the first survey, ~800 for a second.
-  ServerProcess server(data_, kToken,
-                       {"--survey-max-bytes", "65536", "--survey-memory-budget-bytes", "98304"});
+  ServerProcess server(data_, kToken, plain_tcp({"--survey-max-bytes", "65536", "--survey-memory-budget-bytes", "98304"}));
   ASSERT_GT(server.port(), 0);
   auto first = join(server, "r1", "lab", surveyor(server, "c", "lab"));
   ASSERT_TRUE(first);

@@ -44,6 +44,7 @@ namespace {
 namespace fs = std::filesystem;
 using admin::testing::admin;
 using admin::testing::AdminRun;
+using admin::testing::plain_tcp;
 using admin::testing::ServerProcess;
 using admin::testing::table_value;
 using admin::testing::TempDir;
@@ -89,7 +90,7 @@ class SurveyStreamTest : public ::testing::Test {
 
   AdminRun run(const ServerProcess& server, std::vector<std::string> args) {
     args.insert(args.begin(), {"--server", server.address(), "--token", server.admin_credential(), "--timeout-s", "120"});
-    return admin(scratch_.path(), std::move(args));
+    return admin(scratch_.path(), std::move(args), {"VLP_PLAIN=1"});  // the RawRobots speak plain TCP
   }
 
   // A credential of `role` for `building`, made once per server with its
@@ -140,7 +141,7 @@ class SurveyStreamTest : public ::testing::Test {
 };
 
 TEST_F(SurveyStreamTest, StreamedSurveyBecomesTheMapThatPositioningUses) {
-  ServerProcess server(scratch_.path(), kToken);
+  ServerProcess server(scratch_.path(), kToken, plain_tcp());
   ASSERT_GT(server.port(), 0);
   const std::string building = recording_->meta.building;
 
@@ -215,7 +216,7 @@ TEST_F(SurveyStreamTest, StreamedSurveyBecomesTheMapThatPositioningUses) {
 }
 
 TEST_F(SurveyStreamTest, DiscardEndsTheSurveyAndAnyRobotMayStartANewOne) {
-  ServerProcess server(scratch_.path(), kToken);
+  ServerProcess server(scratch_.path(), kToken, plain_tcp());
   ASSERT_GT(server.port(), 0);
   hello_credentials_ = credential(server, "surveyor", "lab");
   auto first = connect(server.port(), "raw", "lab", v1::SESSION_MODE_SURVEY);
@@ -264,7 +265,7 @@ TEST_F(SurveyStreamTest, DiscardEndsTheSurveyAndAnyRobotMayStartANewOne) {
 }
 
 TEST_F(SurveyStreamTest, BadInputIsRefusedWithClearMessages) {
-  ServerProcess server(scratch_.path(), kToken);
+  ServerProcess server(scratch_.path(), kToken, plain_tcp());
   ASSERT_GT(server.port(), 0);
   hello_credentials_ = credential(server, "surveyor", "lab");
   {

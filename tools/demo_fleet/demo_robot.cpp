@@ -20,6 +20,7 @@ constexpr TimeNs kTruthSlackNs = 50'000'000;
 sdk::ClientConfig client_config(const Recording& recording, const DemoRobotOptions& options) {
   sdk::ClientConfig config;
   config.endpoints = {options.server};
+  config.tls = options.tls;
   config.robot_id = options.robot_id;
   config.building = recording.meta.building;
   config.credentials = options.credentials;

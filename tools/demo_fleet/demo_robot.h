@@ -36,6 +36,7 @@ struct DemoRobotOptions {
   std::string robot_id;
   std::string server;  // host:port
   std::string credentials;
+  sdk::TlsOptions tls;  // the server's CA, or plaintext
   double start_fraction = 0.0;  // where in the recording this robot starts, 0..1
 };
 

@@ -50,6 +50,10 @@ int main(int argc, char** argv) {
   app.add_option("--robots", robots, "simulated robots")->check(CLI::Range(1, kMaxRobots));
   app.add_option("--duration-s", duration_s, "how long to stream")->check(CLI::Range(0.0, kMaxDurationS));
   app.add_option("--data-dir", data_dir, "where the rendered recording is cached");
+  vlp::sdk::TlsOptions tls;
+  app.add_option("--ca-file", tls.ca_file, "PEM: the CA the server's TLS certificate must chain to");
+  app.add_option("--server-name", tls.server_name, "the name the server's certificate must carry (default: --server's host)");
+  app.add_flag("--plain", tls.plaintext, "plain TCP, for a server configured with transport plain");
   app.add_option("--credentials", credentials, "a robot credential of the building (vlp-admin credentials make --role robot)");
   app.add_option("--frames", recording_options.frames, "frames of the recording (30 Hz; robots loop over it)")
       ->check(CLI::Range(1, vlp::demo::kMaxDemoFrames));
@@ -99,6 +103,7 @@ int main(int argc, char** argv) {
     options.robot_id = "robot-" + std::to_string(i + 1);
     options.server = server;
     options.credentials = credentials;
+    options.tls = tls;
     // Spread the robots along the recording so the table shows different places.
     options.start_fraction = static_cast<double>(i) / static_cast<double>(robots);
     auto robot = std::make_unique<vlp::demo::DemoRobot>(demo, options);

@@ -5,4 +5,4 @@ vlp_target_defaults(vlp-loadgen)
 # See server/CMakeLists.txt: GCC 12 false positives inside inlined Asio code
 # (and -Wmismatched-new-delete on Asio's recycled coroutine frames).
 set_property(SOURCE ${vlp_loadgen_sources} APPEND PROPERTY COMPILE_OPTIONS -Wno-null-dereference -Wno-mismatched-new-delete)
-target_link_libraries(vlp-loadgen PRIVATE vlp_sim vlp_codec vlp_proto Boost::headers Threads::Threads CLI11::CLI11)
+target_link_libraries(vlp-loadgen PRIVATE vlp_admin vlp_sim vlp_codec vlp_proto vlp_transport Boost::headers Threads::Threads CLI11::CLI11)

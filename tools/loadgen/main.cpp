@@ -1,9 +1,10 @@
 // vlp-loadgen: N simulated robots against a vlp-server over loopback, from
 // one process and one io_context (docs/benchmarks.md).
 //
-//   vlp-loadgen --spawn-server --robots 300 --rate-hz 30 --yaw-hz 100 --duration-s 30
-//   vlp-loadgen --server 127.0.0.1:7700 --admin-token T --robots 50 --duration-s 10
-//   vlp-loadgen --spawn-server --idle-connections 1000
+//   vlp-loadgen --spawn-server --certificates DIR --robots 300 --rate-hz 30 --yaw-hz 100 --duration-s 30
+//   vlp-loadgen --spawn-server --plain --robots 300 ...       (plain TCP, for the TLS cost)
+//   vlp-loadgen --server 127.0.0.1:7700 --ca-file ca.pem --admin-token T --robots 50 --duration-s 10
+//   vlp-loadgen --spawn-server --certificates DIR --idle-connections 1000
 //
 // Reports fixes per second, p50/p99/max frame-to-position latency (frame
 // sent to answer received), dropped frames, and the server's CPU and memory
@@ -31,12 +32,14 @@
 #include <boost/asio/steady_timer.hpp>
 #include <boost/asio/write.hpp>
 
+#include "admin/admin_client.h"
 #include "proto/conversions.h"
 #include "proto/framing.h"
 #include "tools/loadgen/late_answers.h"
 #include "tools/loadgen/prepared_scene.h"
 #include "tools/loadgen/server_process.h"
 #include "tools/loadgen/simulated_robot.h"
+#include "transport/tls_context.h"
 
 namespace {
 
@@ -48,39 +51,22 @@ using namespace vlp::loadgen;
 
 constexpr std::uint32_t kMaxReplyBytes = 16u << 20;
 
-// One admin request over a blocking connection; the reply, which must be OK.
-Expected<v1::AdminReply> admin_call(const tcp::endpoint& server, const std::string& token, v1::AdminRequest request,
-                                    const std::string& what) {
-  try {
-    asio::io_context io;
-    tcp::socket socket(io);
-    socket.connect(server);
-    request.set_request_id(1);
-    request.set_credentials(token);
-    const auto frame = proto::encode_frame(proto::MessageType::kAdminRequest, request.SerializeAsString());
-    asio::write(socket, asio::buffer(frame));
-    std::array<std::uint8_t, proto::kHeaderBytes> header_bytes{};
-    asio::read(socket, asio::buffer(header_bytes));
-    const proto::HeaderResult header = proto::parse_header(header_bytes, kMaxReplyBytes);
-    if (!header.ok) return make_error(ErrorCode::kParseError, header.error.message);
-    std::vector<std::uint8_t> body(header.header.body_bytes);
-    asio::read(socket, asio::buffer(body));
-    v1::AdminReply reply;
-    if (header.header.type != proto::MessageType::kAdminReply ||
-        !reply.ParseFromArray(body.data(), static_cast<int>(body.size()))) {
-      return make_error(ErrorCode::kParseError, what + ": unexpected reply");
-    }
-    if (reply.result() != v1::RESULT_CODE_OK) {
-      return make_error(ErrorCode::kInvalidArgument, what + " refused: " + reply.message());
-    }
-    return reply;
-  } catch (const std::exception& e) {
-    return make_error(ErrorCode::kIoError, what + ": " + e.what());
+// One admin request (vlp-admin's client, so over the same transport as the
+// robots); the reply, which must be OK.
+Expected<v1::AdminReply> admin_call(const admin::AdminClientOptions& server, const std::string& token,
+                                    v1::AdminRequest request, const std::string& what) {
+  admin::AdminClientOptions options = server;
+  options.token = token;
+  const admin::CallResult result = admin::AdminClient::create(std::move(options))->call(std::move(request));
+  if (!result.ok) return make_error(ErrorCode::kIoError, what + ": " + result.error.message);
+  if (result.reply.result() != v1::RESULT_CODE_OK) {
+    return make_error(ErrorCode::kInvalidArgument, what + " refused: " + result.reply.message());
   }
+  return result.reply;
 }
 
 // Uploads the scene's map.
-Status upload_map(const tcp::endpoint& server, const std::string& token, const LedMap& map) {
+Status upload_map(const admin::AdminClientOptions& server, const std::string& token, const LedMap& map) {
   v1::AdminRequest request;
   *request.mutable_map_put()->mutable_map() = proto::ToProto(map);
   Expected<v1::AdminReply> reply = admin_call(server, token, std::move(request), "map upload");
@@ -89,7 +75,7 @@ Status upload_map(const tcp::endpoint& server, const std::string& token, const L
 }
 
 // A credential made with `token` (a spawned server's bootstrap token); its text.
-Expected<std::string> make_credential(const tcp::endpoint& server, const std::string& token, const std::string& role,
+Expected<std::string> make_credential(const admin::AdminClientOptions& server, const std::string& token, const std::string& role,
                                       const std::string& building, const std::string& name) {
   v1::AdminRequest request;
   request.mutable_credential_make()->set_role(role);
@@ -177,7 +163,16 @@ int main(int argc, char** argv) {
   std::string encoding = "zstd";  // the SDK's default (RoiExtractionOptions::crop_encoding)
   double late_ms = 20.0;
   std::string latency_csv;
+  bool plain = false;
+  std::string certificates;
+  transport::TlsClientSettings tls;
   app.add_option("--server", server, "HOST:PORT of a running server");
+  app.add_flag("--plain", plain, "plain TCP instead of TLS (a spawned server gets --transport plain)");
+  app.add_option("--certificates", certificates,
+                 "a folder made by scripts/make-test-certificates.sh: a spawned server uses its server.pem and "
+                 "server.key, the robots verify with its ca.pem");
+  app.add_option("--ca-file", tls.ca_file, "PEM: the CA the server's certificate must chain to (a running server)");
+  app.add_option("--server-name", tls.server_name, "the name the server's certificate must carry (default: --server's host)");
   app.add_flag("--spawn-server", spawn, "start vlp-server on port 0 with a temporary database");
   app.add_option("--server-binary", server_binary, "vlp-server to spawn");
   app.add_option("--server-pid", server_pid, "pid of a running server, for its CPU and memory");
@@ -225,6 +220,29 @@ int main(int argc, char** argv) {
               scene->stops.size(), scene->map.leds.size(), scene->camera.width_px, scene->camera.height_px,
               scene->crop_bytes, encoding.c_str(), std::chrono::duration<double>(Clock::now() - prepare_start).count());
 
+  // TLS unless --plain: the robots and the admin calls verify the server
+  // as the SDK and vlp-admin do, so the figures include what TLS costs.
+  if (!plain && !certificates.empty()) {
+    if (tls.ca_file.empty()) tls.ca_file = certificates + "/ca.pem";
+    server_args.insert(server_args.begin(), {"--tls-certificate-file", certificates + "/server.pem",
+                                             "--tls-private-key-file", certificates + "/server.key"});
+  }
+  if (plain) server_args.insert(server_args.begin(), {"--transport", "plain"});
+  if (!plain && tls.ca_file.empty()) {
+    std::cerr << "vlp-loadgen: TLS needs --certificates DIR (scripts/make-test-certificates.sh DIR) or --ca-file; "
+                 "or --plain for plain TCP\n";
+    return 2;
+  }
+  std::shared_ptr<transport::TlsContext> tls_context;
+  if (!plain) {
+    Expected<std::shared_ptr<transport::TlsContext>> made = transport::make_client_context(tls, "--");
+    if (!made) {
+      std::cerr << "vlp-loadgen: " << made.error().message << "\n";
+      return 2;
+    }
+    tls_context = std::move(*made);
+  }
+
   std::optional<SpawnedServer> spawned;
   std::string bootstrap_token;  // set when spawning
   if (spawn) {
@@ -252,12 +270,18 @@ int main(int argc, char** argv) {
     return 2;
   }
   const tcp::endpoint endpoint(address, static_cast<std::uint16_t>(std::stoul(server.substr(colon + 1))));
+  const std::string server_name = tls.server_name.empty() ? server.substr(0, colon) : tls.server_name;
+  admin::AdminClientOptions admin_server;
+  admin_server.endpoint = admin::Endpoint{server.substr(0, colon), endpoint.port()};
+  admin_server.plaintext = plain;
+  admin_server.tls = tls;
+  admin_server.timeout = std::chrono::seconds(30);
   if (!bootstrap_token.empty()) {
     Expected<std::string> operator_credential =
-        make_credential(endpoint, bootstrap_token, "server-admin", "", "loadgen-admin");
+        make_credential(admin_server, bootstrap_token, "server-admin", "", "loadgen-admin");
     Expected<std::string> robot_credential =
         operator_credential
-            ? make_credential(endpoint, bootstrap_token, "robot", scene->map.building, "loadgen-robots")
+            ? make_credential(admin_server, bootstrap_token, "robot", scene->map.building, "loadgen-robots")
             : operator_credential;
     if (!operator_credential || !robot_credential) {
       std::cerr << "vlp-loadgen: "
@@ -269,7 +293,7 @@ int main(int argc, char** argv) {
     credentials = *robot_credential;
   }
   if (upload) {
-    if (Status s = upload_map(endpoint, admin_token, scene->map); !s.ok()) {
+    if (Status s = upload_map(admin_server, admin_token, scene->map); !s.ok()) {
       std::cerr << "vlp-loadgen: " << s.error().message << "\n";
       return 1;
     }
@@ -279,6 +303,8 @@ int main(int argc, char** argv) {
   LoadStats stats;
   RobotSettings settings;
   settings.server = endpoint;
+  settings.tls = tls_context;
+  settings.server_name = server_name;
   settings.building = scene->map.building;
   settings.credentials = credentials;
   settings.rate_hz = rate_hz;

@@ -15,6 +15,7 @@
 
 #include "proto/conversions.h"
 #include "proto/framing.h"
+#include "transport/make_transport.h"
 
 namespace vlp::loadgen {
 namespace {
@@ -87,7 +88,25 @@ struct Shared {
   bool done = false;
 };
 
-awaitable<void> read_replies(tcp::socket& socket, Shared& shared, const PreparedStop& stop, LoadStats& stats) {
+// Fills `into` whole; false on an error or the end of the stream.
+awaitable<bool> read_exactly(transport::Transport& connection, asio::mutable_buffer into) {
+  auto* data = static_cast<std::uint8_t*>(into.data());
+  for (std::size_t have = 0; have < into.size();) {
+    auto [ec, n] = co_await connection.read_some(asio::buffer(data + have, into.size() - have));
+    if (ec) co_return false;
+    have += n;
+  }
+  co_return true;
+}
+
+awaitable<boost::system::error_code> write_all(transport::Transport& connection, const std::string& bytes) {
+  const std::array<asio::const_buffer, 1> buffers{asio::buffer(bytes)};
+  auto [ec, n] = co_await connection.write(buffers);
+  co_return ec;
+}
+
+awaitable<void> read_replies(transport::Transport& connection, Shared& shared, const PreparedStop& stop,
+                             LoadStats& stats) {
   // Replies are read through one buffer, many per read when they queue up,
   // as the server reads robots: the generator's own cost is part of the figure.
   constexpr std::size_t kReadBufferBytes = 64 * 1024;
@@ -113,7 +132,7 @@ awaitable<void> read_replies(tcp::socket& socket, Shared& shared, const Prepared
       std::memmove(buffer.data(), buffer.data() + begin, end - begin);
       end -= begin;
       begin = 0;
-      auto [ec, n] = co_await socket.async_read_some(asio::buffer(buffer.data() + end, buffer.size() - end), kTuple);
+      auto [ec, n] = co_await connection.read_some(asio::buffer(buffer.data() + end, buffer.size() - end));
       if (ec) break;
       end += n;
       continue;
@@ -171,13 +190,19 @@ awaitable<void> read_replies(tcp::socket& socket, Shared& shared, const Prepared
 
 awaitable<void> run_robot(int index, const PreparedScene& scene, const RobotSettings& settings, LoadStats& stats) {
   auto executor = co_await asio::this_coro::executor;
-  tcp::socket socket(executor);
-  auto [ec] = co_await socket.async_connect(settings.server, kTuple);
-  if (ec) {
+  Expected<std::unique_ptr<transport::Transport>> made =
+      transport::make_client_transport(tcp::socket(executor), settings.tls, settings.server_name);
+  if (!made) {
     ++stats.connect_failures;
     co_return;
   }
-  socket.set_option(tcp::no_delay(true));
+  transport::Transport& connection = **made;
+  auto [ec] = co_await connection.socket().async_connect(settings.server, kTuple);
+  if (ec || co_await connection.handshake()) {
+    ++stats.connect_failures;
+    co_return;
+  }
+  connection.socket().set_option(tcp::no_delay(true));
   const PreparedStop& stop = scene.stops[static_cast<std::size_t>(index) % scene.stops.size()];
 
   v1::Hello hello;
@@ -192,19 +217,19 @@ awaitable<void> run_robot(int index, const PreparedScene& scene, const RobotSett
   hello.set_floor_z_m(stop.truth.z_m);
   hello.set_client_version("vlp-loadgen");
   const std::string hello_bytes = encoded(proto::MessageType::kHello, hello);
-  if (auto [wec, wn] = co_await asio::async_write(socket, asio::buffer(hello_bytes), kTuple); wec) {
+  if (co_await write_all(connection, hello_bytes)) {
     ++stats.connect_failures;
     co_return;
   }
   std::array<std::uint8_t, proto::kHeaderBytes> header_bytes{};
-  auto [rec, rn] = co_await asio::async_read(socket, asio::buffer(header_bytes), kTuple);
+  const bool header_read = co_await read_exactly(connection, asio::buffer(header_bytes));
   const proto::HeaderResult header = proto::parse_header(header_bytes, kMaxReplyBytes);
-  if (rec || !header.ok || header.header.type != proto::MessageType::kHelloReply) {
+  if (!header_read || !header.ok || header.header.type != proto::MessageType::kHelloReply) {
     ++stats.connect_failures;
     co_return;
   }
   std::vector<std::uint8_t> body(header.header.body_bytes);
-  co_await asio::async_read(socket, asio::buffer(body), kTuple);
+  co_await read_exactly(connection, asio::buffer(body));
   v1::HelloReply reply;
   if (!reply.ParseFromArray(body.data(), static_cast<int>(body.size())) || reply.result() != v1::RESULT_CODE_OK) {
     ++stats.connect_failures;
@@ -213,7 +238,7 @@ awaitable<void> run_robot(int index, const PreparedScene& scene, const RobotSett
   ++stats.robots_connected;
 
   Shared shared;
-  asio::co_spawn(executor, read_replies(socket, shared, stop, stats), [](std::exception_ptr) {});
+  asio::co_spawn(executor, read_replies(connection, shared, stop, stats), [](std::exception_ptr) {});
 
   asio::steady_timer timer(executor);
   if (settings.idle) {
@@ -224,7 +249,7 @@ awaitable<void> run_robot(int index, const PreparedScene& scene, const RobotSett
       v1::Ping ping;
       ping.set_nonce(++nonce);
       const std::string bytes = encoded(proto::MessageType::kPing, ping);
-      co_await asio::async_write(socket, asio::buffer(bytes), kTuple);
+      co_await write_all(connection, bytes);
     }
   } else {
     v1::Frame frame;
@@ -286,16 +311,13 @@ awaitable<void> run_robot(int index, const PreparedScene& scene, const RobotSett
       }
       // Every sample up to now is in this write (ahead of any frame in it).
       if (frame_awaits_yaw_after && next_yaw - yaw_period >= *frame_awaits_yaw_after) frame_awaits_yaw_after.reset();
-      auto [wec2, wn2] = co_await asio::async_write(socket, asio::buffer(out), kTuple);
-      if (wec2) break;
+      if (co_await write_all(connection, out)) break;
     }
   }
   // Let the last answers arrive, then close.
   timer.expires_after(std::chrono::milliseconds(300));
   co_await timer.async_wait(kTuple);
-  boost::system::error_code ignored;
-  socket.shutdown(tcp::socket::shutdown_both, ignored);
-  socket.close(ignored);
+  connection.close();
   while (!shared.done) {
     timer.expires_after(std::chrono::milliseconds(5));
     co_await timer.async_wait(kTuple);

@@ -1,6 +1,7 @@
 #pragma once
 // One simulated robot on the load generator's single io_context: a raw
-// protocol-v1 connection (no SDK thread), Hello, then yaw at yaw_hz and
+// protocol-v1 connection (no SDK thread; TLS or plain TCP through
+// transport/, as the SDK), Hello, then yaw at yaw_hz and
 // frames at rate_hz on the robot's own clock, and a reader that matches every
 // Position / NoFix / FRAME_DROPPED with its frame's send time.
 //
@@ -17,6 +18,7 @@
 #include <boost/asio/ip/tcp.hpp>
 
 #include "tools/loadgen/prepared_scene.h"
+#include "transport/tls_context.h"
 
 namespace vlp::loadgen {
 
@@ -44,6 +46,10 @@ struct LoadStats {
 
 struct RobotSettings {
   boost::asio::ip::tcp::endpoint server;
+  // TLS 1.3 verified against this context's CA and server_name, as the
+  // SDK does; null: plain TCP.
+  std::shared_ptr<transport::TlsContext> tls;
+  std::string server_name;
   std::string building;
   std::string credentials;  // a robot credential of the building (Hello.credentials)
   double rate_hz = 30.0;

@@ -56,9 +56,32 @@ struct RoiExtractionOptions {
   int zstd_compression_level = 1;  // 1..19, for kGray8SubZstd; 1 is fast, higher gains little on noise
 };
 
+// How the connection to the server is secured (docs/sdk.md "TLS"). TLS 1.3
+// is the default: the server's certificate must chain to ca_file and name
+// the server (server_name, or each endpoint's host), else the attempt ends
+// with Result::kCertificateRejected. Files are PEM; paths only, so that
+// firmware needs no TLS library of its own.
+struct TlsOptions {
+  // Plain TCP, unencrypted and unauthenticated: only for a server
+  // configured with transport "plain", on a network you trust. The other
+  // fields must then be empty.
+  bool plaintext = false;
+  std::string ca_file;  // required unless plaintext
+  // The name the server's certificate must carry (a DNS name, also sent as
+  // SNI, or an IP address). Empty: the host of the endpoint connected to.
+  // At most kMaxServerNameBytes.
+  std::string server_name;
+  // A client certificate and its key, for a server that asks for one;
+  // both or neither.
+  std::string certificate_file;
+  std::string private_key_file;
+};
+inline constexpr std::size_t kMaxServerNameBytes = 253;  // a DNS name's limit
+
 struct ClientConfig {
   // "host:port", tried in order on every connection attempt.
   std::vector<std::string> endpoints;
+  TlsOptions tls;
   std::string robot_id;
   std::string building;
   std::string credentials;  // the building's robot token

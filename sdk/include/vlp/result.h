@@ -49,6 +49,15 @@ enum class Result {
   kSurveyFull,
   // The robot's new connection continues this session (fatal for the old one).
   kSessionReplaced,
+  // Client side, TLS (listed last because the wire added them later): the
+  // TLS handshake failed (a server that does not speak TLS 1.3, e.g. a
+  // plain-TCP one), or a certificate was refused: the server's (not from
+  // ClientConfig::tls.ca_file, not naming the server, expired) or this
+  // client's (a server that requires one). ConnectionStatus::message names
+  // the reason. Neither is retried any sooner than a connection failure:
+  // both need a configuration change on one side.
+  kTlsFailed,
+  kCertificateRejected,
 };
 
 // A short English description, e.g. "unknown building". Never null.
