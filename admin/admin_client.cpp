@@ -90,7 +90,7 @@ struct AdminClient::Connection {
     peer = to_string(endpoint);
     std::shared_ptr<transport::TlsContext> context;
     if (!options.plaintext) {
-      Expected<std::shared_ptr<transport::TlsContext>> made = transport::make_client_context(options.tls, "--");
+      Expected<std::shared_ptr<transport::TlsContext>> made = transport::make_client_context(options.tls, transport::kClientFlagNames);
       if (!made) return CallError{TransportFailure::kTlsFailed, made.error().message};
       context = std::move(*made);
     }

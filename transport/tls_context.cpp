@@ -47,10 +47,8 @@ void tls13_only(SSL_CTX* ctx) {
   SSL_CTX_set_default_passwd_cb(ctx, refuse_passphrase);
 }
 
-Status use_certificate_and_key(SSL_CTX* ctx, const std::string& prefix, const std::string& certificate,
-                               const std::string& key) {
-  const std::string cert_setting = prefix + "certificate_file";
-  const std::string key_setting = prefix + "private_key_file";
+Status use_certificate_and_key(SSL_CTX* ctx, const std::string& cert_setting, const std::string& key_setting,
+                               const std::string& certificate, const std::string& key) {
   if (Status s = check_file(cert_setting, certificate); !s) return s;
   if (Status s = check_file(key_setting, key); !s) return s;
   if (SSL_CTX_use_certificate_chain_file(ctx, certificate.c_str()) != 1) {
@@ -92,8 +90,8 @@ std::string take_openssl_error(const std::string& fallback) {
   return reason != nullptr ? reason : fallback;
 }
 
-Expected<std::shared_ptr<TlsContext>> make_server_context(const TlsServerSettings& settings,
-                                                          const std::string& setting_prefix) {
+Expected<std::shared_ptr<TlsContext>> make_server_context(const TlsServerSettings& settings) {
+  const std::string setting_prefix = "tls.";
   ERR_clear_error();
   auto context = std::make_shared<TlsContext>(TlsContext::tls_server);
   SSL_CTX* ctx = context->native_handle();
@@ -103,7 +101,9 @@ Expected<std::shared_ptr<TlsContext>> make_server_context(const TlsServerSetting
   // an encryption per connection.
   SSL_CTX_set_num_tickets(ctx, 0);
   SSL_CTX_set_session_cache_mode(ctx, SSL_SESS_CACHE_OFF);
-  if (Status s = use_certificate_and_key(ctx, setting_prefix, settings.certificate_file, settings.private_key_file); !s) {
+  if (Status s = use_certificate_and_key(ctx, setting_prefix + "certificate_file", setting_prefix + "private_key_file",
+                                         settings.certificate_file, settings.private_key_file);
+      !s) {
     return s.error();
   }
   if (settings.client_ca_file.empty()) {
@@ -127,20 +127,21 @@ Expected<std::shared_ptr<TlsContext>> make_server_context(const TlsServerSetting
 }
 
 Expected<std::shared_ptr<TlsContext>> make_client_context(const TlsClientSettings& settings,
-                                                          const std::string& setting_prefix) {
+                                                          const ClientSettingNames& names) {
   ERR_clear_error();
   auto context = std::make_shared<TlsContext>(TlsContext::tls_client);
   SSL_CTX* ctx = context->native_handle();
   tls13_only(ctx);
-  if (Status s = trust(ctx, setting_prefix + "ca_file", settings.ca_file); !s) return s.error();
+  if (Status s = trust(ctx, names.ca_file, settings.ca_file); !s) return s.error();
   SSL_CTX_set_verify(ctx, SSL_VERIFY_PEER, nullptr);
   const bool has_certificate = !settings.certificate_file.empty();
   if (has_certificate != !settings.private_key_file.empty()) {
-    return make_error(ErrorCode::kInvalidArgument, setting_prefix + "certificate_file and " + setting_prefix +
-                                                       "private_key_file go together: give both or neither");
+    return make_error(ErrorCode::kInvalidArgument,
+                      names.certificate_file + " and " + names.private_key_file + " go together: give both or neither");
   }
   if (has_certificate) {
-    if (Status s = use_certificate_and_key(ctx, setting_prefix, settings.certificate_file, settings.private_key_file);
+    if (Status s = use_certificate_and_key(ctx, names.certificate_file, names.private_key_file,
+                                           settings.certificate_file, settings.private_key_file);
         !s) {
       return s.error();
     }

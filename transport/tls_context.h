@@ -21,12 +21,20 @@ namespace vlp::transport {
 
 using TlsContext = boost::asio::ssl::context;
 
-// `setting_prefix` names the settings in errors, e.g. "tls." (the server's
-// JSON keys) or "--tls-" (flags).
-Expected<std::shared_ptr<TlsContext>> make_server_context(const TlsServerSettings& settings,
-                                                          const std::string& setting_prefix = "tls.");
+// Errors name the server's settings by their JSON keys ("tls.certificate_file").
+Expected<std::shared_ptr<TlsContext>> make_server_context(const TlsServerSettings& settings);
+
+// How a client's errors name its settings: ClientConfig's fields by
+// default, vlp-admin's flags with kClientFlagNames.
+struct ClientSettingNames {
+  std::string ca_file = "tls.ca_file";
+  std::string certificate_file = "tls.certificate_file";
+  std::string private_key_file = "tls.private_key_file";
+};
+inline const ClientSettingNames kClientFlagNames{"--ca-file", "--client-certificate", "--client-key"};
+
 Expected<std::shared_ptr<TlsContext>> make_client_context(const TlsClientSettings& settings,
-                                                          const std::string& setting_prefix = "tls.");
+                                                          const ClientSettingNames& names = {});
 
 // The newest OpenSSL error on this thread as text, e.g. "no certificate or
 // crl found" (and clears the queue); `fallback` if there is none.

@@ -135,8 +135,10 @@ std::optional<TlsFailure> TlsTransport::tls_failure(const boost::system::error_c
   const char* peer = client_side ? "the server" : "the client";
   // Our own verification of the peer's certificate comes first: it names
   // the reason (unknown CA, name mismatch, expired).
+  // (OpenSSL keeps the result of a failed verification, not the
+  // certificate that failed it.)
   const long verify = SSL_get_verify_result(ssl);
-  if (verify != X509_V_OK && SSL_get0_peer_certificate(ssl) != nullptr) {
+  if (verify != X509_V_OK) {
     std::string reason = std::string(peer) + "'s certificate was rejected: " + X509_verify_cert_error_string(verify);
     if (client_side && verify == X509_V_ERR_HOSTNAME_MISMATCH) reason += " (expected '" + server_name_ + "')";
     if (client_side && verify == X509_V_ERR_IP_ADDRESS_MISMATCH) reason += " (expected '" + server_name_ + "')";
@@ -146,6 +148,9 @@ std::optional<TlsFailure> TlsTransport::tls_failure(const boost::system::error_c
   const int reason_code = ERR_GET_REASON(static_cast<unsigned long>(ec.value()));
   const char* text = ERR_reason_error_string(static_cast<unsigned long>(ec.value()));
   const std::string said = text != nullptr ? text : ec.message();
+  if (reason_code == SSL_R_CERTIFICATE_VERIFY_FAILED || reason_code == SSL_R_PEER_DID_NOT_RETURN_A_CERTIFICATE) {
+    return TlsFailure{true, std::string(peer) + "'s certificate was rejected: " + said};
+  }
   if (is_certificate_alert(reason_code)) {
     return TlsFailure{true, std::string(peer) + " refused " + (client_side ? "this client's" : "the server's") +
                                 " certificate: " + said};

@@ -100,7 +100,7 @@ struct Client::Impl {
     if (!config.tls.plaintext) {
       transport::TlsClientSettings settings{config.tls.ca_file, config.tls.server_name, config.tls.certificate_file,
                                             config.tls.private_key_file};
-      auto made = transport::make_client_context(settings, "tls.");
+      auto made = transport::make_client_context(settings);
       if (!made) {
         status.last_error = Result::kInvalidArgument;
         status.message = made.error().message;

@@ -133,7 +133,7 @@ TEST(ServerConfig, SurveyLimitsAndTheAdminPoolAreReadAndBounded) {
   bad = *c;
   bad.survey_idle_timeout_s = 0;
   EXPECT_FALSE(validate(bad).ok());
-  ServerConfig defaults;
+  ServerConfig defaults = plain();
   defaults.admin_token = "a-bootstrap-token-of-32-characters";
   EXPECT_TRUE(validate(defaults).ok()) << "the defaults are valid";
 }
@@ -170,7 +170,7 @@ TEST(ServerConfig, ValidateRefusesDeadlinesAndDelaysOutOfRange) {
   Status s = validate(c);
   ASSERT_FALSE(s.ok());
   EXPECT_NE(s.error().message.find("handshake_timeout_ms"), std::string::npos);
-  c = ServerConfig{};
+  c = plain();
   c.admin_token = "a-bootstrap-token-of-32-characters";
   c.credential_throttle.first_delay_ms = 500;
   c.credential_throttle.max_delay_ms = 100;

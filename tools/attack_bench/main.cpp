@@ -195,7 +195,9 @@ int main(int argc, char** argv) {
   app.add_option("--ping-ms", ping_ms, "the robot's Ping interval");
   CLI11_PARSE(app, argc, argv);
 
-  auto spawned = vlp::loadgen::SpawnedServer::start(server_binary, kBootstrapToken, 4000, 0, {});
+  // Plain TCP, explicitly: the attackers speak the wire protocol on raw
+  // sockets (what they cost before TLS is in docs/server.md, "TLS").
+  auto spawned = vlp::loadgen::SpawnedServer::start(server_binary, kBootstrapToken, 4000, 0, {"--transport", "plain"});
   if (!spawned) {
     std::fprintf(stderr, "vlp-attack-bench: %s\n", spawned.error().message.c_str());
     return 1;

@@ -235,7 +235,7 @@ int main(int argc, char** argv) {
   }
   std::shared_ptr<transport::TlsContext> tls_context;
   if (!plain) {
-    Expected<std::shared_ptr<transport::TlsContext>> made = transport::make_client_context(tls, "--");
+    Expected<std::shared_ptr<transport::TlsContext>> made = transport::make_client_context(tls, transport::ClientSettingNames{"--ca-file", "", ""});
     if (!made) {
       std::cerr << "vlp-loadgen: " << made.error().message << "\n";
       return 2;
