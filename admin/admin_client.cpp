@@ -68,10 +68,11 @@ struct AdminClient::Connection {
       io.run_one_until(deadline);
       if (io.stopped()) io.restart();
     }
-    if (!done && stream) stream->close();
+    const bool in_time = done;
+    if (!in_time && stream) stream->close();
     io.restart();
     io.run();  // let the aborted operation finish before its captures go away
-    if (!done || !result) return std::nullopt;
+    if (!in_time) return std::nullopt;
     return result;
   }
 

@@ -38,7 +38,7 @@ struct TlsFailure {
   // expired), or ours, by the peer (a client certificate the server
   // requires, missing or not from its CA).
   bool certificate = false;
-  std::string reason;  // e.g. "the server's certificate was rejected: Hostname mismatch"
+  std::string reason;  // e.g. "the server's certificate was rejected: hostname mismatch"
 };
 
 class Transport {

@@ -153,7 +153,7 @@ TEST_F(AdminEndToEnd, TheServersCertificateIsVerifiedAndARejectedOneIsNamed) {
   named.insert(named.begin(), {"--server-name", "vlp.example.org"});
   r = admin(dir_.path(), named);
   EXPECT_EQ(r.code, 3);
-  EXPECT_THAT(r.err, HasSubstr("Hostname mismatch"));
+  EXPECT_THAT(r.err, HasSubstr("hostname mismatch (expected 'vlp.example.org')"));
   // Plain TCP against TLS: refused by the server's handshake.
   r = admin(dir_.path(), list, {"VLP_PLAIN=1"});
   EXPECT_EQ(r.code, 3);

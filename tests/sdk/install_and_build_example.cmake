@@ -32,7 +32,8 @@ run(${CMAKE_COMMAND} -G ${VLP_GENERATOR} -S ${VLP_EXAMPLE_DIR} -B ${build} -DCMA
     "-DCMAKE_CXX_FLAGS=${VLP_EXAMPLE_FLAGS}" "-DCMAKE_EXE_LINKER_FLAGS=${VLP_EXAMPLE_FLAGS}")
 run(${CMAKE_COMMAND} --build ${build})
 # Port 1 on loopback: nothing listens, so the example backs off and ends.
-run(${build}/minimal_robot 127.0.0.1:1 lab-a 1)
+# Over TLS, with the test CA made at build time (tests/CMakeLists.txt).
+run(${CMAKE_COMMAND} -E env VLP_CA_FILE=${VLP_BUILD_DIR}/test-certificates/ca.pem ${build}/minimal_robot 127.0.0.1:1 lab-a 1)
 if(NOT last_output MATCHES "connection: backoff")
   message(FATAL_ERROR "the example did not report its backoff:\n${last_output}")
 endif()
