@@ -12,6 +12,7 @@ const char* to_string(ErrorCode code) {
     case ErrorCode::kNoSolution: return "no solution";
     case ErrorCode::kIoError: return "i/o error";
     case ErrorCode::kInternal: return "internal error";
+    case ErrorCode::kStorageFull: return "storage full";
   }
   return "unknown error";
 }

@@ -20,6 +20,7 @@ enum class ErrorCode {
   kNoSolution,       // well-formed input from which no answer follows
   kIoError,          // the operating system refused a read or write
   kInternal,         // a bug: an invariant of ours did not hold
+  kStorageFull,      // the disk (or a database's size limit) has no room left
 };
 
 const char* to_string(ErrorCode code);

@@ -42,6 +42,7 @@ v1::ResultCode to_result_code(ErrorCode code, ResultContext context) {
     case ErrorCode::kNoSolution: return v1::RESULT_CODE_INVALID_VALUE;
     case ErrorCode::kIoError:
     case ErrorCode::kInternal: return v1::RESULT_CODE_INTERNAL;
+    case ErrorCode::kStorageFull: return v1::RESULT_CODE_STORAGE_FULL;
   }
   return v1::RESULT_CODE_INTERNAL;
 }

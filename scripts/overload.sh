@@ -2,7 +2,7 @@
 # Graceful overload (issue 13): the server's capacity in answers per second,
 # and what it answers when twice that many frames arrive.
 #   scripts/overload.sh [DURATION_S] [extra vlp-loadgen flags...]
-# Runs vlp-loadgen (robots at 30 Hz, 100 Hz yaw, the server spawned on this
+# Runs vlp-loadgen over TLS (robots at 30 Hz, 100 Hz yaw, the server spawned on this
 # machine, the load generator included, as the 300-robot target) at 300,
 # 400, 500 and 600 robots; the capacity is the most answers per second of
 # those runs. Then it runs 2 x capacity / 30 robots and prints their answers
@@ -21,12 +21,17 @@ loadgen="${VLP_BUILD_DIR:-$root/build}/tools/loadgen/vlp-loadgen"
 [ -x "$loadgen" ] || { echo "overload: $loadgen is missing; run scripts/build.sh first" >&2; exit 1; }
 
 log=$(mktemp)
-trap 'rm -f "$log"' EXIT
-echo "overload: at $(git -C "$root" rev-parse --short HEAD), $(date -u +%FT%TZ), ${duration} s per run"
+certs=$(mktemp -d)
+trap 'rm -rf "$log" "$certs"' EXIT
+# Over TLS, as robots connect (plain TCP with --plain among the extra flags).
+"$root/scripts/make-test-certificates.sh" "$certs" >/dev/null
+transport=TLS
+for a in "$@"; do [ "$a" = --plain ] && transport="plain TCP"; done
+echo "overload: over $transport at $(git -C "$root" rev-parse --short HEAD), $(date -u +%FT%TZ), ${duration} s per run"
 # Runs $1 robots; sets answers, dropped, unanswered, failed and prints a line.
 run() {
   local rc=0
-  "$loadgen" --spawn-server --robots "$1" --rate-hz 30 --yaw-hz 100 --duration-s "$duration" \
+  "$loadgen" --spawn-server --certificates "$certs" --robots "$1" --rate-hz 30 --yaw-hz 100 --duration-s "$duration" \
     "${@:2}" >"$log" 2>&1 || rc=$?
   # Exit 3 is a finished run that dropped frames or lost a robot.
   if [ "$rc" != 0 ] && [ "$rc" != 3 ]; then

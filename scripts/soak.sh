@@ -26,9 +26,11 @@ cleanup() {
   rm -rf "$work"
 }
 trap cleanup EXIT
+# Over TLS, as robots connect: test certificates for 127.0.0.1.
+"$root/scripts/make-test-certificates.sh" "$work/certs" >/dev/null
 bootstrap=$(od -An -tx1 -N24 /dev/urandom | tr -d ' \n')
 "$build/server/vlp-server" --database "$work/maps.db" --port 0 --listen 127.0.0.1 --admin-token "$bootstrap" \
-  --max-connections 2200 --log-level warn >"$work/server.log" 2>&1 &
+  --tls-certificate-file "$work/certs/server.pem" --tls-private-key-file "$work/certs/server.key" --max-connections 2200 --log-level warn >"$work/server.log" 2>&1 &
 server_pid=$!
 endpoint=""
 for _ in $(seq 1 100); do
@@ -38,7 +40,7 @@ for _ in $(seq 1 100); do
 done
 [ -n "$endpoint" ] || { echo "soak: vlp-server did not start" >&2; cat "$work/server.log" >&2; exit 1; }
 server="127.0.0.1:${endpoint##*:}"
-admin() { "$build/admin/vlp-admin" --server "$server" --token "$bootstrap" "$@"; }
+admin() { "$build/admin/vlp-admin" --server "$server" --ca-file "$work/certs/ca.pem" --token "$bootstrap" "$@"; }
 operator=$(admin credentials make --role server-admin --name soak-operator)
 # The load generator's scene is building 'sim'.
 robots=$(admin credentials make --role robot --building sim --name soak-robots)
@@ -47,7 +49,7 @@ fd_targets() { find "/proc/$server_pid/fd" -mindepth 1 -maxdepth 1 -printf '%l\n
 rss_kib() { sed -n 's/^VmRSS:[[:space:]]*\([0-9]*\) kB/\1/p' "/proc/$server_pid/status"; }
 
 loadgen=("$build/tools/loadgen/vlp-loadgen" --server "$server" --server-pid "$server_pid" --admin-token "$operator"
-  --credentials "$robots" --rate-hz 30 --yaw-hz 100)
+  --credentials "$robots" --ca-file "$work/certs/ca.pem" --rate-hz 30 --yaw-hz 100)
 # A first short run uploads the map and opens what the server keeps open
 # (the store's journal files): the baseline is taken after it.
 "${loadgen[@]}" --robots 10 --warmup-s 0 --duration-s 3 >"$work/first.log" 2>&1 ||

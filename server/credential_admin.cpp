@@ -15,12 +15,13 @@ void fail(v1::AdminReply& reply, v1::ResultCode code, std::string message) {
 }
 
 // Store errors: the caller's mistakes (a name in use, a bad field, too many)
-// are INVALID_VALUE; the disk's are INTERNAL.
+// are INVALID_VALUE; a full disk is STORAGE_FULL; other disk errors INTERNAL.
 v1::ResultCode code_for(const Error& error) {
   switch (error.code) {
     case ErrorCode::kInvalidArgument:
     case ErrorCode::kLimitExceeded:
     case ErrorCode::kNotFound: return v1::RESULT_CODE_INVALID_VALUE;
+    case ErrorCode::kStorageFull: return v1::RESULT_CODE_STORAGE_FULL;
     default: return v1::RESULT_CODE_INTERNAL;
   }
 }

@@ -10,7 +10,9 @@ namespace vlp::storage {
 Error sqlite_error(sqlite3* db, std::string_view what) {
   const int code = db != nullptr ? sqlite3_extended_errcode(db) : SQLITE_ERROR;
   const char* message = db != nullptr ? sqlite3_errmsg(db) : "no database connection";
-  return make_error(ErrorCode::kIoError,
+  // SQLITE_FULL: the disk (or max_page_count) has no room. Its own code, so
+  // that a client is told to free space rather than that the server broke.
+  return make_error((code & 0xff) == SQLITE_FULL ? ErrorCode::kStorageFull : ErrorCode::kIoError,
                     std::string(what) + ": " + message + " (SQLite code " + std::to_string(code) + ")");
 }
 
@@ -21,7 +23,7 @@ Status exec(sqlite3* db, std::string_view sql, std::string_view what) {
   if (rc == SQLITE_OK) return Status::Ok();
   std::string detail = message != nullptr ? message : sqlite3_errstr(rc);
   sqlite3_free(message);
-  return make_error(ErrorCode::kIoError, std::string(what) + ": " + detail + " (SQLite code " +
+  return make_error((rc & 0xff) == SQLITE_FULL ? ErrorCode::kStorageFull : ErrorCode::kIoError, std::string(what) + ": " + detail + " (SQLite code " +
                                              std::to_string(sqlite3_extended_errcode(db)) + ")");
 }
 

@@ -58,6 +58,7 @@ constexpr std::array<Row, kResultCount> kRows{{
     {Result::kTlsFailed, vlp::v1::RESULT_CODE_TLS_FAILED, "kTlsFailed", "TLS handshake failed"},
     {Result::kCertificateRejected, vlp::v1::RESULT_CODE_CERTIFICATE_REJECTED, "kCertificateRejected",
      "certificate rejected"},
+    {Result::kStorageFull, vlp::v1::RESULT_CODE_STORAGE_FULL, "kStorageFull", "the server's store is full"},
 }};
 
 constexpr bool rows_in_order() {

@@ -16,6 +16,6 @@ const char* enumerator_name(Result result);
 // to_string(Result): a short English description.
 const char* result_text(Result result);
 // Every Result, in declaration order.
-inline constexpr int kResultCount = static_cast<int>(Result::kCertificateRejected) + 1;
+inline constexpr int kResultCount = static_cast<int>(Result::kStorageFull) + 1;
 
 }  // namespace vlp::sdk::internal

@@ -84,6 +84,7 @@ TEST(FullDisk, AnUploadOntoAFullDiskFailsClearlyAndTheOldMapStaysWhole) {
   disk.fill(disk.path() / "filler");
   r = run({"map", "upload", kData + "/lab-a.json"});
   EXPECT_NE(r.code, 0) << "an upload onto a full disk cannot succeed: " << r.out;
+  EXPECT_THAT(r.err, HasSubstr("RESULT_CODE_STORAGE_FULL")) << "its own code, not INTERNAL";
   EXPECT_THAT(r.err, HasSubstr("full")) << "the error says the disk is full";
   std::fprintf(stderr, "the upload onto the full disk: %s", r.err.c_str());
 

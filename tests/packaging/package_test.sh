@@ -138,7 +138,13 @@ grep -qF "vlp-server $version" <<<"$("$root/usr/bin/vlp-server" --version)" ||
 
 # The shipped example with its placeholders replaced, as an operator does.
 token() { head -c 32 /dev/urandom | base64 | tr -d '/+=\n'; }
-sed -E "s/\"change-me-[a-z]*\"/\"$(token)\"/g" "$root/usr/share/vlp-server/vlp-server.json" >"$work/vlp-server.json"
+# Its TLS certificate and key where the example names them (/etc/vlp/tls/),
+# here a scratch folder with test certificates.
+"$source/scripts/make-test-certificates.sh" "$work/tls" >/dev/null
+grep -qF '"/etc/vlp/tls/server.pem"' "$root/usr/share/vlp-server/vlp-server.json" ||
+  fail "the example config does not name /etc/vlp/tls/server.pem"
+sed -E -e "s/\"change-me-[a-z]*\"/\"$(token)\"/g" -e "s#/etc/vlp/tls/#$work/tls/#g" \
+  "$root/usr/share/vlp-server/vlp-server.json" >"$work/vlp-server.json"
 if grep -q change-me "$work/vlp-server.json"; then fail "placeholders left in the test config"; fi
 mkdir -p "$work/data"
 # The example's max_connections (2000) needs more descriptors than a test

@@ -30,6 +30,7 @@ TEST(ResultCodes, ContextFreeCodes) {
     EXPECT_EQ(to_result_code(ErrorCode::kOutOfOrder, c), v1::RESULT_CODE_TIMESTAMP_OUT_OF_ORDER);
     EXPECT_EQ(to_result_code(ErrorCode::kIoError, c), v1::RESULT_CODE_INTERNAL);
     EXPECT_EQ(to_result_code(ErrorCode::kInternal, c), v1::RESULT_CODE_INTERNAL);
+    EXPECT_EQ(to_result_code(ErrorCode::kStorageFull, c), v1::RESULT_CODE_STORAGE_FULL);
   }
 }
 
@@ -57,6 +58,7 @@ TEST(ResultCodes, ClientSideCodes) {
   EXPECT_TRUE(is_client_side(v1::RESULT_CODE_TLS_FAILED));
   EXPECT_TRUE(is_client_side(v1::RESULT_CODE_CERTIFICATE_REJECTED));
   EXPECT_FALSE(is_client_side(v1::RESULT_CODE_INTERNAL));
+  EXPECT_FALSE(is_client_side(v1::RESULT_CODE_STORAGE_FULL));
   EXPECT_FALSE(is_client_side(v1::RESULT_CODE_AUTHENTICATION_FAILED));
 }
 

@@ -139,6 +139,9 @@ class FeedSystemTest : public ::testing::Test {
     ASSERT_TRUE((*store)->put_map(*recording_->map).ok());
     for (const testing::TestCredential* c : {&reader_, &elsewhere_, &robots_}) testing::store_credential(**store, *c);
     server::ServerConfig config;
+    // Plain TCP for the robots, chosen explicitly: these cases are about the
+    // feed (HTTP); TLS has its own (tls_system_test.cpp).
+    config.transport = transport::Kind::kPlain;
     config.listen_address = "127.0.0.1";
     config.port = 0;
     config.data_dir = dir_.string();

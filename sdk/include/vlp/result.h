@@ -58,6 +58,9 @@ enum class Result {
   // both need a configuration change on one side.
   kTlsFailed,
   kCertificateRejected,
+  // The server's map store is full (an admin request, e.g. a map upload):
+  // nothing was written; retry once the operator has freed space.
+  kStorageFull,
 };
 
 // A short English description, e.g. "unknown building". Never null.
