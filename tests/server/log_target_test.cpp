@@ -50,7 +50,7 @@ TEST_F(LogTargetTest, ExplicitTargetsWin) {
 
 TEST(LogTargetConfig, IsReadFromJsonAndValidated) {
   EXPECT_EQ(ServerConfig{}.log_target, "auto");
-  Expected<ServerConfig> c = parse_server_config_json(R"({"admin_token": "Zk3q9VxP2mLw8RtY5nBc", "log_target": "journal"})");
+  Expected<ServerConfig> c = parse_server_config_json(R"({"admin_token": "Zk3q9VxP2mLw8RtY5nBc", "transport": "plain", "log_target": "journal"})");
   ASSERT_TRUE(c.ok()) << c.error().message;
   EXPECT_EQ(c->log_target, "journal");
   EXPECT_TRUE(validate(*c).ok());

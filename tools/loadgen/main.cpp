@@ -299,7 +299,7 @@ int main(int argc, char** argv) {
     admin_token = *operator_credential;
     credentials = *robot_credential;
     if (feed_subscribers > 0) {
-      Expected<std::string> reader = make_credential(endpoint, bootstrap_token, "read-only", "", "loadgen-feed");
+      Expected<std::string> reader = make_credential(admin_server, bootstrap_token, "read-only", "", "loadgen-feed");
       if (!reader) {
         std::cerr << "vlp-loadgen: " << reader.error().message << "\n";
         return 1;
