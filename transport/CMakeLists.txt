@@ -1,5 +1,5 @@
 # transport: the byte stream under a connection, plain TCP or TLS 1.3
-# (Boost.Asio SSL on OpenSSL), shared by the server, the SDK, vlp-admin,
+# (OpenSSL, driven by Asio's socket readiness), shared by the server, the SDK, vlp-admin,
 # vlp-loadgen and the system tests' clients (transport.h).
 set(vlp_transport_sources kind.cpp transport.cpp tcp_transport.cpp tls_context.cpp tls_transport.cpp make_transport.cpp)
 add_library(vlp_transport ${vlp_transport_sources})
