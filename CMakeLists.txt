@@ -43,6 +43,8 @@ pkg_check_modules(libzstd REQUIRED IMPORTED_TARGET libzstd>=1.5)
 # sd_notify, the watchdog and the journal for vlp-server under systemd
 # (server/systemd_notifier.h, server/journal_sink.h); libsystemd-dev.
 pkg_check_modules(libsystemd REQUIRED IMPORTED_TARGET libsystemd)
+# Positions to an MQTT broker (server/mqtt_publisher.h); Debian's libmosquitto-dev.
+pkg_check_modules(libmosquitto REQUIRED IMPORTED_TARGET libmosquitto>=2.0)
 find_package(Protobuf REQUIRED)
 find_package(SQLite3 REQUIRED)
 find_package(Boost 1.81 EXACT REQUIRED)

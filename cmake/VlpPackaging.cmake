@@ -51,6 +51,9 @@ set(CPACK_DEBIAN_SERVER_PACKAGE_SECTION net)
 # systemd is not installed, as in a container.
 set(CPACK_DEBIAN_SERVER_PACKAGE_DEPENDS "systemd-sysusers | adduser")
 set(CPACK_DEBIAN_SERVER_PACKAGE_RECOMMENDS "vlp-admin (= ${vlp_deb_version})")
+# libmosquitto1 comes from dpkg-shlibdeps; a broker only if positions are
+# to be published on this machine (docs/server.md "MQTT").
+set(CPACK_DEBIAN_SERVER_PACKAGE_SUGGESTS "mosquitto")
 set(CPACK_DEBIAN_SERVER_PACKAGE_CONTROL_EXTRA
   ${PROJECT_SOURCE_DIR}/deploy/debian/postinst
   ${PROJECT_SOURCE_DIR}/deploy/debian/prerm

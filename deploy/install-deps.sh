@@ -13,6 +13,7 @@ packages=(
   libssl-dev openssl
   libcli11-dev libspdlog-dev nlohmann-json3-dev
   libsystemd-dev  # sd_notify and the journal (server/systemd_notifier.h)
+  libmosquitto-dev mosquitto mosquitto-clients  # MQTT (server/mqtt_publisher.h) and its system test
   file curl  # cpack's DEB generator; tests/packaging
   libgtest-dev libgmock-dev libbenchmark-dev
   prometheus

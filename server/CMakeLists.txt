@@ -20,6 +20,9 @@ set(vlp_server_sources
   feed_messages.cpp
   feed_subprotocol.cpp
   position_feed.cpp
+  mqtt_topic.cpp
+  mqtt_outbox.cpp
+  mqtt_publisher.cpp
   feed_session.cpp
   http_service.cpp
   http_server.cpp
@@ -83,7 +86,7 @@ endfunction()
 set_property(SOURCE ${vlp_server_sources} main.cpp APPEND PROPERTY COMPILE_OPTIONS -Wno-null-dereference)
 target_link_libraries(vlp_server
   PUBLIC vlp_core vlp_auth vlp_codec vlp_proto vlp_storage vlp_calibration vlp_transport Boost::headers Threads::Threads spdlog::spdlog
-  PRIVATE nlohmann_json::nlohmann_json PkgConfig::libsystemd)
+  PRIVATE nlohmann_json::nlohmann_json PkgConfig::libsystemd PkgConfig::libmosquitto)
 
 add_executable(vlp-server main.cpp)
 vlp_target_defaults(vlp-server)

@@ -11,7 +11,8 @@
 // as fields (server/log_target.h).
 // Exit codes: 0 after a clean shutdown, 2 bad configuration (including a
 // max_connections the descriptor limit cannot hold, and TLS files that are
-// missing, unreadable or do not match), 3 the map store
+// missing, unreadable or do not match, and an MQTT password or CA file
+// that cannot be read), 3 the map store
 // cannot be opened, 4 a port cannot be bound.
 
 #include <cstdio>
@@ -26,6 +27,7 @@
 #include "server/build_info.h"
 #include "server/descriptor_budget.h"
 #include "server/log_target.h"
+#include "server/mqtt_publisher.h"
 #include "server/server.h"
 #include "server/server_config.h"
 #include "server/store_credential_source.h"
@@ -189,6 +191,12 @@ int main(int argc, char** argv) {
   if (config.transport == vlp::transport::Kind::kTls) {
     if (auto context = vlp::transport::make_server_context(config.tls); !context) {
       std::cerr << "vlp-server: " << context.error().message << "\n";
+      return kExitConfig;
+    }
+  }
+  if (config.mqtt.enabled) {
+    if (vlp::Status s = vlp::server::check_mqtt_files(config.mqtt); !s.ok()) {
+      std::cerr << "vlp-server: " << s.error().message << "\n";
       return kExitConfig;
     }
   }

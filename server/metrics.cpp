@@ -196,6 +196,17 @@ std::string Metrics::render_prometheus(
     prometheus_sample(out, "vlp_feed_subscribers_dropped_total", prometheus_label("reason", kFeedDropReasonLabels[i]),
                       load(feed_dropped_by_reason[i]));
   }
+  gauge("vlp_mqtt_connected", "1 while the MQTT broker accepted the server's connection (mqtt.enabled).",
+        load(mqtt->connected));
+  counter("vlp_mqtt_published_total", "Positions handed to the MQTT broker's connection.", load(mqtt->published));
+  counter("vlp_mqtt_connects_total", "Connections the MQTT broker accepted.", load(mqtt->connects));
+  counter("vlp_mqtt_connect_failures_total", "Connection attempts to the MQTT broker that failed or were refused.",
+          load(mqtt->connect_failures));
+  prometheus_header(out, "vlp_mqtt_dropped_total", "counter", "Positions not published to MQTT, by reason.");
+  for (std::size_t i = 0; i < mqtt->dropped_by_reason.size(); ++i) {
+    prometheus_sample(out, "vlp_mqtt_dropped_total", prometheus_label("reason", kMqttDropReasonLabels[i]),
+                      load(mqtt->dropped_by_reason[i]));
+  }
   frame_latency.render("vlp_frame_latency_seconds", "Frame received to its answer queued.", out);
   prometheus_header(out, "vlp_map_version", "gauge", "Current map version per building.");
   for (const auto& [building, version] : map_versions) {

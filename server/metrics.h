@@ -12,6 +12,7 @@
 #include <atomic>
 #include <chrono>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <utility>
 #include <vector>
@@ -32,6 +33,19 @@ inline constexpr std::array<unsigned, 15> kHttpStatusesCounted = {101, 200, 400,
                                                                   426, 429, 431, 500, 503, 504, 505};
 // vlp_feed_subscribers_dropped_total{reason}: index = FeedDropReason (position_feed.h).
 inline constexpr std::array<const char*, 3> kFeedDropReasonLabels = {"slow", "timeout", "client_message"};
+
+// vlp_mqtt_dropped_total{reason}: index = MqttDropReason (mqtt_outbox.h).
+inline constexpr std::array<const char*, 3> kMqttDropReasonLabels = {"queue_full", "disconnected", "publish_error"};
+
+// The MQTT publisher's (mqtt_publisher.h). Shared with its thread, which
+// may outlive the server by a connect it cannot cut short.
+struct MqttCounters {
+  std::atomic<std::uint64_t> connected{0};  // a gauge: 1 while the broker accepted the connection
+  std::atomic<std::uint64_t> published{0};  // handed to the connection
+  std::atomic<std::uint64_t> connects{0};   // connections the broker accepted
+  std::atomic<std::uint64_t> connect_failures{0};  // attempts that failed or were refused
+  std::array<std::atomic<std::uint64_t>, kMqttDropReasonLabels.size()> dropped_by_reason{};
+};
 
 class LatencyHistogram {
  public:
@@ -94,6 +108,8 @@ struct Metrics {
   std::atomic<std::uint64_t> feed_subscribers{0};  // a gauge
   std::atomic<std::uint64_t> feed_messages{0};     // queued for subscribers
   std::array<std::atomic<std::uint64_t>, kFeedDropReasonLabels.size()> feed_dropped_by_reason{};
+  // Positions to an MQTT broker (mqtt_publisher.h); 0 while it is off.
+  std::shared_ptr<MqttCounters> mqtt = std::make_shared<MqttCounters>();
 
   void count_error(int result_code);
   void count_position(int position_source);

@@ -60,8 +60,7 @@ void FeedSubscription::wake() {
 
 PositionFeed::PositionFeed(FeedLimits limits, Metrics* metrics)
     : limits_(limits),
-      interval_(std::chrono::nanoseconds(static_cast<std::int64_t>(1e9 / std::clamp(limits.rate_hz, kMinFeedRateHz,
-                                                                                      kMaxFeedRateHz)))),
+      interval_(rate_interval(limits.rate_hz, kMinFeedRateHz, kMaxFeedRateHz)),
       metrics_(metrics) {}
 
 std::shared_ptr<FeedSubscription> PositionFeed::subscribe(const std::string& building, std::string first,
@@ -118,8 +117,7 @@ void PositionFeed::fan_out(Building& building, const std::string& encoded) {
 void PositionFeed::send_position(Building& building, RobotRate& rate, const Pending& pending,
                                  std::chrono::nanoseconds now) {
   fan_out(building, feed_position_json(pending.robot, pending.position));
-  // The next slot follows this one, unless a whole slot went by unused.
-  rate.next_slot = !rate.next_slot || now >= *rate.next_slot + interval_ ? now + interval_ : *rate.next_slot + interval_;
+  rate.slot.use(now, interval_);
   rate.pending.reset();
 }
 
@@ -138,7 +136,7 @@ void PositionFeed::position(const FeedRobot& robot, const LatestPosition& positi
   if (it == buildings_.end()) return;
   RobotRate& rate = it->second.robots[robot.robot_id];
   Pending next{robot, position};
-  if (!rate.next_slot || now >= *rate.next_slot) {
+  if (rate.slot.open(now)) {
     send_position(it->second, rate, next, now);
   } else {
     rate.pending = std::move(next);  // the newest waits for the interval's end
@@ -150,7 +148,7 @@ void PositionFeed::flush_due(std::chrono::nanoseconds now) {
   std::lock_guard lock(mutex_);
   for (auto& [name, building] : buildings_) {
     for (auto& [robot_id, rate] : building.robots) {
-      if (rate.pending && (!rate.next_slot || now >= *rate.next_slot)) {
+      if (rate.pending && rate.slot.open(now)) {
         const Pending pending = *rate.pending;
         send_position(building, rate, pending, now);
       }

@@ -47,6 +47,7 @@
 #include "server/feed_messages.h"
 #include "server/map_source.h"
 #include "server/metrics.h"
+#include "server/rate_slot.h"
 #include "server/robot_board.h"
 
 namespace vlp::server {
@@ -143,7 +144,7 @@ class PositionFeed {
     LatestPosition position;
   };
   struct RobotRate {
-    std::optional<std::chrono::nanoseconds> next_slot;  // when the next position may go out
+    RateSlot slot;
     std::optional<Pending> pending;
   };
   struct Building {

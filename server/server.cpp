@@ -108,6 +108,13 @@ Status Server::start() {
   if (Expected<RefreshResult> checked = context_->maps.refresh(); !checked) {
     spdlog::warn("the map store cannot be read (/readyz answers 503 until it can): {}", checked.error().message);
   }
+  if (config.mqtt.enabled) {
+    Expected<std::unique_ptr<MqttPublisher>> mqtt = MqttPublisher::start(config.mqtt, context_->metrics.mqtt);
+    if (!mqtt) return mqtt.error();
+    context_->mqtt = std::move(*mqtt);
+    spdlog::info("MQTT: publishing positions to the broker at {}:{}{} (connecting in the background)",
+                 config.mqtt.host, config.mqtt.port, config.mqtt.ca_file.empty() ? "" : " over TLS");
+  }
   if (Status s = bind(acceptor_, config.listen_address, config.port, "robots"); !s.ok()) return s;
   port_ = acceptor_.local_endpoint().port();
   if (config.http_enabled) {
@@ -199,6 +206,7 @@ void Server::wait() {
   // Pipelines finish their strand work (and expiry timers) before the pool ends.
   context_->workers.join();
   context_->admin_workers.join();
+  context_->mqtt.reset();  // no position comes any more
   joined_ = true;
 }
 

@@ -14,6 +14,7 @@
 #include "server/position_feed.h"
 #include "proto/framing.h"
 #include "server/io_loop.h"
+#include "server/mqtt_topic.h"
 
 namespace vlp::server {
 namespace {
@@ -120,6 +121,49 @@ Status validate_transport(const ServerConfig& config) {
   return Status::Ok();
 }
 
+Status validate_feed_rate(const char* field, double rate_hz) {
+  // Written so that NaN fails too.
+  if (!(rate_hz >= kMinFeedRateHz && rate_hz <= kMaxFeedRateHz)) {
+    return invalid(field, "is " + std::to_string(rate_hz) + ", must be in [" + std::to_string(kMinFeedRateHz) + ", " +
+                              std::to_string(kMaxFeedRateHz) + "]");
+  }
+  return Status::Ok();
+}
+
+bool printable_ascii(const std::string& s) {
+  for (const unsigned char c : s) {
+    if (c < 0x20 || c > 0x7e) return false;
+  }
+  return true;
+}
+
+// Checked when off too: switching it on later must not reveal a mistake.
+Status validate_mqtt(const MqttSettings& m) {
+  if (m.host.empty() || m.host.size() > kMaxMqttHostBytes || !printable_ascii(m.host)) {
+    return invalid("mqtt.host", "is \"" + m.host + "\", must be a host name or address of 1.." +
+                                    std::to_string(kMaxMqttHostBytes) + " characters");
+  }
+  if (Status s = check_range("mqtt.port", m.port, 1, 65535); !s) return s;
+  if (m.client_id.size() > kMaxMqttClientIdBytes || !printable_ascii(m.client_id)) {
+    return invalid("mqtt.client_id", "must be at most " + std::to_string(kMaxMqttClientIdBytes) +
+                                         " printable ASCII characters (empty: a random one)");
+  }
+  if (Status s = check_range("mqtt.qos", m.qos, 0, 1); !s) {
+    return invalid("mqtt.qos", "is " + std::to_string(m.qos) + ", must be 0 (at most once) or 1 (at least once)");
+  }
+  if (Status s = validate_mqtt_topic_prefix(m.topic_prefix); !s) return s;
+  if (Status s = check_range("mqtt.keepalive_s", m.keepalive_s, kMinMqttKeepaliveS, kMaxMqttKeepaliveS); !s) return s;
+  if (Status s = validate_feed_rate("mqtt.rate_hz", m.rate_hz); !s) return s;
+  if (Status s = check_range("mqtt.reconnect_max_s", m.reconnect_max_s, 1, kMaxMqttReconnectDelayS); !s) return s;
+  if (m.username.size() > kMaxMqttUsernameBytes) {
+    return invalid("mqtt.username", "is longer than " + std::to_string(kMaxMqttUsernameBytes) + " bytes");
+  }
+  if (!m.password_file.empty() && m.username.empty()) {
+    return invalid("mqtt.password_file", "is given without mqtt.username");
+  }
+  return Status::Ok();
+}
+
 }  // namespace
 
 Status validate(const ServerConfig& config) {
@@ -173,11 +217,8 @@ Status validate(const ServerConfig& config) {
   if (Status s = check_range("handshake_timeout_ms", config.handshake_timeout_ms, 100, 600'000); !s) return s;
   if (Status s = check_range("message_timeout_ms", config.message_timeout_ms, 100, 600'000); !s) return s;
   if (Status s = check_range("http_request_timeout_ms", config.http_request_timeout_ms, 100, 600'000); !s) return s;
-  // Written so that NaN fails too.
-  if (!(config.feed_rate_hz >= kMinFeedRateHz && config.feed_rate_hz <= kMaxFeedRateHz)) {
-    return invalid("feed_rate_hz", "is " + std::to_string(config.feed_rate_hz) + ", must be in [" +
-                                       std::to_string(kMinFeedRateHz) + ", " + std::to_string(kMaxFeedRateHz) + "]");
-  }
+  if (Status s = validate_feed_rate("feed_rate_hz", config.feed_rate_hz); !s) return s;
+  if (Status s = validate_mqtt(config.mqtt); !s) return s;
   if (config.http_enabled && config.http_address.empty()) return invalid("http_address", "is empty");
   const CredentialThrottleLimits& t = config.credential_throttle;
   if (Status s = check_range("credential_throttle.first_delay_ms", t.first_delay_ms, 0, 60'000); !s) return s;
@@ -234,7 +275,7 @@ Expected<ServerConfig> parse_server_config_json(std::string_view json_text, Serv
        "survey_memory_budget_bytes", "survey_max_bytes", "survey_idle_timeout_s", "io_batch_window_us",
        "default_sync_policy", "hint_radius_mm", "hint_max_age_ms", "map_poll_interval_ms", "shutdown_grace_ms",
        "body_timeout_ms", "message_timeout_ms", "handshake_timeout_ms", "credential_throttle", "log_level",
-       "log_target", "transport", "tls"},
+       "log_target", "transport", "tls", "mqtt"},
       ""));
   ServerConfig c = std::move(base);
   VLP_RETURN_IF_ERROR(read_string(root, "listen_address", "", c.listen_address));
@@ -309,6 +350,28 @@ Expected<ServerConfig> parse_server_config_json(std::string_view json_text, Serv
     VLP_RETURN_IF_ERROR(read_string(tls, "private_key_file", "tls.", c.tls.private_key_file));
     VLP_RETURN_IF_ERROR(read_string(tls, "client_ca_file", "tls.", c.tls.client_ca_file));
     VLP_RETURN_IF_ERROR(read_bool(tls, "require_client_certificate", "tls.", c.tls.require_client_certificate));
+  }
+  if (root.contains("mqtt")) {
+    const json& mqtt = root.at("mqtt");
+    if (!mqtt.is_object()) return invalid("mqtt", "must be an object");
+    VLP_RETURN_IF_ERROR(reject_unknown_keys(mqtt,
+                                            {"enabled", "host", "port", "client_id", "qos", "topic_prefix",
+                                             "keepalive_s", "rate_hz", "reconnect_max_s", "username",
+                                             "password_file", "ca_file"},
+                                            "mqtt."));
+    MqttSettings& m = c.mqtt;
+    VLP_RETURN_IF_ERROR(read_bool(mqtt, "enabled", "mqtt.", m.enabled));
+    VLP_RETURN_IF_ERROR(read_string(mqtt, "host", "mqtt.", m.host));
+    VLP_RETURN_IF_ERROR(read_unsigned(mqtt, "port", "mqtt.", m.port));
+    VLP_RETURN_IF_ERROR(read_string(mqtt, "client_id", "mqtt.", m.client_id));
+    VLP_RETURN_IF_ERROR(read_unsigned(mqtt, "qos", "mqtt.", m.qos));
+    VLP_RETURN_IF_ERROR(read_string(mqtt, "topic_prefix", "mqtt.", m.topic_prefix));
+    VLP_RETURN_IF_ERROR(read_unsigned(mqtt, "keepalive_s", "mqtt.", m.keepalive_s));
+    VLP_RETURN_IF_ERROR(read_number(mqtt, "rate_hz", "mqtt.", m.rate_hz));
+    VLP_RETURN_IF_ERROR(read_unsigned(mqtt, "reconnect_max_s", "mqtt.", m.reconnect_max_s));
+    VLP_RETURN_IF_ERROR(read_string(mqtt, "username", "mqtt.", m.username));
+    VLP_RETURN_IF_ERROR(read_string(mqtt, "password_file", "mqtt.", m.password_file));
+    VLP_RETURN_IF_ERROR(read_string(mqtt, "ca_file", "mqtt.", m.ca_file));
   }
   if (root.contains("default_sync_policy")) {
     std::string text;

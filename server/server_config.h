@@ -14,6 +14,7 @@
 #include "core/expected.h"
 #include "core/robot_localizer.h"
 #include "core/yaw_synchronizer.h"
+#include "server/mqtt_settings.h"
 #include "transport/kind.h"
 #include "transport/tls_settings.h"
 
@@ -80,6 +81,9 @@ struct ServerConfig {
   // The live feed sends each robot's position at most this often
   // (position_feed.h); kMinFeedRateHz..kMaxFeedRateHz.
   double feed_rate_hz = 10.0;
+  // Positions to an MQTT broker (JSON "mqtt"; docs/server.md "MQTT"); off
+  // unless mqtt.enabled.
+  MqttSettings mqtt;
   // Robots and operators present credentials kept in the store (made with
   // `vlp-admin credentials make`; server/credential_authenticator.h). The
   // bootstrap admin_token may only make, list and revoke them; it may not

@@ -28,6 +28,7 @@
 #include "server/learning_saver.h"
 #include "server/map_registry.h"
 #include "server/metrics.h"
+#include "server/mqtt_publisher.h"
 #include "server/position_feed.h"
 #include "server/robot_continuity.h"
 #include "server/robot_board.h"
@@ -54,6 +55,9 @@ struct ServerContext {
   SessionRegistry sessions;
   RobotBoard robots;  // each robot's latest position, for the HTTP API
   PositionFeed feed;  // the live feed's hub (GET /api/v1/buildings/{b}/feed)
+  // Positions to an MQTT broker; null unless mqtt.enabled (made by
+  // Server::start, ended by Server::wait once the workers are done).
+  std::unique_ptr<MqttPublisher> mqtt;
   SurveyBudget survey_budget;  // one memory budget across all surveys
   SurveyRegistry surveys;      // one survey per building (survey_registry.h)
   SurveyCheckpointer survey_checkpoints;

@@ -683,7 +683,8 @@ bool Session::start_positioning(const AcceptedHello& accepted, const Principal& 
   const FeedRobot feed_robot{accepted.building, accepted.robot_id, id_};
   context_.feed.session_joined(feed_robot, connected_unix_ns_);
   const auto sink = [&] {
-    return answer_sink(AnswerTaps{track, context_.building_counts.of(accepted.building), &context_.feed, feed_robot});
+    return answer_sink(AnswerTaps{track, context_.building_counts.of(accepted.building), &context_.feed, feed_robot,
+                                  context_.mqtt.get()});
   };
   // The same robot's earlier connection, parked or still looking alive
   // (robot_continuity.h): continued if it may be, else finished.
@@ -718,6 +719,7 @@ bool Session::start_positioning(const AcceptedHello& accepted, const Principal& 
     if (!created) {
       context_.robots.close(track);
       context_.feed.session_left(feed_robot, server_time_ns());
+      if (context_.mqtt) context_.mqtt->session_left(id_);
       refuse_hello(Refusal{v1::RESULT_CODE_INVALID_CAMERA, "Hello: " + created.error().message, 0, true});
       return false;
     }
@@ -979,6 +981,7 @@ void Session::close_now() {
   if (track_) {
     const RobotSnapshot left = track_->snapshot();
     context_.feed.session_left(FeedRobot{left.building, left.robot_id, left.session_id}, server_time_ns());
+    if (context_.mqtt) context_.mqtt->session_left(left.session_id);
   }
   leave_pipeline();  // ... and so may a positioning robot
   spdlog::debug("{} closed", tag());

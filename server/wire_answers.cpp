@@ -60,10 +60,12 @@ void WireAnswers::position(const PositionAnswer& answer) {
   const std::int64_t answered_unix_ns = server_time_ns();
   if (taps_.robot) taps_.robot->position(answer.t_ns, fix, answer.map_version, answered_unix_ns);
   send(encode_message(proto::MessageType::kPosition, position));
-  // After the robot's answer left: the feed never delays it.
-  if (taps_.feed) {
-    taps_.feed->position(taps_.feed_robot, LatestPosition{answer.t_ns, fix, answer.map_version, answered_unix_ns},
-                         std::chrono::steady_clock::now().time_since_epoch());
+  // After the robot's answer left: neither the feed nor MQTT delays it.
+  if (taps_.feed || taps_.mqtt) {
+    const LatestPosition latest{answer.t_ns, fix, answer.map_version, answered_unix_ns};
+    const auto now = std::chrono::steady_clock::now().time_since_epoch();
+    if (taps_.feed) taps_.feed->position(taps_.feed_robot, latest, now);
+    if (taps_.mqtt) taps_.mqtt->position(taps_.feed_robot, latest, now);
   }
 }
 

@@ -6,7 +6,8 @@
 // A positioning session's answers are also noted for the HTTP side on the
 // way out (AnswerTaps): the robot's latest position and counts
 // (robot_board.h), its building's counters (building_counters.h) and the
-// live feed (position_feed.h), with the same answered_unix_ns.
+// live feed (position_feed.h) and MQTT (mqtt_publisher.h), with the same
+// answered_unix_ns.
 //
 // Thread safety: every member is safe from any thread (encoding is pure,
 // ReplySink::deliver, the metrics and the taps are thread-safe).
@@ -15,6 +16,7 @@
 
 #include "server/building_counters.h"
 #include "server/metrics.h"
+#include "server/mqtt_publisher.h"
 #include "server/pipeline_answers.h"
 #include "server/position_feed.h"
 #include "server/reply_sink.h"
@@ -29,6 +31,8 @@ struct AnswerTaps {
   // The live feed (rate-limited there): who the positions are of.
   PositionFeed* feed = nullptr;
   FeedRobot feed_robot;
+  // MQTT (rate-limited and queued there); null unless mqtt.enabled.
+  MqttPublisher* mqtt = nullptr;
 };
 
 class WireAnswers final : public AnswerSink {

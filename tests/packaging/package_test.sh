@@ -70,7 +70,7 @@ done
 # --- Depends -----------------------------------------------------------
 server_depends=$(field vlp-server Depends)
 # From dpkg-shlibdeps: the libraries vlp-server links.
-for lib in libc6 libstdc++6 libspdlog1 libsqlite3-0 libsystemd0 libprotobuf; do
+for lib in libc6 libstdc++6 libspdlog1 libsqlite3-0 libsystemd0 libmosquitto1 libprotobuf; do
   grep -q "$lib" <<<"$server_depends" || fail "vlp-server Depends lacks $lib: $server_depends"
 done
 grep -qF 'systemd-sysusers | adduser' <<<"$server_depends" || fail "vlp-server Depends lacks the user tools: $server_depends"

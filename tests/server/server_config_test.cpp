@@ -3,6 +3,7 @@
 #include "server/io_loop.h"
 
 #include <cmath>
+#include <functional>
 
 #include <gtest/gtest.h>
 
@@ -275,6 +276,73 @@ TEST(ServerConfig, TransportAndTlsAreReadFromJsonAndChecked) {
   EXPECT_NE(misspelt.error().message.find("tls.certificate"), std::string::npos) << misspelt.error().message;
   EXPECT_FALSE(parse_server_config_json(R"({"tls": "server.pem"})").ok());
   EXPECT_FALSE(parse_server_config_json(R"({"tls": {"require_client_certificate": "yes"}})").ok());
+}
+
+TEST(ServerConfig, MqttIsOffByDefaultAndReadFromItsSection) {
+  const MqttSettings defaults;
+  EXPECT_FALSE(defaults.enabled);
+  EXPECT_EQ(defaults.port, 1883);
+  EXPECT_EQ(defaults.qos, 0u);
+  EXPECT_EQ(defaults.topic_prefix, "vlp");
+  Expected<ServerConfig> c = parse_server_config_json(
+      R"({"admin_token": "a-bootstrap-token-of-32-characters",
+          "mqtt": {"enabled": true, "host": "broker.lan", "port": 8883, "client_id": "vlp-1", "qos": 1,
+                   "topic_prefix": "site/vlp", "keepalive_s": 20, "rate_hz": 5, "reconnect_max_s": 10,
+                   "username": "vlp", "password_file": "/etc/vlp/mqtt.password", "ca_file": "/etc/vlp/ca.pem"}})",
+      plain());
+  ASSERT_TRUE(c.ok()) << c.error().message;
+  const MqttSettings& m = c->mqtt;
+  EXPECT_TRUE(m.enabled);
+  EXPECT_EQ(m.host, "broker.lan");
+  EXPECT_EQ(m.port, 8883);
+  EXPECT_EQ(m.client_id, "vlp-1");
+  EXPECT_EQ(m.qos, 1u);
+  EXPECT_EQ(m.topic_prefix, "site/vlp");
+  EXPECT_EQ(m.keepalive_s, 20u);
+  EXPECT_DOUBLE_EQ(m.rate_hz, 5.0);
+  EXPECT_EQ(m.reconnect_max_s, 10u);
+  EXPECT_EQ(m.username, "vlp");
+  EXPECT_EQ(m.password_file, "/etc/vlp/mqtt.password");
+  EXPECT_EQ(m.ca_file, "/etc/vlp/ca.pem");
+  EXPECT_TRUE(validate(*c).ok()) << validate(*c).error().message;
+}
+
+TEST(ServerConfig, MqttUnknownKeysAndWrongTypesAreRefusedNamingTheField) {
+  Expected<ServerConfig> typo = parse_server_config_json(R"({"mqtt": {"enable": true}})", plain());
+  ASSERT_FALSE(typo.ok());
+  EXPECT_NE(typo.error().message.find("mqtt.enable"), std::string::npos) << typo.error().message;
+  EXPECT_FALSE(parse_server_config_json(R"({"mqtt": true})", plain()).ok());
+  EXPECT_FALSE(parse_server_config_json(R"({"mqtt": {"enabled": "yes"}})", plain()).ok());
+  EXPECT_FALSE(parse_server_config_json(R"({"mqtt": {"port": 70000}})", plain()).ok());
+  EXPECT_FALSE(parse_server_config_json(R"({"mqtt": {"qos": -1}})", plain()).ok());
+}
+
+TEST(ServerConfig, MqttValuesOutOfRangeAreRefusedWithTheFieldAndValue) {
+  const auto refused = [](const std::function<void(MqttSettings&)>& change, const std::string& field) {
+    ServerConfig c = plain();
+    c.admin_token = "a-bootstrap-token-of-32-characters";
+    c.mqtt.enabled = true;
+    change(c.mqtt);
+    const Status s = validate(c);
+    ASSERT_FALSE(s.ok()) << field;
+    EXPECT_NE(s.error().message.find(field), std::string::npos) << s.error().message;
+  };
+  refused([](MqttSettings& m) { m.qos = 2; }, "mqtt.qos");
+  refused([](MqttSettings& m) { m.port = 0; }, "mqtt.port");
+  refused([](MqttSettings& m) { m.host = ""; }, "mqtt.host");
+  refused([](MqttSettings& m) { m.keepalive_s = 4; }, "mqtt.keepalive_s");
+  refused([](MqttSettings& m) { m.keepalive_s = 3601; }, "mqtt.keepalive_s");
+  refused([](MqttSettings& m) { m.rate_hz = 0.0; }, "mqtt.rate_hz");
+  refused([](MqttSettings& m) { m.rate_hz = std::nan(""); }, "mqtt.rate_hz");
+  refused([](MqttSettings& m) { m.reconnect_max_s = 0; }, "mqtt.reconnect_max_s");
+  refused([](MqttSettings& m) { m.topic_prefix = "vlp/#"; }, "mqtt.topic_prefix");
+  refused([](MqttSettings& m) { m.client_id = std::string(129, 'x'); }, "mqtt.client_id");
+  refused([](MqttSettings& m) { m.password_file = "/etc/vlp/mqtt.password"; }, "mqtt.password_file");
+  // Checked while off too: switching it on must not reveal a mistake.
+  ServerConfig off = plain();
+  off.admin_token = "a-bootstrap-token-of-32-characters";
+  off.mqtt.qos = 2;
+  EXPECT_FALSE(validate(off).ok());
 }
 
 }  // namespace

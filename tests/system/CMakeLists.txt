@@ -28,13 +28,18 @@ vlp_add_test(http_system_test SOURCES http_system_test.cpp
 vlp_add_test(feed_system_test SOURCES feed_system_test.cpp
   LIBS vlp_server vlp_proto vlp_storage vlp_sim vlp_recording nlohmann_json::nlohmann_json)
 
+# Positions to a real mosquitto, subscribed with mosquitto_sub: the payload,
+# a broker down at start, killed mid-run, refusing the login (issue 14).
+vlp_add_test(mqtt_system_test SOURCES mqtt_system_test.cpp
+  LIBS vlp_server vlp_proto vlp_storage vlp_sim vlp_recording nlohmann_json::nlohmann_json)
+
 # TLS before any credential: wrong CA, wrong name, plain TCP either way,
 # garbage, a handshake that never starts, required client certificates.
 vlp_add_test(tls_system_test SOURCES tls_system_test.cpp
   LIBS vlp_sdk_static vlp_server vlp_storage)
 
 set_property(SOURCE server_system_test.cpp sdk_server_test.cpp hostile_client_test.cpp http_system_test.cpp tls_system_test.cpp
-  feed_system_test.cpp APPEND PROPERTY
+  feed_system_test.cpp mqtt_system_test.cpp APPEND PROPERTY
   COMPILE_OPTIONS -Wno-null-dereference -Wno-mismatched-new-delete)
 
 # A survey streamed to the real vlp-server by `vlp-admin replay --survey`,

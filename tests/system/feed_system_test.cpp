@@ -30,6 +30,7 @@
 #include "storage/map_store.h"
 #include "tests/system/http_client.h"
 #include "tests/system/raw_robot.h"
+#include "tests/system/recording_streamer.h"
 #include "tests/system/simulated_run.h"
 #include "tests/system/test_credentials.h"
 #include "vlp/v1/robot.pb.h"
@@ -184,57 +185,6 @@ class FeedSystemTest : public ::testing::Test {
     return welcome && welcome->result() == v1::RESULT_CODE_OK ? std::move(r) : nullptr;
   }
 
-  // The recording's frame groups, looped with their yaw shifted by a loop's
-  // length each time round, so that a robot can stream for as long as a
-  // test needs.
-  struct Streamer {
-    std::vector<std::size_t> starts;
-    std::size_t k = 0;
-    std::size_t next_yaw = 0;
-    TimeNs offset_ns = 0;
-    std::uint64_t id = 0;
-  };
-  Streamer streamer() const {
-    Streamer s;
-    const auto& frames = recording_->frames;
-    for (std::size_t i = 0; i < frames.size(); ++i) {
-      if (i == 0 || frames[i].t_ns != frames[i - 1].t_ns) s.starts.push_back(i);
-    }
-    return s;
-  }
-  // Sends one frame with its yaw and waits for its answer; the round trip.
-  std::optional<Clock::duration> stream_one(RawRobot& robot, Streamer& s) const {
-    const Recording& rec = *recording_;
-    if (s.k == s.starts.size()) {
-      s.k = 0;
-      s.next_yaw = 0;
-      s.offset_ns += rec.frames.back().t_ns - rec.frames.front().t_ns + 33'000'000;
-    }
-    const std::size_t index = s.starts[s.k++];
-    const TimeNs t_ns = rec.frames[index].t_ns;
-    while (s.next_yaw < rec.yaw.size() && rec.yaw[s.next_yaw].t_ns <= t_ns + 100'000'000) {
-      v1::Yaw y;
-      y.set_t_ns(rec.yaw[s.next_yaw].t_ns + s.offset_ns);
-      y.set_yaw_rad(rec.yaw[s.next_yaw].yaw_rad);
-      y.set_source(v1::YAW_SOURCE_IMU);
-      robot.send(MessageType::kYaw, y);
-      ++s.next_yaw;
-    }
-    v1::Frame f;
-    f.set_frame_id(++s.id);
-    f.set_t_ns(t_ns + s.offset_ns);
-    f.set_sensor_width_px(static_cast<std::uint32_t>(rec.meta.camera.width_px));
-    f.set_sensor_height_px(static_cast<std::uint32_t>(rec.meta.camera.height_px));
-    if (!testing::add_recording_crops(rec, index, f)) return std::nullopt;
-    const auto sent = Clock::now();
-    if (!robot.send(MessageType::kFrame, f)) return std::nullopt;
-    for (;;) {
-      auto r = robot.next_any();
-      if (!r) return std::nullopt;
-      if (r->type == MessageType::kPosition || r->type == MessageType::kNoFix) return Clock::now() - sent;
-    }
-  }
-
   std::string metrics() const {
     auto m = testing::http_get(server_->http_port(), "/metrics");
     return m ? m->body() : std::string();
@@ -269,10 +219,10 @@ TEST_F(FeedSystemTest, PositionsJoinsAndLeavesArriveAtTheRateWithTheDocumentedFi
   auto robot = connect_robot("r1");
   ASSERT_TRUE(robot);
   // 30 Hz for 3 s, as a robot streams.
-  Streamer s = streamer();
+  testing::RecordingStreamer s(*recording_);
   const auto began = Clock::now();
   for (int i = 0; i < kFrames; ++i) {
-    ASSERT_TRUE(stream_one(*robot, s)) << "frame " << i;
+    ASSERT_TRUE(s.stream_one(*robot)) << "frame " << i;
     std::this_thread::sleep_until(began + i * 33ms);
   }
   const double streamed_s = std::chrono::duration<double>(Clock::now() - began).count();
@@ -379,13 +329,13 @@ TEST_F(FeedSystemTest, ASubscriberThatNeverReadsIsDroppedWhileTheRobotIsAnswered
   ASSERT_TRUE(reader.open());
   auto robot = connect_robot("r1");
   ASSERT_TRUE(robot);
-  Streamer s = streamer();
+  testing::RecordingStreamer s(*recording_);
   Clock::duration slowest{};
   const auto began = Clock::now();
   bool dropped = false;
   int frames = 0;
   while (!dropped && Clock::now() - began < 30s) {
-    const auto round_trip = stream_one(*robot, s);
+    const auto round_trip = s.stream_one(*robot);
     ASSERT_TRUE(round_trip) << "frame " << frames;
     slowest = std::max(slowest, *round_trip);
     ++frames;
