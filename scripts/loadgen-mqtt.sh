@@ -6,11 +6,12 @@
 # generator's verdict lines and MQTT's messages per second and delay
 # (answered_unix_ns, the server's clock at the answer, to mosquitto_sub's
 # receive time, one machine's clock).
-#   scripts/loadgen-mqtt.sh [extra vlp-loadgen flags...]     (e.g. --robots 30 --duration-s 5)
+#   scripts/loadgen-mqtt.sh [extra vlp-loadgen flags...]     (e.g. --feed-subscribers 5)
+# VLP_ROBOTS (300) and VLP_DURATION_S (20) set the load; VLP_MQTT=off runs
+# the same without MQTT (the A/B).
 # Needs a build (scripts/build.sh) and mosquitto, mosquitto-clients
 # (deploy/install-deps.sh); runs on this machine, nothing else should.
-# VLP_BUILD_DIR picks another build (default build/); VLP_MQTT=off runs the
-# same without MQTT (the A/B).
+# VLP_BUILD_DIR picks another build (default build/).
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 build="${VLP_BUILD_DIR:-$root/build}"
@@ -53,7 +54,8 @@ sub_pid=$!
 
 echo "loadgen-mqtt: MQTT $enabled, broker 127.0.0.1:$port, at $(git -C "$root" rev-parse --short HEAD), $(date -u +%FT%TZ)"
 rc=0
-"$loadgen" --spawn-server --plain --robots 300 --rate-hz 30 --yaw-hz 100 --duration-s 20 \
+"$loadgen" --spawn-server --plain --robots "${VLP_ROBOTS:-300}" --rate-hz 30 --yaw-hz 100 \
+  --duration-s "${VLP_DURATION_S:-20}" \
   --server-arg="--config=$work/vlp-server.json" "$@" >"$work/loadgen.log" 2>&1 || rc=$?
 grep -E '^(robots:|frames sent|answers per second|latency frame->answer|answers over|server pid|loadgen:)' \
   "$work/loadgen.log" || tail -5 "$work/loadgen.log"
