@@ -55,6 +55,8 @@ set(vlp_server_sources
   survey_pipeline.cpp
   survey_admin.cpp
   admin_handler.cpp
+  session_state.cpp
+  answer_handoff.cpp
   session.cpp
   io_loop.cpp
   server.cpp

@@ -116,7 +116,7 @@ awaitable<bool> Session::secure() {
   // before it finishes (transport/tls_settings.h): a TLS handshake costs
   // what any message before a credential may.
   const boost::system::error_code ec = co_await transport_->handshake();
-  if (closed_) co_return false;
+  if (state_.closed()) co_return false;
   if (ec) {
     context_.metrics.tls_handshake_failures.fetch_add(1, std::memory_order_relaxed);
     const std::optional<transport::TlsFailure> failure = transport_->tls_failure(ec);
@@ -124,7 +124,7 @@ awaitable<bool> Session::secure() {
     close_now();
     co_return false;
   }
-  secured_ = true;
+  state_.secured();
   if (transport_->kind() == transport::Kind::kTls) spdlog::debug("{} {}", tag(), transport_->describe());
   co_return true;
 }
@@ -134,11 +134,7 @@ awaitable<void> Session::read_loop() {
   std::vector<std::uint8_t> buffer(kInitialReadBufferBytes);
   std::size_t begin = 0;
   std::size_t end = 0;
-  reading_ = true;
-  if (!co_await secure()) {
-    reading_ = false;
-    co_return;
-  }
+  if (!co_await secure()) co_return;
 
   // Reads at least `need` bytes past `begin` into the buffer; false on EOF or error.
   const auto fill = [&](std::size_t need) -> awaitable<bool> {
@@ -155,14 +151,14 @@ awaitable<void> Session::read_loop() {
       auto [ec, n] = co_await transport_->read_some(asio::buffer(buffer.data() + end, buffer.size() - end),
                                                     read_cancel_.slot());
       if (ec) {
-        if (ec == asio::error::operation_aborted || stop_reading_ || closed_) co_return false;
-        if (end > begin && !closing_) {
+        if (ec == asio::error::operation_aborted || !state_.reading()) co_return false;
+        if (end > begin) {
           // The peer went away (or half-closed) in the middle of a message.
           send_refusal(Refusal{v1::RESULT_CODE_TRUNCATED_MESSAGE,
                                "connection ended " + std::to_string(end - begin) + " bytes into a message", 0, true});
         } else {
           spdlog::debug("{} closed by peer: {}", tag(), ec.message());
-          if (!closing_) close_now();
+          close_now();
         }
         co_return false;
       }
@@ -174,7 +170,7 @@ awaitable<void> Session::read_loop() {
     co_return true;
   };
 
-  while (!stop_reading_ && !closing_ && !closed_) {
+  while (state_.reading()) {
     // Bytes of the next message already here (read with the last one) start it.
     if (end > begin) deadlines_.message_started(Clock::now());
     if (!co_await fill(proto::kHeaderBytes)) break;
@@ -223,7 +219,7 @@ awaitable<void> Session::read_loop() {
         have += n;
       }
       if (ec) {
-        if (ec != asio::error::operation_aborted && !stop_reading_ && !closed_ && !closing_) {
+        if (ec != asio::error::operation_aborted && state_.reading()) {
           send_refusal(Refusal{v1::RESULT_CODE_TRUNCATED_MESSAGE,
                                "connection ended " + std::to_string(proto::kHeaderBytes + have) +
                                    " bytes into a message of " + std::to_string(proto::kHeaderBytes + body_bytes),
@@ -243,19 +239,18 @@ awaitable<void> Session::read_loop() {
       // on the pool: tens of milliseconds here would hold up every robot.
       const auto parse = [type, body] { return parse_client_message(type, body); };
       parsed = co_await run_on(context_.workers, parse);
-      if (closed_ || closing_) break;
+      if (state_.ending()) break;
     } else {
       parsed = parse_client_message(type, body);
     }
     co_await handle(type, std::move(parsed), received, received_ns);
     if (begin == end) begin = end = 0;
   }
-  reading_ = false;
 }
 
 void Session::enforce_read_deadline(ReadDeadline expired) {
   const auto limit_ms = std::to_string(deadlines_.duration(expired).count());
-  if (expired != ReadDeadline::kNone && !secured_) {
+  if (expired != ReadDeadline::kNone && state_.phase() == SessionPhase::kSecuring) {
     context_.metrics.tls_handshake_failures.fetch_add(1, std::memory_order_relaxed);
     spdlog::info("{} TLS handshake not finished within {} ms of connecting; closing", tag(), limit_ms);
     close_now();
@@ -287,23 +282,22 @@ void Session::enforce_read_deadline(ReadDeadline expired) {
 awaitable<void> Session::watchdog() {
   auto self = shared_from_this();
   const auto period = watchdog_period(context_.config);
-  while (!closed_) {
+  while (!state_.closed()) {
     // Until the earliest deadline; at least every `period`, to see one set
     // since (a message's first byte) that is earlier than what it slept for.
     const auto now = Clock::now();
-    Clock::time_point wake = now + period;
-    if (reading_ && !stop_reading_ && !closing_) wake = std::min(wake, deadlines_.next());
-    if (writing_) wake = std::min(wake, write_deadline_);
+    Clock::time_point wake = std::min(now + period, state_.write_deadline());
+    if (state_.reading()) wake = std::min(wake, deadlines_.next());
     watchdog_timer_.expires_at(wake);
     co_await watchdog_timer_.async_wait(kTuple);
-    if (closed_) break;
+    if (state_.closed()) break;
     const auto woke = Clock::now();
-    if (writing_ && woke >= write_deadline_) {
+    if (woke >= state_.write_deadline()) {
       spdlog::warn("{} write made no progress for {} s; closing", tag(), kWriteTimeout.count());
       close_now();
       break;
     }
-    if (reading_ && !stop_reading_ && !closing_) enforce_read_deadline(deadlines_.expired(woke));
+    if (state_.reading()) enforce_read_deadline(deadlines_.expired(woke));
   }
 }
 
@@ -311,8 +305,10 @@ awaitable<void> Session::watchdog() {
 
 awaitable<void> Session::handle(proto::MessageType type, ParsedClientMessage parsed, Clock::time_point received,
                                 std::int64_t received_ns) {
-  if (phase_ == Phase::kAwaitingHandshake) {
-    co_await handle_before_handshake(type, parsed, received_ns);
+  const MessageAction action = state_.message_read(type);
+  if (action == MessageAction::kDiscard) co_return;
+  if (state_.phase() == SessionPhase::kHandshaking) {
+    co_await handle_before_handshake(type, action, parsed, received_ns);
     co_return;
   }
   if (auto* refusal = std::get_if<Refusal>(&parsed)) {
@@ -321,40 +317,46 @@ awaitable<void> Session::handle(proto::MessageType type, ParsedClientMessage par
     co_return;
   }
   ClientMessage& message = std::get<ClientMessage>(parsed);
-  if (auto* ping = std::get_if<v1::Ping>(&message)) {
-    handle_ping(*ping, received_ns);
-    co_return;
-  }
-  if (std::holds_alternative<v1::Pong>(message)) co_return;
-  if (auto* error = std::get_if<v1::Error>(&message)) {
-    spdlog::info("{} peer reported error {}: {}", tag(), v1::ResultCode_Name(error->code()), error->message());
-    co_return;
-  }
-  switch (phase_) {
-    case Phase::kAwaitingHandshake: break;  // handled above
-    case Phase::kAdmin:
-      if (auto* request = std::get_if<v1::AdminRequest>(&message)) {
-        co_await handle_admin(*request);
-      } else {
-        send_refusal(Refusal{v1::RESULT_CODE_HANDSHAKE_REQUIRED,
-                             std::string("a ") + proto::to_string(type) +
-                                 " on an admin connection; robot messages need a connection that starts with Hello",
-                             0, false});
-      }
+  switch (action) {
+    case MessageAction::kAnswerPing: handle_ping(std::get<v1::Ping>(message), received_ns); break;
+    case MessageAction::kLogPeerError: {
+      const v1::Error& error = std::get<v1::Error>(message);
+      spdlog::info("{} peer reported error {}: {}", tag(), v1::ResultCode_Name(error.code()), error.message());
       break;
-    case Phase::kRobot:
-      if (survey_pipeline_) {
+    }
+    case MessageAction::kRefuseRobotOnAdmin:
+      send_refusal(Refusal{v1::RESULT_CODE_HANDSHAKE_REQUIRED,
+                           std::string("a ") + proto::to_string(type) +
+                               " on an admin connection; robot messages need a connection that starts with Hello",
+                           0, false});
+      break;
+    case MessageAction::kRefuseSecondHello:
+      send_refusal(Refusal{v1::RESULT_CODE_ALREADY_HANDSHAKEN, "a second Hello on a robot session", 0, false});
+      break;
+    case MessageAction::kRefuseAdminOnRobot:
+      send_refusal(Refusal{v1::RESULT_CODE_PERMISSION_DENIED,
+                           "admin requests need their own connection, not a robot session", 0, false});
+      break;
+    case MessageAction::kToHandler:
+      if (state_.phase() == SessionPhase::kAdmin) {
+        co_await handle_admin(std::get<v1::AdminRequest>(message));
+      } else if (state_.phase() == SessionPhase::kSurveying) {
         handle_survey_message(message, received);
       } else {
         handle_robot_message(message, received);
         co_await wait_for_sample_backlog();
       }
       break;
+    case MessageAction::kIgnore:
+    case MessageAction::kDiscard:
+    case MessageAction::kHello:
+    case MessageAction::kAdminCredential:
+    case MessageAction::kBeforeHandshake: break;  // a Pong; the rest only before the handshake
   }
 }
 
-awaitable<void> Session::handle_before_handshake(proto::MessageType type, ParsedClientMessage& parsed,
-                                                 std::int64_t received_ns) {
+awaitable<void> Session::handle_before_handshake(proto::MessageType type, MessageAction action,
+                                                 ParsedClientMessage& parsed, std::int64_t received_ns) {
   // The budget counted this message when its header came; the reply to the
   // last one it allows is fatal unless the message authenticates.
   if (auto* refusal = std::get_if<Refusal>(&parsed)) {
@@ -364,12 +366,12 @@ awaitable<void> Session::handle_before_handshake(proto::MessageType type, Parsed
     co_return;
   }
   ClientMessage& message = std::get<ClientMessage>(parsed);
-  if (auto* hello = std::get_if<v1::Hello>(&message)) {
-    co_await handle_hello(*hello);
+  if (action == MessageAction::kHello) {
+    co_await handle_hello(std::get<v1::Hello>(message));
     co_return;
   }
-  if (auto* request = std::get_if<v1::AdminRequest>(&message)) {
-    co_await handle_admin_credential(*request);
+  if (action == MessageAction::kAdminCredential) {
+    co_await handle_admin_credential(std::get<v1::AdminRequest>(message));
     co_return;
   }
   const bool fatal = budget_.exhausted();
@@ -435,7 +437,7 @@ awaitable<void> Session::wait_for_sample_backlog() {
   if (!pipeline_ || pipeline_->queued_samples() < kPauseReadingAtQueuedSamples) co_return;
   context_.metrics.sample_backlog_pauses.fetch_add(1, std::memory_order_relaxed);
   asio::steady_timer timer(co_await asio::this_coro::executor);
-  while (!closed_ && pipeline_->queued_samples() >= kResumeReadingAtQueuedSamples) {
+  while (!state_.closed() && pipeline_->queued_samples() >= kResumeReadingAtQueuedSamples) {
     timer.expires_after(kSampleBacklogPoll);
     co_await timer.async_wait(kTuple);
     deadlines_.not_idle(Clock::now());
@@ -482,11 +484,6 @@ void Session::handle_robot_message(ClientMessage& message, Clock::time_point rec
     pipeline_->submit_odometry(from_wire(*odometry), received, pipeline_generation_);
   } else if (std::holds_alternative<v1::SlamPose>(message)) {
     send_refusal(slam_pose_outside_survey());
-  } else if (std::holds_alternative<v1::Hello>(message)) {
-    send_refusal(Refusal{v1::RESULT_CODE_ALREADY_HANDSHAKEN, "a second Hello on a robot session", 0, false});
-  } else if (std::holds_alternative<v1::AdminRequest>(message)) {
-    send_refusal(Refusal{v1::RESULT_CODE_PERMISSION_DENIED,
-                         "admin requests need their own connection, not a robot session", 0, false});
   }
 }
 
@@ -506,8 +503,6 @@ void Session::handle_survey_message(ClientMessage& message, Clock::time_point re
     if (std::optional<Refusal> refusal = checks_->check_yaw(*yaw)) send_refusal(*refusal);
   } else if (auto* odometry = std::get_if<v1::Odometry>(&message)) {
     if (std::optional<Refusal> refusal = checks_->check_odometry(*odometry)) send_refusal(*refusal);
-  } else {
-    handle_robot_message(message, received);  // Hello, AdminRequest: the same refusals
   }
 }
 
@@ -572,11 +567,11 @@ awaitable<void> Session::handle_hello(const v1::Hello& hello) {
     return context_.authenticator->admit_robot(hello.credentials(), accepted.building, accepted.mode);
   };
   Authentication admitted = co_await run_on(context_.workers, admit);
-  if (closed_ || closing_) co_return;
+  if (state_.ending()) co_return;
   if (auto* refusal = std::get_if<Refusal>(&admitted)) {
     // A refused Hello always closes; a wrong credential first waits its delay.
     if (refusal->code == v1::RESULT_CODE_AUTHENTICATION_FAILED) co_await credential_failed("Hello");
-    if (!closed_ && !closing_) refuse_hello(*refusal);
+    if (!state_.ending()) refuse_hello(*refusal);
     co_return;
   }
   const Principal& principal = std::get<Principal>(admitted);
@@ -606,7 +601,8 @@ awaitable<void> Session::handle_hello(const v1::Hello& hello) {
     return context_.maps.find(building);
   };
   std::shared_ptr<BuildingMapSlot> slot = co_await run_on(context_.workers, find_building);
-  if (closed_ || closing_) co_return;
+  // A shutdown that came meanwhile stopped the handshake: it closes the connection.
+  if (!state_.reading()) co_return;
   if (!slot && !survey) {
     refuse_hello(Refusal{v1::RESULT_CODE_UNKNOWN_BUILDING, "building '" + building + "' has no map on this server", 0,
                          true});
@@ -632,7 +628,7 @@ awaitable<void> Session::handle_hello(const v1::Hello& hello) {
     if (principal.kind == Principal::Kind::kCredential) credential_name_ = principal.name;
   }
   checks_.emplace(accepted.camera, context_.config.limits);
-  phase_ = Phase::kRobot;
+  state_.authenticated(survey ? SessionRole::kSurveying : SessionRole::kPositioning);
   context_.metrics.robot_sessions_open.fetch_add(1, std::memory_order_relaxed);
 
   const std::uint64_t map_version = slot ? slot->current().version : 0;
@@ -729,14 +725,14 @@ bool Session::start_positioning(const AcceptedHello& accepted, const Principal& 
   });
   robot_key_ = std::move(key);
   track_ = std::move(track);
+  state_.pipeline_started();
   std::lock_guard lock(info_mutex_);
   pipeline_ = std::move(pipeline);
   return true;
 }
 
 void Session::release_pipeline() {
-  if (closed_ || pipeline_released_) return;
-  pipeline_released_ = true;
+  if (!state_.taken_over()) return;
   context_.metrics.robot_sessions_replaced.fetch_add(1, std::memory_order_relaxed);
   context_.metrics.count_error(v1::RESULT_CODE_SESSION_REPLACED);
   spdlog::info("{} replaced: the robot continues on a new connection", tag());
@@ -746,7 +742,7 @@ void Session::release_pipeline() {
 }
 
 void Session::leave_pipeline() {
-  if (!pipeline_ || pipeline_released_ || pipeline_finishing_) return;
+  if (state_.pipeline() != PipelineHold::kOwned) return;
   if (robot_key_ && !robot_key_->resume_token.empty()) {
     // Parked under the registry's lock, so that a new connection of the
     // robot either finds it parked or has already taken it (then it is not
@@ -781,7 +777,7 @@ awaitable<void> Session::handle_admin_credential(const v1::AdminRequest& request
   // handshake deadline. A wrong credential never reaches the admin pool.
   const auto identify = [this, &request] { return context_.authenticator->identify_admin(request.credentials()); };
   Authentication who = co_await run_on(context_.workers, identify);
-  if (closed_ || closing_) co_return;
+  if (state_.ending()) co_return;
   if (auto* refusal = std::get_if<Refusal>(&who)) {
     if (refusal->code != v1::RESULT_CODE_AUTHENTICATION_FAILED) {
       // A credential that is no admin's (the shared robot token), or a store
@@ -790,7 +786,7 @@ awaitable<void> Session::handle_admin_credential(const v1::AdminRequest& request
       co_return;
     }
     const bool last = co_await credential_failed("AdminRequest");
-    if (closed_ || closing_) co_return;
+    if (state_.ending()) co_return;
     refuse(Refusal{refusal->code,
                    refusal->message +
                        std::string(last ? "; too many wrong credentials on this connection, closing" : ""),
@@ -798,8 +794,9 @@ awaitable<void> Session::handle_admin_credential(const v1::AdminRequest& request
            last);
     co_return;
   }
+  // A shutdown that came meanwhile stopped the handshake: it closes the connection.
+  if (!state_.authenticated(SessionRole::kAdmin)) co_return;
   authenticated();
-  phase_ = Phase::kAdmin;
   co_await handle_admin(request);
 }
 
@@ -813,9 +810,9 @@ awaitable<void> Session::handle_admin(const v1::AdminRequest& request) {
   }
   // Each request carries its own credential: a wrong one on an admin
   // connection is slowed and counted like one before it.
-  if (reply.result() == v1::RESULT_CODE_AUTHENTICATION_FAILED && !closed_ && !closing_) {
+  if (reply.result() == v1::RESULT_CODE_AUTHENTICATION_FAILED && !state_.ending()) {
     const bool last = co_await credential_failed("AdminRequest");
-    if (closed_ || closing_) co_return;
+    if (state_.ending()) co_return;
     if (last) {
       reply.set_message(reply.message() + "; too many wrong credentials on this connection, closing");
       close_after(encode_message(proto::MessageType::kAdminReply, reply));
@@ -837,24 +834,9 @@ void Session::send_refusal(const Refusal& refusal) {
 }
 
 void Session::deliver(std::vector<std::uint8_t> encoded_frame) {
-  bool first_handed_off = false;
-  {
-    std::lock_guard lock(send_mutex_);
-    if (writer_idle_) {
-      const std::size_t sent = transport_->try_write_now(encoded_frame).value_or(0);
-      if (sent == encoded_frame.size()) return;
-      // The socket's buffer is full (or the send failed, or the transport
-      // writes only from the strand: TLS): the rest goes through the
-      // writer, which writes it before anything else (or meets the error
-      // itself and closes).
-      writer_idle_ = false;
-      if (sent > 0) encoded_frame.erase(encoded_frame.begin(), encoded_frame.begin() + static_cast<std::ptrdiff_t>(sent));
-    }
-    first_handed_off = handed_off_.empty();
-    handed_off_.push_back(std::move(encoded_frame));
-  }
+  const auto try_send = [this](std::span<const std::uint8_t> bytes) { return transport_->try_write_now(bytes); };
   // One hand-over to the strand per batch; later answers join the batch.
-  if (first_handed_off) {
+  if (handoff_.offer(std::move(encoded_frame), try_send) == AnswerHandoff::Offered::kFirstHandedOff) {
     asio::post(strand_, [self = shared_from_this()] {
       if (self->adopt_handed_off()) self->wake_writer();
     });
@@ -862,20 +844,14 @@ void Session::deliver(std::vector<std::uint8_t> encoded_frame) {
 }
 
 bool Session::adopt_handed_off() {
-  std::vector<std::vector<std::uint8_t>> taken;
-  {
-    std::lock_guard lock(send_mutex_);
-    writer_idle_ = false;
-    taken.swap(handed_off_);
-  }
-  for (auto& encoded : taken) {
+  for (auto& encoded : handoff_.take()) {
     if (!push_outgoing(std::move(encoded))) return false;
   }
-  return !closed_;
+  return !state_.closed();
 }
 
 bool Session::push_outgoing(std::vector<std::uint8_t> encoded) {
-  if (closed_) return false;
+  if (state_.closed()) return false;
   if (outgoing_.size() >= kMaxOutgoingMessages || outgoing_bytes_ + encoded.size() > kMaxOutgoingBytes) {
     spdlog::warn("{} is not reading its replies ({} messages, {} bytes queued); closing", tag(), outgoing_.size(),
                  outgoing_bytes_);
@@ -895,21 +871,17 @@ void Session::enqueue(std::vector<std::uint8_t> encoded) {
 void Session::wake_writer() { write_signal_.cancel(); }
 
 void Session::close_after(std::vector<std::uint8_t> last) {
-  if (closed_ || closing_) return;
-  if (!secured_) {
-    close_now();  // no TLS yet: nothing the client could read
-    return;
+  switch (state_.close_after()) {
+    case SessionState::CloseAfter::kIgnored: return;
+    case SessionState::CloseAfter::kCloseNow: close_now(); return;  // no TLS yet: nothing the client could read
+    case SessionState::CloseAfter::kQueueLast: break;
   }
   enqueue(std::move(last));
-  closing_ = true;
   stop_reading();
   wake_writer();
 }
 
-void Session::stop_reading() {
-  stop_reading_ = true;
-  read_cancel_.emit(asio::cancellation_type::terminal);
-}
+void Session::stop_reading() { read_cancel_.emit(asio::cancellation_type::terminal); }
 
 awaitable<void> Session::write_loop() {
   auto self = shared_from_this();
@@ -917,18 +889,12 @@ awaitable<void> Session::write_loop() {
   std::vector<asio::const_buffer> buffers;
   batch.reserve(kMaxWriteBatchMessages);
   buffers.reserve(kMaxWriteBatchMessages);
-  while (!closed_) {
+  while (!state_.closed()) {
     if (outgoing_.empty()) {
-      if (closing_) break;
-      bool idle = false;
-      {
-        std::lock_guard lock(send_mutex_);
-        // Direct sends may start only once every handed-off answer is out;
-        // some may be waiting here for a post that has not run yet.
-        idle = handed_off_.empty();
-        writer_idle_ = idle;
-      }
-      if (!idle) {
+      if (state_.ending()) break;
+      // Direct sends may start only once every handed-off answer is out;
+      // some may be waiting there for a post that has not run yet.
+      if (!handoff_.open_direct()) {
         adopt_handed_off();
         continue;
       }
@@ -944,13 +910,11 @@ awaitable<void> Session::write_loop() {
       outgoing_.pop_front();
       buffers.emplace_back(asio::buffer(batch.back()));
     }
-    writing_ = true;
-    write_deadline_ = Clock::now() + kWriteTimeout;
+    state_.write_started(Clock::now() + kWriteTimeout);
     auto [ec, n] = co_await transport_->write(buffers);
-    writing_ = false;
-    write_deadline_ = Clock::time_point::max();
+    state_.write_done();
     if (ec) {
-      if (!closed_) spdlog::debug("{} write failed: {}", tag(), ec.message());
+      if (!state_.closed()) spdlog::debug("{} write failed: {}", tag(), ec.message());
       break;
     }
   }
@@ -958,13 +922,8 @@ awaitable<void> Session::write_loop() {
 }
 
 void Session::close_now() {
-  if (closed_) return;
-  closed_ = true;
-  {
-    std::lock_guard lock(send_mutex_);  // waits out a direct send in progress
-    writer_idle_ = false;
-    handed_off_.clear();
-  }
+  if (!state_.close()) return;
+  handoff_.close();  // waits out a direct send in progress
   stop_reading();
   transport_->close();
   write_signal_.cancel();
@@ -973,7 +932,9 @@ void Session::close_now() {
   outgoing_bytes_ = 0;
   context_.sessions.remove(id_);
   context_.metrics.connections_open.fetch_sub(1, std::memory_order_relaxed);
-  if (phase_ == Phase::kRobot) context_.metrics.robot_sessions_open.fetch_sub(1, std::memory_order_relaxed);
+  if (state_.role() == SessionRole::kPositioning || state_.role() == SessionRole::kSurveying) {
+    context_.metrics.robot_sessions_open.fetch_sub(1, std::memory_order_relaxed);
+  }
   if (survey_pipeline_) survey_pipeline_->detach();  // the robot may carry on from a new connection
   context_.robots.close(track_);  // its latest position stays readable
   if (track_) {
@@ -988,37 +949,39 @@ void Session::close_now() {
 
 void Session::shut_down() {
   asio::post(strand_, [self = shared_from_this()] {
-    if (self->closed_ || self->closing_ || self->shutting_down_) return;
-    self->shutting_down_ = true;
+    const SessionState::Shutdown shutdown = self->state_.shutdown();
+    if (shutdown == SessionState::Shutdown::kIgnored) return;
     self->stop_reading();
-    asio::co_spawn(self->strand_, self->graceful_close(), [self](std::exception_ptr e) {
+    if (shutdown == SessionState::Shutdown::kCloseNow) {
+      self->close_now();  // no TLS yet: nothing the client could read
+      return;
+    }
+    asio::co_spawn(self->strand_, self->graceful_close(shutdown), [self](std::exception_ptr e) {
       if (e) self->close_now();
     });
   });
 }
 
-awaitable<void> Session::graceful_close() {
+awaitable<void> Session::graceful_close(SessionState::Shutdown shutdown) {
   auto self = shared_from_this();
-  const auto finished = [self] { asio::post(self->strand_, [self] { self->pipeline_finished_ = true; }); };
-  if (pipeline_ && !pipeline_released_) {
-    pipeline_finishing_ = true;
+  if (shutdown == SessionState::Shutdown::kFinishPipeline) {
     if (robot_key_) context_.continuity.forget(*robot_key_, id_);
-    pipeline_->finish(finished);
-  } else {
-    pipeline_finished_ = true;  // taken over by the robot's new connection
+    pipeline_->finish([self] { asio::post(self->strand_, [self] { self->state_.pipeline_finished(); }); });
   }
-  if (survey_pipeline_) survey_pipeline_->finish(finished);
-  if (pipeline_ || survey_pipeline_) {
+  // A survey's pipeline is told to finish but not waited for: so it was
+  // before this state machine (since the reconnect change, cfdc38b), kept
+  // as it was.
+  if (survey_pipeline_) survey_pipeline_->finish([] {});
+  if (state_.awaiting_pipeline()) {
     const auto deadline = Clock::now() + std::chrono::milliseconds(context_.config.shutdown_grace_ms);
     asio::steady_timer poll(strand_);
-    while (!pipeline_finished_ && !closed_ && Clock::now() < deadline) {
+    while (state_.awaiting_pipeline() && !state_.closed() && Clock::now() < deadline) {
       poll.expires_after(std::chrono::milliseconds(5));
       co_await poll.async_wait(kTuple);
     }
-    if (!pipeline_finished_) {
+    if (state_.awaiting_pipeline()) {
       spdlog::warn("{} {} frames still unanswered after the {} ms shutdown grace", tag(),
-                   pipeline_ ? pipeline_->unanswered_frames() : survey_pipeline_->unanswered_frames(),
-                   context_.config.shutdown_grace_ms);
+                   pipeline_->unanswered_frames(), context_.config.shutdown_grace_ms);
     }
   }
   context_.metrics.count_error(v1::RESULT_CODE_SHUTTING_DOWN);
@@ -1027,7 +990,7 @@ awaitable<void> Session::graceful_close() {
 
 void Session::end_for_revoked_credential(std::string message) {
   asio::post(strand_, [self = shared_from_this(), message = std::move(message)] {
-    if (self->closed_ || self->closing_) return;
+    if (self->state_.ending()) return;
     spdlog::info("{} {}", self->tag(), message);
     self->send_refusal(Refusal{v1::RESULT_CODE_AUTHENTICATION_FAILED, message, 0, true});
   });

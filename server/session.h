@@ -21,6 +21,11 @@
 //             timeout, and enforces it by a fatal Error and cancelling the
 //             read; reads never move a deadline.
 //
+// What the session is doing (securing, handshaking, admin, positioning,
+// surveying, draining, closing, closed) and what each message read means
+// in it is decided by a SessionState (server/session_state.h), values
+// without a socket; the coroutines carry its decisions out.
+//
 // Fatal errors (bad framing, failed handshake, idle timeout, shutdown) are
 // sent as an Error (or HelloReply) with fatal = true; the writer flushes it
 // and then closes. A client that does not read its answers fills the
@@ -50,6 +55,7 @@
 #include <boost/asio/strand.hpp>
 
 #include "proto/framing.h"
+#include "server/answer_handoff.h"
 #include "server/authenticator.h"
 #include "server/client_message.h"
 #include "server/handshake.h"
@@ -60,6 +66,7 @@
 #include "server/sensor_checks.h"
 #include "server/server_context.h"
 #include "server/session_registry.h"
+#include "server/session_state.h"
 #include "server/survey_pipeline.h"
 #include "server/wire_answers.h"
 #include "transport/transport.h"
@@ -114,20 +121,19 @@ class Session : public SessionHandle, public ReplySink, public std::enable_share
   void deliver(std::vector<std::uint8_t> encoded_frame) override;
 
  private:
-  enum class Phase { kAwaitingHandshake, kRobot, kAdmin };
-
   boost::asio::awaitable<void> read_loop();
   // The TLS handshake (nothing for plain TCP); false: closed.
   boost::asio::awaitable<bool> secure();
   boost::asio::awaitable<void> write_loop();
   boost::asio::awaitable<void> watchdog();
-  boost::asio::awaitable<void> graceful_close();
+  // Finishes what the shutdown says, then closes with SHUTTING_DOWN.
+  boost::asio::awaitable<void> graceful_close(SessionState::Shutdown shutdown);
 
   boost::asio::awaitable<void> handle(proto::MessageType type, ParsedClientMessage parsed,
                                       Clock::time_point received, std::int64_t received_ns);
   // Before a credential is accepted: every message counts (budget_).
-  boost::asio::awaitable<void> handle_before_handshake(proto::MessageType type, ParsedClientMessage& parsed,
-                                                       std::int64_t received_ns);
+  boost::asio::awaitable<void> handle_before_handshake(proto::MessageType type, MessageAction action,
+                                                       ParsedClientMessage& parsed, std::int64_t received_ns);
   boost::asio::awaitable<void> handle_hello(const v1::Hello& hello);
   // The first AdminRequest with an accepted credential makes this an admin session.
   boost::asio::awaitable<void> handle_admin_credential(const v1::AdminRequest& request);
@@ -161,7 +167,7 @@ class Session : public SessionHandle, public ReplySink, public std::enable_share
   void send_refusal(const Refusal& refusal);
   // Queues a message for the writer, after any answers handed off before it.
   void enqueue(std::vector<std::uint8_t> encoded);
-  // Moves handed_off_ into outgoing_; false if the session is (now) closed.
+  // Moves what handoff_ holds into outgoing_; false if the session is (now) closed.
   bool adopt_handed_off();
   // Appends to outgoing_, or closes a client that is not reading; false if closed.
   bool push_outgoing(std::vector<std::uint8_t> encoded);
@@ -181,19 +187,9 @@ class Session : public SessionHandle, public ReplySink, public std::enable_share
   std::int64_t connected_unix_ns_ = 0;
 
   // Strand only.
-  Phase phase_ = Phase::kAwaitingHandshake;
+  SessionState state_;  // the phase, the pipeline's hold, the write under way
   HandshakeBudget budget_;
   ReadDeadlines deadlines_;
-  bool stop_reading_ = false;
-  bool closing_ = false;  // a last message is queued; no more input
-  bool closed_ = false;
-  bool shutting_down_ = false;
-  bool reading_ = false;
-  // The TLS handshake has finished (at once for plain TCP): until then
-  // nothing can be said to the client, so a refusal just closes.
-  bool secured_ = false;
-  bool writing_ = false;
-  Clock::time_point write_deadline_ = Clock::time_point::max();
   boost::asio::cancellation_signal read_cancel_;
   boost::asio::steady_timer write_signal_;
   boost::asio::steady_timer watchdog_timer_;
@@ -202,29 +198,16 @@ class Session : public SessionHandle, public ReplySink, public std::enable_share
   std::optional<SensorStreamChecks> checks_;
   std::shared_ptr<RobotPipeline> pipeline_;          // positioning sessions
   std::shared_ptr<SurveyPipeline> survey_pipeline_;  // survey sessions
-  bool pipeline_finished_ = false;
-  bool pipeline_finishing_ = false;  // graceful close: finish() was called
   // Positioning across reconnects (server/robot_continuity.h): the
-  // generation this session submits inputs with, the robot it serves, and
-  // whether the robot's new connection has taken the pipeline over.
+  // generation this session submits inputs with and the robot it serves
+  // (state_.pipeline() says whether its new connection took over).
   RobotPipeline::Generation pipeline_generation_ = 0;
   std::optional<RobotKey> robot_key_;
-  bool pipeline_released_ = false;
   std::shared_ptr<RobotTrack> track_;  // positioning sessions: this session's entry on the robot board
 
-  // Answers from the worker pool go straight to the socket (one non-blocking
-  // send on the worker, Transport::try_write_now: plain TCP only; TLS's
-  // stream belongs to the strand) while the writer has nothing queued, in
-  // flight or handed off, instead of a hand-over to the I/O thread per answer. Anything
-  // else joins handed_off_ (in the order deliver() was called, a partly sent
-  // answer's rest first) and reaches outgoing_ on the strand. send_mutex_
-  // orders the two: enqueue() and close_now() clear writer_idle_ under it
-  // before queueing or closing, and the writer sets it only with nothing
-  // handed off, so answers leave whole and in order, and a direct send never
-  // touches a closed (and maybe reused) descriptor.
-  std::mutex send_mutex_;
-  bool writer_idle_ = false;                               // guarded by send_mutex_
-  std::vector<std::vector<std::uint8_t>> handed_off_;      // guarded by send_mutex_
+  // Answers from the worker pool: straight to the socket while the writer is
+  // idle, else handed to it (server/answer_handoff.h). Any thread.
+  AnswerHandoff handoff_;
 
   // Written once at the handshake (strand), read by describe() from any thread.
   mutable std::mutex info_mutex_;
