@@ -56,6 +56,10 @@ set(vlp_server_sources
   survey_admin.cpp
   admin_handler.cpp
   session_state.cpp
+  robot_stream.cpp
+  positioning_handler.cpp
+  survey_handler.cpp
+  admin_session_handler.cpp
   answer_handoff.cpp
   session.cpp
   io_loop.cpp

@@ -15,6 +15,7 @@
 #include "server/io_loop.h"
 #include "server/feed_session.h"
 #include "server/http_server.h"
+#include "server/robot_pipeline.h"
 #include "server/run_on_pool.h"
 #include "server/session.h"
 #include "server/wire_replies.h"

@@ -12,19 +12,18 @@
 #include <boost/asio/post.hpp>
 #include <boost/asio/read.hpp>
 #include <boost/asio/steady_timer.hpp>
-#include <boost/asio/this_coro.hpp>
 #include <boost/asio/use_awaitable.hpp>
 #include <boost/asio/write.hpp>
 #include <spdlog/spdlog.h>
 
 #include "proto/conversions.h"
-#include "server/admin_handler.h"
+#include "server/admin_session_handler.h"
 #include "server/handshake.h"
 #include "server/log_fields.h"
+#include "server/positioning_handler.h"
 #include "server/run_on_pool.h"
-#include "server/survey_checks.h"
+#include "server/survey_handler.h"
 #include "server/wire_answers.h"
-#include "server/wire_inputs.h"
 #include "server/wire_replies.h"
 
 namespace vlp::server {
@@ -337,16 +336,7 @@ awaitable<void> Session::handle(proto::MessageType type, ParsedClientMessage par
       send_refusal(Refusal{v1::RESULT_CODE_PERMISSION_DENIED,
                            "admin requests need their own connection, not a robot session", 0, false});
       break;
-    case MessageAction::kToHandler:
-      if (state_.phase() == SessionPhase::kAdmin) {
-        co_await handle_admin(std::get<v1::AdminRequest>(message));
-      } else if (state_.phase() == SessionPhase::kSurveying) {
-        handle_survey_message(message, received);
-      } else {
-        handle_robot_message(message, received);
-        co_await wait_for_sample_backlog();
-      }
-      break;
+    case MessageAction::kToHandler: co_await handler_->on_message(message, received); break;
     case MessageAction::kIgnore:
     case MessageAction::kDiscard:
     case MessageAction::kHello:
@@ -371,7 +361,7 @@ awaitable<void> Session::handle_before_handshake(proto::MessageType type, Messag
     co_return;
   }
   if (action == MessageAction::kAdminCredential) {
-    co_await handle_admin_credential(std::get<v1::AdminRequest>(message));
+    co_await handle_admin_credential(message);
     co_return;
   }
   const bool fatal = budget_.exhausted();
@@ -429,20 +419,7 @@ awaitable<bool> Session::credential_failed(const char* what) {
   co_return last || budget_.exhausted();
 }
 
-awaitable<void> Session::wait_for_sample_backlog() {
-  // A robot whose samples arrive faster than its pipeline uses them (a
-  // burst after a stall, a replay at full speed) is not read from until
-  // the pipeline catches up: TCP holds the rest on the robot's side, and
-  // no sample an answer depends on is dropped. Only this session waits.
-  if (!pipeline_ || pipeline_->queued_samples() < kPauseReadingAtQueuedSamples) co_return;
-  context_.metrics.sample_backlog_pauses.fetch_add(1, std::memory_order_relaxed);
-  asio::steady_timer timer(co_await asio::this_coro::executor);
-  while (!state_.closed() && pipeline_->queued_samples() >= kResumeReadingAtQueuedSamples) {
-    timer.expires_after(kSampleBacklogPoll);
-    co_await timer.async_wait(kTuple);
-    deadlines_.not_idle(Clock::now());
-  }
-}
+void Session::not_idle() { deadlines_.not_idle(Clock::now()); }
 
 void Session::handle_ping(const v1::Ping& ping, std::int64_t received_ns) {
   v1::Pong pong;
@@ -453,59 +430,6 @@ void Session::handle_ping(const v1::Ping& ping, std::int64_t received_ns) {
   enqueue(encode_message(proto::MessageType::kPong, pong));
 }
 
-bool Session::accept_frame(const v1::Frame& frame) {
-  frames_received_.fetch_add(1, std::memory_order_relaxed);
-  context_.metrics.frames_received.fetch_add(1, std::memory_order_relaxed);
-  if (std::optional<Refusal> refusal = checks_->check_frame(frame)) {
-    context_.metrics.frames_refused.fetch_add(1, std::memory_order_relaxed);
-    spdlog::debug("{} frame {} refused: {}", tag(), frame.frame_id(), refusal->message);
-    send_refusal(*refusal);
-    return false;
-  }
-  return true;
-}
-
-void Session::handle_robot_message(ClientMessage& message, Clock::time_point received) {
-  if (auto* frame = std::get_if<v1::Frame>(&message)) {
-    if (accept_frame(*frame)) pipeline_->submit_frame(from_wire(std::move(*frame)), received, pipeline_generation_);
-  } else if (auto* yaw = std::get_if<v1::Yaw>(&message)) {
-    if (std::optional<Refusal> refusal = checks_->check_yaw(*yaw)) {
-      send_refusal(*refusal);
-      return;
-    }
-    context_.metrics.yaw_samples.fetch_add(1, std::memory_order_relaxed);
-    pipeline_->submit_yaw(from_wire(*yaw), received, pipeline_generation_);
-  } else if (auto* odometry = std::get_if<v1::Odometry>(&message)) {
-    if (std::optional<Refusal> refusal = checks_->check_odometry(*odometry)) {
-      send_refusal(*refusal);
-      return;
-    }
-    context_.metrics.odometry_samples.fetch_add(1, std::memory_order_relaxed);
-    pipeline_->submit_odometry(from_wire(*odometry), received, pipeline_generation_);
-  } else if (std::holds_alternative<v1::SlamPose>(message)) {
-    send_refusal(slam_pose_outside_survey());
-  }
-}
-
-// A survey session: frames and SLAM poses into the building's survey. Yaw and
-// odometry pass the same checks as in positioning (a robot's streams stay
-// well-formed whatever the mode) but are not used: the SLAM pose has the yaw.
-void Session::handle_survey_message(ClientMessage& message, Clock::time_point received) {
-  if (auto* frame = std::get_if<v1::Frame>(&message)) {
-    if (accept_frame(*frame)) survey_pipeline_->submit_frame(from_wire(std::move(*frame)), received);
-  } else if (auto* pose = std::get_if<v1::SlamPose>(&message)) {
-    if (std::optional<Refusal> refusal = check_slam_pose(*pose)) {
-      send_refusal(*refusal);
-      return;
-    }
-    survey_pipeline_->submit_slam_pose(from_wire(*pose));
-  } else if (auto* yaw = std::get_if<v1::Yaw>(&message)) {
-    if (std::optional<Refusal> refusal = checks_->check_yaw(*yaw)) send_refusal(*refusal);
-  } else if (auto* odometry = std::get_if<v1::Odometry>(&message)) {
-    if (std::optional<Refusal> refusal = checks_->check_odometry(*odometry)) send_refusal(*refusal);
-  }
-}
-
 // ---- handshake and admin ---------------------------------------------------------
 
 std::shared_ptr<AnswerSink> Session::answer_sink(AnswerTaps taps) {
@@ -513,31 +437,6 @@ std::shared_ptr<AnswerSink> Session::answer_sink(AnswerTaps taps) {
   // must not keep alive: the sink holds it weakly.
   return std::make_shared<WireAnswers>(std::static_pointer_cast<ReplySink>(shared_from_this()), context_.metrics,
                                        std::move(taps));
-}
-
-bool Session::start_survey(const AcceptedHello& accepted, const Principal& principal, std::string_view presented) {
-  // The survey belongs to what this session authenticated as (survey_owner.h).
-  SurveyOwner owner = principal.kind == Principal::Kind::kCredential
-                          ? SurveyOwner::of_credential(accepted.robot_id, principal.key_id)
-                          : SurveyOwner::of_shared_token(accepted.robot_id, presented);
-  std::variant<std::shared_ptr<SurveyState>, Refusal> joined = context_.surveys.join(
-      SurveyJoin{accepted.building, std::move(owner), accepted.camera, accepted.mount, id_});
-  if (auto* refusal = std::get_if<Refusal>(&joined)) {
-    refuse_hello(*refusal);
-    return false;
-  }
-  SurveyPipeline::Settings settings;
-  settings.camera = accepted.camera;
-  settings.limits = context_.config.limits;
-  settings.session_id = id_;
-  settings.robot_id = accepted.robot_id;
-  // Survey work runs on the admin pool: a survey never takes a positioning worker.
-  auto pipeline = SurveyPipeline::create(context_.admin_workers.get_executor(), std::move(settings),
-                                         std::move(std::get<std::shared_ptr<SurveyState>>(joined)),
-                                         answer_sink(), context_.metrics);
-  std::lock_guard lock(info_mutex_);
-  survey_pipeline_ = std::move(pipeline);
-  return true;
 }
 
 void Session::refuse_hello(const Refusal& refusal) {
@@ -609,32 +508,57 @@ awaitable<void> Session::handle_hello(const v1::Hello& hello) {
     co_return;
   }
   const char* learning_use = "none";  // for the log line below
+  std::string welcome = "welcome";
+  std::unique_ptr<SessionHandler> handler;
   if (survey) {
     // A survey is how a building gets its first map: no map needed.
-    if (!start_survey(accepted, principal, hello.credentials())) co_return;
+    auto started = SurveyHandler::start(context_, *this, accepted, principal, hello.credentials(), id_, answer_sink());
+    if (auto* refusal = std::get_if<Refusal>(&started)) {
+      refuse_hello(*refusal);
+      co_return;
+    }
+    welcome = std::get<std::unique_ptr<SurveyHandler>>(started)->welcome();
+    handler = std::move(std::get<std::unique_ptr<SurveyHandler>>(started));
   } else {
     learning_use = !accepted.store_learning ? "ephemeral"
                    : !accepted.load_learning ? "fresh"
                    : learning                ? "continued"
                                              : "new";
-    if (!start_positioning(accepted, principal, slot, std::move(learning))) co_return;
+    PositioningHandler::Start start;
+    start.session_id = id_;
+    start.connected_unix_ns = connected_unix_ns_;
+    start.accepted = &accepted;
+    start.principal = &principal;
+    start.slot = slot;
+    start.learning = std::move(learning);
+    start.make_sink = [this](AnswerTaps taps) { return answer_sink(std::move(taps)); };
+    start.taken_over = [weak = weak_from_this()] {
+      if (auto self = weak.lock()) asio::post(self->strand_, [self] { self->release_pipeline(); });
+    };
+    auto started = PositioningHandler::start(context_, *this, std::move(start));
+    if (auto* refusal = std::get_if<Refusal>(&started)) {
+      refuse_hello(*refusal);
+      co_return;
+    }
+    handler = std::move(std::get<std::unique_ptr<PositioningHandler>>(started));
   }
+  state_.pipeline_started();
   {
     std::lock_guard lock(info_mutex_);
+    handler_ = std::move(handler);
     robot_id_ = accepted.robot_id;
     building_ = accepted.building;
     sync_policy_ = proto::ToProto(accepted.sync_policy);
     mode_ = accepted.mode;
     if (principal.kind == Principal::Kind::kCredential) credential_name_ = principal.name;
   }
-  checks_.emplace(accepted.camera, context_.config.limits);
   state_.authenticated(survey ? SessionRole::kSurveying : SessionRole::kPositioning);
   context_.metrics.robot_sessions_open.fetch_add(1, std::memory_order_relaxed);
 
   const std::uint64_t map_version = slot ? slot->current().version : 0;
   v1::HelloReply reply;
   reply.set_result(v1::RESULT_CODE_OK);
-  reply.set_message(survey ? survey_pipeline_->survey()->welcome() : "welcome");
+  reply.set_message(welcome);
   reply.set_session_id(std::to_string(id_));
   reply.set_map_version(map_version);
   v1::Limits* limits = reply.mutable_limits();
@@ -650,87 +574,6 @@ awaitable<void> Session::handle_hello(const v1::Hello& hello) {
                learning_use, hello.client_version());
 }
 
-bool Session::start_positioning(const AcceptedHello& accepted, const Principal& principal,
-                                std::shared_ptr<BuildingMapSlot> slot,
-                                std::optional<RobotLearning> learning) {
-  RobotPipeline::Settings settings;
-  settings.localizer.camera = accepted.camera;
-  settings.localizer.mount = accepted.mount;
-  settings.localizer.sync.policy = accepted.sync_policy;
-  settings.localizer.floor = accepted.floor;
-  settings.limits = context_.config.limits;
-  settings.robot_id = accepted.robot_id;
-  settings.localizer.hint.radius_m = context_.config.hint_radius_mm * 1e-3;
-  settings.localizer.hint.max_age_ns = TimeNs{context_.config.hint_max_age_ms} * 1'000'000;
-  settings.learning = std::move(learning);
-  // Offered to the server's saver, which writes every robot's in one
-  // transaction a second (server.cpp learning_flush_loop).
-  if (accepted.store_learning) {
-    settings.save_learning = [context = &context_, building = accepted.building,
-                              robot = accepted.robot_id](const RobotLearning& learnt) {
-      context->learnings.offer(building, robot, learnt);
-    };
-  }
-  // The answers are also noted for the HTTP API (robot_board.h) and the
-  // per-building metrics on their way out.
-  std::shared_ptr<RobotTrack> track =
-      context_.robots.open(accepted.building, accepted.robot_id, id_, connected_unix_ns_);
-  // ... and the live feed's subscribers see it join, then its positions.
-  const FeedRobot feed_robot{accepted.building, accepted.robot_id, id_};
-  context_.feed.session_joined(feed_robot, connected_unix_ns_);
-  const auto sink = [&] {
-    return answer_sink(AnswerTaps{track, context_.building_counts.of(accepted.building), &context_.feed, feed_robot});
-  };
-  // The same robot's earlier connection, parked or still looking alive
-  // (robot_continuity.h): continued if it may be, else finished.
-  // Keyed by the credential too: a robot id presented with another
-  // credential is not this robot, and may neither continue nor supersede it.
-  RobotKey key{accepted.building, accepted.robot_id, principal.key_id, accepted.resume_token};
-  // A session that stores what it learns is the robot itself: another
-  // instance's parked pipelines of its id are from before it restarted.
-  RobotContinuity::Taken taken = context_.continuity.take(key, /*supersede_others=*/accepted.store_learning);
-  // What an earlier pipeline learnt is newer than the store's (written
-  // once a second): the new one starts from it.
-  for (const std::shared_ptr<RobotPipeline>& old : taken.superseded) {
-    if (accepted.load_learning && !taken.same) settings.learning = old->learning();
-    old->finish([] {});
-  }
-  std::shared_ptr<RobotPipeline> pipeline = std::move(taken.same);
-  if (pipeline && accepted.may_continue && pipeline->continues(settings)) {
-    pipeline_generation_ = pipeline->attach(sink());
-    context_.metrics.robot_sessions_continued.fetch_add(1, std::memory_order_relaxed);
-    spdlog::info("{} robot {} continues the positioning of its previous connection ({} frames unanswered there)",
-                 tag(), accepted.robot_id, pipeline->unanswered_frames());
-  } else {
-    if (pipeline) {
-      if (accepted.load_learning) settings.learning = pipeline->learning();
-      spdlog::info("{} robot {}: its previous connection's positioning is not continued ({})", tag(),
-                   accepted.robot_id, accepted.may_continue ? "camera, mount, sync, floor or learning differ"
-                                                            : "Hello.learning FRESH");
-      pipeline->finish([] {});
-    }
-    Expected<std::shared_ptr<RobotPipeline>> created = RobotPipeline::create(
-        context_.workers.get_executor(), std::move(settings), slot, sink(), context_.metrics);
-    if (!created) {
-      context_.robots.close(track);
-      context_.feed.session_left(feed_robot, server_time_ns());
-      refuse_hello(Refusal{v1::RESULT_CODE_INVALID_CAMERA, "Hello: " + created.error().message, 0, true});
-      return false;
-    }
-    pipeline = std::move(*created);
-    pipeline_generation_ = pipeline->generation();
-  }
-  context_.continuity.live(key, id_, pipeline, [weak = weak_from_this()] {
-    if (auto self = weak.lock()) asio::post(self->strand_, [self] { self->release_pipeline(); });
-  });
-  robot_key_ = std::move(key);
-  track_ = std::move(track);
-  state_.pipeline_started();
-  std::lock_guard lock(info_mutex_);
-  pipeline_ = std::move(pipeline);
-  return true;
-}
-
 void Session::release_pipeline() {
   if (!state_.taken_over()) return;
   context_.metrics.robot_sessions_replaced.fetch_add(1, std::memory_order_relaxed);
@@ -738,22 +581,11 @@ void Session::release_pipeline() {
   spdlog::info("{} replaced: the robot continues on a new connection", tag());
   stop_reading();
   close_after(encode_error(v1::RESULT_CODE_SESSION_REPLACED,
-                           "robot '" + robot_key_->robot_id + "' continues on a new connection", 0, true));
+                           "robot '" + robot_id_ + "' continues on a new connection", 0, true));
 }
 
-void Session::leave_pipeline() {
-  if (state_.pipeline() != PipelineHold::kOwned) return;
-  if (robot_key_ && !robot_key_->resume_token.empty()) {
-    // Parked under the registry's lock, so that a new connection of the
-    // robot either finds it parked or has already taken it (then it is not
-    // touched here: it answers that connection now).
-    context_.continuity.park(*robot_key_, id_, Clock::now());
-    return;
-  }
-  pipeline_->finish([] {});  // no way back for this robot: answers nobody, offers what it learnt
-}
-
-awaitable<void> Session::handle_admin_credential(const v1::AdminRequest& request) {
+awaitable<void> Session::handle_admin_credential(ClientMessage& message) {
+  const v1::AdminRequest& request = std::get<v1::AdminRequest>(message);
   const auto refuse = [this, &request](const Refusal& refusal, bool fatal) {
     context_.metrics.count_error(refusal.code);
     v1::AdminReply reply;
@@ -797,29 +629,12 @@ awaitable<void> Session::handle_admin_credential(const v1::AdminRequest& request
   // A shutdown that came meanwhile stopped the handshake: it closes the connection.
   if (!state_.authenticated(SessionRole::kAdmin)) co_return;
   authenticated();
-  co_await handle_admin(request);
-}
-
-awaitable<void> Session::handle_admin(const v1::AdminRequest& request) {
-  const auto handle_request = [this, &request] { return handle_admin_request(request, context_); };
-  // On the admin pool: an upload or a survey solve never holds a positioning worker.
-  v1::AdminReply reply = co_await run_on(context_.admin_workers, handle_request);
-  if (reply.result() != v1::RESULT_CODE_OK) {
-    spdlog::info("{} admin request {} refused ({}): {}", tag(), request.request_id(),
-                 v1::ResultCode_Name(reply.result()), reply.message());
+  {
+    std::lock_guard lock(info_mutex_);
+    SessionLink& link = *this;  // a private base: converted here, not inside make_unique
+    handler_ = std::make_unique<AdminSessionHandler>(context_, link);
   }
-  // Each request carries its own credential: a wrong one on an admin
-  // connection is slowed and counted like one before it.
-  if (reply.result() == v1::RESULT_CODE_AUTHENTICATION_FAILED && !state_.ending()) {
-    const bool last = co_await credential_failed("AdminRequest");
-    if (state_.ending()) co_return;
-    if (last) {
-      reply.set_message(reply.message() + "; too many wrong credentials on this connection, closing");
-      close_after(encode_message(proto::MessageType::kAdminReply, reply));
-      co_return;
-    }
-  }
-  enqueue(encode_message(proto::MessageType::kAdminReply, reply));
+  co_await handler_->on_message(message, Clock::now());
 }
 
 // ---- writing -------------------------------------------------------------------
@@ -935,13 +750,7 @@ void Session::close_now() {
   if (state_.role() == SessionRole::kPositioning || state_.role() == SessionRole::kSurveying) {
     context_.metrics.robot_sessions_open.fetch_sub(1, std::memory_order_relaxed);
   }
-  if (survey_pipeline_) survey_pipeline_->detach();  // the robot may carry on from a new connection
-  context_.robots.close(track_);  // its latest position stays readable
-  if (track_) {
-    const RobotSnapshot left = track_->snapshot();
-    context_.feed.session_left(FeedRobot{left.building, left.robot_id, left.session_id}, server_time_ns());
-  }
-  leave_pipeline();  // ... and so may a positioning robot
+  if (handler_) handler_->on_closed(state_.pipeline());
   spdlog::debug("{} closed", tag());
 }
 
@@ -965,13 +774,9 @@ void Session::shut_down() {
 awaitable<void> Session::graceful_close(SessionState::Shutdown shutdown) {
   auto self = shared_from_this();
   if (shutdown == SessionState::Shutdown::kFinishPipeline) {
-    if (robot_key_) context_.continuity.forget(*robot_key_, id_);
-    pipeline_->finish([self] { asio::post(self->strand_, [self] { self->state_.pipeline_finished(); }); });
+    const auto finished = [self] { asio::post(self->strand_, [self] { self->state_.pipeline_finished(); }); };
+    if (!handler_->finish(finished)) state_.pipeline_finished();  // nothing to wait for
   }
-  // A survey's pipeline is told to finish but not waited for: so it was
-  // before this state machine (since the reconnect change, cfdc38b), kept
-  // as it was.
-  if (survey_pipeline_) survey_pipeline_->finish([] {});
   if (state_.awaiting_pipeline()) {
     const auto deadline = Clock::now() + std::chrono::milliseconds(context_.config.shutdown_grace_ms);
     asio::steady_timer poll(strand_);
@@ -981,7 +786,7 @@ awaitable<void> Session::graceful_close(SessionState::Shutdown shutdown) {
     }
     if (state_.awaiting_pipeline()) {
       spdlog::warn("{} {} frames still unanswered after the {} ms shutdown grace", tag(),
-                   pipeline_->unanswered_frames(), context_.config.shutdown_grace_ms);
+                   handler_->unanswered_frames(), context_.config.shutdown_grace_ms);
     }
   }
   context_.metrics.count_error(v1::RESULT_CODE_SHUTTING_DOWN);
@@ -1000,26 +805,12 @@ void Session::end_for_revoked_credential(std::string message) {
 
 bool Session::describe(v1::SessionInfo& out) const {
   std::lock_guard lock(info_mutex_);
-  if (!pipeline_ && !survey_pipeline_) return false;
+  if (!handler_ || !handler_->describe(out)) return false;
   out.set_session_id(std::to_string(id_));
   out.set_robot_id(robot_id_);
   out.set_building(building_);
   out.set_peer(peer_);
   out.set_connected_unix_ns(connected_unix_ns_);
-  out.set_frames_received(frames_received_.load(std::memory_order_relaxed));
-  if (pipeline_) {
-    out.set_positions_sent(pipeline_->positions_sent());
-    out.set_frames_dropped(pipeline_->frames_dropped());
-    out.set_map_version(pipeline_->map_version());
-    const RobotPipeline::Calibration c = pipeline_->calibration();
-    out.set_mount_roll_rad(c.mount.roll_rad);
-    out.set_mount_pitch_rad(c.mount.pitch_rad);
-    out.set_disc_scale(c.mount.diameter_scale);
-    out.set_calibration_fixes(static_cast<std::uint64_t>(c.mount.fixes_used));
-    if (c.yaw_bias_rad) out.set_yaw_bias_rad(*c.yaw_bias_rad);
-  } else {
-    out.set_frames_dropped(survey_pipeline_->frames_dropped());  // a survey session sends no positions
-  }
   out.set_sync_policy(sync_policy_);
   out.set_mode(mode_);
   out.set_credential(credential_name_);

@@ -12,9 +12,11 @@
 //             version, type, length <= the limit; before a credential is
 //             accepted also the HandshakeBudget's 64 KiB and message count)
 //             and only then reads the body, parses it (a large one on the
-//             worker pool) and acts on it. Sensor data goes to the robot's
-//             pipeline on the worker pool (RobotPipeline, or SurveyPipeline
-//             for a survey session); nothing heavy runs here.
+//             worker pool) and acts on it. The handshake makes the session
+//             a positioning, survey or admin one: from then on its
+//             SessionHandler (session_handler.h) takes the role's messages;
+//             sensor data goes to the robot's pipeline on the worker pool,
+//             nothing heavy runs here.
 //   writer    drains the bounded outgoing queue, several messages per write.
 //   watchdog  sleeps until the next read deadline (ReadDeadlines: handshake,
 //             one per message from its first byte, idle) or the write
@@ -35,7 +37,6 @@
 // describe(), shut_down() and end_for_revoked_credential() are safe from any
 // thread.
 
-#include <atomic>
 #include <chrono>
 #include <cstdint>
 #include <deque>
@@ -44,7 +45,6 @@
 #include <optional>
 #include <span>
 #include <string>
-#include <string_view>
 #include <vector>
 
 #include <boost/asio/awaitable.hpp>
@@ -62,12 +62,10 @@
 #include "server/handshake_budget.h"
 #include "server/read_deadlines.h"
 #include "server/reply_sink.h"
-#include "server/robot_pipeline.h"
-#include "server/sensor_checks.h"
 #include "server/server_context.h"
+#include "server/session_handler.h"
 #include "server/session_registry.h"
 #include "server/session_state.h"
-#include "server/survey_pipeline.h"
 #include "server/wire_answers.h"
 #include "transport/transport.h"
 
@@ -104,7 +102,10 @@ inline constexpr std::size_t kFirstLargeBodyBytes = 64 * 1024;
 // A write that makes no progress for this long means the peer stopped reading.
 inline constexpr std::chrono::seconds kWriteTimeout{10};
 
-class Session : public SessionHandle, public ReplySink, public std::enable_shared_from_this<Session> {
+class Session : public SessionHandle,
+                public ReplySink,
+                private SessionLink,
+                public std::enable_shared_from_this<Session> {
  public:
   using Executor = boost::asio::strand<boost::asio::io_context::executor_type>;
   using Clock = std::chrono::steady_clock;
@@ -136,47 +137,33 @@ class Session : public SessionHandle, public ReplySink, public std::enable_share
                                                        ParsedClientMessage& parsed, std::int64_t received_ns);
   boost::asio::awaitable<void> handle_hello(const v1::Hello& hello);
   // The first AdminRequest with an accepted credential makes this an admin session.
-  boost::asio::awaitable<void> handle_admin_credential(const v1::AdminRequest& request);
-  boost::asio::awaitable<void> handle_admin(const v1::AdminRequest& request);
+  boost::asio::awaitable<void> handle_admin_credential(ClientMessage& message);
   // Refusal if the peer's address may not try a credential now (throttle).
   std::optional<Refusal> credential_locked_out(const char* what);
-  // A wrong credential: waits the throttle's delay; true if the reply must be fatal.
-  boost::asio::awaitable<bool> credential_failed(const char* what);
+  // SessionLink, for the handler.
+  boost::asio::awaitable<bool> credential_failed(const char* what) override;
+  void not_idle() override;
+  bool ending() const override { return state_.ending(); }
+  bool closed() const override { return state_.closed(); }
   void authenticated();
   void enforce_read_deadline(ReadDeadline expired);
-  void handle_robot_message(ClientMessage& message, Clock::time_point received);
-  void handle_survey_message(ClientMessage& message, Clock::time_point received);
-  // Counts a Frame and checks it (sensor_checks.h); false: refused, answered.
-  bool accept_frame(const v1::Frame& frame);
   std::shared_ptr<AnswerSink> answer_sink(AnswerTaps taps = {});
-  boost::asio::awaitable<void> wait_for_sample_backlog();
-  // Joins the building's survey as `principal` (`presented`: the Hello's
-  // credentials); false if refused (the HelloReply is sent).
-  bool start_survey(const AcceptedHello& accepted, const Principal& principal, std::string_view presented);
-  // Creates the robot's RobotPipeline; false if refused (the HelloReply is sent).
-  bool start_positioning(const AcceptedHello& accepted, const Principal& principal,
-                         std::shared_ptr<BuildingMapSlot> slot,
-                         std::optional<RobotLearning> learning);
   // The robot's new connection took the pipeline over: close (strand).
   void release_pipeline();
-  // At close: park the pipeline for the robot's reconnect, or finish it.
-  void leave_pipeline();
   void handle_ping(const v1::Ping& ping, std::int64_t received_ns);
   void refuse_hello(const Refusal& refusal);
 
-  void send_refusal(const Refusal& refusal);
-  // Queues a message for the writer, after any answers handed off before it.
-  void enqueue(std::vector<std::uint8_t> encoded);
+  void send_refusal(const Refusal& refusal) override;
+  void enqueue(std::vector<std::uint8_t> encoded) override;
   // Moves what handoff_ holds into outgoing_; false if the session is (now) closed.
   bool adopt_handed_off();
   // Appends to outgoing_, or closes a client that is not reading; false if closed.
   bool push_outgoing(std::vector<std::uint8_t> encoded);
-  // Queues a last message, stops reading and closes once it is written.
-  void close_after(std::vector<std::uint8_t> last);
+  void close_after(std::vector<std::uint8_t> last) override;
   void stop_reading();
   void close_now();
   void wake_writer();
-  std::string tag() const;  // "[session 12 10.0.0.5:51234 robot r7]" for logs
+  std::string tag() const override;  // "[session 12 10.0.0.5:51234 robot r7]" for logs
 
   ServerContext& context_;
   const std::unique_ptr<transport::Transport> transport_;
@@ -195,15 +182,6 @@ class Session : public SessionHandle, public ReplySink, public std::enable_share
   boost::asio::steady_timer watchdog_timer_;
   std::deque<std::vector<std::uint8_t>> outgoing_;
   std::size_t outgoing_bytes_ = 0;
-  std::optional<SensorStreamChecks> checks_;
-  std::shared_ptr<RobotPipeline> pipeline_;          // positioning sessions
-  std::shared_ptr<SurveyPipeline> survey_pipeline_;  // survey sessions
-  // Positioning across reconnects (server/robot_continuity.h): the
-  // generation this session submits inputs with and the robot it serves
-  // (state_.pipeline() says whether its new connection took over).
-  RobotPipeline::Generation pipeline_generation_ = 0;
-  std::optional<RobotKey> robot_key_;
-  std::shared_ptr<RobotTrack> track_;  // positioning sessions: this session's entry on the robot board
 
   // Answers from the worker pool: straight to the socket while the writer is
   // idle, else handed to it (server/answer_handoff.h). Any thread.
@@ -211,12 +189,12 @@ class Session : public SessionHandle, public ReplySink, public std::enable_share
 
   // Written once at the handshake (strand), read by describe() from any thread.
   mutable std::mutex info_mutex_;
+  std::unique_ptr<SessionHandler> handler_;  // what the credential made the session
   std::string robot_id_;
   std::string building_;
   v1::SyncPolicy sync_policy_ = v1::SYNC_POLICY_UNSPECIFIED;
   v1::SessionMode mode_ = v1::SESSION_MODE_UNSPECIFIED;
   std::string credential_name_;  // empty: the legacy shared robot token
-  std::atomic<std::uint64_t> frames_received_{0};
 };
 
 }  // namespace vlp::server

@@ -1,6 +1,6 @@
 #pragma once
 // What a session (server/session.h) is doing, as values: its phase, what it
-// was authenticated as, where its positioning pipeline is, whether a write
+// was authenticated as, where its pipeline is, whether a write
 // is under way, and what each message read means in the phase it arrives
 // in. Events come in, decisions go out; nothing here touches a socket, a
 // timer or a pipeline, so every transition, legal or not, is unit-tested
@@ -47,11 +47,11 @@ const char* to_string(SessionPhase phase);
 // where the phase no longer says it.
 enum class SessionRole : std::uint8_t { kNone, kAdmin, kPositioning, kSurveying };
 
-// A positioning session's pipeline, which may outlive the session
-// (server/robot_continuity.h).
+// A robot session's pipeline (positioning or survey). A positioning one may
+// outlive the session (server/robot_continuity.h).
 enum class PipelineHold : std::uint8_t {
-  kNone,       // no positioning pipeline (yet)
-  kOwned,      // answers this session; at close it is parked or finished
+  kNone,       // no pipeline (yet, or an admin session)
+  kOwned,      // answers this session; at close a positioning one is parked or finished
   kTakenOver,  // the robot's new connection answers from it now
   kFinishing,  // shutdown: finishing its frames, waited for
   kFinished,
@@ -92,7 +92,7 @@ class SessionState {
   bool secured();
   // A credential was accepted as `role` (not kNone): kHandshaking -> its phase.
   bool authenticated(SessionRole role);
-  // A positioning pipeline now answers this session: kNone -> kOwned.
+  // A pipeline now answers this session: kNone -> kOwned.
   bool pipeline_started();
 
   // What a message of `type`, read whole, means now.
@@ -101,7 +101,7 @@ class SessionState {
   enum class Shutdown : std::uint8_t {
     kIgnored,          // already draining, closing or closed
     kCloseNow,         // nothing said yet (TLS unfinished): just close
-    kFinishPipeline,   // finish the pipeline, wait, then close_after
+    kFinishPipeline,   // finish the pipeline, wait (pipeline_finished), then close_after
     kNothingToFinish,  // close_after at once
   };
   // The server shuts down: reading stops (kDraining).

@@ -21,7 +21,7 @@ SessionState handshaking() {
 
 SessionState serving(SessionRole role) {
   SessionState state = handshaking();
-  if (role == SessionRole::kPositioning) {
+  if (role != SessionRole::kAdmin) {
     EXPECT_TRUE(state.pipeline_started());
   }
   EXPECT_TRUE(state.authenticated(role));
@@ -108,8 +108,8 @@ TEST(SessionState, ASurveySessionHandsItsDataOn) {
   EXPECT_EQ(state.message_read(MessageType::kFrame), MessageAction::kToHandler);
   EXPECT_EQ(state.message_read(MessageType::kHello), MessageAction::kRefuseSecondHello);
   EXPECT_EQ(state.message_read(MessageType::kAdminRequest), MessageAction::kRefuseAdminOnRobot);
-  EXPECT_EQ(state.pipeline(), PipelineHold::kNone);
-  EXPECT_EQ(state.shutdown(), SessionState::Shutdown::kNothingToFinish);
+  EXPECT_EQ(state.pipeline(), PipelineHold::kOwned);
+  EXPECT_EQ(state.shutdown(), SessionState::Shutdown::kFinishPipeline);
 }
 
 TEST(SessionState, NoRoleIsNoAuthentication) {
@@ -185,8 +185,8 @@ TEST(SessionState, ATakeoverDuringAShutdownClosesButTheFinishIsStillWaitedFor) {
 }
 
 TEST(SessionState, NoTakeoverWithoutAPipelineOrAfterTheClose) {
-  SessionState survey = serving(SessionRole::kSurveying);
-  EXPECT_FALSE(survey.taken_over());
+  SessionState admin = serving(SessionRole::kAdmin);
+  EXPECT_FALSE(admin.taken_over());
   SessionState closed = serving(SessionRole::kPositioning);
   EXPECT_TRUE(closed.close());
   EXPECT_FALSE(closed.taken_over());
