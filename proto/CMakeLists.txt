@@ -13,6 +13,6 @@ protobuf_generate(TARGET vlp_proto_messages
 target_include_directories(vlp_proto_messages SYSTEM PUBLIC ${CMAKE_CURRENT_BINARY_DIR})
 target_link_libraries(vlp_proto_messages PUBLIC protobuf::libprotobuf)
 
-add_library(vlp_proto framing.cpp conversions.cpp result_codes.cpp)
+add_library(vlp_proto framing.cpp conversions.cpp encode_message.cpp result_codes.cpp)
 vlp_target_defaults(vlp_proto)
 target_link_libraries(vlp_proto PUBLIC vlp_core vlp_proto_messages)

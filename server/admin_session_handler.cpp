@@ -24,11 +24,11 @@ boost::asio::awaitable<void> AdminSessionHandler::on_message(ClientMessage& mess
     if (link_.ending()) co_return;
     if (last) {
       reply.set_message(reply.message() + "; too many wrong credentials on this connection, closing");
-      link_.close_after(encode_message(proto::MessageType::kAdminReply, reply));
+      link_.close_after(encode_reply(proto::MessageType::kAdminReply, reply));
       co_return;
     }
   }
-  link_.enqueue(encode_message(proto::MessageType::kAdminReply, reply));
+  link_.enqueue(encode_reply(proto::MessageType::kAdminReply, reply));
 }
 
 }  // namespace vlp::server

@@ -14,7 +14,7 @@
 #include <optional>
 #include <string>
 
-#include "server/drop_oldest_queue.h"
+#include "core/drop_oldest_queue.h"
 #include "server/robot_inputs.h"
 
 namespace vlp::server {

@@ -55,7 +55,7 @@
 
 #include "core/robot_localizer.h"
 #include "core/stripe_decoder.h"
-#include "server/drop_oldest_queue.h"
+#include "core/drop_oldest_queue.h"
 #include "server/map_registry.h"
 #include "server/metrics.h"
 #include "server/pipeline_answers.h"

@@ -427,7 +427,7 @@ void Session::handle_ping(const v1::Ping& ping, std::int64_t received_ns) {
   pong.set_client_send_ns(ping.client_send_ns());
   pong.set_server_receive_ns(received_ns);
   pong.set_server_send_ns(server_time_ns());
-  enqueue(encode_message(proto::MessageType::kPong, pong));
+  enqueue(encode_reply(proto::MessageType::kPong, pong));
 }
 
 // ---- handshake and admin ---------------------------------------------------------
@@ -446,7 +446,7 @@ void Session::refuse_hello(const Refusal& refusal) {
   reply.set_result(refusal.code);
   reply.set_message(refusal.message);
   reply.set_server_time_ns(server_time_ns());
-  close_after(encode_message(proto::MessageType::kHelloReply, reply));
+  close_after(encode_reply(proto::MessageType::kHelloReply, reply));
 }
 
 awaitable<void> Session::handle_hello(const v1::Hello& hello) {
@@ -568,7 +568,7 @@ awaitable<void> Session::handle_hello(const v1::Hello& hello) {
   limits->set_max_frames_in_flight(context_.config.limits.max_frames_in_flight);
   limits->set_idle_timeout_ms(context_.config.limits.idle_timeout_ms);
   reply.set_server_time_ns(server_time_ns());
-  enqueue(encode_message(proto::MessageType::kHelloReply, reply));
+  enqueue(encode_reply(proto::MessageType::kHelloReply, reply));
   spdlog::info("{} robot session in '{}' (map version {}, sync {}, mode {}, learning {}, client '{}')", tag(),
                building_, map_version, to_string(accepted.sync_policy), v1::SessionMode_Name(mode_),
                learning_use, hello.client_version());
@@ -592,7 +592,7 @@ awaitable<void> Session::handle_admin_credential(ClientMessage& message) {
     reply.set_request_id(request.request_id());
     reply.set_result(refusal.code);
     reply.set_message(refusal.message);
-    std::vector<std::uint8_t> encoded = encode_message(proto::MessageType::kAdminReply, reply);
+    std::vector<std::uint8_t> encoded = encode_reply(proto::MessageType::kAdminReply, reply);
     if (fatal) {
       close_after(std::move(encoded));
     } else {

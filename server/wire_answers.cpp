@@ -59,7 +59,7 @@ void WireAnswers::position(const PositionAnswer& answer) {
   if (taps_.building) taps_.building->positions.fetch_add(1, std::memory_order_relaxed);
   const std::int64_t answered_unix_ns = server_time_ns();
   if (taps_.robot) taps_.robot->position(answer.t_ns, fix, answer.map_version, answered_unix_ns);
-  send(encode_message(proto::MessageType::kPosition, position));
+  send(encode_reply(proto::MessageType::kPosition, position));
   // After the robot's answer left: the feed never delays it.
   if (taps_.feed) {
     taps_.feed->position(taps_.feed_robot, LatestPosition{answer.t_ns, fix, answer.map_version, answered_unix_ns},
@@ -76,7 +76,7 @@ void WireAnswers::no_fix(const NoFixAnswer& answer) {
   metrics_.count_no_fix(no_fix.reason());
   if (taps_.building) taps_.building->no_fixes.fetch_add(1, std::memory_order_relaxed);
   if (taps_.robot) taps_.robot->no_fix();
-  send(encode_message(proto::MessageType::kNoFix, no_fix));
+  send(encode_reply(proto::MessageType::kNoFix, no_fix));
 }
 
 void WireAnswers::refuse(const InputRefusal& refusal) {

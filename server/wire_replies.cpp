@@ -3,19 +3,18 @@
 #include <chrono>
 
 #include "proto/conversions.h"
+#include "proto/encode_message.h"
 
 namespace vlp::server {
 
-std::vector<std::uint8_t> encode_message(proto::MessageType type, const google::protobuf::MessageLite& message) {
-  Expected<std::string> body = proto::serialize(message);
-  if (!body) {
-    v1::Error error;
-    error.set_code(v1::RESULT_CODE_INTERNAL);
-    error.set_message("server could not serialise a " + std::string(proto::to_string(type)) + ": " +
-                      body.error().message);
-    return proto::encode_frame(proto::MessageType::kError, error.SerializeAsString());
-  }
-  return proto::encode_frame(type, *body);
+std::vector<std::uint8_t> encode_reply(proto::MessageType type, const google::protobuf::MessageLite& message) {
+  Expected<std::vector<std::uint8_t>> encoded = proto::encode_message(type, message);
+  if (encoded) return std::move(*encoded);
+  v1::Error error;
+  error.set_code(v1::RESULT_CODE_INTERNAL);
+  error.set_message("server could not serialise a " + std::string(proto::to_string(type)) + ": " +
+                    encoded.error().message);
+  return proto::encode_frame(proto::MessageType::kError, error.SerializeAsString());
 }
 
 std::vector<std::uint8_t> encode_error(v1::ResultCode code, const std::string& message, std::uint64_t frame_id,
@@ -25,7 +24,7 @@ std::vector<std::uint8_t> encode_error(v1::ResultCode code, const std::string& m
   error.set_message(message);
   error.set_frame_id(frame_id);
   error.set_fatal(fatal);
-  return encode_message(proto::MessageType::kError, error);
+  return encode_reply(proto::MessageType::kError, error);
 }
 
 std::vector<std::uint8_t> encode_error(const Refusal& refusal) {

@@ -15,7 +15,8 @@
 
 namespace vlp::server {
 
-std::vector<std::uint8_t> encode_message(proto::MessageType type, const google::protobuf::MessageLite& message);
+// proto::encode_message, or an INTERNAL Error in the message's place.
+std::vector<std::uint8_t> encode_reply(proto::MessageType type, const google::protobuf::MessageLite& message);
 std::vector<std::uint8_t> encode_error(const Refusal& refusal);
 std::vector<std::uint8_t> encode_error(v1::ResultCode code, const std::string& message, std::uint64_t frame_id,
                                        bool fatal);

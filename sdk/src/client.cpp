@@ -6,6 +6,7 @@
 #include <limits>
 #include <mutex>
 
+#include "proto/encode_message.h"
 #include "sdk/src/callback_list.h"
 #include "sdk/src/frame_pipeline.h"
 #include "sdk/src/network_link.h"
@@ -246,7 +247,7 @@ struct Client::Impl {
       std::lock_guard lock(mutex);
       if (const Result r = admit(clock, t_ns); r != Result::kOk) return r;
     }
-    auto bytes = internal::encode_message(type, message, proto::kDefaultMaxBodyBytes);
+    auto bytes = proto::encode_message(type, message, proto::kDefaultMaxBodyBytes);
     if (!bytes.ok()) return Result::kInternal;
     push(internal::OutgoingMessage{internal::OutboxLane::kSamples, type, std::move(*bytes), 0, t_ns});
     return Result::kOk;

@@ -6,6 +6,7 @@
 
 #include "codec/png_codec.h"
 #include "codec/zstd_gray8.h"
+#include "proto/encode_message.h"
 
 namespace vlp::sdk::internal {
 
@@ -168,7 +169,7 @@ void FramePipeline::process(FrameJob& job) {
     }
   }
 
-  auto bytes = encode_message(proto::MessageType::kFrame, frame,
+  auto bytes = proto::encode_message(proto::MessageType::kFrame, frame,
                               limits_.max_message_bytes.load(std::memory_order_relaxed));
   if (!bytes.ok()) {
     // Too large for the session even after the crop limits: nothing to send.

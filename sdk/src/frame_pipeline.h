@@ -17,7 +17,7 @@
 #include <vlp/client.h>
 
 #include "core/roi_extractor.h"
-#include "sdk/src/drop_oldest_queue.h"
+#include "core/drop_oldest_queue.h"
 #include "sdk/src/outbox.h"
 
 namespace vlp::sdk::internal {

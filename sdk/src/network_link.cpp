@@ -20,6 +20,7 @@
 #include <boost/asio/use_awaitable.hpp>
 #include <boost/asio/write.hpp>
 
+#include "proto/encode_message.h"
 #include "proto/framing.h"
 #include "sdk/src/connection_state_machine.h"
 #include "sdk/src/result_mapping.h"
@@ -260,7 +261,7 @@ struct NetworkLink::Impl {
       co_return failure(tls_error, "TLS handshake with " + endpoint);
     }
 
-    auto hello_bytes = encode_message(proto::MessageType::kHello, hello, proto::kDefaultMaxBodyBytes);
+    auto hello_bytes = proto::encode_message(proto::MessageType::kHello, hello, proto::kDefaultMaxBodyBytes);
     if (!hello_bytes.ok()) co_return std::pair{Result::kInvalidArgument, hello_bytes.error().message};
     const std::array<asio::const_buffer, 1> hello_buffer{asio::buffer(*hello_bytes)};
     auto [write_error, written] = co_await connection->write(hello_buffer);
@@ -400,7 +401,7 @@ struct NetworkLink::Impl {
         pong.set_client_send_ns(ping.client_send_ns());
         pong.set_server_receive_ns(clock());
         pong.set_server_send_ns(clock());
-        if (auto bytes = encode_message(proto::MessageType::kPong, pong, proto::kDefaultMaxBodyBytes); bytes.ok()) {
+        if (auto bytes = proto::encode_message(proto::MessageType::kPong, pong, proto::kDefaultMaxBodyBytes); bytes.ok()) {
           control.push_back(std::move(*bytes));
           writer_signal.cancel();
         }
@@ -489,7 +490,7 @@ struct NetworkLink::Impl {
         vlp::v1::Ping ping;
         ping.set_nonce(++ping_nonce);
         ping.set_client_send_ns(clock());  // stamped as late as possible: just before the write
-        auto encoded = encode_message(proto::MessageType::kPing, ping, proto::kDefaultMaxBodyBytes);
+        auto encoded = proto::encode_message(proto::MessageType::kPing, ping, proto::kDefaultMaxBodyBytes);
         if (encoded.ok()) batch.push_back(std::move(*encoded));
       }
       while (!control.empty() && batch.size() < kMaxMessagesPerWrite) {

@@ -12,7 +12,7 @@
 #include <mutex>
 #include <optional>
 
-#include "sdk/src/drop_oldest_queue.h"
+#include "core/drop_oldest_queue.h"
 #include "sdk/src/wire_messages.h"
 
 namespace vlp::sdk::internal {

@@ -5,27 +5,9 @@
 #include <random>
 #include <string>
 
-#include <google/protobuf/message_lite.h>
-
 #include "proto/conversions.h"
 
 namespace vlp::sdk::internal {
-
-Expected<WireBytes> encode_message(proto::MessageType type, const google::protobuf::MessageLite& message,
-                                   std::uint32_t max_body_bytes) {
-  const std::size_t body_bytes = message.ByteSizeLong();
-  const std::size_t limit = std::min<std::size_t>(max_body_bytes, proto::kAbsoluteMaxBodyBytes);
-  if (body_bytes > limit) {
-    return make_error(ErrorCode::kLimitExceeded, std::string(proto::to_string(type)) + " of " +
-                                                     std::to_string(body_bytes) + " bytes exceeds the limit of " +
-                                                     std::to_string(limit));
-  }
-  std::string body;
-  if (!message.SerializeToString(&body)) {
-    return make_error(ErrorCode::kInternal, std::string("cannot serialize ") + proto::to_string(type));
-  }
-  return proto::encode_frame(type, body);
-}
 
 CameraModel to_core(const CameraIntrinsics& camera) {
   CameraModel model;

@@ -14,18 +14,10 @@
 #include "proto/framing.h"
 #include "vlp/v1/robot.pb.h"
 
-namespace google::protobuf {
-class MessageLite;
-}
-
 namespace vlp::sdk::internal {
 
 // A whole wire frame (header + body).
 using WireBytes = std::vector<std::uint8_t>;
-
-// Serializes `message` under `type`; kLimitExceeded over max_body_bytes.
-Expected<WireBytes> encode_message(proto::MessageType type, const google::protobuf::MessageLite& message,
-                                   std::uint32_t max_body_bytes);
 
 CameraModel to_core(const CameraIntrinsics& camera);
 vlp::Mount to_core(const sdk::Mount& mount);

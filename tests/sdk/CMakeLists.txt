@@ -3,7 +3,6 @@
 # fake server over loopback, and the install + find_package consumer test.
 vlp_add_test(sdk_unit_test
   SOURCES
-    drop_oldest_queue_test.cpp
     backoff_test.cpp
     result_mapping_test.cpp
     subscription_test.cpp

@@ -1,4 +1,4 @@
-set(vlp_server_test_sources server_config_test.cpp drop_oldest_queue_test.cpp map_registry_test.cpp
+set(vlp_server_test_sources server_config_test.cpp map_registry_test.cpp
   survey_state_test.cpp survey_budget_test.cpp survey_checkpoint_test.cpp frames_in_flight_test.cpp
   io_loop_test.cpp read_deadlines_test.cpp handshake_budget_test.cpp credential_throttle_test.cpp
   accept_backoff_test.cpp descriptor_budget_test.cpp wire_time_checks_test.cpp hello_learning_test.cpp

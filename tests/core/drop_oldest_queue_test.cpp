@@ -1,10 +1,12 @@
-#include "sdk/src/drop_oldest_queue.h"
+// The drop-oldest FIFO shared by the server's frames in flight and the
+// SDK's outbox (core/drop_oldest_queue.h).
+#include "core/drop_oldest_queue.h"
 
 #include <memory>
 
 #include <gtest/gtest.h>
 
-namespace vlp::sdk::internal {
+namespace vlp {
 namespace {
 
 TEST(DropOldestQueue, KeepsOrderBelowCapacity) {
@@ -28,6 +30,19 @@ TEST(DropOldestQueue, DropsOldestFirstAndCountsIt) {
   EXPECT_EQ(queue.size(), 2u);
   EXPECT_EQ(queue.pop(), 3);
   EXPECT_EQ(queue.pop(), 4);
+}
+
+TEST(DropOldestQueue, AFullQueueKeepsItsCapacityAndOrder) {
+  DropOldestQueue<int> queue(3);
+  for (int i = 1; i <= 3; ++i) EXPECT_FALSE(queue.push(i));
+  EXPECT_EQ(queue.push(4), 1);
+  EXPECT_EQ(queue.size(), 3u);
+  EXPECT_EQ(queue.front(), 2);
+  EXPECT_EQ(queue.back(), 4);
+  EXPECT_EQ(queue.pop(), 2);
+  EXPECT_EQ(queue.pop(), 3);
+  EXPECT_EQ(queue.pop(), 4);
+  EXPECT_FALSE(queue.pop());
 }
 
 TEST(DropOldestQueue, ZeroCapacityDropsEverything) {
@@ -56,4 +71,4 @@ TEST(DropOldestQueue, ClearKeepsTheDropCount) {
 }
 
 }  // namespace
-}  // namespace vlp::sdk::internal
+}  // namespace vlp

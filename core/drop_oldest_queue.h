@@ -1,7 +1,12 @@
 #pragma once
-// A FIFO of bounded length that makes room by dropping its oldest entry:
-// a robot wants its newest frames to reach the server, and its control loop
-// must never wait for the queue. Not thread-safe; the owner locks.
+// A FIFO with a fixed capacity that makes room by dropping its oldest
+// entry. Where the newest matters most: a robot's frames in flight on the
+// server (the frame that waited longest has the most out-of-date pose, so
+// under overload fresh frames are answered and the old reported dropped),
+// and the SDK's outgoing frames and samples (a robot's control loop must
+// never wait for the queue).
+//
+// Thread safety: none; the owner serialises access.
 
 #include <cstddef>
 #include <cstdint>
@@ -9,7 +14,7 @@
 #include <optional>
 #include <utility>
 
-namespace vlp::sdk::internal {
+namespace vlp {
 
 template <typename T>
 class DropOldestQueue {
@@ -18,7 +23,8 @@ class DropOldestQueue {
   explicit DropOldestQueue(std::size_t capacity) : capacity_(capacity) {}
 
   // Appends `value`; if that makes the queue exceed its capacity the oldest
-  // entry is removed, counted and returned (so the caller can recycle it).
+  // entry is removed, counted and returned (so the caller can report or
+  // recycle it).
   std::optional<T> push(T value) {
     if (capacity_ == 0) {
       ++dropped_;
@@ -58,4 +64,4 @@ class DropOldestQueue {
   std::uint64_t dropped_ = 0;
 };
 
-}  // namespace vlp::sdk::internal
+}  // namespace vlp
