@@ -12,19 +12,18 @@
 #include <boost/asio/post.hpp>
 #include <boost/asio/read.hpp>
 #include <boost/asio/steady_timer.hpp>
-#include <boost/asio/this_coro.hpp>
 #include <boost/asio/use_awaitable.hpp>
 #include <boost/asio/write.hpp>
 #include <spdlog/spdlog.h>
 
 #include "proto/conversions.h"
-#include "server/admin_handler.h"
+#include "server/admin_session_handler.h"
 #include "server/handshake.h"
 #include "server/log_fields.h"
+#include "server/positioning_handler.h"
 #include "server/run_on_pool.h"
-#include "server/survey_checks.h"
+#include "server/survey_handler.h"
 #include "server/wire_answers.h"
-#include "server/wire_inputs.h"
 #include "server/wire_replies.h"
 
 namespace vlp::server {
@@ -116,7 +115,7 @@ awaitable<bool> Session::secure() {
   // before it finishes (transport/tls_settings.h): a TLS handshake costs
   // what any message before a credential may.
   const boost::system::error_code ec = co_await transport_->handshake();
-  if (closed_) co_return false;
+  if (state_.closed()) co_return false;
   if (ec) {
     context_.metrics.tls_handshake_failures.fetch_add(1, std::memory_order_relaxed);
     const std::optional<transport::TlsFailure> failure = transport_->tls_failure(ec);
@@ -124,7 +123,7 @@ awaitable<bool> Session::secure() {
     close_now();
     co_return false;
   }
-  secured_ = true;
+  state_.secured();
   if (transport_->kind() == transport::Kind::kTls) spdlog::debug("{} {}", tag(), transport_->describe());
   co_return true;
 }
@@ -134,11 +133,7 @@ awaitable<void> Session::read_loop() {
   std::vector<std::uint8_t> buffer(kInitialReadBufferBytes);
   std::size_t begin = 0;
   std::size_t end = 0;
-  reading_ = true;
-  if (!co_await secure()) {
-    reading_ = false;
-    co_return;
-  }
+  if (!co_await secure()) co_return;
 
   // Reads at least `need` bytes past `begin` into the buffer; false on EOF or error.
   const auto fill = [&](std::size_t need) -> awaitable<bool> {
@@ -155,14 +150,14 @@ awaitable<void> Session::read_loop() {
       auto [ec, n] = co_await transport_->read_some(asio::buffer(buffer.data() + end, buffer.size() - end),
                                                     read_cancel_.slot());
       if (ec) {
-        if (ec == asio::error::operation_aborted || stop_reading_ || closed_) co_return false;
-        if (end > begin && !closing_) {
+        if (ec == asio::error::operation_aborted || !state_.reading()) co_return false;
+        if (end > begin) {
           // The peer went away (or half-closed) in the middle of a message.
           send_refusal(Refusal{v1::RESULT_CODE_TRUNCATED_MESSAGE,
                                "connection ended " + std::to_string(end - begin) + " bytes into a message", 0, true});
         } else {
           spdlog::debug("{} closed by peer: {}", tag(), ec.message());
-          if (!closing_) close_now();
+          close_now();
         }
         co_return false;
       }
@@ -174,7 +169,7 @@ awaitable<void> Session::read_loop() {
     co_return true;
   };
 
-  while (!stop_reading_ && !closing_ && !closed_) {
+  while (state_.reading()) {
     // Bytes of the next message already here (read with the last one) start it.
     if (end > begin) deadlines_.message_started(Clock::now());
     if (!co_await fill(proto::kHeaderBytes)) break;
@@ -223,7 +218,7 @@ awaitable<void> Session::read_loop() {
         have += n;
       }
       if (ec) {
-        if (ec != asio::error::operation_aborted && !stop_reading_ && !closed_ && !closing_) {
+        if (ec != asio::error::operation_aborted && state_.reading()) {
           send_refusal(Refusal{v1::RESULT_CODE_TRUNCATED_MESSAGE,
                                "connection ended " + std::to_string(proto::kHeaderBytes + have) +
                                    " bytes into a message of " + std::to_string(proto::kHeaderBytes + body_bytes),
@@ -243,19 +238,18 @@ awaitable<void> Session::read_loop() {
       // on the pool: tens of milliseconds here would hold up every robot.
       const auto parse = [type, body] { return parse_client_message(type, body); };
       parsed = co_await run_on(context_.workers, parse);
-      if (closed_ || closing_) break;
+      if (state_.ending()) break;
     } else {
       parsed = parse_client_message(type, body);
     }
     co_await handle(type, std::move(parsed), received, received_ns);
     if (begin == end) begin = end = 0;
   }
-  reading_ = false;
 }
 
 void Session::enforce_read_deadline(ReadDeadline expired) {
   const auto limit_ms = std::to_string(deadlines_.duration(expired).count());
-  if (expired != ReadDeadline::kNone && !secured_) {
+  if (expired != ReadDeadline::kNone && state_.phase() == SessionPhase::kSecuring) {
     context_.metrics.tls_handshake_failures.fetch_add(1, std::memory_order_relaxed);
     spdlog::info("{} TLS handshake not finished within {} ms of connecting; closing", tag(), limit_ms);
     close_now();
@@ -287,23 +281,22 @@ void Session::enforce_read_deadline(ReadDeadline expired) {
 awaitable<void> Session::watchdog() {
   auto self = shared_from_this();
   const auto period = watchdog_period(context_.config);
-  while (!closed_) {
+  while (!state_.closed()) {
     // Until the earliest deadline; at least every `period`, to see one set
     // since (a message's first byte) that is earlier than what it slept for.
     const auto now = Clock::now();
-    Clock::time_point wake = now + period;
-    if (reading_ && !stop_reading_ && !closing_) wake = std::min(wake, deadlines_.next());
-    if (writing_) wake = std::min(wake, write_deadline_);
+    Clock::time_point wake = std::min(now + period, state_.write_deadline());
+    if (state_.reading()) wake = std::min(wake, deadlines_.next());
     watchdog_timer_.expires_at(wake);
     co_await watchdog_timer_.async_wait(kTuple);
-    if (closed_) break;
+    if (state_.closed()) break;
     const auto woke = Clock::now();
-    if (writing_ && woke >= write_deadline_) {
+    if (woke >= state_.write_deadline()) {
       spdlog::warn("{} write made no progress for {} s; closing", tag(), kWriteTimeout.count());
       close_now();
       break;
     }
-    if (reading_ && !stop_reading_ && !closing_) enforce_read_deadline(deadlines_.expired(woke));
+    if (state_.reading()) enforce_read_deadline(deadlines_.expired(woke));
   }
 }
 
@@ -311,8 +304,10 @@ awaitable<void> Session::watchdog() {
 
 awaitable<void> Session::handle(proto::MessageType type, ParsedClientMessage parsed, Clock::time_point received,
                                 std::int64_t received_ns) {
-  if (phase_ == Phase::kAwaitingHandshake) {
-    co_await handle_before_handshake(type, parsed, received_ns);
+  const MessageAction action = state_.message_read(type);
+  if (action == MessageAction::kDiscard) co_return;
+  if (state_.phase() == SessionPhase::kHandshaking) {
+    co_await handle_before_handshake(type, action, parsed, received_ns);
     co_return;
   }
   if (auto* refusal = std::get_if<Refusal>(&parsed)) {
@@ -321,40 +316,37 @@ awaitable<void> Session::handle(proto::MessageType type, ParsedClientMessage par
     co_return;
   }
   ClientMessage& message = std::get<ClientMessage>(parsed);
-  if (auto* ping = std::get_if<v1::Ping>(&message)) {
-    handle_ping(*ping, received_ns);
-    co_return;
-  }
-  if (std::holds_alternative<v1::Pong>(message)) co_return;
-  if (auto* error = std::get_if<v1::Error>(&message)) {
-    spdlog::info("{} peer reported error {}: {}", tag(), v1::ResultCode_Name(error->code()), error->message());
-    co_return;
-  }
-  switch (phase_) {
-    case Phase::kAwaitingHandshake: break;  // handled above
-    case Phase::kAdmin:
-      if (auto* request = std::get_if<v1::AdminRequest>(&message)) {
-        co_await handle_admin(*request);
-      } else {
-        send_refusal(Refusal{v1::RESULT_CODE_HANDSHAKE_REQUIRED,
-                             std::string("a ") + proto::to_string(type) +
-                                 " on an admin connection; robot messages need a connection that starts with Hello",
-                             0, false});
-      }
+  switch (action) {
+    case MessageAction::kAnswerPing: handle_ping(std::get<v1::Ping>(message), received_ns); break;
+    case MessageAction::kLogPeerError: {
+      const v1::Error& error = std::get<v1::Error>(message);
+      spdlog::info("{} peer reported error {}: {}", tag(), v1::ResultCode_Name(error.code()), error.message());
       break;
-    case Phase::kRobot:
-      if (survey_pipeline_) {
-        handle_survey_message(message, received);
-      } else {
-        handle_robot_message(message, received);
-        co_await wait_for_sample_backlog();
-      }
+    }
+    case MessageAction::kRefuseRobotOnAdmin:
+      send_refusal(Refusal{v1::RESULT_CODE_HANDSHAKE_REQUIRED,
+                           std::string("a ") + proto::to_string(type) +
+                               " on an admin connection; robot messages need a connection that starts with Hello",
+                           0, false});
       break;
+    case MessageAction::kRefuseSecondHello:
+      send_refusal(Refusal{v1::RESULT_CODE_ALREADY_HANDSHAKEN, "a second Hello on a robot session", 0, false});
+      break;
+    case MessageAction::kRefuseAdminOnRobot:
+      send_refusal(Refusal{v1::RESULT_CODE_PERMISSION_DENIED,
+                           "admin requests need their own connection, not a robot session", 0, false});
+      break;
+    case MessageAction::kToHandler: co_await handler_->on_message(message, received); break;
+    case MessageAction::kIgnore:
+    case MessageAction::kDiscard:
+    case MessageAction::kHello:
+    case MessageAction::kAdminCredential:
+    case MessageAction::kBeforeHandshake: break;  // a Pong; the rest only before the handshake
   }
 }
 
-awaitable<void> Session::handle_before_handshake(proto::MessageType type, ParsedClientMessage& parsed,
-                                                 std::int64_t received_ns) {
+awaitable<void> Session::handle_before_handshake(proto::MessageType type, MessageAction action,
+                                                 ParsedClientMessage& parsed, std::int64_t received_ns) {
   // The budget counted this message when its header came; the reply to the
   // last one it allows is fatal unless the message authenticates.
   if (auto* refusal = std::get_if<Refusal>(&parsed)) {
@@ -364,12 +356,12 @@ awaitable<void> Session::handle_before_handshake(proto::MessageType type, Parsed
     co_return;
   }
   ClientMessage& message = std::get<ClientMessage>(parsed);
-  if (auto* hello = std::get_if<v1::Hello>(&message)) {
-    co_await handle_hello(*hello);
+  if (action == MessageAction::kHello) {
+    co_await handle_hello(std::get<v1::Hello>(message));
     co_return;
   }
-  if (auto* request = std::get_if<v1::AdminRequest>(&message)) {
-    co_await handle_admin_credential(*request);
+  if (action == MessageAction::kAdminCredential) {
+    co_await handle_admin_credential(message);
     co_return;
   }
   const bool fatal = budget_.exhausted();
@@ -427,20 +419,7 @@ awaitable<bool> Session::credential_failed(const char* what) {
   co_return last || budget_.exhausted();
 }
 
-awaitable<void> Session::wait_for_sample_backlog() {
-  // A robot whose samples arrive faster than its pipeline uses them (a
-  // burst after a stall, a replay at full speed) is not read from until
-  // the pipeline catches up: TCP holds the rest on the robot's side, and
-  // no sample an answer depends on is dropped. Only this session waits.
-  if (!pipeline_ || pipeline_->queued_samples() < kPauseReadingAtQueuedSamples) co_return;
-  context_.metrics.sample_backlog_pauses.fetch_add(1, std::memory_order_relaxed);
-  asio::steady_timer timer(co_await asio::this_coro::executor);
-  while (!closed_ && pipeline_->queued_samples() >= kResumeReadingAtQueuedSamples) {
-    timer.expires_after(kSampleBacklogPoll);
-    co_await timer.async_wait(kTuple);
-    deadlines_.not_idle(Clock::now());
-  }
-}
+void Session::not_idle() { deadlines_.not_idle(Clock::now()); }
 
 void Session::handle_ping(const v1::Ping& ping, std::int64_t received_ns) {
   v1::Pong pong;
@@ -448,67 +427,7 @@ void Session::handle_ping(const v1::Ping& ping, std::int64_t received_ns) {
   pong.set_client_send_ns(ping.client_send_ns());
   pong.set_server_receive_ns(received_ns);
   pong.set_server_send_ns(server_time_ns());
-  enqueue(encode_message(proto::MessageType::kPong, pong));
-}
-
-bool Session::accept_frame(const v1::Frame& frame) {
-  frames_received_.fetch_add(1, std::memory_order_relaxed);
-  context_.metrics.frames_received.fetch_add(1, std::memory_order_relaxed);
-  if (std::optional<Refusal> refusal = checks_->check_frame(frame)) {
-    context_.metrics.frames_refused.fetch_add(1, std::memory_order_relaxed);
-    spdlog::debug("{} frame {} refused: {}", tag(), frame.frame_id(), refusal->message);
-    send_refusal(*refusal);
-    return false;
-  }
-  return true;
-}
-
-void Session::handle_robot_message(ClientMessage& message, Clock::time_point received) {
-  if (auto* frame = std::get_if<v1::Frame>(&message)) {
-    if (accept_frame(*frame)) pipeline_->submit_frame(from_wire(std::move(*frame)), received, pipeline_generation_);
-  } else if (auto* yaw = std::get_if<v1::Yaw>(&message)) {
-    if (std::optional<Refusal> refusal = checks_->check_yaw(*yaw)) {
-      send_refusal(*refusal);
-      return;
-    }
-    context_.metrics.yaw_samples.fetch_add(1, std::memory_order_relaxed);
-    pipeline_->submit_yaw(from_wire(*yaw), received, pipeline_generation_);
-  } else if (auto* odometry = std::get_if<v1::Odometry>(&message)) {
-    if (std::optional<Refusal> refusal = checks_->check_odometry(*odometry)) {
-      send_refusal(*refusal);
-      return;
-    }
-    context_.metrics.odometry_samples.fetch_add(1, std::memory_order_relaxed);
-    pipeline_->submit_odometry(from_wire(*odometry), received, pipeline_generation_);
-  } else if (std::holds_alternative<v1::SlamPose>(message)) {
-    send_refusal(slam_pose_outside_survey());
-  } else if (std::holds_alternative<v1::Hello>(message)) {
-    send_refusal(Refusal{v1::RESULT_CODE_ALREADY_HANDSHAKEN, "a second Hello on a robot session", 0, false});
-  } else if (std::holds_alternative<v1::AdminRequest>(message)) {
-    send_refusal(Refusal{v1::RESULT_CODE_PERMISSION_DENIED,
-                         "admin requests need their own connection, not a robot session", 0, false});
-  }
-}
-
-// A survey session: frames and SLAM poses into the building's survey. Yaw and
-// odometry pass the same checks as in positioning (a robot's streams stay
-// well-formed whatever the mode) but are not used: the SLAM pose has the yaw.
-void Session::handle_survey_message(ClientMessage& message, Clock::time_point received) {
-  if (auto* frame = std::get_if<v1::Frame>(&message)) {
-    if (accept_frame(*frame)) survey_pipeline_->submit_frame(from_wire(std::move(*frame)), received);
-  } else if (auto* pose = std::get_if<v1::SlamPose>(&message)) {
-    if (std::optional<Refusal> refusal = check_slam_pose(*pose)) {
-      send_refusal(*refusal);
-      return;
-    }
-    survey_pipeline_->submit_slam_pose(from_wire(*pose));
-  } else if (auto* yaw = std::get_if<v1::Yaw>(&message)) {
-    if (std::optional<Refusal> refusal = checks_->check_yaw(*yaw)) send_refusal(*refusal);
-  } else if (auto* odometry = std::get_if<v1::Odometry>(&message)) {
-    if (std::optional<Refusal> refusal = checks_->check_odometry(*odometry)) send_refusal(*refusal);
-  } else {
-    handle_robot_message(message, received);  // Hello, AdminRequest: the same refusals
-  }
+  enqueue(encode_reply(proto::MessageType::kPong, pong));
 }
 
 // ---- handshake and admin ---------------------------------------------------------
@@ -520,31 +439,6 @@ std::shared_ptr<AnswerSink> Session::answer_sink(AnswerTaps taps) {
                                        std::move(taps));
 }
 
-bool Session::start_survey(const AcceptedHello& accepted, const Principal& principal, std::string_view presented) {
-  // The survey belongs to what this session authenticated as (survey_owner.h).
-  SurveyOwner owner = principal.kind == Principal::Kind::kCredential
-                          ? SurveyOwner::of_credential(accepted.robot_id, principal.key_id)
-                          : SurveyOwner::of_shared_token(accepted.robot_id, presented);
-  std::variant<std::shared_ptr<SurveyState>, Refusal> joined = context_.surveys.join(
-      SurveyJoin{accepted.building, std::move(owner), accepted.camera, accepted.mount, id_});
-  if (auto* refusal = std::get_if<Refusal>(&joined)) {
-    refuse_hello(*refusal);
-    return false;
-  }
-  SurveyPipeline::Settings settings;
-  settings.camera = accepted.camera;
-  settings.limits = context_.config.limits;
-  settings.session_id = id_;
-  settings.robot_id = accepted.robot_id;
-  // Survey work runs on the admin pool: a survey never takes a positioning worker.
-  auto pipeline = SurveyPipeline::create(context_.admin_workers.get_executor(), std::move(settings),
-                                         std::move(std::get<std::shared_ptr<SurveyState>>(joined)),
-                                         answer_sink(), context_.metrics);
-  std::lock_guard lock(info_mutex_);
-  survey_pipeline_ = std::move(pipeline);
-  return true;
-}
-
 void Session::refuse_hello(const Refusal& refusal) {
   context_.metrics.count_error(refusal.code);
   spdlog::info("{} handshake refused ({}): {}", tag(), v1::ResultCode_Name(refusal.code), refusal.message);
@@ -552,7 +446,7 @@ void Session::refuse_hello(const Refusal& refusal) {
   reply.set_result(refusal.code);
   reply.set_message(refusal.message);
   reply.set_server_time_ns(server_time_ns());
-  close_after(encode_message(proto::MessageType::kHelloReply, reply));
+  close_after(encode_reply(proto::MessageType::kHelloReply, reply));
 }
 
 awaitable<void> Session::handle_hello(const v1::Hello& hello) {
@@ -572,11 +466,11 @@ awaitable<void> Session::handle_hello(const v1::Hello& hello) {
     return context_.authenticator->admit_robot(hello.credentials(), accepted.building, accepted.mode);
   };
   Authentication admitted = co_await run_on(context_.workers, admit);
-  if (closed_ || closing_) co_return;
+  if (state_.ending()) co_return;
   if (auto* refusal = std::get_if<Refusal>(&admitted)) {
     // A refused Hello always closes; a wrong credential first waits its delay.
     if (refusal->code == v1::RESULT_CODE_AUTHENTICATION_FAILED) co_await credential_failed("Hello");
-    if (!closed_ && !closing_) refuse_hello(*refusal);
+    if (!state_.ending()) refuse_hello(*refusal);
     co_return;
   }
   const Principal& principal = std::get<Principal>(admitted);
@@ -606,39 +500,65 @@ awaitable<void> Session::handle_hello(const v1::Hello& hello) {
     return context_.maps.find(building);
   };
   std::shared_ptr<BuildingMapSlot> slot = co_await run_on(context_.workers, find_building);
-  if (closed_ || closing_) co_return;
+  // A shutdown that came meanwhile stopped the handshake: it closes the connection.
+  if (!state_.reading()) co_return;
   if (!slot && !survey) {
     refuse_hello(Refusal{v1::RESULT_CODE_UNKNOWN_BUILDING, "building '" + building + "' has no map on this server", 0,
                          true});
     co_return;
   }
   const char* learning_use = "none";  // for the log line below
+  std::string welcome = "welcome";
+  std::unique_ptr<SessionHandler> handler;
   if (survey) {
     // A survey is how a building gets its first map: no map needed.
-    if (!start_survey(accepted, principal, hello.credentials())) co_return;
+    auto started = SurveyHandler::start(context_, *this, accepted, principal, hello.credentials(), id_, answer_sink());
+    if (auto* refusal = std::get_if<Refusal>(&started)) {
+      refuse_hello(*refusal);
+      co_return;
+    }
+    welcome = std::get<std::unique_ptr<SurveyHandler>>(started)->welcome();
+    handler = std::move(std::get<std::unique_ptr<SurveyHandler>>(started));
   } else {
     learning_use = !accepted.store_learning ? "ephemeral"
                    : !accepted.load_learning ? "fresh"
                    : learning                ? "continued"
                                              : "new";
-    if (!start_positioning(accepted, principal, slot, std::move(learning))) co_return;
+    PositioningHandler::Start start;
+    start.session_id = id_;
+    start.connected_unix_ns = connected_unix_ns_;
+    start.accepted = &accepted;
+    start.principal = &principal;
+    start.slot = slot;
+    start.learning = std::move(learning);
+    start.make_sink = [this](AnswerTaps taps) { return answer_sink(std::move(taps)); };
+    start.taken_over = [weak = weak_from_this()] {
+      if (auto self = weak.lock()) asio::post(self->strand_, [self] { self->release_pipeline(); });
+    };
+    auto started = PositioningHandler::start(context_, *this, std::move(start));
+    if (auto* refusal = std::get_if<Refusal>(&started)) {
+      refuse_hello(*refusal);
+      co_return;
+    }
+    handler = std::move(std::get<std::unique_ptr<PositioningHandler>>(started));
   }
+  state_.pipeline_started();
   {
     std::lock_guard lock(info_mutex_);
+    handler_ = std::move(handler);
     robot_id_ = accepted.robot_id;
     building_ = accepted.building;
     sync_policy_ = proto::ToProto(accepted.sync_policy);
     mode_ = accepted.mode;
     if (principal.kind == Principal::Kind::kCredential) credential_name_ = principal.name;
   }
-  checks_.emplace(accepted.camera, context_.config.limits);
-  phase_ = Phase::kRobot;
+  state_.authenticated(survey ? SessionRole::kSurveying : SessionRole::kPositioning);
   context_.metrics.robot_sessions_open.fetch_add(1, std::memory_order_relaxed);
 
   const std::uint64_t map_version = slot ? slot->current().version : 0;
   v1::HelloReply reply;
   reply.set_result(v1::RESULT_CODE_OK);
-  reply.set_message(survey ? survey_pipeline_->survey()->welcome() : "welcome");
+  reply.set_message(welcome);
   reply.set_session_id(std::to_string(id_));
   reply.set_map_version(map_version);
   v1::Limits* limits = reply.mutable_limits();
@@ -648,125 +568,31 @@ awaitable<void> Session::handle_hello(const v1::Hello& hello) {
   limits->set_max_frames_in_flight(context_.config.limits.max_frames_in_flight);
   limits->set_idle_timeout_ms(context_.config.limits.idle_timeout_ms);
   reply.set_server_time_ns(server_time_ns());
-  enqueue(encode_message(proto::MessageType::kHelloReply, reply));
+  enqueue(encode_reply(proto::MessageType::kHelloReply, reply));
   spdlog::info("{} robot session in '{}' (map version {}, sync {}, mode {}, learning {}, client '{}')", tag(),
                building_, map_version, to_string(accepted.sync_policy), v1::SessionMode_Name(mode_),
                learning_use, hello.client_version());
 }
 
-bool Session::start_positioning(const AcceptedHello& accepted, const Principal& principal,
-                                std::shared_ptr<BuildingMapSlot> slot,
-                                std::optional<RobotLearning> learning) {
-  RobotPipeline::Settings settings;
-  settings.localizer.camera = accepted.camera;
-  settings.localizer.mount = accepted.mount;
-  settings.localizer.sync.policy = accepted.sync_policy;
-  settings.localizer.floor = accepted.floor;
-  settings.limits = context_.config.limits;
-  settings.robot_id = accepted.robot_id;
-  settings.localizer.hint.radius_m = context_.config.hint_radius_mm * 1e-3;
-  settings.localizer.hint.max_age_ns = TimeNs{context_.config.hint_max_age_ms} * 1'000'000;
-  settings.learning = std::move(learning);
-  // Offered to the server's saver, which writes every robot's in one
-  // transaction a second (server.cpp learning_flush_loop).
-  if (accepted.store_learning) {
-    settings.save_learning = [context = &context_, building = accepted.building,
-                              robot = accepted.robot_id](const RobotLearning& learnt) {
-      context->learnings.offer(building, robot, learnt);
-    };
-  }
-  // The answers are also noted for the HTTP API (robot_board.h) and the
-  // per-building metrics on their way out.
-  std::shared_ptr<RobotTrack> track =
-      context_.robots.open(accepted.building, accepted.robot_id, id_, connected_unix_ns_);
-  // ... and the live feed's subscribers see it join, then its positions.
-  const FeedRobot feed_robot{accepted.building, accepted.robot_id, id_};
-  context_.feed.session_joined(feed_robot, connected_unix_ns_);
-  const auto sink = [&] {
-    return answer_sink(AnswerTaps{track, context_.building_counts.of(accepted.building), &context_.feed, feed_robot,
-                                  context_.mqtt.get()});
-  };
-  // The same robot's earlier connection, parked or still looking alive
-  // (robot_continuity.h): continued if it may be, else finished.
-  // Keyed by the credential too: a robot id presented with another
-  // credential is not this robot, and may neither continue nor supersede it.
-  RobotKey key{accepted.building, accepted.robot_id, principal.key_id, accepted.resume_token};
-  // A session that stores what it learns is the robot itself: another
-  // instance's parked pipelines of its id are from before it restarted.
-  RobotContinuity::Taken taken = context_.continuity.take(key, /*supersede_others=*/accepted.store_learning);
-  // What an earlier pipeline learnt is newer than the store's (written
-  // once a second): the new one starts from it.
-  for (const std::shared_ptr<RobotPipeline>& old : taken.superseded) {
-    if (accepted.load_learning && !taken.same) settings.learning = old->learning();
-    old->finish([] {});
-  }
-  std::shared_ptr<RobotPipeline> pipeline = std::move(taken.same);
-  if (pipeline && accepted.may_continue && pipeline->continues(settings)) {
-    pipeline_generation_ = pipeline->attach(sink());
-    context_.metrics.robot_sessions_continued.fetch_add(1, std::memory_order_relaxed);
-    spdlog::info("{} robot {} continues the positioning of its previous connection ({} frames unanswered there)",
-                 tag(), accepted.robot_id, pipeline->unanswered_frames());
-  } else {
-    if (pipeline) {
-      if (accepted.load_learning) settings.learning = pipeline->learning();
-      spdlog::info("{} robot {}: its previous connection's positioning is not continued ({})", tag(),
-                   accepted.robot_id, accepted.may_continue ? "camera, mount, sync, floor or learning differ"
-                                                            : "Hello.learning FRESH");
-      pipeline->finish([] {});
-    }
-    Expected<std::shared_ptr<RobotPipeline>> created = RobotPipeline::create(
-        context_.workers.get_executor(), std::move(settings), slot, sink(), context_.metrics);
-    if (!created) {
-      context_.robots.close(track);
-      context_.feed.session_left(feed_robot, server_time_ns());
-      if (context_.mqtt) context_.mqtt->session_left(id_);
-      refuse_hello(Refusal{v1::RESULT_CODE_INVALID_CAMERA, "Hello: " + created.error().message, 0, true});
-      return false;
-    }
-    pipeline = std::move(*created);
-    pipeline_generation_ = pipeline->generation();
-  }
-  context_.continuity.live(key, id_, pipeline, [weak = weak_from_this()] {
-    if (auto self = weak.lock()) asio::post(self->strand_, [self] { self->release_pipeline(); });
-  });
-  robot_key_ = std::move(key);
-  track_ = std::move(track);
-  std::lock_guard lock(info_mutex_);
-  pipeline_ = std::move(pipeline);
-  return true;
-}
-
 void Session::release_pipeline() {
-  if (closed_ || pipeline_released_) return;
-  pipeline_released_ = true;
+  if (!state_.taken_over()) return;
   context_.metrics.robot_sessions_replaced.fetch_add(1, std::memory_order_relaxed);
   context_.metrics.count_error(v1::RESULT_CODE_SESSION_REPLACED);
   spdlog::info("{} replaced: the robot continues on a new connection", tag());
   stop_reading();
   close_after(encode_error(v1::RESULT_CODE_SESSION_REPLACED,
-                           "robot '" + robot_key_->robot_id + "' continues on a new connection", 0, true));
+                           "robot '" + robot_id_ + "' continues on a new connection", 0, true));
 }
 
-void Session::leave_pipeline() {
-  if (!pipeline_ || pipeline_released_ || pipeline_finishing_) return;
-  if (robot_key_ && !robot_key_->resume_token.empty()) {
-    // Parked under the registry's lock, so that a new connection of the
-    // robot either finds it parked or has already taken it (then it is not
-    // touched here: it answers that connection now).
-    context_.continuity.park(*robot_key_, id_, Clock::now());
-    return;
-  }
-  pipeline_->finish([] {});  // no way back for this robot: answers nobody, offers what it learnt
-}
-
-awaitable<void> Session::handle_admin_credential(const v1::AdminRequest& request) {
+awaitable<void> Session::handle_admin_credential(ClientMessage& message) {
+  const v1::AdminRequest& request = std::get<v1::AdminRequest>(message);
   const auto refuse = [this, &request](const Refusal& refusal, bool fatal) {
     context_.metrics.count_error(refusal.code);
     v1::AdminReply reply;
     reply.set_request_id(request.request_id());
     reply.set_result(refusal.code);
     reply.set_message(refusal.message);
-    std::vector<std::uint8_t> encoded = encode_message(proto::MessageType::kAdminReply, reply);
+    std::vector<std::uint8_t> encoded = encode_reply(proto::MessageType::kAdminReply, reply);
     if (fatal) {
       close_after(std::move(encoded));
     } else {
@@ -783,7 +609,7 @@ awaitable<void> Session::handle_admin_credential(const v1::AdminRequest& request
   // handshake deadline. A wrong credential never reaches the admin pool.
   const auto identify = [this, &request] { return context_.authenticator->identify_admin(request.credentials()); };
   Authentication who = co_await run_on(context_.workers, identify);
-  if (closed_ || closing_) co_return;
+  if (state_.ending()) co_return;
   if (auto* refusal = std::get_if<Refusal>(&who)) {
     if (refusal->code != v1::RESULT_CODE_AUTHENTICATION_FAILED) {
       // A credential that is no admin's (the shared robot token), or a store
@@ -792,7 +618,7 @@ awaitable<void> Session::handle_admin_credential(const v1::AdminRequest& request
       co_return;
     }
     const bool last = co_await credential_failed("AdminRequest");
-    if (closed_ || closing_) co_return;
+    if (state_.ending()) co_return;
     refuse(Refusal{refusal->code,
                    refusal->message +
                        std::string(last ? "; too many wrong credentials on this connection, closing" : ""),
@@ -800,31 +626,15 @@ awaitable<void> Session::handle_admin_credential(const v1::AdminRequest& request
            last);
     co_return;
   }
+  // A shutdown that came meanwhile stopped the handshake: it closes the connection.
+  if (!state_.authenticated(SessionRole::kAdmin)) co_return;
   authenticated();
-  phase_ = Phase::kAdmin;
-  co_await handle_admin(request);
-}
-
-awaitable<void> Session::handle_admin(const v1::AdminRequest& request) {
-  const auto handle_request = [this, &request] { return handle_admin_request(request, context_); };
-  // On the admin pool: an upload or a survey solve never holds a positioning worker.
-  v1::AdminReply reply = co_await run_on(context_.admin_workers, handle_request);
-  if (reply.result() != v1::RESULT_CODE_OK) {
-    spdlog::info("{} admin request {} refused ({}): {}", tag(), request.request_id(),
-                 v1::ResultCode_Name(reply.result()), reply.message());
+  {
+    std::lock_guard lock(info_mutex_);
+    SessionLink& link = *this;  // a private base: converted here, not inside make_unique
+    handler_ = std::make_unique<AdminSessionHandler>(context_, link);
   }
-  // Each request carries its own credential: a wrong one on an admin
-  // connection is slowed and counted like one before it.
-  if (reply.result() == v1::RESULT_CODE_AUTHENTICATION_FAILED && !closed_ && !closing_) {
-    const bool last = co_await credential_failed("AdminRequest");
-    if (closed_ || closing_) co_return;
-    if (last) {
-      reply.set_message(reply.message() + "; too many wrong credentials on this connection, closing");
-      close_after(encode_message(proto::MessageType::kAdminReply, reply));
-      co_return;
-    }
-  }
-  enqueue(encode_message(proto::MessageType::kAdminReply, reply));
+  co_await handler_->on_message(message, Clock::now());
 }
 
 // ---- writing -------------------------------------------------------------------
@@ -839,24 +649,9 @@ void Session::send_refusal(const Refusal& refusal) {
 }
 
 void Session::deliver(std::vector<std::uint8_t> encoded_frame) {
-  bool first_handed_off = false;
-  {
-    std::lock_guard lock(send_mutex_);
-    if (writer_idle_) {
-      const std::size_t sent = transport_->try_write_now(encoded_frame).value_or(0);
-      if (sent == encoded_frame.size()) return;
-      // The socket's buffer is full (or the send failed, or the transport
-      // writes only from the strand: TLS): the rest goes through the
-      // writer, which writes it before anything else (or meets the error
-      // itself and closes).
-      writer_idle_ = false;
-      if (sent > 0) encoded_frame.erase(encoded_frame.begin(), encoded_frame.begin() + static_cast<std::ptrdiff_t>(sent));
-    }
-    first_handed_off = handed_off_.empty();
-    handed_off_.push_back(std::move(encoded_frame));
-  }
+  const auto try_send = [this](std::span<const std::uint8_t> bytes) { return transport_->try_write_now(bytes); };
   // One hand-over to the strand per batch; later answers join the batch.
-  if (first_handed_off) {
+  if (handoff_.offer(std::move(encoded_frame), try_send) == AnswerHandoff::Offered::kFirstHandedOff) {
     asio::post(strand_, [self = shared_from_this()] {
       if (self->adopt_handed_off()) self->wake_writer();
     });
@@ -864,20 +659,14 @@ void Session::deliver(std::vector<std::uint8_t> encoded_frame) {
 }
 
 bool Session::adopt_handed_off() {
-  std::vector<std::vector<std::uint8_t>> taken;
-  {
-    std::lock_guard lock(send_mutex_);
-    writer_idle_ = false;
-    taken.swap(handed_off_);
-  }
-  for (auto& encoded : taken) {
+  for (auto& encoded : handoff_.take()) {
     if (!push_outgoing(std::move(encoded))) return false;
   }
-  return !closed_;
+  return !state_.closed();
 }
 
 bool Session::push_outgoing(std::vector<std::uint8_t> encoded) {
-  if (closed_) return false;
+  if (state_.closed()) return false;
   if (outgoing_.size() >= kMaxOutgoingMessages || outgoing_bytes_ + encoded.size() > kMaxOutgoingBytes) {
     spdlog::warn("{} is not reading its replies ({} messages, {} bytes queued); closing", tag(), outgoing_.size(),
                  outgoing_bytes_);
@@ -897,21 +686,17 @@ void Session::enqueue(std::vector<std::uint8_t> encoded) {
 void Session::wake_writer() { write_signal_.cancel(); }
 
 void Session::close_after(std::vector<std::uint8_t> last) {
-  if (closed_ || closing_) return;
-  if (!secured_) {
-    close_now();  // no TLS yet: nothing the client could read
-    return;
+  switch (state_.close_after()) {
+    case SessionState::CloseAfter::kIgnored: return;
+    case SessionState::CloseAfter::kCloseNow: close_now(); return;  // no TLS yet: nothing the client could read
+    case SessionState::CloseAfter::kQueueLast: break;
   }
   enqueue(std::move(last));
-  closing_ = true;
   stop_reading();
   wake_writer();
 }
 
-void Session::stop_reading() {
-  stop_reading_ = true;
-  read_cancel_.emit(asio::cancellation_type::terminal);
-}
+void Session::stop_reading() { read_cancel_.emit(asio::cancellation_type::terminal); }
 
 awaitable<void> Session::write_loop() {
   auto self = shared_from_this();
@@ -919,18 +704,12 @@ awaitable<void> Session::write_loop() {
   std::vector<asio::const_buffer> buffers;
   batch.reserve(kMaxWriteBatchMessages);
   buffers.reserve(kMaxWriteBatchMessages);
-  while (!closed_) {
+  while (!state_.closed()) {
     if (outgoing_.empty()) {
-      if (closing_) break;
-      bool idle = false;
-      {
-        std::lock_guard lock(send_mutex_);
-        // Direct sends may start only once every handed-off answer is out;
-        // some may be waiting here for a post that has not run yet.
-        idle = handed_off_.empty();
-        writer_idle_ = idle;
-      }
-      if (!idle) {
+      if (state_.ending()) break;
+      // Direct sends may start only once every handed-off answer is out;
+      // some may be waiting there for a post that has not run yet.
+      if (!handoff_.open_direct()) {
         adopt_handed_off();
         continue;
       }
@@ -946,13 +725,11 @@ awaitable<void> Session::write_loop() {
       outgoing_.pop_front();
       buffers.emplace_back(asio::buffer(batch.back()));
     }
-    writing_ = true;
-    write_deadline_ = Clock::now() + kWriteTimeout;
+    state_.write_started(Clock::now() + kWriteTimeout);
     auto [ec, n] = co_await transport_->write(buffers);
-    writing_ = false;
-    write_deadline_ = Clock::time_point::max();
+    state_.write_done();
     if (ec) {
-      if (!closed_) spdlog::debug("{} write failed: {}", tag(), ec.message());
+      if (!state_.closed()) spdlog::debug("{} write failed: {}", tag(), ec.message());
       break;
     }
   }
@@ -960,13 +737,8 @@ awaitable<void> Session::write_loop() {
 }
 
 void Session::close_now() {
-  if (closed_) return;
-  closed_ = true;
-  {
-    std::lock_guard lock(send_mutex_);  // waits out a direct send in progress
-    writer_idle_ = false;
-    handed_off_.clear();
-  }
+  if (!state_.close()) return;
+  handoff_.close();  // waits out a direct send in progress
   stop_reading();
   transport_->close();
   write_signal_.cancel();
@@ -975,15 +747,10 @@ void Session::close_now() {
   outgoing_bytes_ = 0;
   context_.sessions.remove(id_);
   context_.metrics.connections_open.fetch_sub(1, std::memory_order_relaxed);
-  if (phase_ == Phase::kRobot) context_.metrics.robot_sessions_open.fetch_sub(1, std::memory_order_relaxed);
-  if (survey_pipeline_) survey_pipeline_->detach();  // the robot may carry on from a new connection
-  context_.robots.close(track_);  // its latest position stays readable
-  if (track_) {
-    const RobotSnapshot left = track_->snapshot();
-    context_.feed.session_left(FeedRobot{left.building, left.robot_id, left.session_id}, server_time_ns());
-    if (context_.mqtt) context_.mqtt->session_left(left.session_id);
+  if (state_.role() == SessionRole::kPositioning || state_.role() == SessionRole::kSurveying) {
+    context_.metrics.robot_sessions_open.fetch_sub(1, std::memory_order_relaxed);
   }
-  leave_pipeline();  // ... and so may a positioning robot
+  if (handler_) handler_->on_closed(state_.pipeline());
   spdlog::debug("{} closed", tag());
 }
 
@@ -991,37 +758,35 @@ void Session::close_now() {
 
 void Session::shut_down() {
   asio::post(strand_, [self = shared_from_this()] {
-    if (self->closed_ || self->closing_ || self->shutting_down_) return;
-    self->shutting_down_ = true;
+    const SessionState::Shutdown shutdown = self->state_.shutdown();
+    if (shutdown == SessionState::Shutdown::kIgnored) return;
     self->stop_reading();
-    asio::co_spawn(self->strand_, self->graceful_close(), [self](std::exception_ptr e) {
+    if (shutdown == SessionState::Shutdown::kCloseNow) {
+      self->close_now();  // no TLS yet: nothing the client could read
+      return;
+    }
+    asio::co_spawn(self->strand_, self->graceful_close(shutdown), [self](std::exception_ptr e) {
       if (e) self->close_now();
     });
   });
 }
 
-awaitable<void> Session::graceful_close() {
+awaitable<void> Session::graceful_close(SessionState::Shutdown shutdown) {
   auto self = shared_from_this();
-  const auto finished = [self] { asio::post(self->strand_, [self] { self->pipeline_finished_ = true; }); };
-  if (pipeline_ && !pipeline_released_) {
-    pipeline_finishing_ = true;
-    if (robot_key_) context_.continuity.forget(*robot_key_, id_);
-    pipeline_->finish(finished);
-  } else {
-    pipeline_finished_ = true;  // taken over by the robot's new connection
+  if (shutdown == SessionState::Shutdown::kFinishPipeline) {
+    const auto finished = [self] { asio::post(self->strand_, [self] { self->state_.pipeline_finished(); }); };
+    if (!handler_->finish(finished)) state_.pipeline_finished();  // nothing to wait for
   }
-  if (survey_pipeline_) survey_pipeline_->finish(finished);
-  if (pipeline_ || survey_pipeline_) {
+  if (state_.awaiting_pipeline()) {
     const auto deadline = Clock::now() + std::chrono::milliseconds(context_.config.shutdown_grace_ms);
     asio::steady_timer poll(strand_);
-    while (!pipeline_finished_ && !closed_ && Clock::now() < deadline) {
+    while (state_.awaiting_pipeline() && !state_.closed() && Clock::now() < deadline) {
       poll.expires_after(std::chrono::milliseconds(5));
       co_await poll.async_wait(kTuple);
     }
-    if (!pipeline_finished_) {
+    if (state_.awaiting_pipeline()) {
       spdlog::warn("{} {} frames still unanswered after the {} ms shutdown grace", tag(),
-                   pipeline_ ? pipeline_->unanswered_frames() : survey_pipeline_->unanswered_frames(),
-                   context_.config.shutdown_grace_ms);
+                   handler_->unanswered_frames(), context_.config.shutdown_grace_ms);
     }
   }
   context_.metrics.count_error(v1::RESULT_CODE_SHUTTING_DOWN);
@@ -1030,7 +795,7 @@ awaitable<void> Session::graceful_close() {
 
 void Session::end_for_revoked_credential(std::string message) {
   asio::post(strand_, [self = shared_from_this(), message = std::move(message)] {
-    if (self->closed_ || self->closing_) return;
+    if (self->state_.ending()) return;
     spdlog::info("{} {}", self->tag(), message);
     self->send_refusal(Refusal{v1::RESULT_CODE_AUTHENTICATION_FAILED, message, 0, true});
   });
@@ -1040,26 +805,12 @@ void Session::end_for_revoked_credential(std::string message) {
 
 bool Session::describe(v1::SessionInfo& out) const {
   std::lock_guard lock(info_mutex_);
-  if (!pipeline_ && !survey_pipeline_) return false;
+  if (!handler_ || !handler_->describe(out)) return false;
   out.set_session_id(std::to_string(id_));
   out.set_robot_id(robot_id_);
   out.set_building(building_);
   out.set_peer(peer_);
   out.set_connected_unix_ns(connected_unix_ns_);
-  out.set_frames_received(frames_received_.load(std::memory_order_relaxed));
-  if (pipeline_) {
-    out.set_positions_sent(pipeline_->positions_sent());
-    out.set_frames_dropped(pipeline_->frames_dropped());
-    out.set_map_version(pipeline_->map_version());
-    const RobotPipeline::Calibration c = pipeline_->calibration();
-    out.set_mount_roll_rad(c.mount.roll_rad);
-    out.set_mount_pitch_rad(c.mount.pitch_rad);
-    out.set_disc_scale(c.mount.diameter_scale);
-    out.set_calibration_fixes(static_cast<std::uint64_t>(c.mount.fixes_used));
-    if (c.yaw_bias_rad) out.set_yaw_bias_rad(*c.yaw_bias_rad);
-  } else {
-    out.set_frames_dropped(survey_pipeline_->frames_dropped());  // a survey session sends no positions
-  }
   out.set_sync_policy(sync_policy_);
   out.set_mode(mode_);
   out.set_credential(credential_name_);
