@@ -69,6 +69,9 @@ add_subdirectory(calibration)
 add_subdirectory(transport)
 # Middle: the service and the library robots link.
 add_subdirectory(server)
+# The page's own folder is build/web (what the server serves); CMake's
+# files for it go beside it.
+add_subdirectory(web ${CMAKE_BINARY_DIR}/web-cmake)
 add_subdirectory(sdk)
 # Top: tools for people.
 add_subdirectory(admin)

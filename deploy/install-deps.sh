@@ -17,7 +17,14 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   prometheus
   clang libclang-rt-14-dev
+  chromium chromium-driver  # the web map's browser test (tests/web)
 )
+# The web map's libraries come from the npm registry at build time
+# (web/CMakeLists.txt). A Node.js that brings its own npm (NodeSource's
+# nodejs) is kept: Debian's npm package would conflict with it.
+if ! command -v npm >/dev/null 2>&1; then
+  packages+=(nodejs npm)
+fi
 
 missing=()
 for p in "${packages[@]}"; do

@@ -8,13 +8,16 @@
 #      token and uploads the sample building map with vlp-admin,
 #   4. streams several simulated robots through the SDK (over TLS, checking
 #      the server's certificate against that CA), showing their
-#      positions live with the error against ground truth, then a summary.
-# Options (environment): VLP_DEMO_ROBOTS (default 4), VLP_DEMO_SECONDS (30).
+#      positions live with the error against ground truth, then a summary;
+#      meanwhile the live web map shows them in a browser (its address and
+#      the read-only credential to paste are printed before step 4).
+# Options (environment): VLP_DEMO_ROBOTS (default 4), VLP_DEMO_SECONDS (120:
+# time to open the map and watch).
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 build="$root/build"
 robots=${VLP_DEMO_ROBOTS:-4}
-seconds=${VLP_DEMO_SECONDS:-30}
+seconds=${VLP_DEMO_SECONDS:-120}
 
 "$root/scripts/build.sh" "$build"
 
@@ -83,6 +86,11 @@ admin map list
 if [ -n "$http" ]; then
   echo "   the robots' positions (a read-only credential of $building):"
   echo "   curl -H 'Authorization: Bearer $reader_token' http://$http/api/v1/buildings/$building/robots"
+  echo
+  echo "   LIVE MAP: open http://$http/map/ in a browser and paste the read-only credential"
+  echo "     $reader_token"
+  echo "   (it stays in that tab; set VLP_DEMO_SECONDS for a longer run)"
+  echo
 fi
 
 echo "== 4/4 $robots simulated robots streaming through the SDK for ${seconds} s"

@@ -21,6 +21,7 @@ set(vlp_server_sources
   feed_subprotocol.cpp
   position_feed.cpp
   feed_session.cpp
+  web_files.cpp
   http_service.cpp
   http_server.cpp
   map_registry.cpp

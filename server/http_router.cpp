@@ -31,7 +31,11 @@ constexpr std::string_view kBuildingsPrefix = "/api/v1/buildings/";
 // The route of a path, whatever the method, or why there is none.
 std::variant<RouteMatch, RouteRefusal> match_path(std::string_view path) {
   for (const FixedRoute& r : kFixedRoutes) {
-    if (path == r.path) return RouteMatch{r.route, {}};
+    if (path == r.path) return RouteMatch{r.route, {}, {}};
+  }
+  if (path == "/" || path == "/map") return RouteMatch{HttpRoute::kWebRedirect, {}, {}};
+  if (path.rfind(kWebFilesPrefix, 0) == 0) {
+    return RouteMatch{HttpRoute::kWebFile, {}, std::string(path.substr(kWebFilesPrefix.size()))};
   }
   if (path.rfind(kBuildingsPrefix, 0) == 0) {
     const std::string_view rest = path.substr(kBuildingsPrefix.size());
@@ -53,7 +57,7 @@ std::variant<RouteMatch, RouteRefusal> match_path(std::string_view path) {
                                   " bytes",
                               {}};
         }
-        return RouteMatch{*route, std::move(building)};
+        return RouteMatch{*route, std::move(building), {}};
       }
     }
   }
@@ -101,7 +105,9 @@ bool route_needs_credential(HttpRoute route) {
   switch (route) {
     case HttpRoute::kMetrics:
     case HttpRoute::kHealthz:
-    case HttpRoute::kReadyz: return false;
+    case HttpRoute::kReadyz:
+    case HttpRoute::kWebFile:
+    case HttpRoute::kWebRedirect: return false;
     case HttpRoute::kBuildings:
     case HttpRoute::kBuildingMap:
     case HttpRoute::kSessions:

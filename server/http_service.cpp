@@ -50,8 +50,8 @@ std::vector<T> within(std::vector<T> rows, const std::string& scope, BuildingOf 
 
 }  // namespace
 
-HttpService::HttpService(ServerContext& context, std::function<bool()> draining)
-    : context_(context), draining_(std::move(draining)) {}
+HttpService::HttpService(ServerContext& context, std::function<bool()> draining, std::filesystem::path web_root)
+    : context_(context), draining_(std::move(draining)), web_(std::move(web_root)) {}
 
 std::string HttpService::metrics_text() const {
   const std::vector<MapVersionInfo> catalogue = context_.maps.catalogue();
@@ -212,6 +212,17 @@ HttpReply HttpService::handle(const HttpRequest& request, HttpPeer& peer) {
                         robots(), server_time_ns())));
     case HttpRoute::kBuildingRobots: return reply(building_robots(match.building));
     case HttpRoute::kBuildingFeed: return building_feed(request, match.building, answer_subprotocol, peer);
+    case HttpRoute::kWebFile: {
+      const auto tag = request.find(http::field::if_none_match);
+      return reply(web_.serve(match.web_path, tag == request.end() ? std::string_view{} : std::string_view(tag->value())));
+    }
+    case HttpRoute::kWebRedirect: {
+      // The page's relative URLs need the trailing slash.
+      HttpResponse response = text_response(http::status::permanent_redirect, "", "text/plain; charset=utf-8");
+      response.set(http::field::location, kWebFilesPrefix);
+      add_web_security_headers(response);
+      return reply(std::move(response));
+    }
   }
   return reply(error_response(http::status::internal_server_error, "unrouted endpoint"));
 }

@@ -6,12 +6,14 @@
 // server's thread-safe snapshots: the metrics' atomics, the map registry's
 // catalogue and slots, the session registry's descriptions and the robot
 // board; GET /api/v1/buildings/{b}/feed upgrades to the live feed
-// (feed_session.h) after the same credential check. Nothing here waits for
+// (feed_session.h) after the same credential check; /map/ serves the web
+// map's files (web_files.h). Nothing here waits for
 // a session, a pipeline or the I/O thread.
 //
 // Thread safety: handle() may be called from any thread; the HTTP server
 // calls it on its own thread (http_server.h).
 
+#include <filesystem>
 #include <functional>
 #include <string>
 
@@ -19,13 +21,15 @@
 #include "server/http_response.h"
 #include "server/http_router.h"
 #include "server/server_context.h"
+#include "server/web_files.h"
 
 namespace vlp::server {
 
 class HttpService {
  public:
-  // `draining`: true once the server began shutting down.
-  HttpService(ServerContext& context, std::function<bool()> draining);
+  // `draining`: true once the server began shutting down; `web_root`: the
+  // web map's files ("" = the page is off).
+  HttpService(ServerContext& context, std::function<bool()> draining, std::filesystem::path web_root = {});
 
   HttpReply handle(const HttpRequest& request, HttpPeer& peer);
 
@@ -49,6 +53,7 @@ class HttpService {
 
   ServerContext& context_;
   std::function<bool()> draining_;
+  const WebFiles web_;
 };
 
 }  // namespace vlp::server

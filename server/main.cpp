@@ -63,6 +63,8 @@ int main(int argc, char** argv) {
                                       "an HTTP request must arrive whole within this");
   auto* feed_rate = app.add_option("--feed-rate-hz", flags.feed_rate_hz,
                                    "the live feed sends each robot's position at most this often (0.1..100)");
+  auto* web_root = app.add_option("--web-root", flags.web_root,
+                                  "folder of the web map's files, served under /map/ (default: beside the executable)");
   auto* transport = app.add_option("--transport", transport_text,
                                    "tls (the default: needs --tls-certificate-file and --tls-private-key-file) or "
                                    "plain (unencrypted; only on a network you trust, logged at start)");
@@ -135,6 +137,7 @@ int main(int argc, char** argv) {
   if (given(http_address)) config.http_address = flags.http_address;
   if (given(http_timeout)) config.http_request_timeout_ms = flags.http_request_timeout_ms;
   if (given(feed_rate)) config.feed_rate_hz = flags.feed_rate_hz;
+  if (given(web_root)) config.web_root = flags.web_root;
   if (given(transport)) {
     const std::optional<vlp::transport::Kind> kind = vlp::transport::parse_kind(transport_text);
     if (!kind) {

@@ -17,6 +17,7 @@
 #include "server/http_server.h"
 #include "server/run_on_pool.h"
 #include "server/session.h"
+#include "server/web_files.h"
 #include "server/wire_replies.h"
 #include "transport/make_transport.h"
 
@@ -152,7 +153,19 @@ Status Server::start_http() {
   const ServerConfig& config = context_->config;
   if (Status s = bind(http_acceptor_, config.http_address, config.http_port, "http"); !s.ok()) return s;
   http_port_ = http_acceptor_.local_endpoint().port();
-  http_service_ = std::make_unique<HttpService>(*context_, [this] { return stop_requested_.load(); });
+  std::filesystem::path web_root = config.web_root;
+  if (!web_root.empty()) {
+    if (Status s = check_web_root(web_root); !s.ok()) return s;
+  } else {
+    web_root = default_web_root();
+  }
+  if (web_root.empty()) {
+    spdlog::info("http: the web map is off: no page beside the executable, and no web_root configured");
+  } else {
+    spdlog::info("http: the web map at /map/ from {}", web_root.string());
+  }
+  http_service_ =
+      std::make_unique<HttpService>(*context_, [this] { return stop_requested_.load(); }, std::move(web_root));
   HttpServerLimits limits;
   limits.request_timeout = std::chrono::milliseconds(config.http_request_timeout_ms);
   asio::co_spawn(http_io_,

@@ -229,7 +229,7 @@ Expected<ServerConfig> parse_server_config_json(std::string_view json_text, Serv
   VLP_RETURN_IF_ERROR(reject_unknown_keys(
       root,
       {"listen_address", "port", "data_dir", "database_path", "metrics_address", "metrics_port", "http_address",
-       "http_port", "http_request_timeout_ms", "feed_rate_hz",
+       "http_port", "http_request_timeout_ms", "feed_rate_hz", "web_root",
        "robot_token", "admin_token", "allow_test_tokens", "limits", "max_connections", "worker_threads", "admin_threads",
        "survey_memory_budget_bytes", "survey_max_bytes", "survey_idle_timeout_s", "io_batch_window_us",
        "default_sync_policy", "hint_radius_mm", "hint_max_age_ms", "map_poll_interval_ms", "shutdown_grace_ms",
@@ -258,6 +258,7 @@ Expected<ServerConfig> parse_server_config_json(std::string_view json_text, Serv
   }
   VLP_RETURN_IF_ERROR(read_unsigned(root, "http_request_timeout_ms", "", c.http_request_timeout_ms));
   VLP_RETURN_IF_ERROR(read_number(root, "feed_rate_hz", "", c.feed_rate_hz));
+  VLP_RETURN_IF_ERROR(read_string(root, "web_root", "", c.web_root));
   VLP_RETURN_IF_ERROR(read_string(root, "robot_token", "", c.robot_token));
   VLP_RETURN_IF_ERROR(read_string(root, "admin_token", "", c.admin_token));
   VLP_RETURN_IF_ERROR(read_bool(root, "allow_test_tokens", "", c.allow_test_tokens));

@@ -80,6 +80,11 @@ struct ServerConfig {
   // The live feed sends each robot's position at most this often
   // (position_feed.h); kMinFeedRateHz..kMaxFeedRateHz.
   double feed_rate_hz = 10.0;
+  // The web map's files (web_files.h), served under /map/ of the HTTP side.
+  // Empty: the installed /usr/share/vlp-server/web or the build tree's
+  // build/web, found beside the executable (default_web_root); the page is
+  // off if neither is there. A folder named here must hold an index.html.
+  std::string web_root;
   // Robots and operators present credentials kept in the store (made with
   // `vlp-admin credentials make`; server/credential_authenticator.h). The
   // bootstrap admin_token may only make, list and revoke them; it may not

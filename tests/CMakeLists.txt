@@ -27,7 +27,7 @@ function(vlp_add_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 endfunction()
 
-foreach(dir core auth codec recording sim proto storage evaluation calibration transport server sdk admin tools system fuzz bench)
+foreach(dir core auth codec recording sim proto storage evaluation calibration transport server sdk admin tools system web fuzz bench)
   add_subdirectory(${dir})
 endforeach()
 # The Debian packages, built and unpacked (tests/packaging/package_test.sh).

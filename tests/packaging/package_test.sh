@@ -110,6 +110,11 @@ expect_file usr/lib/sysusers.d/vlp-server.conf
 expect_file usr/lib/tmpfiles.d/vlp-server.conf
 expect_file usr/share/vlp-server/vlp-server.json
 expect_file usr/share/doc/vlp-server/server.md
+# The web map and its library with its licence (web/CMakeLists.txt).
+expect_file usr/share/vlp-server/web/index.html
+expect_file usr/share/vlp-server/web/app.js
+expect_file usr/share/vlp-server/web/vendor/uplot/uPlot.esm.js
+expect_file usr/share/vlp-server/web/vendor/uplot/LICENSE.txt
 config_cmake=$(find "$root/usr/lib" -path '*/cmake/vlp/vlpConfig.cmake' -print -quit)
 [ -n "$config_cmake" ] || fail "not installed: /usr/lib/.../cmake/vlp/vlpConfig.cmake"
 library=$(find "$root/usr/lib" -name 'libvlp_sdk.so.0' -print -quit)
@@ -169,6 +174,10 @@ done
 [ -n "$http_port" ] || fail "the installed vlp-server did not listen within 30 s: $(cat "$work/server.err")"
 health=$(curl -sS -o "$work/healthz" -w '%{http_code}' "http://127.0.0.1:$http_port/healthz") || fail "curl /healthz"
 [ "$health" = 200 ] || fail "/healthz answered $health: $(cat "$work/healthz")"
+# The web map from /usr/share/vlp-server/web, found beside /usr/bin.
+page=$(curl -sS -o "$work/map.html" -w '%{http_code}' "http://127.0.0.1:$http_port/map/") || fail "curl /map/"
+[ "$page" = 200 ] || fail "/map/ answered $page: $(cat "$work/map.html")"
+grep -q '<title>vlp live map</title>' "$work/map.html" || fail "/map/ is not the web map: $(head -c 300 "$work/map.html")"
 kill -TERM "$server_pid"
 server_status=0
 wait "$server_pid" || server_status=$?

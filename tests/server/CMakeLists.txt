@@ -4,7 +4,7 @@ set(vlp_server_test_sources server_config_test.cpp drop_oldest_queue_test.cpp ma
   accept_backoff_test.cpp descriptor_budget_test.cpp wire_time_checks_test.cpp hello_learning_test.cpp
   process_metrics_test.cpp robot_board_test.cpp http_request_test.cpp http_router_test.cpp http_auth_test.cpp
   http_api_test.cpp http_service_test.cpp credential_authenticator_test.cpp
-  position_feed_test.cpp feed_subprotocol_test.cpp)
+  position_feed_test.cpp feed_subprotocol_test.cpp web_files_test.cpp)
 vlp_add_test(server_unit_test SOURCES ${vlp_server_test_sources}
   LIBS vlp_server vlp_recording nlohmann_json::nlohmann_json)
 set_property(SOURCE ${vlp_server_test_sources} APPEND PROPERTY COMPILE_OPTIONS -Wno-null-dereference)

@@ -40,13 +40,25 @@ TEST(HttpRouter, EveryEndpointIsRouted) {
   EXPECT_EQ(robots.building, "lab-a");
 }
 
+TEST(HttpRouter, TheWebMapsFilesAndItsRedirect) {
+  EXPECT_EQ(routed(http::verb::get, "/map/").route, HttpRoute::kWebFile);
+  EXPECT_EQ(routed(http::verb::get, "/map/").web_path, "");
+  // Still encoded: web_files.h decodes and checks it.
+  EXPECT_EQ(routed(http::verb::head, "/map/vendor/%2e%2e/app.js?v=2").web_path, "vendor/%2e%2e/app.js");
+  EXPECT_EQ(routed(http::verb::get, "/").route, HttpRoute::kWebRedirect);
+  EXPECT_EQ(routed(http::verb::get, "/map").route, HttpRoute::kWebRedirect);
+  EXPECT_EQ(refused(http::verb::post, "/map/").status, http::status::method_not_allowed);
+  EXPECT_FALSE(route_needs_credential(HttpRoute::kWebFile));
+  EXPECT_FALSE(route_needs_credential(HttpRoute::kWebRedirect));
+}
+
 TEST(HttpRouter, TheQueryIsIgnoredAndTheBuildingDecoded) {
   EXPECT_EQ(routed(http::verb::get, "/metrics?name[]=x").route, HttpRoute::kMetrics);
   EXPECT_EQ(routed(http::verb::get, "/api/v1/buildings/hall%20B%2F2/robots?since=0").building, "hall B/2");
 }
 
 TEST(HttpRouter, UnknownPathsAre404) {
-  for (const char* target : {"/", "/metrics/", "/api/v1", "/api/v1/buildings/", "/api/v1/buildings//map",
+  for (const char* target : {"/mapx", "/metrics/", "/api/v1", "/api/v1/buildings/", "/api/v1/buildings//map",
                              "/api/v1/buildings/a/leds", "/api/v1/buildings/a/map/x", "/api/v2/sessions",
                              "/METRICS"}) {
     EXPECT_EQ(refused(http::verb::get, target).status, http::status::not_found) << target;

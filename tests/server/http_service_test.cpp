@@ -3,6 +3,9 @@
 // and their throttle, and the answers' taps that feed the API and metrics.
 #include "server/http_service.h"
 
+#include <fstream>
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
@@ -231,6 +234,27 @@ TEST_F(HttpServiceTest, SessionsListIsEmptyWithoutSessions) {
   const HttpReply r = get("/api/v1/sessions");
   ASSERT_EQ(r.response.result(), http::status::ok);
   EXPECT_EQ(body(r), json({{"sessions", json::array()}}));
+}
+
+TEST_F(HttpServiceTest, TheWebMapNeedsNoCredentialAndTheRootRedirectsToIt) {
+  const HttpReply off = get("/map/", "");
+  expect_error(off, http::status::not_found);
+  const HttpReply redirect = get("/", "");
+  EXPECT_EQ(redirect.response.result(), http::status::permanent_redirect);
+  EXPECT_EQ(redirect.response[http::field::location], "/map/");
+
+  const std::filesystem::path root =
+      std::filesystem::temp_directory_path() / ("vlp-http-web-" + std::to_string(::getpid()));
+  std::filesystem::create_directories(root);
+  std::ofstream(root / "index.html") << "<title>map</title>";
+  HttpService with_page(context, [] { return false; }, root);
+  HttpRequest request(http::verb::get, "/map/", 11);
+  const HttpReply page = with_page.handle(request, peer);
+  EXPECT_EQ(page.response.result(), http::status::ok);
+  EXPECT_EQ(page.response.body(), "<title>map</title>");
+  request.set(http::field::if_none_match, page.response[http::field::etag]);
+  EXPECT_EQ(with_page.handle(request, peer).response.result(), http::status::not_modified);
+  std::filesystem::remove_all(root);
 }
 
 TEST_F(HttpServiceTest, UnknownPathsAndOtherMethodsAreJsonErrors) {
