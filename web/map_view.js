@@ -19,6 +19,9 @@ const kFadeSteps = 4;
 const kMaxLabelledRobots = 40;
 const kMaxLabelledLeds = 150;
 const kRobotRadiusPx = 6;
+// A trail's step longer than this is a jump (a looped recording, a robot
+// relocalised), not a path: the trail is broken there.
+const kMaxTrailStepM = 1.0;
 const kHeadingPx = 16;
 
 const kColours = {
@@ -131,11 +134,14 @@ export class MapView {
       ctx.lineWidth = 1.5 * px;
       ctx.beginPath();
       for (const robot of robots) {
-        let first = true;
+        let lastX = NaN;
+        let lastY = NaN;
         robot.forEachTrailPoint((xm, ym) => {
-          if (first) ctx.moveTo(t.x(xm), t.y(ym));
-          else ctx.lineTo(t.x(xm), t.y(ym));
-          first = false;
+          // NaN on the first point: a move.
+          if (Math.hypot(xm - lastX, ym - lastY) <= kMaxTrailStepM) ctx.lineTo(t.x(xm), t.y(ym));
+          else ctx.moveTo(t.x(xm), t.y(ym));
+          lastX = xm;
+          lastY = ym;
         });
       }
       ctx.stroke();

@@ -9,8 +9,9 @@
 
 // Degrees in (-180, 180]: the feed's yaw is not wrapped.
 function formatYaw(yawRad) {
-  const degrees = ((((yawRad * 180) / Math.PI) % 360) + 540) % 360 - 180;
-  return (degrees === -180 ? 180 : degrees).toFixed(0);
+  const degrees = Math.round(((((yawRad * 180) / Math.PI) % 360) + 540) % 360 - 180);
+  // Not "-0", and 180 rather than -180.
+  return String(degrees === -180 ? 180 : degrees + 0);
 }
 
 function formatAge(ageS) {
