@@ -59,6 +59,13 @@ reader_token=$(admin credentials make --role read-only --building "$building" --
   --warmup-s 0 --duration-s $((seconds + 180)) >"$work/loadgen.log" 2>&1 &
 loadgen_pid=$!
 
+# The page is opened once vlp-loadgen uploaded its building's map.
+for _ in $(seq 1 600); do
+  listing=$(curl -sf -H "Authorization: Bearer $reader_token" "http://$http/api/v1/buildings" || true)
+  grep -q "\"$building\"" <<<"$listing" && break
+  kill -0 "$loadgen_pid" 2>/dev/null || { echo "webmap-bench: vlp-loadgen exited" >&2; cat "$work/loadgen.log" >&2; exit 1; }
+  sleep 0.1
+done
 echo "webmap-bench: $robots robots at 10 Hz, the page in headless Chromium for $seconds s, $(date -u +%FT%TZ)"
 # VLP_WEBMAP_BENCH_SCREENSHOT=FILE keeps the page's last view.
 shot=()

@@ -6,8 +6,8 @@
 # the source tree; node_modules is never committed) and their files are
 # copied beside the page with their licences. Installed with the server
 # to share/vlp-server/web.
-set(vlp_web_sources index.html style.css icon.svg app.js api.js fleet.js map_view.js robot_list.js charts.js
-  update_timing.js)
+set(vlp_web_sources index.html style.css icon.svg app.js api.js feed_worker.js fleet.js map_view.js robot_list.js
+  charts.js update_timing.js)
 set(vlp_web_dir ${CMAKE_BINARY_DIR}/web)
 set(vlp_web_deps_dir ${CMAKE_BINARY_DIR}/web-deps)
 

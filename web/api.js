@@ -4,9 +4,6 @@
 // the vlp.bearer. subprotocol. Never in a URL: URLs end up in logs.
 
 const kFeedProtocol = "vlp.feed.v1";
-// Reconnect back-off of the feed.
-const kFirstRetryMs = 500;
-const kMaxRetryMs = 10000;
 
 export class ApiError extends Error {
   constructor(status, message) {
@@ -41,54 +38,42 @@ export function buildingPath(building, what) {
 }
 
 // A building's feed that reconnects until closed: onMessage(object,
-// receivedMs) for each message, onState(text, isError) for the connection.
+// receivedMs) for each message (receivedMs on this page's
+// performance.now() clock, when it arrived in feed_worker.js, which reads
+// the socket), onState(text, isError) for the connection.
 export class Feed {
   constructor(building, credential, onMessage, onState) {
-    this.building = building;
-    this.credential = credential;
-    this.onMessage = onMessage;
-    this.onState = onState;
-    this.retryMs = kFirstRetryMs;
     this.reconnects = 0;  // closes not asked for (1008 "too slow" among them)
-    this.closed = false;
-    this.socket = null;
-    this.timer = null;
-    this.open();
-  }
-
-  open() {
-    const scheme = location.protocol === "https:" ? "wss:" : "ws:";
-    const url = `${scheme}//${location.host}${buildingPath(this.building, "feed")}`;
-    const socket = new WebSocket(url, [kFeedProtocol, `vlp.bearer.${this.credential}`]);
-    this.socket = socket;
-    socket.onopen = () => {
-      this.retryMs = kFirstRetryMs;
-      this.onState(`Live: ${this.building}`, false);
-    };
-    socket.onmessage = (event) => {
-      const receivedMs = performance.now();
-      let message;
-      try {
-        message = JSON.parse(event.data);
-      } catch {
-        return;  // not ours to show; the server sends JSON only
+    this.worker = new Worker("feed_worker.js", { type: "module" });
+    this.worker.onmessage = ({ data }) => {
+      if (data.type === "messages") {
+        for (let i = 0; i < data.texts.length; ++i) {
+          let message;
+          try {
+            message = JSON.parse(data.texts[i]);
+          } catch {
+            continue;  // not ours to show; the server sends JSON only
+          }
+          if (message.version === 1) onMessage(message, data.arrivedMs[i] - performance.timeOrigin);
+        }
+        this.worker.postMessage({ type: "taken" });
+      } else if (data.type === "state") {
+        onState(data.isError ? data.text : `Live: ${building}`, data.isError);
+      } else if (data.type === "reconnect") {
+        ++this.reconnects;
       }
-      if (message.version !== 1) return;
-      this.onMessage(message, receivedMs);
     };
-    socket.onclose = (event) => {
-      if (this.closed || this.socket !== socket) return;
-      ++this.reconnects;
-      const why = event.reason ? `: ${event.reason}` : "";
-      this.onState(`Feed closed (${event.code}${why}); reconnecting in ${(this.retryMs / 1000).toFixed(1)} s`, true);
-      this.timer = setTimeout(() => this.open(), this.retryMs);
-      this.retryMs = Math.min(this.retryMs * 2, kMaxRetryMs);
-    };
+    const scheme = location.protocol === "https:" ? "wss:" : "ws:";
+    this.worker.postMessage({
+      type: "open",
+      url: `${scheme}//${location.host}${buildingPath(building, "feed")}`,
+      protocols: [kFeedProtocol, `vlp.bearer.${credential}`],
+    });
   }
 
   close() {
-    this.closed = true;
-    clearTimeout(this.timer);
-    if (this.socket) this.socket.close(1000);
+    this.worker.postMessage({ type: "close" });
+    // After the close is sent: the worker's socket goes with it.
+    setTimeout(() => this.worker.terminate(), 1000);
   }
 }

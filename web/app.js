@@ -19,6 +19,9 @@ const kCountsIntervalMs = 2000;
 const kChartIntervalMs = 1000;
 // Redrawn at least this often without news, so that fix ages fade.
 const kIdleRedrawMs = 500;
+// While the credential sees no building with a map (a new server before
+// its first map upload), the listing is asked for again this often.
+const kBuildingsRetryMs = 5000;
 
 const $ = (id) => document.getElementById(id);
 
@@ -38,6 +41,7 @@ class App {
     this.oldestUndrawnMs = null;  // arrival of the oldest message not yet drawn
     this.mapVersion = null;
     this.timers = [];
+    this.retry = null;  // the next listing while none was seen
 
     $("login").addEventListener("submit", (event) => {
       event.preventDefault();
@@ -74,6 +78,7 @@ class App {
   }
 
   async start() {
+    clearTimeout(this.retry);
     this.status("Connecting…", false);
     try {
       const listing = await getJson("/api/v1/buildings", this.credential);
@@ -90,7 +95,8 @@ class App {
       }
       select.disabled = listing.buildings.length < 2;
       if (listing.buildings.length === 0) {
-        this.status("This credential sees no building with a map", true);
+        this.status("This credential sees no building with a map yet; asking again", true);
+        this.retry = setTimeout(() => this.start(), kBuildingsRetryMs);
         return;
       }
       // A building in the fragment (#lab-a) is chosen; it holds no secret.
@@ -103,6 +109,7 @@ class App {
   }
 
   stop() {
+    clearTimeout(this.retry);
     if (this.feed) this.feed.close();
     this.feed = null;
     for (const timer of this.timers) clearInterval(timer);
