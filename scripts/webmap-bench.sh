@@ -21,6 +21,8 @@ work=$(mktemp -d)
 server_pid=""
 loadgen_pid=""
 cleanup() {
+  # Why the feed closed on the page, if it did (the server's reasons).
+  [ -f "$work/server.log" ] && grep 'feed: subscriber' "$work/server.log" | tail -n 5
   for pid in $loadgen_pid $server_pid; do
     if kill -0 "$pid" 2>/dev/null; then
       kill -TERM "$pid" 2>/dev/null || true
