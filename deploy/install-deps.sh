@@ -17,7 +17,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   prometheus
   clang libclang-rt-14-dev
-  chromium chromium-driver  # the web map's browser test (tests/web)
+  chromium  # the web map's browser test (tests/web: driven over the DevTools protocol, no driver)
 )
 # The web map's libraries come from the npm registry at build time
 # (web/CMakeLists.txt). A Node.js that brings its own npm (NodeSource's

@@ -38,7 +38,7 @@ function fail(message) {
 async function run() {
   const executable = findChromium();
   if (!executable) {
-    fail("no Chromium at /usr/bin/chromium: install Debian's chromium and chromium-driver (deploy/install-deps.sh)");
+    fail("no Chromium at /usr/bin/chromium: install Debian's chromium (deploy/install-deps.sh)");
   }
   const browser = await Browser.launch({ executable, width: kWidthPx, height: kHeightPx });
   try {

@@ -20,7 +20,7 @@ fail() {
 }
 command -v node >/dev/null || fail "no node: install nodejs (deploy/install-deps.sh)"
 [ -x /usr/bin/chromium ] || [ -n "${VLP_CHROMIUM:-}" ] ||
-  fail "no /usr/bin/chromium: install Debian's chromium and chromium-driver (deploy/install-deps.sh)"
+  fail "no /usr/bin/chromium: install Debian's chromium (deploy/install-deps.sh)"
 
 server_bin="$build/server/vlp-server"
 admin_bin="$build/admin/vlp-admin"
