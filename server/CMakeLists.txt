@@ -24,6 +24,7 @@ set(vlp_server_sources
   mqtt_outbox.cpp
   mqtt_publisher.cpp
   feed_session.cpp
+  web_files.cpp
   http_service.cpp
   http_server.cpp
   map_registry.cpp

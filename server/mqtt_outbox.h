@@ -24,7 +24,7 @@
 #include <unordered_map>
 #include <vector>
 
-#include "server/drop_oldest_queue.h"
+#include "core/drop_oldest_queue.h"
 #include "server/feed_messages.h"
 #include "server/metrics.h"
 #include "server/rate_slot.h"

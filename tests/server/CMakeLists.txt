@@ -5,7 +5,7 @@ set(vlp_server_test_sources server_config_test.cpp map_registry_test.cpp
   process_metrics_test.cpp robot_board_test.cpp http_request_test.cpp http_router_test.cpp http_auth_test.cpp
   http_api_test.cpp http_service_test.cpp credential_authenticator_test.cpp
   position_feed_test.cpp feed_subprotocol_test.cpp mqtt_topic_test.cpp mqtt_outbox_test.cpp session_state_test.cpp
-  answer_handoff_test.cpp)
+  answer_handoff_test.cpp web_files_test.cpp)
 vlp_add_test(server_unit_test SOURCES ${vlp_server_test_sources}
   LIBS vlp_server vlp_recording nlohmann_json::nlohmann_json)
 set_property(SOURCE ${vlp_server_test_sources} APPEND PROPERTY COMPILE_OPTIONS -Wno-null-dereference)
