@@ -5,7 +5,11 @@
 // generous margins; nothing asserts an upper bound on speed that a loaded
 // machine could miss. A well-behaved robot is answered after every case.
 
+#include <arpa/inet.h>
+#include <netinet/in.h>
 #include <sys/resource.h>
+#include <sys/socket.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
@@ -633,14 +637,31 @@ TEST(HostileClient, AtTheDescriptorLimitEveryListenerBacksOffAndLogsOnce) {
       held.push_back(std::move(c));
     }
     ASSERT_FALSE(held.empty());
-    // One client's descriptors back, taken by an HTTP (/metrics) connection
-    // the server cannot accept: its listener used to spin and log each attempt.
+    // An HTTP (/metrics) connection the server cannot accept: its listener
+    // used to spin and log each attempt. Exactly one descriptor is left
+    // for the connecting socket, none for the server's accept (a client
+    // given back, then every descriptor but one taken: how many a client
+    // frees and the server holds varies from run to run).
     held.pop_back();  // a refused one: its server side is closed already
-    RawClient metrics(t->server->http_port());
+    std::vector<int> filler;
+    for (int fd = ::dup(STDERR_FILENO); fd >= 0; fd = ::dup(STDERR_FILENO)) filler.push_back(fd);
+    ASSERT_FALSE(filler.empty());
+    ::close(filler.back());
+    filler.pop_back();
+    const int metrics = ::socket(AF_INET, SOCK_STREAM, 0);
+    ASSERT_GE(metrics, 0);
+    sockaddr_in http{};
+    http.sin_family = AF_INET;
+    http.sin_port = htons(t->server->http_port());
+    http.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    // The kernel completes the TCP handshake; the server's accept has no descriptor.
+    ASSERT_EQ(::connect(metrics, reinterpret_cast<const sockaddr*>(&http), sizeof http), 0);
     std::this_thread::sleep_for(1500ms);
     const int logged = sink->count();
     EXPECT_LE(logged, 4) << "accept failures logged " << logged << " times in 1.5 s";
     EXPECT_GE(logged, 1) << "the episode is logged";
+    for (int fd : filler) ::close(fd);
+    ::close(metrics);
     held.clear();
     // Serving on: the robot that was connected is answered at once.
     EXPECT_TRUE(pings(*good, 9));
